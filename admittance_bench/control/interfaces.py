@@ -1,0 +1,63 @@
+"""The small interfaces every controller implements, so that users can plug in their own.
+
+Every array carries a leading batch axis B of independent runs. Controllers own their learning
+state (weights, covariances, node sets) as arrays with that axis; they never touch MuJoCo state.
+
+Outer loop (paper Sec. III-A to III-C). The augmented state is chi_k = [x_k, x_d,k] (shape (B, 2)),
+the "control input" of the LQR problem is the interaction force f_k (shape (B, 1)), and the
+admittance model is f = iota chi (eq. (58)) with iota of shape (B, 1, 2).
+
+Inner loop (paper Sec. III-D). Joint-space arrays are (B, n) for the n active joints.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+
+@runtime_checkable
+class OuterController(Protocol):
+    """Admittance adaptation: chooses the interaction force from chi and learns from transitions."""
+
+    def reset(self, n_runs: int, seed: int | np.random.SeedSequence) -> None:
+        """Start B = n_runs independent runs; every random source is drawn from ``seed``."""
+
+    def admittance_gain(self, k: int) -> np.ndarray:
+        """Current admittance gain iota, eq. (58), without exploration. (B, 1, 2)"""
+
+    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
+        """Force f_k [N] to apply at sample k: iota chi_k plus any exploration noise. (B, 1)"""
+
+    def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
+        """Learn from the transition (chi_k, f_k) -> chi_{k+1}. Model-based controllers ignore it."""
+
+    def diagnostics(self) -> dict[str, Any]:
+        """Counters and summaries for metrics.json (e.g. how often a safeguard acted)."""
+
+
+@runtime_checkable
+class InnerController(Protocol):
+    """Joint torque loop: tracks q_r(t) from CLIK."""
+
+    def reset(self, n_runs: int, seed: int | np.random.SeedSequence) -> None:
+        """Start B = n_runs independent runs."""
+
+    def torque(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        q_r: np.ndarray,
+        dq_r: np.ndarray,
+        ddq_r: np.ndarray,
+        tau_e: np.ndarray,
+        dt: float,
+    ) -> np.ndarray:
+        """Joint torques [N m] (B, n) for this control step; adaptive laws integrate over dt [s].
+
+        ``tau_e`` = J^T f_e is the measured interaction torque that the law compensates (eq. (61)).
+        """
+
+    def diagnostics(self) -> dict[str, Any]:
+        """Node counts, weight norms, ... for metrics.json and the recording."""
