@@ -1,0 +1,91 @@
+"""Write tests/data/baxter_urdf_reference.json from the raw baxter.urdf (development tool, not used at run time).
+
+The reference is parsed straight from the URDF XML with xml.etree, independently of
+baxter_params.json (which the MJCF generator reads), so the tests compare two separate
+readings of the same source.
+
+Usage: python baxter_assets/tools/extract_reference.py /path/to/baxter.urdf /path/to/baxter_params.json OUT.json
+(baxter_params.json is read only for the DH table, a second, independent kinematic description.)
+"""
+
+import json
+import sys
+import xml.etree.ElementTree as ET
+
+
+def _floats(text: str | None, n: int) -> list[float]:
+    if text is None:
+        return [0.0] * n
+    values = [float(v) for v in text.split()]
+    assert len(values) == n, text
+    return values
+
+
+def _origin(elem: ET.Element | None) -> dict:
+    origin = None if elem is None else elem.find("origin")
+    if origin is None:
+        return {"xyz": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0]}
+    return {"xyz": _floats(origin.get("xyz"), 3), "rpy": _floats(origin.get("rpy"), 3)}
+
+
+def main(urdf_path: str, params_path: str, out_path: str) -> None:
+    root = ET.parse(urdf_path).getroot()
+    links = {}
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        inertia = inertial.find("inertia")
+        assert inertia is not None
+        o = _origin(inertial)
+        links[link.get("name")] = {
+            "mass": float(inertial.find("mass").get("value")),
+            "com": o["xyz"],
+            "inertial_rpy": o["rpy"],
+            "inertia": {k: float(inertia.get(k)) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")},
+        }
+    joints = {}
+    for joint in root.findall("joint"):
+        o = _origin(joint)
+        entry = {
+            "type": joint.get("type"),
+            "parent": joint.find("parent").get("link"),
+            "child": joint.find("child").get("link"),
+            "origin_xyz": o["xyz"],
+            "origin_rpy": o["rpy"],
+        }
+        axis = joint.find("axis")
+        if axis is not None:
+            entry["axis"] = _floats(axis.get("xyz"), 3)
+        limit = joint.find("limit")
+        if limit is not None:
+            entry["limit"] = {k: float(limit.get(k)) for k in ("lower", "upper", "effort", "velocity")}
+        dyn = joint.find("dynamics")
+        if dyn is not None:
+            entry["damping"] = float(dyn.get("damping", 0.0))
+        joints[joint.get("name")] = entry
+    params = json.load(open(params_path))
+    dh = params["dh"]["urdf_derived_exact"]
+    out = {
+        "source": "RethinkRobotics/baxter_common@6c4b0f375fe4e356a3b12df26ef7c0d5e58df86e "
+        "baxter_description/urdf/baxter.urdf (BSD-3-Clause), parsed with xml.etree; "
+        "dh from baxter_params.json dh.urdf_derived_exact",
+        "torso_world_pos": [0.0, 0.0, 0.93],
+        "torso_world_pos_note": "choice of this model (baxter_simulator spawns base at z=0.93); not in the URDF",
+        "gravity": [0.0, 0.0, -9.81],
+        "links": links,
+        "joints": joints,
+        "dh": {
+            "columns": dh["columns"],
+            "rows": dh["rows"],
+            "convention": params["dh"]["convention"],
+            "base_in_torso": dh["base_transform_in_torso_frame"],
+        },
+    }
+    with open(out_path, "w") as f:
+        json.dump(out, f, indent=1)
+        f.write("\n")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:4])
