@@ -1,0 +1,143 @@
+"""Metrics of the outer-loop comparison, paper Sec. IV-B (Figs. 13-16): ``admittance.<c>``.
+
+Pure functions, arrays in, numbers out. chi_k = [x_k, x_d,k] is the augmented state (53), f_k the
+interaction force, iota_k = [iota_x, iota_d] the admittance gain of f = iota chi (58).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from admittance_bench.errors import ConfigError
+from admittance_bench.metrics._checks import (
+    MetricsInputError,
+    as_gain_series,
+    as_series,
+    as_time,
+    window_mask,
+)
+
+
+def gain_errors(
+    time: np.ndarray, gain: np.ndarray, gain_lqr: np.ndarray, eval_start_s: float
+) -> dict[str, float]:
+    """Distance of a learned gain iota_c from the LQR gain iota_lqr of the same step (Fig. 16).
+
+    iota_lqr,k is the time-varying recursion's gain, eqs. (25), (27), at the same sample k.
+
+    Args:
+        time: sample times [s] (or sample indices), (K,), strictly increasing.
+        gain: learned admittance gain iota_c, (K, 2) or (K, 1, 2).
+        gain_lqr: LQR gain iota_lqr of the same samples, same shape; nonzero at every sample.
+        eval_start_s: start of the evaluation window, in the unit of ``time``.
+
+    Returns (all dimensionless, over the window [eval_start_s, end]):
+        ``gain_rel_error_mean``: mean of ||iota_c - iota_lqr|| / ||iota_lqr||;
+        ``gain_rel_error_final``: the same at the last sample;
+        ``gain_rel_error_max``: its largest value;
+        ``gain_norm_rel_error_mean``: mean of | ||iota_c|| - ||iota_lqr|| | / ||iota_lqr||;
+        ``gain_norm_rel_error_final``: the same at the last sample.
+    """
+    t = as_time(time)
+    inside = window_mask(t, eval_start_s)
+    g = as_gain_series("gain", gain, len(t))[inside]
+    g_lqr = as_gain_series("gain_lqr", gain_lqr, len(t))[inside]
+    norm_lqr = np.linalg.norm(g_lqr, axis=1)  # (K,)
+    if np.any(norm_lqr == 0.0):
+        raise MetricsInputError(
+            "gain_lqr is zero at some sample: relative gain errors need a nonzero LQR gain"
+        )
+    rel = np.linalg.norm(g - g_lqr, axis=1) / norm_lqr  # (K,)
+    norm_rel = np.abs(np.linalg.norm(g, axis=1) - norm_lqr) / norm_lqr  # (K,)
+    return {
+        "gain_rel_error_mean": float(np.mean(rel)),
+        "gain_rel_error_final": float(rel[-1]),
+        "gain_rel_error_max": float(np.max(rel)),
+        "gain_norm_rel_error_mean": float(np.mean(norm_rel)),
+        "gain_norm_rel_error_final": float(norm_rel[-1]),
+    }
+
+
+def force_metrics(
+    time: np.ndarray, force: np.ndarray, eval_start_s: float | None = None
+) -> dict[str, float]:
+    """Size of the interaction force f [N] (Fig. 15), over the whole episode by default.
+
+    Args:
+        time: sample times [s], (K,).
+        force: interaction force [N], (K,).
+        eval_start_s: start of the window [s]; None (default) takes the whole episode, so that
+            ``force_peak_abs_N`` includes the initial contact transient.
+
+    Returns:
+        ``force_rms_N``: sqrt(mean(f^2)) [N]; ``force_peak_abs_N``: max |f| [N];
+        ``force_final_abs_N``: |f| at the last sample [N].
+    """
+    t = as_time(time)
+    f = as_series("force", force, len(t))
+    if eval_start_s is not None:
+        f = f[window_mask(t, eval_start_s)]
+    return {
+        "force_rms_N": float(np.sqrt(np.mean(f**2))),
+        "force_peak_abs_N": float(np.max(np.abs(f))),
+        "force_final_abs_N": float(abs(f[-1])),
+    }
+
+
+def quadratic_cost(x: np.ndarray, x_d: np.ndarray, force: np.ndarray, S: float, R: float) -> float:
+    """The cost (57), sum_k chi_k^T S_bar chi_k + f_k^T R f_k, over all K samples.
+
+    With S_bar = [[S, -S], [-S, S]] (53) and chi_k = [x_k, x_d,k], chi^T S_bar chi = S (x - x_d)^2,
+    so the cost is sum_k S (x_k - x_d,k)^2 + R f_k^2.
+
+    Args:
+        x: position along the interaction direction [m], (K,).
+        x_d: desired position [m], (K,).
+        force: interaction force f [N], (K,).
+        S: state weight of (53), S >= 0.
+        R: force weight of (53), R > 0.
+
+    Returns:
+        the cost, in the units of S m^2 + R N^2.
+    """
+    xs = as_series("x", x)
+    xd = as_series("x_d", x_d, len(xs))
+    f = as_series("force", force, len(xs))
+    if not (np.isfinite(S) and S >= 0):
+        raise ConfigError(f"admittance.S = {S!r}: must be a number >= 0")
+    if not (np.isfinite(R) and R > 0):
+        raise ConfigError(f"admittance.R = {R!r}: must be a number > 0")
+    chi = np.stack([xs, xd], axis=1)  # (K, 2)
+    S_bar = np.array([[S, -S], [-S, S]], dtype=float)  # (2, 2)
+    state_cost = np.einsum("ki,ij,kj->k", chi, S_bar, chi)  # (K,)
+    return float(np.sum(state_cost) + R * np.sum(f**2))
+
+
+def admittance_block(
+    time: np.ndarray,
+    x: np.ndarray,
+    x_d: np.ndarray,
+    force: np.ndarray,
+    gain: np.ndarray,
+    S: float,
+    R: float,
+    gain_lqr: np.ndarray | None = None,
+    eval_start_s: float | None = None,
+) -> dict[str, Any]:
+    """The whole ``admittance.<c>`` block of ``metrics.json`` for one outer controller.
+
+    ``gain_final`` is iota at the last sample. Gain errors are included when ``gain_lqr`` is given
+    (the critic's block; ``eval_start_s`` then defaults to time[0]). Forces are over the whole
+    episode and the cost (57) over all samples. Shapes and units as in the functions above.
+    """
+    t = as_time(time)
+    g = as_gain_series("gain", gain, len(t))
+    block: dict[str, Any] = {"gain_final": [float(v) for v in g[-1]]}
+    if gain_lqr is not None:
+        start = float(t[0]) if eval_start_s is None else eval_start_s
+        block |= gain_errors(t, g, gain_lqr, start) | {"eval_start_s": float(start)}
+    block |= force_metrics(t, force)
+    block["cost"] = quadratic_cost(x, x_d, force, S, R)
+    return block
