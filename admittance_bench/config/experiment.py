@@ -1,0 +1,59 @@
+"""Schema of the ``experiment`` group: which parts run, and every choice the paper leaves open."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass
+class TrackingPart:
+    """Sec. IV-A: joint ``joint`` of the right arm tracks q_d = amplitude sin(t / time_scale)."""
+
+    duration_s: float = 20.0
+    eval_start_s: float = 5.0  # the transient before it is excluded from the error metrics
+    joint: str = "right_s1"
+    amplitude_rad: float = 1.0
+    time_scale_s: float = 10.0  # q_d = sin(t / 10) in the paper
+    keyframe: str = "zero"  # the paper's x(0) = 0
+    scene: str = "scene.xml"  # free motion: no contact in Sec. IV-A
+    weights_logged: int = 16  # how many NN weights the recording keeps (Figs. 11-12)
+
+
+@dataclass
+class AdmittancePart:
+    """Sec. IV-B on the exact discrete environment model x_{k+1} = A_e(k) x_k + B_e(k) f_k."""
+
+    duration_s: float = 20.0  # samples = duration_s / env.period_s
+    eval_start_s: float = 5.0
+    x0: float = 0.0  # initial position (normalized units, eq. (76))
+    xd0: float = 1.0  # initial desired position; x_d(k+1) = G x_d(k)
+
+
+@dataclass
+class FullStackPart:
+    """Fig. 1 in MuJoCo: plugin environment, outer loop, CLIK, inner loop."""
+
+    duration_s: float = 10.0
+    eval_start_s: float = 2.0
+    depth_m: float = 0.02  # x_d(0): desired penetration into the surface [m]
+    approach_s: float = 1.0  # time to bring the hand onto the surface before the loop starts
+
+
+@dataclass
+class BenchmarkPart:
+    """Speed of the closed loop against bare mj_step (CONTRACT.md ``benchmark``)."""
+
+    steps: int = 2000
+    repeats: int = 5
+    batch_sizes: list[int] = field(default_factory=lambda: [1, 16, 64])
+
+
+@dataclass
+class ExperimentSchema:
+    name: str = "paper"
+    parts: list[str] = field(default_factory=lambda: ["tracking", "admittance", "full_stack"])
+    tracking: TrackingPart = field(default_factory=TrackingPart)
+    admittance: AdmittancePart = field(default_factory=AdmittancePart)
+    full_stack: FullStackPart = field(default_factory=FullStackPart)
+    benchmark: BenchmarkPart = field(default_factory=BenchmarkPart)
+    record_timings: bool = True  # false: timing keys are null, so metrics.json is bit-identical

@@ -1,0 +1,120 @@
+"""Typed schemas of every config group, registered in Hydra's ConfigStore so typos fail early.
+
+A controller's schema is derived from its constructor: every parameter with a default becomes a
+typed field (so ``outer.forgetting=abc`` or ``outer.forgtting=0.9`` fails while Hydra composes),
+while parameters without a default are what the experiment supplies at run time (the environment
+model, the MuJoCo model, the batch size). One source of truth: the constructor's signature.
+
+Group files (``configs/<group>/<option>.yaml``) start from ``<option>_schema`` in their group.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import inspect
+import typing
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+
+# group -> option -> the class its `_target_` names
+CONTROLLERS: dict[str, dict[str, str]] = {
+    "outer": {},
+    "inner": {},
+    "clik": {},
+}
+
+
+@dataclass
+class AdmittanceCost:
+    """Weights of the cost (53) and the desired-trajectory gain (54)."""
+
+    S: float = 1.0
+    R: float = 1.0
+    G: float = 0.98
+
+
+@dataclass
+class SceneSchema:
+    """The MuJoCo scene: a file of ``baxter_assets`` and the pose it starts from."""
+
+    file: str = "scene_contact.xml"
+    keyframe: str = "home"
+    timestep_s: float = 0.001
+
+
+@dataclass
+class RecorderSchema:
+    """``rerun`` writes ``recording.rrd``; ``off`` writes none."""
+
+    name: str = "rerun"
+    enabled: bool = True
+    robot_rate_hz: float = 50.0
+
+
+_SIMPLE = (int, float, bool, str)
+
+
+def _field_type(annotation: Any, default: Any) -> Any:
+    """The OmegaConf-compatible type of a constructor parameter (Any where it has none)."""
+    if isinstance(annotation, str):
+        annotation = {"int": int, "float": float, "bool": bool, "str": str}.get(annotation, Any)
+    if annotation in _SIMPLE:
+        return annotation
+    origin = typing.get_origin(annotation)
+    if origin in (list, tuple, typing.Sequence) and isinstance(default, list | tuple):
+        args = [a for a in typing.get_args(annotation) if a is not Ellipsis]
+        inner = args[0] if args and args[0] in _SIMPLE else Any
+        return list[inner]  # type: ignore[valid-type]
+    if isinstance(default, bool):
+        return bool
+    if isinstance(default, int | float | str):
+        return type(default)
+    return Any
+
+
+def schema_from_target(target: str, name: str) -> type:
+    """A dataclass with ``_target_``, ``name`` and one typed field per defaulted parameter."""
+    module, _, attr = target.rpartition(".")
+    cls = getattr(importlib.import_module(module), attr)
+    hints = typing.get_type_hints(cls.__init__) if hasattr(cls, "__init__") else {}
+    fields: list[tuple[str, Any, Any]] = [
+        ("_target_", str, field(default=target)),
+        ("name", str, field(default=name)),
+    ]
+    for param in inspect.signature(cls).parameters.values():
+        if param.default is inspect.Parameter.empty or param.kind in (
+            param.VAR_POSITIONAL,
+            param.VAR_KEYWORD,
+        ):
+            continue
+        default = param.default
+        if isinstance(default, tuple):
+            default = list(default)
+        ftype = _field_type(hints.get(param.name, param.annotation), default)
+        if isinstance(default, list):
+            fields.append((param.name, ftype, field(default_factory=lambda d=default: list(d))))
+        elif default is None or isinstance(default, _SIMPLE):
+            ftype = ftype if default is not None else Any
+            fields.append((param.name, ftype, field(default=default)))
+        else:
+            fields.append((param.name, Any, field(default=None)))
+    return dataclasses.make_dataclass(f"{attr}Schema", fields)
+
+
+def register_schemas() -> None:
+    """Store every schema in Hydra's ConfigStore (idempotent)."""
+    from admittance_bench.config.experiment import ExperimentSchema
+    from admittance_bench.config.environment import EnvSchema
+
+    cs = ConfigStore.instance()
+    cs.store(name="admittance_schema", node=AdmittanceCost)
+    cs.store(group="scene", name="scene_schema", node=SceneSchema)
+    cs.store(group="recorder", name="recorder_schema", node=RecorderSchema)
+    cs.store(group="experiment", name="experiment_schema", node=ExperimentSchema)
+    cs.store(group="env", name="env_schema", node=EnvSchema)
+    for group, options in CONTROLLERS.items():
+        for option, target in options.items():
+            cs.store(group=group, name=f"{option}_schema", node=schema_from_target(target, option))

@@ -1,0 +1,27 @@
+# admittance-bench: one run of one experiment. `admittance-bench` with no arguments runs
+# experiment=paper. Every key is typed by a schema (admittance_bench/config/) and range-checked
+# before anything runs (admittance_bench/config/validate.py).
+defaults:
+  - admittance_schema
+  - scene: contact
+  - env: paper
+  - outer: critic                      # the proposed admittance adaptation
+  - outer@baseline_outer: lqr          # what it is compared against
+  - clik: transpose
+  - inner: prbfnn                      # the proposed torque loop
+  - inner@baseline_inner: rbfnn        # what it is compared against
+  - recorder: rerun
+  - experiment: paper
+  - _self_
+
+seed: 0
+
+# cost (53) and desired trajectory (54): S = R = 1, G = 0.98 as in the paper
+admittance:
+  S: 1.0
+  R: 1.0
+  G: 0.98
+
+hydra:
+  job:
+    chdir: false

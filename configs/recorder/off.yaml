@@ -1,0 +1,5 @@
+defaults:
+  - recorder_schema
+  - _self_
+name: "off"
+enabled: false

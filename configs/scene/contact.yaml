@@ -1,0 +1,7 @@
+# The Baxter with the compliant environment (contact plugin) in front of its right hand.
+defaults:
+  - scene_schema
+  - _self_
+file: scene_contact.xml
+keyframe: home
+timestep_s: 0.001

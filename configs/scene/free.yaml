@@ -1,0 +1,7 @@
+# The Baxter alone, no environment.
+defaults:
+  - scene_schema
+  - _self_
+file: scene.xml
+keyframe: home
+timestep_s: 0.001
