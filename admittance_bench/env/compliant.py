@@ -1,0 +1,189 @@
+"""Pure numpy reference of the compliant environment simulated by the native plugin.
+
+The same law as ``admittance_bench/plugin/compliant_env.c`` (see ``admittance_bench/plugin/README.md``),
+configured from the same MJCF ``<config>`` values:
+
+- penetration ``delta = n . (p_surface - p_site)`` [m] (> 0 inside), with n the surface's outward
+  normal; the interaction direction is ``u = -n`` (into the environment);
+- unilateral Kelvin-Voigt force on the hand along u [N]:
+  ``f = -(K(t) delta + C(t) d(delta)/dt)`` for ``delta > 0``, else 0, and with ``clamp`` (default)
+  ``f <= 0`` (the environment never pulls);
+- discrete-time model (paper eq. (4)) from explicit Euler of ``C x' + K x = -f`` at period T with
+  x = delta: ``x_{k+1} = A_e(k) x_k + B_e(k) f_k``, ``A_e = 1 - T K / C``, ``B_e = -T / C``, with K and C
+  taken at the sample instant t = kT.
+
+Every function broadcasts over numpy arrays: times/sample indices of any shape against profile
+parameters of shape (B,) give a batch of environments. The LQR baseline reads ``discrete``; the
+learning controller never does.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from admittance_bench.env.profiles import (
+    PROFILES,
+    CompliantProfile,
+    ConstantProfile,
+    PaperProfile,
+    PiecewiseProfile,
+    SinusoidProfile,
+    paper_c,
+    sample_index,
+)
+from admittance_bench.errors import ConfigError
+
+CONFIG_KEYS = (
+    "site", "surface", "profile", "clamp",
+    "stiffness", "damping",
+    "stiffness_amplitude", "stiffness_frequency", "stiffness_phase",
+    "damping_amplitude", "damping_frequency", "damping_phase",
+    "times", "stiffness_values", "damping_values",
+    "scale", "period", "rate",
+)  # fmt: skip
+"""The plugin's config attributes, in the order of ``kAttributes`` in compliant_env.c."""
+
+_USED_BY = {
+    "constant": {"stiffness", "damping"},
+    "sinusoid": {"stiffness", "damping", "stiffness_amplitude", "stiffness_frequency",
+                 "stiffness_phase", "damping_amplitude", "damping_frequency", "damping_phase"},
+    "piecewise": {"times", "stiffness_values", "damping_values"},
+    "paper": {"scale", "period", "rate"},
+}
+_COMMON = {"site", "surface", "profile", "clamp"}
+
+F = NDArray[np.float64]
+
+
+def paper_eq76(k: ArrayLike) -> tuple[F, F]:
+    """Eq. (76) as printed: ``A_e(k) = 0.99 - 0.01/c(k)``, ``B_e(k) = -0.01/c(k)``, same shape as k."""
+    c = paper_c(k)
+    return 0.99 - 0.01 / c, -0.01 / c
+
+
+@dataclass(frozen=True)
+class EnvironmentModel:
+    """The compliant environment: a K(t), C(t) profile, the contact law and its discrete model."""
+
+    profile: CompliantProfile
+    clamp: bool = True
+    site: str | None = None  # robot site touching the surface (MJCF config, informative here)
+    surface: str | None = None  # site on the environment: point of the surface, z = outward normal
+
+    def stiffness(self, t: ArrayLike) -> F:
+        """K(t) [N/m], broadcast over t and the profile's parameters."""
+        return self.profile.coefficients(t)[0]
+
+    def damping(self, t: ArrayLike) -> F:
+        """C(t) [N s/m], broadcast over t and the profile's parameters."""
+        return self.profile.coefficients(t)[1]
+
+    def force(self, delta: ArrayLike, delta_dot: ArrayLike, t: ArrayLike) -> F:
+        """Force on the hand along the interaction direction u = -n [N] (negative pushes back).
+
+        delta [m] penetration (> 0 inside), delta_dot [m/s] its rate, t [s]; all broadcast.
+        """
+        delta = np.asarray(delta, dtype=float)
+        delta_dot = np.asarray(delta_dot, dtype=float)
+        K, C = self.profile.coefficients(t)
+        f = -(K * delta + C * delta_dot)
+        if self.clamp:
+            f = np.minimum(f, 0.0)
+        return np.where(delta > 0, f, 0.0)
+
+    def discrete(self, k: ArrayLike, period: ArrayLike) -> tuple[F, F]:
+        """True ``(A_e(k), B_e(k))`` of eq. (4) seen by an outer loop sampling at ``period`` T [s].
+
+        K and C are taken at t = kT (held over the sample interval); ``A_e = 1 - T K/C``,
+        ``B_e = -T/C`` [m/N]. Shapes broadcast between k, period and the profile's parameters.
+        Raises ConfigError where C(kT) = 0 (a pure spring has no first-order discrete model).
+        """
+        k = np.asarray(k, dtype=float)
+        T = np.asarray(period, dtype=float)
+        if np.any(T <= 0):
+            raise ConfigError(f"period = {period!r} is out of range; allowed: > 0 [s]")
+        K, C = self.profile.coefficients(k * T)
+        if np.any(C <= 0):
+            raise ConfigError("damping C(kT) = 0 at some sample: the first-order model of eq. (4) "
+                              "needs C > 0; allowed: a profile with positive damping")
+        return 1.0 - T * K / C, -T / C
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, object]) -> EnvironmentModel:
+        """Build from the plugin's MJCF config (key -> value strings or numbers), as the C side does.
+
+        Raises ConfigError with the same one-line messages as the plugin's init.
+        """
+        config = {k: v for k, v in config.items() if v is not None and str(v).strip() != ""}
+        for key in config:
+            if key not in CONFIG_KEYS:
+                raise ConfigError(f"config {key!r} is unknown; allowed: {', '.join(CONFIG_KEYS)}")
+        for key in ("site", "surface"):
+            if key not in config:
+                raise ConfigError(f"config '{key}' is missing; allowed: the name of a site")
+        allowed = ", ".join(PROFILES)
+        if "profile" not in config:
+            raise ConfigError(f"config 'profile' is missing; allowed: {allowed}")
+        name = str(config["profile"])
+        if name not in PROFILES:
+            raise ConfigError(f"config 'profile' = '{name}' is unknown; allowed: {allowed}")
+        for key in config:
+            if key not in _COMMON and key not in _USED_BY[name]:
+                raise ConfigError(f"config '{key}' is not used by profile '{name}'; remove it or "
+                                  "change the profile")
+        clamp = str(config.get("clamp", "true"))
+        if clamp not in ("true", "false"):
+            raise ConfigError(f"config 'clamp' = '{clamp}' is not a boolean; allowed: true, false")
+        params = {k: _parse_value(k, v) for k, v in config.items() if k in _USED_BY[name]}
+        profile = PROFILES[name](**params)
+        return cls(profile, clamp == "true", str(config["site"]), str(config["surface"]))
+
+    @classmethod
+    def from_mujoco(cls, model: object, instance: int = 0) -> EnvironmentModel:
+        """Build from plugin instance ``instance`` of a compiled ``mujoco.MjModel``."""
+        return cls.from_config(model_config(model, instance))
+
+
+def model_config(model: object, instance: int = 0) -> dict[str, str]:
+    """The config attributes of a plugin instance of a compiled MjModel (unset ones omitted)."""
+    nplugin = int(model.nplugin)  # type: ignore[attr-defined]
+    if not 0 <= instance < nplugin:
+        raise ConfigError(f"plugin instance = {instance} is out of range; allowed: 0..{nplugin - 1}")
+    raw = bytes(model.plugin_attr)  # type: ignore[attr-defined]
+    start = int(model.plugin_attradr[instance])  # type: ignore[attr-defined]
+    values = raw[start:].split(b"\x00")[: len(CONFIG_KEYS)]
+    return {k: v.decode() for k, v in zip(CONFIG_KEYS, values, strict=True) if v}
+
+
+_LISTS = {"times", "stiffness_values", "damping_values"}
+
+
+def _parse_value(key: str, value: object) -> float | tuple[float, ...]:
+    if key in _LISTS:
+        items = value if isinstance(value, list | tuple | np.ndarray) else (
+            str(value).replace(",", " ").split())
+        try:
+            out = tuple(float(x) for x in items)
+        except ValueError:
+            out = ()
+        if not out or not all(np.isfinite(out)):
+            raise ConfigError(f"config '{key}' = '{value}' is not a list of numbers; allowed: a "
+                              "space-separated list of finite numbers")
+        return out
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        number = float("nan")
+    if not np.isfinite(number):
+        raise ConfigError(f"config '{key}' = '{value}' is not a number; allowed: a finite number")
+    return number
+
+
+__all__ = [
+    "CONFIG_KEYS", "CompliantProfile", "ConstantProfile", "EnvironmentModel", "PaperProfile",
+    "PiecewiseProfile", "SinusoidProfile", "model_config", "paper_c", "paper_eq76", "sample_index",
+]  # fmt: skip
