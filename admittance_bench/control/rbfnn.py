@@ -1,0 +1,215 @@
+"""Adaptive RBFNN torque control on a fixed lattice: paper eqs. (61)–(63), (7)–(8).
+
+Law (61)–(62), with one network for the whole F (Sec. IV-A):
+
+    e_p = q_r − q,   α = q̇_r + K_p e_p,   e_v = ė_p + K_p e_p = α − q̇,   α̇ = q̈_r + K_p ė_p
+    τ = F̂ + K_v e_v − τ_e,   F̂ = Ŵᵀ S(Z),   Z = [q, q̇, α, α̇] of the network's joints
+
+Weight law (63) with σ-modification, explicit Euler over the control step dt:
+
+    Ŵ ← Ŵ + dt · rate · (S(Z) e_vᵀ − ϱ Ŵ),   rate = Γ  (or 1/Γ with ``gain_inverse=True``)
+
+The paper prints Γ⁻¹ in (63) and calls Γ = 0.01 "the learning rate"; both readings are offered.
+τ uses the weights before this step's update. Z has 4 k entries for the k network joints
+(``nn_joints``), ordered [q_j…, q̇_j…, α_j…, α̇_j…]; the network outputs all n joints, so the held
+joints' gravity is learned too. Gaussian nodes (8) live in normalized coordinates
+u = (Z − z_low)/(z_high − z_low) on a lattice of ``nodes_per_dim`` points per axis of [0, 1]^L
+(4 per axis for one joint: 4⁴ = 256 nodes, as in the paper); the width σ defaults to the lattice
+spacing. State, batched over B runs: Ŵ (B, N, n).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from admittance_bench.control import rbf
+from admittance_bench.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class PaperGains:
+    """Sec. IV-A values (Baxter's 7 arm joints, s0 s1 e0 e1 w0 w1 w2)."""
+
+    kp: np.ndarray = field(default_factory=lambda: np.array([40.0, 30, 25, 30, 20, 6, 7]))
+    kv: np.ndarray = field(default_factory=lambda: np.array([2.0, 3, 2, 2, 1.8, 1.5, 0.8]))
+    learning_rate: float = 0.01  # Γ
+    sigma_modification: float = 0.015  # ϱ
+    initial_weight: float = 0.0  # Ŵ_0
+    nodes_initial: int = 256
+    prune_threshold: float = 0.1  # π of (75)
+
+
+def paper_gains() -> PaperGains:
+    """The gains and NN settings of the paper's tracking experiment (Sec. IV-A)."""
+    return PaperGains()
+
+
+def positive_vector(
+    name: str, value: Sequence[float] | np.ndarray, n: int | None = None
+) -> np.ndarray:
+    """A (n,) array of positive gains, or ConfigError naming ``name``."""
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.ndim != 1 or (n is not None and arr.shape != (n,)) or not np.all(arr > 0):
+        want = f"({n},)" if n is not None else "(n,)"
+        raise ConfigError(
+            f"{name}={np.asarray(value).tolist()} not allowed; expected {want} values > 0"
+        )
+    return arr
+
+
+def tracking_errors(
+    q: np.ndarray,
+    dq: np.ndarray,
+    q_r: np.ndarray,
+    dq_r: np.ndarray,
+    ddq_r: np.ndarray,
+    kp: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Eq. (61): (e_p, ė_p, α, α̇, e_v), each (B, n); kp (n,) is diag K_p [1/s]."""
+    e_p = q_r - q
+    de_p = dq_r - dq
+    alpha = dq_r + kp * e_p
+    dalpha = ddq_r + kp * de_p
+    e_v = de_p + kp * e_p
+    return e_p, de_p, alpha, dalpha, e_v
+
+
+class RbfnnController:
+    """Conventional adaptive RBFNN controller (fixed lattice); an ``InnerController``."""
+
+    def __init__(
+        self,
+        kp: Sequence[float],
+        kv: Sequence[float],
+        z_low: Sequence[float],
+        z_high: Sequence[float],
+        nodes_per_dim: int | Sequence[int] = 4,
+        nn_joints: Sequence[int] | None = None,
+        width: float | None = None,
+        learning_rate: float = 0.01,
+        gain_inverse: bool = False,
+        sigma_modification: float = 0.015,
+        initial_weight: float = 0.0,
+    ) -> None:
+        """kp (n,) [1/s], kv (n,) [N m s/rad]; z_low/z_high (4 k,) the lattice box in Z units;
+        ``nn_joints`` indices (k,) of the joints whose [q, q̇, α, α̇] feed the network (all by
+        default); ``width`` σ in normalized units (default: lattice spacing)."""
+        self.kp = positive_vector("inner.kp", kp)
+        self.n = self.kp.size
+        self.kv = positive_vector("inner.kv", kv, self.n)
+        idx = np.arange(self.n) if nn_joints is None else np.asarray(nn_joints, dtype=int)
+        if idx.ndim != 1 or idx.size == 0 or np.any(idx < 0) or np.any(idx >= self.n):
+            raise ConfigError(
+                f"inner.nn_joints={np.asarray(nn_joints).tolist()}: need indices in [0, {self.n})"
+            )
+        if np.unique(idx).size != idx.size:
+            raise ConfigError(f"inner.nn_joints={idx.tolist()}: indices must be unique")
+        self.nn_joints = idx
+        self.input_dim = 4 * idx.size
+        self.z_low, self.z_high = rbf.check_bounds(z_low, z_high, self.input_dim)
+        self.lattice = rbf.lattice(nodes_per_dim, self.input_dim)  # (N0, L)
+        self.nodes_initial = self.lattice.shape[0]
+        spacing = rbf.lattice_spacing(nodes_per_dim, self.input_dim)
+        self.width = spacing if width is None else float(width)
+        if not self.width > 0:
+            raise ConfigError(f"inner.width={width!r} not allowed; expected > 0")
+        if not learning_rate > 0:
+            raise ConfigError(f"inner.learning_rate={learning_rate!r} not allowed; expected > 0")
+        if not sigma_modification >= 0:
+            raise ConfigError(f"inner.sigma_modification={sigma_modification!r}: expected >= 0")
+        self.learning_rate = float(learning_rate)
+        self.gain_inverse = bool(gain_inverse)
+        self.rate = 1.0 / self.learning_rate if self.gain_inverse else self.learning_rate
+        self.sigma_modification = float(sigma_modification)
+        self.initial_weight = float(initial_weight)
+        self.reset(1, 0)
+
+    # --- state -------------------------------------------------------------------------------
+    def capacity(self) -> int:
+        """Number of node slots N_max (the lattice size for the fixed network)."""
+        return self.nodes_initial
+
+    def reset(self, n_runs: int, seed: int | np.random.SeedSequence = 0) -> None:
+        """Start B = n_runs runs from Ŵ = Ŵ_0 on the lattice (deterministic: ``seed`` unused)."""
+        if int(n_runs) != n_runs or n_runs < 1:
+            raise ConfigError(f"n_runs={n_runs!r} not allowed; expected an integer >= 1")
+        b, cap = int(n_runs), self.capacity()
+        self.centres = np.zeros((b, cap, self.input_dim))  # (B, N_max, L) normalized
+        self.centres[:, : self.nodes_initial] = self.lattice
+        self.widths = np.full((b, cap), self.width)  # (B, N_max)
+        self.active = np.zeros((b, cap), dtype=bool)  # (B, N_max)
+        self.active[:, : self.nodes_initial] = True
+        self.weights = np.zeros((b, cap, self.n))  # (B, N_max, n)
+        self.weights[self.active] = self.initial_weight
+        self.estimate = np.zeros((b, self.n))  # last F̂ (B, n)
+        self.regressor = np.zeros((b, cap))  # last S(Z) (B, N_max)
+        self.time = 0.0
+
+    @property
+    def n_runs(self) -> int:
+        return self.weights.shape[0]
+
+    def node_count(self) -> np.ndarray:
+        """Active nodes per run (B,) int."""
+        return self.active.sum(axis=1)
+
+    def centres_z(self) -> np.ndarray:
+        """Node centres in Z units (B, N_max, L); meaningful where ``active``."""
+        return self.z_low + self.centres * (self.z_high - self.z_low)
+
+    # --- the law -----------------------------------------------------------------------------
+    def network_input(
+        self, q: np.ndarray, dq: np.ndarray, alpha: np.ndarray, dalpha: np.ndarray
+    ) -> np.ndarray:
+        """Z = [q, q̇, α, α̇] of the network joints (B, 4 k)."""
+        j = self.nn_joints
+        return np.concatenate([q[:, j], dq[:, j], alpha[:, j], dalpha[:, j]], axis=1)
+
+    def network_step(self, z: np.ndarray, e_v: np.ndarray, dt: float) -> np.ndarray:
+        """F̂ = Ŵᵀ S(Z) (B, n) with the current weights, then one Euler step of (63) over dt [s]."""
+        u = rbf.normalize(z, self.z_low, self.z_high)
+        s = rbf.activations(u, self.centres, self.widths, self.active)  # (B, N_max)
+        f_hat = np.einsum("bi,bij->bj", s, self.weights)
+        grad = s[:, :, None] * e_v[:, None, :] - self.sigma_modification * self.weights
+        self.weights += (dt * self.rate) * grad
+        self.estimate, self.regressor = f_hat, s
+        self.time += dt
+        self._after_update(u, s, dt)
+        return f_hat
+
+    def _after_update(self, u: np.ndarray, s: np.ndarray, dt: float) -> None:
+        """Structure adaptation hook (PRBFNN); the fixed lattice does nothing."""
+
+    def torque(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        q_r: np.ndarray,
+        dq_r: np.ndarray,
+        ddq_r: np.ndarray,
+        tau_e: np.ndarray,
+        dt: float,
+    ) -> np.ndarray:
+        """τ = F̂ + K_v e_v − τ_e (62) [N m] (B, n); then the weights learn over dt [s] (63)."""
+        if not dt > 0:
+            raise ConfigError(f"inner dt={dt!r} not allowed; expected > 0 [s]")
+        if np.shape(q) != (self.n_runs, self.n):
+            raise ConfigError(f"inner q: shape {np.shape(q)}; expected ({self.n_runs}, {self.n})")
+        _, _, alpha, dalpha, e_v = tracking_errors(q, dq, q_r, dq_r, ddq_r, self.kp)
+        f_hat = self.network_step(self.network_input(q, dq, alpha, dalpha), e_v, dt)
+        return f_hat + self.kv * e_v - tau_e
+
+    def diagnostics(self) -> dict[str, Any]:
+        """Per-run values are (B,) arrays."""
+        count = self.node_count()
+        return {
+            "nodes_initial": self.nodes_initial,
+            "nodes_final": count,
+            "nodes_added": np.zeros(self.n_runs, dtype=int),
+            "nodes_pruned": np.zeros(self.n_runs, dtype=int),
+            "weight_norm": np.sqrt(np.einsum("bij,bij->b", self.weights, self.weights)),
+        }

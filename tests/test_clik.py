@@ -1,0 +1,156 @@
+"""CLIK (eq. (60)): convergence to reachable targets, Jacobian vs finite differences, batching."""
+
+import mujoco
+import numpy as np
+import pytest
+from arm7_mjcf import ARM_JOINTS, arm7_model
+
+from admittance_bench.control.clik import Clik
+from admittance_bench.errors import ConfigError
+
+
+def _baxter_model() -> mujoco.MjModel | None:
+    try:
+        from admittance_bench.assets import assets_dir
+
+        return mujoco.MjModel.from_xml_path(str(assets_dir() / "baxter.xml"))
+    except Exception:  # the Baxter model lands later; the small arm covers the same checks
+        return None
+
+
+MODELS = [pytest.param(arm7_model, id="arm7")]
+if _baxter_model() is not None:
+    MODELS.append(pytest.param(_baxter_model, id="baxter"))
+
+
+def _targets(clik: Clik, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
+    lo, hi = clik.joints.lower, clik.joints.upper
+    q_target = lo + (hi - lo) * rng.uniform(0.15, 0.85, (n, clik.joints.n))
+    clik.reset(q_target)
+    return q_target, clik.forward_kinematics(q_target)[0]
+
+
+@pytest.mark.parametrize("make_model", MODELS)
+@pytest.mark.parametrize(("method", "gain"), [("transpose", 100.0), ("dls", 50.0)])
+def test_converges_to_reachable_targets(make_model, method, gain):
+    clik = Clik(make_model(), ARM_JOINTS, gain=gain, method=method, damping=0.01)
+    _, x_target = _targets(clik, np.random.default_rng(1), 8)
+    mid = (clik.joints.lower + clik.joints.upper) / 2
+    clik.reset(np.tile(mid, (8, 1)))
+    for _ in range(20000):
+        q_r, _, _ = clik.step(x_target, 0.002)
+        err = np.linalg.norm(clik.forward_kinematics(q_r)[0] - x_target, axis=1)
+        if err.max() < 1e-4:
+            break
+    assert err.max() < 1e-4
+    assert np.all(q_r >= clik.joints.lower) and np.all(q_r <= clik.joints.upper)
+
+
+@pytest.mark.parametrize("make_model", MODELS)
+def test_jacobian_matches_finite_differences(make_model):
+    clik = Clik(make_model(), ARM_JOINTS, orientation=True)
+    q, _ = _targets(clik, np.random.default_rng(2), 3)
+    jac = clik.jacobian(q)  # (B, 6, n)
+    h = 1e-6
+    pos0, quat0 = clik.forward_kinematics(q)
+    for j in range(clik.joints.n):
+        dq = np.zeros_like(q)
+        dq[:, j] = h
+        pos_p, quat_p = clik.forward_kinematics(q + dq)
+        pos_m, _ = clik.forward_kinematics(q - dq)
+        np.testing.assert_allclose(jac[:, :3, j], (pos_p - pos_m) / (2 * h), atol=1e-7)
+        # angular: world-frame rotation vector from quat0 to quat_p, per unit angle
+        for b in range(3):
+            local = np.empty(3)
+            mujoco.mju_subQuat(local, quat_p[b], quat0[b])
+            mat = np.empty(9)
+            mujoco.mju_quat2Mat(mat, quat0[b])
+            np.testing.assert_allclose(jac[b, 3:, j], mat.reshape(3, 3) @ local / h, atol=1e-5)
+
+
+def test_orientation_task_converges():
+    clik = Clik(arm7_model(), ARM_JOINTS, gain=20.0, method="dls", damping=0.01, orientation=True)
+    _, _ = _targets(clik, np.random.default_rng(3), 4)
+    q_target = clik.q_r.copy()
+    x_target, quat_target = clik.forward_kinematics(q_target)
+    clik.reset(q_target + 0.2)
+    for _ in range(3000):
+        q_r, _, _ = clik.step(x_target, 0.002, quat_r=quat_target)
+    pos, quat = clik.forward_kinematics(q_r)
+    assert np.linalg.norm(pos - x_target, axis=1).max() < 1e-4
+    assert np.min(np.abs(np.sum(quat * quat_target, axis=1))) > 1 - 1e-8
+
+
+def test_rate_is_eq_60_and_derivatives_are_consistent():
+    clik = Clik(arm7_model(), ARM_JOINTS, gain=3.0, clip_to_limits=False)
+    q0 = np.full((2, 7), 0.3)
+    clik.reset(q0)
+    x_r = clik.forward_kinematics(q0)[0] + np.array([0.05, -0.02, 0.03])
+    jac = clik.jacobian(q0)
+    err = x_r - clik.forward_kinematics(q0)[0]
+    q1, dq1, ddq1 = clik.step(x_r, 0.01)
+    np.testing.assert_allclose(dq1, 3.0 * np.einsum("bmn,bm->bn", jac, err), rtol=1e-12, atol=1e-13)
+    np.testing.assert_allclose(q1, q0 + 0.01 * dq1, rtol=1e-12, atol=1e-15)
+    assert np.all(ddq1 == 0)
+    _, dq2, ddq2 = clik.step(x_r, 0.01)
+    np.testing.assert_allclose(ddq2, (dq2 - dq1) / 0.01, rtol=1e-12, atol=1e-11)
+
+
+def test_limits_clip_and_other_joints_held():
+    model = arm7_model()
+    clik = Clik(model, ARM_JOINTS, gain=50.0)
+    hold = model.qpos0.copy()
+    hold[0] = 0.7  # head_pan, not an active joint
+    q0 = np.maximum(clik.joints.upper - 1e-3, -3.0)[None, :]  # just inside the upper limits
+    clik.reset(q0, hold=hold)
+    x_r = clik.forward_kinematics(q0)[0] + np.array([[0.3, -0.3, 0.3]])
+    err, jac = clik._task(q0, x_r, None)
+    unclipped = q0 + 0.01 * clik.rate(err, jac, None)
+    q_r, dq_r, _ = clik.step(x_r, 0.01)
+    assert np.any(unclipped > clik.joints.upper)  # the step does push joints past their ranges
+    np.testing.assert_array_equal(q_r, np.clip(unclipped, clik.joints.lower, clik.joints.upper))
+    np.testing.assert_allclose(dq_r, (q_r - q0) / 0.01, rtol=1e-12)
+    assert clik._data[0].qpos[0] == 0.7
+    mujoco.mj_kinematics(clik.model, clik._data[0])  # held joint really held in the kinematics
+    assert np.isclose(clik._data[0].xquat[1][3], np.sin(0.35))
+
+
+def test_batched_equals_single_runs():
+    model = arm7_model()
+    rng = np.random.default_rng(4)
+    q0 = rng.uniform(-0.5, 0.5, (3, 7))
+    x_r = rng.uniform(-0.1, 0.1, (3, 3)) + np.array([0.6, 0.0, 0.8])
+    for method in ("transpose", "dls"):
+        batched = Clik(model, ARM_JOINTS, method=method)
+        batched.reset(q0)
+        out_b = [batched.step(x_r, 0.005) for _ in range(20)][-1]
+        for b in range(3):
+            single = Clik(model, ARM_JOINTS, method=method)
+            single.reset(q0[b : b + 1])
+            out_s = [single.step(x_r[b : b + 1], 0.005) for _ in range(20)][-1]
+            for a, s in zip(out_b, out_s, strict=True):
+                np.testing.assert_allclose(a[b : b + 1], s, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"method": "pinv"}, "clik.method='pinv'"),
+        ({"site": "nope"}, "clik.site='nope'"),
+        ({"gain": -1.0}, "clik.gain=-1.0"),
+        ({"joints": ("right_s0", "elbow")}, "'elbow' is not a joint"),
+    ],
+)
+def test_bad_configuration_raises(kwargs, match):
+    args = {"joints": ARM_JOINTS, **kwargs}
+    with pytest.raises(ConfigError, match=match):
+        Clik(arm7_model(), **args)
+
+
+def test_bad_step_input_raises():
+    clik = Clik(arm7_model(), ARM_JOINTS)
+    clik.reset(np.zeros((2, 7)))
+    with pytest.raises(ConfigError, match="clik x_r: shape"):
+        clik.step(np.zeros((1, 3)), 0.01)
+    with pytest.raises(ConfigError, match="only allowed with method='dls'"):
+        clik.step(np.zeros((2, 3)), 0.01, dx_r=np.zeros((2, 3)))
