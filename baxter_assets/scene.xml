@@ -20,6 +20,6 @@
     <light pos="0 0 3.5" dir="0 0 -1" directional="true"/>
     <light pos="2 -1 3" dir="-0.5 0.3 -1" diffuse="0.4 0.4 0.4"/>
     <geom name="floor" size="0 0 0.05" type="plane" material="groundplane"/>
-    <camera name="front" pos="2.3 -1.5 1.7" xyaxes="0.55 0.835 0 -0.3 0.2 0.93" fovy="45"/>
+    <camera name="front" pos="2.4 -1.9 1.8" xyaxes="0.661 0.750 0 -0.241 0.212 0.947" fovy="45"/>
   </worldbody>
 </mujoco>

@@ -1,10 +1,13 @@
-"""Write tests/data/baxter_urdf_reference.json from the raw baxter.urdf (development tool, not used at run time).
+"""Write tests/data/baxter_urdf_reference.json from the raw baxter.urdf (a development tool).
 
 The reference is parsed straight from the URDF XML with xml.etree, independently of
 baxter_params.json (which the MJCF generator reads), so the tests compare two separate
 readings of the same source.
 
-Usage: python baxter_assets/tools/extract_reference.py /path/to/baxter.urdf /path/to/baxter_params.json OUT.json
+Usage:
+
+    python baxter_assets/tools/extract_reference.py baxter.urdf baxter_params.json OUT.json
+
 (baxter_params.json is read only for the DH table, a second, independent kinematic description.)
 """
 
@@ -42,7 +45,9 @@ def main(urdf_path: str, params_path: str, out_path: str) -> None:
             "mass": float(inertial.find("mass").get("value")),
             "com": o["xyz"],
             "inertial_rpy": o["rpy"],
-            "inertia": {k: float(inertia.get(k)) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")},
+            "inertia": {
+                k: float(inertia.get(k)) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+            },
         }
     joints = {}
     for joint in root.findall("joint"):
@@ -59,7 +64,9 @@ def main(urdf_path: str, params_path: str, out_path: str) -> None:
             entry["axis"] = _floats(axis.get("xyz"), 3)
         limit = joint.find("limit")
         if limit is not None:
-            entry["limit"] = {k: float(limit.get(k)) for k in ("lower", "upper", "effort", "velocity")}
+            entry["limit"] = {
+                k: float(limit.get(k)) for k in ("lower", "upper", "effort", "velocity")
+            }
         dyn = joint.find("dynamics")
         if dyn is not None:
             entry["damping"] = float(dyn.get("damping", 0.0))
@@ -71,7 +78,8 @@ def main(urdf_path: str, params_path: str, out_path: str) -> None:
         "baxter_description/urdf/baxter.urdf (BSD-3-Clause), parsed with xml.etree; "
         "dh from baxter_params.json dh.urdf_derived_exact",
         "torso_world_pos": [0.0, 0.0, 0.93],
-        "torso_world_pos_note": "choice of this model (baxter_simulator spawns base at z=0.93); not in the URDF",
+        "torso_world_pos_note": "choice of this model, not in the URDF "
+        "(baxter_simulator spawns the base at z = 0.93 m)",
         "gravity": [0.0, 0.0, -9.81],
         "links": links,
         "joints": joints,

@@ -1,7 +1,9 @@
-"""Generate baxter_assets/baxter.xml from baxter_params.json (development tool, not used at run time).
+"""Generate baxter_assets/baxter.xml from baxter_params.json (a development tool, not run time).
 
 The committed baxter.xml is the artifact; this script documents how it was derived and lets it be
-regenerated: python baxter_assets/tools/generate.py /path/to/baxter_params.json > baxter_assets/baxter.xml
+regenerated:
+
+    python baxter_assets/tools/generate.py PATH/TO/baxter_params.json > baxter_assets/baxter.xml
 """
 
 import json
@@ -9,16 +11,20 @@ import sys
 
 import numpy as np
 
-TORSO_Z = 0.93  # [m] height of the URDF 'base'/torso frame above the floor (baxter_simulator spawn height)
-SIDES = ("right", "left")  # right arm first: qpos[0:7] = right_s0..right_w2, qpos[7:14] = left_s0..left_w2
+# [m] height of the URDF 'base' (= torso) frame above the floor: baxter_simulator's spawn height.
+TORSO_Z = 0.93
+SIDES = (
+    "right",
+    "left",
+)  # right arm first: qpos[0:7] = right_s0..right_w2, qpos[7:14] = left_s0..left_w2
 ARM_JOINTS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
 
-# Keyframe 'home' (right arm: hand in front of the chest, flange facing world +x; left arm: out of the way).
+# Keyframe 'home': right hand before the chest, flange facing world +x; left arm out of the way.
 HOME = {
-    # least-squares IK (rounded to 1e-4 rad): right_hand at world (0.80, -0.30, 1.15), flange normal (hand z) = +x,
-    # hand x = -z.
+    # Least-squares IK, rounded to 1e-4 rad: right_hand at world (0.80, -0.30, 1.15) [m],
+    # flange normal (hand z) = world +x, hand x = world -z.
     "right": [0.5448, -0.6695, 0.1979, 1.9185, -0.1228, -1.2237, -0.1139],
-    # Rethink's 'neutral' arm pose (baxter_interface move_to_neutral): hand lower, nearer and pointing down.
+    # Rethink's 'neutral' arm pose (baxter_interface Limb.move_to_neutral): hand pointing down.
     "left": [0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0],
 }
 
@@ -37,12 +43,14 @@ def rpy_quat(rpy: list[float]) -> np.ndarray:
 def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     w1, x1, y1, z1 = a
     w2, x2, y2, z2 = b
-    return np.array([
-        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-    ])
+    return np.array(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ]
+    )
 
 
 def fmt(values) -> str:
@@ -76,9 +84,22 @@ class Writer:
         assert all(a == 0 for a in inn["origin_rpy"]), link
         i = inn["inertia"]
         full = [i["ixx"], i["iyy"], i["izz"], i["ixy"], i["ixz"], i["iyz"]]
-        self.w(f'<inertial pos="{fmt(inn["origin_xyz"])}" mass="{fmt([inn["mass"]])}" fullinertia="{fmt(full)}"/>')
+        self.w(
+            f'<inertial pos="{fmt(inn["origin_xyz"])}" mass="{fmt([inn["mass"]])}"'
+            f' fullinertia="{fmt(full)}"/>'
+        )
 
-    def urdf_geoms(self, link: str, material: str) -> None:
+    def primitive(
+        self, shape: str, size: str, pos: str, material: str, collide: bool = True
+    ) -> None:
+        """A visual geom and (if ``collide``) the same shape as a collision geom."""
+        geom = f'type="{shape}" size="{size}" pos="{pos}"'
+        self.w(f'<geom class="visual" {geom} material="{material}"/>')
+        if collide:
+            self.w(f'<geom class="collision" {geom}/>')
+
+    def urdf_geoms(self, link: str, material: str | None) -> None:
+        """The URDF collision primitives of ``link``; drawn with ``material`` unless it is None."""
         for c in self.p["links"][link].get("collision", []):
             if c["type"] == "cylinder":
                 shape = f'type="cylinder" size="{fmt([c["radius"], c["length"] / 2])}"'
@@ -89,7 +110,8 @@ class Writer:
             else:
                 raise ValueError(f"{link}: collision type {c['type']} not converted")
             pose = pose_attrs(c["origin_xyz"], c["origin_rpy"])
-            self.w(f'<geom class="visual" {shape} {pose} material="{material}"/>')
+            if material is not None:
+                self.w(f'<geom class="visual" {shape} {pose} material="{material}"/>')
             self.w(f'<geom class="collision" {shape} {pose}/>')
 
     def open_body(self, link: str, joint: str | None, extra: str = "") -> None:
@@ -99,8 +121,11 @@ class Writer:
         self.depth += 1
         if j and j["type"] == "revolute":
             lim = j["limit"]
-            self.w(f'<joint name="{joint}" axis="{fmt(j["axis"])}" range="{fmt([lim["lower"], lim["upper"]])}"'
-                   f' damping="{fmt([j["dynamics"]["damping"]])}"/>')
+            self.w(
+                f'<joint name="{joint}" axis="{fmt(j["axis"])}"'
+                f' range="{fmt([lim["lower"], lim["upper"]])}"'
+                f' damping="{fmt([j["dynamics"]["damping"]])}"/>'
+            )
         self.inertial(link)
 
     def close_body(self) -> None:
@@ -109,7 +134,9 @@ class Writer:
 
     def site_from_joint(self, joint: str, name: str, cls: str = "frame") -> None:
         j = self.p["joints"][joint]
-        self.w(f'<site name="{name}" class="{cls}" {pose_attrs(j["origin_xyz"], j["origin_rpy"])}/>')
+        self.w(
+            f'<site name="{name}" class="{cls}" {pose_attrs(j["origin_xyz"], j["origin_rpy"])}/>'
+        )
 
     def arm(self, side: str) -> None:
         s = side
@@ -136,7 +163,9 @@ class Writer:
         self.site_from_joint(f"{s}_hand_camera", f"{s}_hand_camera", "sensor_frame")
         self.site_from_joint(f"{s}_hand_range", f"{s}_hand_range", "sensor_frame")
         self.site_from_joint(f"{s}_hand_accelerometer", f"{s}_hand_accelerometer", "sensor_frame")
-        self.site_from_joint(f"{s}_endpoint", f"{s}_gripper", "sensor_frame")  # gripper_base is identity
+        self.site_from_joint(
+            f"{s}_endpoint", f"{s}_gripper", "sensor_frame"
+        )  # gripper_base is identity
         self.close_body()  # hand
         self.close_body()  # wrist
         self.close_body()  # lower_forearm
@@ -157,8 +186,8 @@ class Writer:
         w = self.w
         w('<mujoco model="rethink_robotics_baxter">')
         self.depth += 1
-        w('<!-- Rethink Robotics Baxter, written from baxter_common/baxter_description/urdf/baxter.urdf (BSD-3-Clause,')
-        w('     see LICENSE and README.md). Generated by tools/generate.py; do not edit by hand. -->')
+        w("<!-- Rethink Robotics Baxter, from baxter_common baxter_description/urdf/baxter.urdf")
+        w("     (BSD-3-Clause, see LICENSE and README.md). Generated by tools/generate.py. -->")
         w('<compiler angle="radian" autolimits="true" balanceinertia="false"/>')
         w('<option integrator="implicitfast"/>')
         w("<default>")
@@ -186,26 +215,27 @@ class Writer:
         w(f'<body name="torso" childclass="baxter" pos="0 0 {TORSO_Z}">')
         self.depth += 1
         self.inertial("torso")
-        # The URDF torso and pedestal collisions are meshes (not copied); these primitives approximate them.
-        w('<geom name="torso_box" class="visual" type="box" size="0.13 0.15 0.34" pos="-0.04 0 0.26" material="baxter_dark"/>')
-        w('<geom class="collision" type="box" size="0.13 0.15 0.34" pos="-0.04 0 0.26"/>')
+        # The URDF torso and pedestal collisions are meshes (not copied): primitives stand in.
+        self.primitive("box", "0.13 0.15 0.34", "-0.04 0 0.26", "baxter_dark")  # torso
+        self.primitive("cylinder", "0.05 0.05", "0.03 0 0.64", "baxter_dark", collide=False)  # neck
         w('<body name="pedestal">')
         self.depth += 1
         self.inertial("pedestal")
-        w('<geom class="visual" type="cylinder" size="0.11 0.375" pos="-0.03 0 -0.455" material="baxter_dark"/>')
-        w('<geom class="collision" type="cylinder" size="0.11 0.375" pos="-0.03 0 -0.455"/>')
-        w(f'<geom class="visual" type="box" size="0.3 0.3 0.05" pos="-0.03 0 {-TORSO_Z + 0.05}" material="baxter_gray"/>')
-        w(f'<geom class="collision" type="box" size="0.3 0.3 0.05" pos="-0.03 0 {-TORSO_Z + 0.05}"/>')
+        self.primitive("cylinder", "0.11 0.375", "-0.03 0 -0.455", "baxter_dark")  # column
+        self.primitive("box", "0.3 0.3 0.05", f"-0.03 0 {fmt([-TORSO_Z + 0.05])}", "baxter_gray")
         self.close_body()
         # head_pan is fixed at 0 here (see README); head and screen keep their URDF inertials.
-        self.open_body("head", None, extra=f' pos="{fmt(self.p["joints"]["head_pan"]["origin_xyz"])}"')
+        head_pos = fmt(self.p["joints"]["head_pan"]["origin_xyz"])
+        self.open_body("head", None, extra=f' pos="{head_pos}"')
         self.open_body("screen", "head_nod")
-        w('<geom class="visual" type="box" size="0.13 0.09 0.015" material="baxter_screen"/>')
+        self.primitive("box", "0.14 0.1 0.012", "0 0 -0.012", "baxter_dark", collide=False)
+        self.primitive("box", "0.12 0.08 0.002", "0 0 0.001", "baxter_screen", collide=False)
         self.close_body()
         self.close_body()
+        # The head's URDF collision: two r = 0.22 m spheres (collision group only, not drawn).
         for k in (1, 2):
             self.open_body(f"collision_head_link_{k}", f"collision_head_{k}")
-            self.urdf_geoms(f"collision_head_link_{k}", "baxter_dark")
+            self.urdf_geoms(f"collision_head_link_{k}", None)
             self.close_body()
         for side in SIDES:
             self.arm(side)
@@ -218,7 +248,10 @@ class Writer:
         for side in SIDES:
             for jn in ARM_JOINTS:
                 eff = self.p["joints"][f"{side}_{jn}"]["limit"]["effort"]
-                w(f'  <motor name="{side}_{jn}" joint="{side}_{jn}" ctrlrange="{fmt([-eff, eff])}"/>')
+                w(
+                    f'  <motor name="{side}_{jn}" joint="{side}_{jn}"'
+                    f' ctrlrange="{fmt([-eff, eff])}"/>'
+                )
         w("</actuator>")
         w("<sensor>")
         w('  <force name="right_wrist_force" site="right_wrist_ft"/>')
@@ -236,7 +269,7 @@ class Writer:
     def contacts(self) -> None:
         pairs = []
         for s in SIDES:
-            pairs += [(f"torso", f"{s}_upper_shoulder"), (f"torso", f"{s}_lower_shoulder")]
+            pairs += [("torso", f"{s}_upper_shoulder"), ("torso", f"{s}_lower_shoulder")]
             for a, b in EXCLUDE_ARM:
                 pairs.append((f"{s}_{a}", f"{s}_{b}"))
         self.w("<contact>")
@@ -245,7 +278,7 @@ class Writer:
         self.w("</contact>")
 
 
-# Pairs of bodies of one arm whose URDF cylinders overlap at rest or whenever a joint between them moves.
+# Pairs of bodies of one arm whose URDF cylinders overlap at rest or as a joint between them moves.
 EXCLUDE_ARM = [
     ("upper_shoulder", "upper_elbow"),
     ("upper_shoulder", "upper_elbow_visual"),
