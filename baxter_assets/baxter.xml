@@ -5,7 +5,6 @@
   <option integrator="implicitfast"/>
   <default>
     <default class="baxter">
-      <joint damping="0.7"/>
       <site group="4" size="0.01" rgba="1 0.5 0 1"/>
       <default class="visual"><geom group="2" contype="0" conaffinity="0"/></default>
       <default class="collision"><geom group="3" rgba="0.5 0.6 0.7 1"/></default>
@@ -32,7 +31,7 @@
         <geom class="visual" type="box" size="0.3 0.3 0.05" pos="-0.03 0 -0.88" material="baxter_gray"/>
         <geom class="collision" type="box" size="0.3 0.3 0.05" pos="-0.03 0 -0.88"/>
       </body>
-      <body name="head"  pos="0.06 0 0.686">
+      <body name="head" pos="0.06 0 0.686">
         <inertial pos="0 0 0" mass="0.547767" fullinertia="0.004641 0.003295 0.003415 0.000159 0.000242 -0.001324"/>
         <body name="screen" pos="0.1227 0 0" quat="0.45309852718565885 0.5428643704136743 0.5428643704110161 0.4530985271834402">
           <inertial pos="0 0 0" mass="0.440171" fullinertia="0.004006 0.0028 0.001509 0.00023 2e-06 2.9e-05"/>

@@ -285,6 +285,20 @@ def test_keyframes_and_home_pose_faces_forward(model):
         assert lo < data.qpos[model.jnt_qposadr[i]] < hi
 
 
+def test_no_self_contact_as_one_arm_moves_about_home(model):
+    """Normal motion of one arm (each joint within ±0.5 rad of home) touches no other robot geom."""
+    data = mujoco.MjData(model)
+    home = model.key("home").qpos
+    rng = np.random.default_rng(5)
+    for arm in (slice(0, 7), slice(7, 14)):
+        for _ in range(300):
+            q = home.copy()
+            q[arm] += rng.uniform(-0.5, 0.5, 7)
+            data.qpos[:] = np.clip(q, model.jnt_range[:, 0], model.jnt_range[:, 1])
+            mujoco.mj_forward(model, data)
+            assert data.ncon == 0, robot_self_contacts(model, data, robot_body_ids(model))
+
+
 # ---------------------------------------------------------------- wrist force/torque sensor
 
 

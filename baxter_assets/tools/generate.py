@@ -117,7 +117,7 @@ class Writer:
     def open_body(self, link: str, joint: str | None, extra: str = "") -> None:
         j = self.p["joints"][joint] if joint else None
         pose = pose_attrs(j["origin_xyz"], j["origin_rpy"]) if j else ""
-        self.w(f'<body name="{link}" {pose}{extra}>')
+        self.w(f'<body name="{link}"' + "".join(f" {t}" for t in (pose, extra) if t) + ">")
         self.depth += 1
         if j and j["type"] == "revolute":
             lim = j["limit"]
@@ -194,7 +194,6 @@ class Writer:
         self.depth += 1
         w('<default class="baxter">')
         self.depth += 1
-        w('<joint damping="0.7"/>')
         w('<site group="4" size="0.01" rgba="1 0.5 0 1"/>')
         w('<default class="visual"><geom group="2" contype="0" conaffinity="0"/></default>')
         w('<default class="collision"><geom group="3" rgba="0.5 0.6 0.7 1"/></default>')
@@ -226,7 +225,7 @@ class Writer:
         self.close_body()
         # head_pan is fixed at 0 here (see README); head and screen keep their URDF inertials.
         head_pos = fmt(self.p["joints"]["head_pan"]["origin_xyz"])
-        self.open_body("head", None, extra=f' pos="{head_pos}"')
+        self.open_body("head", None, extra=f'pos="{head_pos}"')
         self.open_body("screen", "head_nod")
         self.primitive("box", "0.14 0.1 0.012", "0 0 -0.012", "baxter_dark", collide=False)
         self.primitive("box", "0.12 0.08 0.002", "0 0 0.001", "baxter_screen", collide=False)
