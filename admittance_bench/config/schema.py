@@ -1,9 +1,10 @@
 """Typed schemas of every config group, registered in Hydra's ConfigStore so typos fail early.
 
-A controller's schema is derived from its constructor: every parameter with a default becomes a
-typed field (so ``outer.forgetting=abc`` or ``outer.forgtting=0.9`` fails while Hydra composes),
-while parameters without a default are what the experiment supplies at run time (the environment
-model, the MuJoCo model, the batch size). One source of truth: the constructor's signature.
+A controller's schema is derived from its constructor: every parameter becomes a typed field (so
+``outer.forgetting=abc`` or ``outer.forgtting=0.9`` fails while Hydra composes), except the ones
+the experiment supplies at run time (``RUNTIME``: the environment model, the MuJoCo model, the
+cost weights). A parameter without a default is mandatory in the group's yaml. One source of truth:
+the constructor's signature.
 
 Group files (``configs/<group>/<option>.yaml``) start from ``<option>_schema`` in their group.
 """
@@ -18,6 +19,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
 
 # group -> option -> the class its `_target_` names
 CONTROLLERS: dict[str, dict[str, str]] = {
@@ -54,6 +56,14 @@ class RecorderSchema:
     robot_rate_hz: float = 50.0
 
 
+# constructor parameters that the experiments pass at run time, per group (a user's controller
+# of that group receives the same keyword arguments)
+RUNTIME: dict[str, frozenset[str]] = {
+    "outer": frozenset({"env_model", "S", "R", "G", "period"}),
+    "inner": frozenset({"model", "joints", "nn_joints"}),
+    "clik": frozenset({"model", "site", "joints", "dt"}),
+}
+
 _SIMPLE = (int, float, bool, str)
 
 
@@ -75,8 +85,8 @@ def _field_type(annotation: Any, default: Any) -> Any:
     return Any
 
 
-def schema_from_target(target: str, name: str) -> type:
-    """A dataclass with ``_target_``, ``name`` and one typed field per defaulted parameter."""
+def schema_from_target(target: str, name: str, runtime: frozenset[str] = frozenset()) -> type:
+    """A dataclass with ``_target_``, ``name`` and one typed field per constructor parameter."""
     module, _, attr = target.rpartition(".")
     cls = getattr(importlib.import_module(module), attr)
     hints = typing.get_type_hints(cls.__init__) if hasattr(cls, "__init__") else {}
@@ -85,12 +95,13 @@ def schema_from_target(target: str, name: str) -> type:
         ("name", str, field(default=name)),
     ]
     for param in inspect.signature(cls).parameters.values():
-        if param.default is inspect.Parameter.empty or param.kind in (
-            param.VAR_POSITIONAL,
-            param.VAR_KEYWORD,
-        ):
+        if param.name in runtime or param.kind in (param.VAR_POSITIONAL, param.VAR_KEYWORD):
             continue
         default = param.default
+        if default is inspect.Parameter.empty:
+            annotation = hints.get(param.name, param.annotation)
+            fields.append((param.name, _field_type(annotation, [0.0]), field(default=MISSING)))
+            continue
         if isinstance(default, tuple):
             default = list(default)
         ftype = _field_type(hints.get(param.name, param.annotation), default)
@@ -117,4 +128,5 @@ def register_schemas() -> None:
     cs.store(group="env", name="env_schema", node=EnvSchema)
     for group, options in CONTROLLERS.items():
         for option, target in options.items():
-            cs.store(group=group, name=f"{option}_schema", node=schema_from_target(target, option))
+            schema = schema_from_target(target, option, RUNTIME[group])
+            cs.store(group=group, name=f"{option}_schema", node=schema)

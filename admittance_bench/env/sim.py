@@ -1,0 +1,126 @@
+"""The one owner of the simulation's MjModel and MjData.
+
+Everything else takes arrays: controllers get joint positions and velocities, the hand position
+and the contact sensor's reading from here, and hand back torques. The scene is loaded through
+``MjSpec`` so that the experiment's ``env`` config replaces the contact plugin's attributes and
+``scene.timestep_s`` the physics step, without editing any file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from admittance_bench.errors import DivergenceError, ModelError
+
+PLUGIN_NAME = "admittance_bench.compliant_env"
+CONTACT_SENSOR = "compliant_env"  # sensor of the plugin: [f [N], delta [m], K [N/m], C [N s/m], ddelta]
+
+
+def load_model(
+    path: str | Path,
+    *,
+    plugin_config: Mapping[str, str] | None = None,
+    timestep: float | None = None,
+) -> mujoco.MjModel:
+    """Compile a scene file; ``plugin_config`` replaces the contact plugin's config attributes.
+
+    Raises ``ModelError`` with MuJoCo's one-line message when the file is missing or rejected.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ModelError(f"scene file {str(path)!r} does not exist")
+    try:
+        spec = mujoco.MjSpec.from_file(str(path))
+        if plugin_config is not None:
+            instances = [p for p in spec.plugins if p.plugin_name == PLUGIN_NAME]
+            if not instances:
+                raise ModelError(f"scene {path.name!r} has no {PLUGIN_NAME} plugin instance")
+            for instance in instances:
+                instance.config = {str(k): str(v) for k, v in plugin_config.items()}
+        if timestep is not None:
+            spec.option.timestep = float(timestep)
+        return spec.compile()
+    except ValueError as err:
+        message = " ".join(str(err).split())
+        raise ModelError(f"scene {path.name!r} was rejected: {message}") from None
+
+
+class Simulation:
+    """A MuJoCo model and data with named, read-only accessors for the right arm and contact."""
+
+    def __init__(self, model: mujoco.MjModel, arm_joints: Sequence[str], site: str = "right_hand"):
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.arm_joints = tuple(arm_joints)
+        ids = [self._id(mujoco.mjtObj.mjOBJ_JOINT, name, "joint") for name in self.arm_joints]
+        self.qpos_adr = np.array([model.jnt_qposadr[j] for j in ids])  # (n,)
+        self.dof_adr = np.array([model.jnt_dofadr[j] for j in ids])  # (n,)
+        self.actuator = np.array(
+            [self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, name, "actuator") for name in self.arm_joints]
+        )
+        self.site = self._id(mujoco.mjtObj.mjOBJ_SITE, site, "site")
+        sensor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR)
+        self._contact_adr = int(model.sensor_adr[sensor]) if sensor >= 0 else -1
+        self.qvel_limit = np.inf
+
+    def _id(self, kind: mujoco.mjtObj, name: str, what: str) -> int:
+        i = mujoco.mj_name2id(self.model, kind, name)
+        if i < 0:
+            raise ModelError(f"the model has no {what} named {name!r}")
+        return i
+
+    @property
+    def has_contact(self) -> bool:
+        return self._contact_adr >= 0
+
+    def reset(self, keyframe: str) -> None:
+        """Start from a named keyframe (``home``, ``zero``), forward-computed."""
+        key = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_KEY, keyframe)
+        if key < 0:
+            raise ModelError(f"the model has no keyframe named {keyframe!r}")
+        mujoco.mj_resetDataKeyframe(self.model, self.data, key)
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def q(self) -> np.ndarray:
+        """Arm joint positions [rad] (n,)."""
+        return self.data.qpos[self.qpos_adr].copy()
+
+    def dq(self) -> np.ndarray:
+        """Arm joint velocities [rad/s] (n,)."""
+        return self.data.qvel[self.dof_adr].copy()
+
+    def hand_position(self) -> np.ndarray:
+        """World position of the hand site [m] (3,)."""
+        return self.data.site_xpos[self.site].copy()
+
+    def contact(self) -> np.ndarray:
+        """The plugin sensor: [f [N], delta [m], K [N/m], C [N s/m], ddelta [m/s]] (5,)."""
+        if self._contact_adr < 0:
+            return np.zeros(5)
+        return self.data.sensordata[self._contact_adr : self._contact_adr + 5].copy()
+
+    def step(self, arm_torque: np.ndarray, other_ctrl: np.ndarray | None = None) -> None:
+        """One physics step with arm torques [N m] (n,); other actuators get ``other_ctrl``."""
+        if other_ctrl is not None:
+            self.data.ctrl[:] = other_ctrl
+        self.data.ctrl[self.actuator] = arm_torque
+        mujoco.mj_step(self.model, self.data)
+        self.check()
+
+    def check(self) -> None:
+        """Raise ``DivergenceError`` on NaN/Inf state or any MuJoCo warning."""
+        d = self.data
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            raise DivergenceError(f"non-finite state at t={d.time:.4f} s")
+        for i, w in enumerate(d.warning):
+            if w.number:
+                name = mujoco.mjtWarning(i).name
+                raise DivergenceError(f"MuJoCo warning {name} at t={d.time:.4f} s")

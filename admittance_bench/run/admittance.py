@@ -1,0 +1,109 @@
+"""Sec. IV-B: critic learning vs LQR on the exact discrete environment model.
+
+The environment is x_{k+1} = A_e(k) x_k + B_e(k) f_k (4) with (A_e, B_e) from the ``env`` config
+in normalized units (force scale 1, so ``env=paper`` is eq. (76) as printed), the desired
+trajectory x_d(k+1) = G x_d(k) (54), chi = [x; x_d]. Each outer controller chooses f_k, learns
+from the transition, and is scored against the time-varying LQR gain of the same step (27).
+This environment is the paper's model: bilateral (it may pull), unlike the MuJoCo scene.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+
+from admittance_bench.config.environment import plugin_config
+from admittance_bench.control.admittance import augmented_system, augmented_weights, modified_reference
+from admittance_bench.control.lqr import riccati_recursion
+from admittance_bench.env.compliant import EnvironmentModel
+from admittance_bench.metrics.admittance import admittance_block
+from admittance_bench.run.build import instantiate
+from admittance_bench.run.trajectory import Episode
+
+
+def normalized_model(env: DictConfig) -> EnvironmentModel:
+    """The ``env`` config's environment in the paper's normalized units (force scale 1)."""
+    config = plugin_config(env)
+    if config["profile"] == "paper":
+        config["scale"] = "1.0"
+    else:  # plugin_config scaled K and C to N/m: undo it
+        config = plugin_config(_with_scale(env, 1.0))
+    config["clamp"] = "false"
+    return EnvironmentModel.from_config(config)
+
+
+def _with_scale(env: DictConfig, scale: float) -> DictConfig:
+    env = env.copy()
+    env.force_scale = scale
+    return env
+
+
+def discrete_sequence(env: DictConfig, samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """(A_e(k), B_e(k)) for k = 0 .. samples-1, each (samples,), normalized units."""
+    A_e, B_e = normalized_model(env).discrete(np.arange(samples), float(env.period_s))
+    return np.broadcast_to(A_e, (samples,)).astype(float), np.broadcast_to(B_e, (samples,)).astype(float)
+
+
+def lqr_reference_gains(A_e: np.ndarray, B_e: np.ndarray, S: float, R: float, G: float) -> np.ndarray:
+    """The time-varying LQR gain (27) from P(0) = 0 along the environment's sequence. (K, 2)"""
+    A_bar, B_bar = augmented_system(A_e, B_e, G)  # (K, 2, 2), (K, 2, 1)
+    Q, R_bar = augmented_weights(S, R)
+    return riccati_recursion(A_bar, B_bar, Q, R_bar)[:, 0, :]
+
+
+def simulate(
+    controller: Any, A_e: np.ndarray, B_e: np.ndarray, G: float, x0: float, xd0: float, seed: int
+) -> dict[str, np.ndarray]:
+    """One closed-loop episode of an outer controller on the discrete model (one run)."""
+    samples = A_e.shape[0]
+    controller.reset(1, seed)
+    chi = np.array([[x0, xd0]])  # (1, 2)
+    xs, xds, fs = np.zeros(samples), np.zeros(samples), np.zeros(samples)
+    gains = np.zeros((samples, 2))
+    for k in range(samples):
+        gains[k] = controller.admittance_gain(k)[0, 0]
+        f = controller.act(chi, k)  # (1, 1)
+        chi_next = np.array([[A_e[k] * chi[0, 0] + B_e[k] * f[0, 0], G * chi[0, 1]]])
+        controller.update(chi, f, chi_next, k)
+        xs[k], xds[k], fs[k] = chi[0, 0], chi[0, 1], f[0, 0]
+        chi = chi_next
+    return {"x": xs, "x_d": xds, "force": fs, "gain": gains}
+
+
+def run_admittance(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[dict[str, Any], Episode]:
+    part = cfg.experiment.admittance
+    period = float(cfg.env.period_s)
+    samples = int(round(part.duration_s / period))
+    S, R, G = float(cfg.admittance.S), float(cfg.admittance.R), float(cfg.admittance.G)
+    A_e, B_e = discrete_sequence(cfg.env, samples)
+    gain_lqr = lqr_reference_gains(A_e, B_e, S, R, G)
+    time = np.arange(samples) * period
+
+    def env_model(k: int) -> tuple[np.ndarray, np.ndarray]:
+        return np.asarray(A_e[k]), np.asarray(B_e[k])
+
+    block: dict[str, Any] = {}
+    episode: Episode = {}
+    for key in ("baseline_outer", "outer"):
+        node = cfg[key]
+        controller = instantiate(node, key, env_model=env_model, S=S, R=R, G=G, period=period)
+        progress(f"admittance: {node.name} over {samples} samples")
+        traj = simulate(controller, A_e, B_e, G, part.x0, part.xd0, int(cfg.seed))
+        x_r, _ = modified_reference(traj["force"], traj["x_d"], traj["gain"][:, None, :])
+        reference = None if node.name == "lqr" else gain_lqr
+        metrics = admittance_block(
+            time, traj["x"], traj["x_d"], traj["force"], traj["gain"], S, R,
+            gain_lqr=reference, eval_start_s=float(part.eval_start_s),
+        )  # fmt: skip
+        if hasattr(controller, "diagnostics"):
+            metrics["diagnostics"] = controller.diagnostics()
+        block[str(node.name)] = metrics
+        group = f"admittance/{node.name}"
+        episode[f"{group}/time"] = time
+        episode.update({f"{group}/{k}": v for k, v in traj.items()})
+        episode[f"{group}/x_r"] = x_r
+        episode[f"{group}/gain_lqr"] = gain_lqr
+    return {"admittance": block}, episode

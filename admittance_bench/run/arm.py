@@ -1,0 +1,55 @@
+"""What the MuJoCo experiments share: the right arm's joints, holding the left arm, and the true F.
+
+The left arm is not part of any experiment; it is held at its start pose by PD plus the true
+gravity and Coriolis terms (``hold_torque``), so that it neither falls nor disturbs the right arm.
+``InverseDynamics`` owns an MjData of its own to evaluate the paper's F(q, q̇, α, α̇) (Sec. IV-A,
+F = D α̇ + C α + G, with C α taken as C(q, q̇) q̇ and joint damping included), the function the
+NN approximates: the approximation error F − F̂ of Figs. 8–10 is measured against it.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+RIGHT_ARM = ("right_s0", "right_s1", "right_e0", "right_e1", "right_w0", "right_w1", "right_w2")
+LEFT_ARM = tuple(name.replace("right_", "left_") for name in RIGHT_ARM)
+
+
+class ArmHold:
+    """PD + bias compensation holding a set of joints at q_hold (the arm no experiment uses)."""
+
+    def __init__(self, model: mujoco.MjModel, joints: tuple[str, ...], kp: float = 200.0, kd: float = 20.0):
+        ids = [model.joint(name).id for name in joints]
+        self.qpos_adr = np.array([model.jnt_qposadr[i] for i in ids])
+        self.dof_adr = np.array([model.jnt_dofadr[i] for i in ids])
+        self.actuator = np.array([model.actuator(name).id for name in joints])
+        self.kp, self.kd = kp, kd
+        self.q_hold = np.zeros(len(joints))
+
+    def reset(self, data: mujoco.MjData) -> None:
+        self.q_hold = data.qpos[self.qpos_adr].copy()
+
+    def torque(self, data: mujoco.MjData) -> np.ndarray:
+        """[N m] (n,): uses qfrc_bias of the last forward pass (the true model)."""
+        e = self.q_hold - data.qpos[self.qpos_adr]
+        return self.kp * e - self.kd * data.qvel[self.dof_adr] + data.qfrc_bias[self.dof_adr]
+
+
+class InverseDynamics:
+    """F = M(q) α̇ + C(q, q̇) q̇ + G(q) − (passive) for the arm's joints, on a private MjData."""
+
+    def __init__(self, model: mujoco.MjModel, qpos_adr: np.ndarray, dof_adr: np.ndarray):
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.qpos_adr, self.dof_adr = qpos_adr, dof_adr
+
+    def __call__(self, qpos: np.ndarray, qvel: np.ndarray, dalpha: np.ndarray) -> np.ndarray:
+        """Full qpos (nq,), qvel (nv,), α̇ of the arm (n,) -> F of the arm (n,) [N m]."""
+        d = self.data
+        d.qpos[:] = qpos
+        d.qvel[:] = qvel
+        d.qacc[:] = 0.0
+        d.qacc[self.dof_adr] = dalpha
+        mujoco.mj_inverse(self.model, d)
+        return d.qfrc_inverse[self.dof_adr].copy()

@@ -1,0 +1,39 @@
+"""Controllers from their config groups: ``_target_`` instantiation plus run-time arguments.
+
+Each group's config names the class (``_target_``) and its parameters; the experiment adds the
+run-time arguments of ``admittance_bench.config.schema.RUNTIME`` that the constructor names (so a
+user's controller receives, say, ``env_model`` only if it asks for it).
+"""
+
+from __future__ import annotations
+
+import inspect
+from typing import Any
+
+import hydra.utils
+from omegaconf import DictConfig, OmegaConf
+
+from admittance_bench.errors import ConfigError
+
+
+def instantiate(node: DictConfig, key: str, **runtime: Any) -> Any:
+    """Instantiate the controller config at ``key`` (e.g. ``outer``) with its run-time arguments."""
+    target = node.get("_target_")
+    if not target:
+        raise ConfigError(f"{key}._target_ is missing: allowed is a class path, e.g. mylab.MyCtrl")
+    try:
+        cls = hydra.utils.get_class(str(target))
+    except Exception:
+        raise ConfigError(f"{key}._target_={target!r} cannot be imported: allowed is an importable class path") from None
+    params = inspect.signature(cls).parameters
+    takes_all = any(p.kind is p.VAR_KEYWORD for p in params.values())
+    extra = {k: v for k, v in runtime.items() if takes_all or k in params}
+    kwargs = OmegaConf.to_container(node, resolve=True)
+    assert isinstance(kwargs, dict)
+    kwargs.pop("_target_", None)
+    kwargs.pop("name", None)
+    kwargs.update(extra)
+    try:
+        return cls(**kwargs)
+    except TypeError as err:
+        raise ConfigError(f"{key}: {target} rejected its parameters: {err}") from None
