@@ -5,22 +5,17 @@ import numpy as np
 import pytest
 from arm7_mjcf import ARM_JOINTS, arm7_model
 
+from admittance_bench.assets import assets_dir
 from admittance_bench.control.clik import Clik
 from admittance_bench.errors import ConfigError
 
 
-def _baxter_model() -> mujoco.MjModel | None:
-    try:
-        from admittance_bench.assets import assets_dir
-
-        return mujoco.MjModel.from_xml_path(str(assets_dir() / "baxter.xml"))
-    except Exception:  # the Baxter model lands later; the small arm covers the same checks
-        return None
+def baxter_model() -> mujoco.MjModel:
+    """The project's Baxter (baxter_assets/baxter.xml), right arm joints right_s0 .. right_w2."""
+    return mujoco.MjModel.from_xml_path(str(assets_dir() / "baxter.xml"))
 
 
-MODELS = [pytest.param(arm7_model, id="arm7")]
-if _baxter_model() is not None:
-    MODELS.append(pytest.param(_baxter_model, id="baxter"))
+MODELS = [pytest.param(arm7_model, id="arm7"), pytest.param(baxter_model, id="baxter")]
 
 
 def _targets(clik: Clik, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:

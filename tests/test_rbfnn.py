@@ -46,7 +46,7 @@ def test_law_61_63_on_hand_made_input():
         [0.5, 0.7],
         [-1] * 4,
         [1] * 4,
-        nodes_per_dim=2,
+        nodes_initial=16,
         nn_joints=[1],
         learning_rate=4.0,
         sigma_modification=0.1,
@@ -110,6 +110,13 @@ def test_paper_defaults_and_protocol():
     assert ctrl.nodes_initial == 256 and ctrl.weights.shape == (1, 256, 7)
     assert np.all(ctrl.weights == 0)
     assert ctrl.diagnostics()["nodes_final"].tolist() == [256]
+    names = ("right_s0", "right_s1", "right_e0", "right_e1", "right_w0", "right_w1", "right_w2")
+    by_name = RbfnnController(joints=names, nn_joints=["right_s1"], nodes_initial=16)
+    assert by_name.nn_joints.tolist() == [1] and by_name.nodes_initial == 16
+    np.testing.assert_array_equal(by_name.kp, g.kp)
+    two = RbfnnController(nn_joints=[1, 3])  # (4,) box per quantity, broadcast to both joints
+    assert two.input_dim == 8 and two.nodes_initial == 256  # 2^8
+    np.testing.assert_array_equal(two.z_low[:2], [-1.2, -1.2])
 
 
 @pytest.mark.parametrize(
@@ -120,6 +127,8 @@ def test_paper_defaults_and_protocol():
         ({"learning_rate": 0.0}, "inner.learning_rate=0.0"),
         ({"nn_joints": [3]}, r"inner.nn_joints=\[3\]"),
         ({"z_low": [0, 0, 0]}, "z_low/z_high"),
+        ({"nodes_initial": 100}, r"inner.nodes_initial=100: a lattice on 4 inputs needs p\^4"),
+        ({"nn_joints": ["right_s1"]}, r"inner.nn_joints=\['right_s1'\]: names must be among"),
     ],
 )
 def test_bad_configuration_raises(kwargs, match):

@@ -47,10 +47,12 @@ class Clik:
         orientation: bool = False,
         orientation_weight: float = 1.0,
         clip_to_limits: bool = True,
+        dt: float | None = None,
     ) -> None:
         """``gain`` K_a: scalar or one per task row (3, or 6 with ``orientation``); for "transpose"
         [rad²/(m² s)], for "dls" [1/s]. ``damping`` λ of "dls" [m]. ``orientation_weight`` [m/rad]
-        scales the orientation rows of the error and Jacobian."""
+        scales the orientation rows of the error and Jacobian. ``dt`` [s]: the control period
+        ``step`` uses when it is not given one."""
         if method not in METHODS:
             raise ConfigError(f"clik.method={method!r} not allowed; allowed: {list(METHODS)}")
         self.model = copy.deepcopy(model)
@@ -75,6 +77,9 @@ class Clik:
         self.damping = float(damping)
         self.orientation_weight = float(orientation_weight)
         self.clip_to_limits = bool(clip_to_limits)
+        if dt is not None and not dt > 0:
+            raise ConfigError(f"clik.dt={dt!r} not allowed; expected > 0 [s]")
+        self.dt = dt
         self._data: list[mujoco.MjData] = []
         self.q_r = np.zeros((0, self.joints.n))
         self.dq_r = np.zeros((0, self.joints.n))
@@ -176,16 +181,18 @@ class Clik:
     def step(
         self,
         x_r: np.ndarray,
-        dt: float,
+        dt: float | None = None,
         dx_r: np.ndarray | None = None,
         quat_r: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """One control step toward x_r (B, 3) [m] (and quat_r (B, 4) with orientation) over dt [s].
+        """One control step toward x_r (B, 3) [m] (and quat_r (B, 4) with orientation) over dt [s]
+        (default: the constructor's ``dt``).
 
         ``dx_r`` (B, 3 or 6) [m/s]: optional velocity feedforward, "dls" only.
         Returns copies of (q_r (B, n) [rad], q̇_r (B, n) [rad/s], q̈_r (B, n) [rad/s²]).
         """
-        if not dt > 0:
+        dt = self.dt if dt is None else dt
+        if dt is None or not dt > 0:
             raise ConfigError(f"clik dt={dt!r} not allowed; expected > 0 [s]")
         x_r = np.asarray(x_r, dtype=float)
         if x_r.shape != (self.n_runs, 3):

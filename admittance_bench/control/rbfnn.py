@@ -13,9 +13,9 @@ The paper prints Γ⁻¹ in (63) and calls Γ = 0.01 "the learning rate"; both r
 τ uses the weights before this step's update. Z has 4 k entries for the k network joints
 (``nn_joints``), ordered [q_j…, q̇_j…, α_j…, α̇_j…]; the network outputs all n joints, so the held
 joints' gravity is learned too. Gaussian nodes (8) live in normalized coordinates
-u = (Z − z_low)/(z_high − z_low) on a lattice of ``nodes_per_dim`` points per axis of [0, 1]^L
-(4 per axis for one joint: 4⁴ = 256 nodes, as in the paper); the width σ defaults to the lattice
-spacing. State, batched over B runs: Ŵ (B, N, n).
+u = (Z − z_low)/(z_high − z_low) on a lattice of p points per axis of [0, 1]^L with
+p^L = ``nodes_initial`` (4 per axis for one joint: 4⁴ = 256 nodes, as in the paper); the width σ
+defaults to the lattice spacing. State, batched over B runs: Ŵ (B, N, n).
 """
 
 from __future__ import annotations
@@ -29,18 +29,43 @@ import numpy as np
 from admittance_bench.control import rbf
 from admittance_bench.errors import ConfigError
 
+PAPER_KP = (40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0)  # diag K_p [1/s], Sec. IV-A
+PAPER_KV = (2.0, 3.0, 2.0, 2.0, 1.8, 1.5, 0.8)  # diag K_v [N m s/rad], Sec. IV-A
+
 
 @dataclass(frozen=True)
 class PaperGains:
     """Sec. IV-A values (Baxter's 7 arm joints, s0 s1 e0 e1 w0 w1 w2)."""
 
-    kp: np.ndarray = field(default_factory=lambda: np.array([40.0, 30, 25, 30, 20, 6, 7]))
-    kv: np.ndarray = field(default_factory=lambda: np.array([2.0, 3, 2, 2, 1.8, 1.5, 0.8]))
+    kp: np.ndarray = field(default_factory=lambda: np.array(PAPER_KP))
+    kv: np.ndarray = field(default_factory=lambda: np.array(PAPER_KV))
     learning_rate: float = 0.01  # Γ
     sigma_modification: float = 0.015  # ϱ
     initial_weight: float = 0.0  # Ŵ_0
     nodes_initial: int = 256
     prune_threshold: float = 0.1  # π of (75)
+
+
+# Lattice box of Sec. IV-A's one network joint (q_d = sin(t/10)): [q, q̇, α, α̇] in
+# [rad, rad/s, rad/s, rad/s²]. An experiment with other ranges passes its own.
+DEFAULT_Z_LOW = (-1.2, -0.3, -0.3, -0.3)
+DEFAULT_Z_HIGH = (1.2, 0.3, 0.3, 0.3)
+
+
+def _nodes_per_dim(nodes_initial: int, dim: int) -> int:
+    """p with p^dim = nodes_initial, or ConfigError."""
+    if isinstance(nodes_initial, bool) or int(nodes_initial) != nodes_initial or nodes_initial < 1:
+        raise ConfigError(
+            f"inner.nodes_initial={nodes_initial!r} not allowed; expected an integer >= 1"
+        )
+    p = int(round(nodes_initial ** (1.0 / dim)))
+    if p**dim != nodes_initial:
+        near = sorted({max(p - 1, 1) ** dim, p**dim, (p + 1) ** dim})
+        raise ConfigError(
+            f"inner.nodes_initial={nodes_initial}: a lattice on {dim} inputs needs p^{dim} nodes; "
+            f"allowed e.g. {near}"
+        )
+    return p
 
 
 def paper_gains() -> PaperGains:
@@ -83,38 +108,49 @@ class RbfnnController:
 
     def __init__(
         self,
-        kp: Sequence[float],
-        kv: Sequence[float],
-        z_low: Sequence[float],
-        z_high: Sequence[float],
-        nodes_per_dim: int | Sequence[int] = 4,
-        nn_joints: Sequence[int] | None = None,
+        kp: Sequence[float] = PAPER_KP,
+        kv: Sequence[float] = PAPER_KV,
+        z_low: Sequence[float] = DEFAULT_Z_LOW,
+        z_high: Sequence[float] = DEFAULT_Z_HIGH,
+        nodes_initial: int = 256,
+        nn_joints: Sequence[int] | Sequence[str] | None = None,
+        joints: Sequence[str] | None = None,
         width: float | None = None,
         learning_rate: float = 0.01,
         gain_inverse: bool = False,
         sigma_modification: float = 0.015,
         initial_weight: float = 0.0,
     ) -> None:
-        """kp (n,) [1/s], kv (n,) [N m s/rad]; z_low/z_high (4 k,) the lattice box in Z units;
-        ``nn_joints`` indices (k,) of the joints whose [q, q̇, α, α̇] feed the network (all by
-        default); ``width`` σ in normalized units (default: lattice spacing)."""
+        """kp (n,) [1/s], kv (n,) [N m s/rad] (default: the paper's, n = 7).
+
+        - ``nn_joints``: the k joints whose [q, q̇, α, α̇] feed the network, as indices into the
+          n joints or as names of ``joints`` (the n joint names); all n by default.
+        - ``z_low``, ``z_high``: the lattice box in Z units, (4,) per quantity
+          [rad, rad/s, rad/s, rad/s²] for every network joint, or (4 k,).
+        - ``nodes_initial`` = p^(4 k) lattice nodes, p per axis (256 = 4⁴).
+        - ``width``: σ in normalized units (default: the lattice spacing 1/(p − 1)).
+        - ``learning_rate`` Γ, ``gain_inverse``, ``sigma_modification`` ϱ: weight law (63).
+        - ``initial_weight``: Ŵ_0.
+        """
         self.kp = positive_vector("inner.kp", kp)
         self.n = self.kp.size
         self.kv = positive_vector("inner.kv", kv, self.n)
-        idx = np.arange(self.n) if nn_joints is None else np.asarray(nn_joints, dtype=int)
-        if idx.ndim != 1 or idx.size == 0 or np.any(idx < 0) or np.any(idx >= self.n):
+        self.joint_names = None if joints is None else tuple(joints)
+        if self.joint_names is not None and len(self.joint_names) != self.n:
             raise ConfigError(
-                f"inner.nn_joints={np.asarray(nn_joints).tolist()}: need indices in [0, {self.n})"
+                f"inner.joints={list(self.joint_names)}: expected {self.n} names (kp)"
             )
-        if np.unique(idx).size != idx.size:
-            raise ConfigError(f"inner.nn_joints={idx.tolist()}: indices must be unique")
-        self.nn_joints = idx
-        self.input_dim = 4 * idx.size
-        self.z_low, self.z_high = rbf.check_bounds(z_low, z_high, self.input_dim)
-        self.lattice = rbf.lattice(nodes_per_dim, self.input_dim)  # (N0, L)
+        self.nn_joints = self._joint_indices(nn_joints)
+        self.input_dim = 4 * self.nn_joints.size
+        low, high = np.asarray(z_low, dtype=float), np.asarray(z_high, dtype=float)
+        if low.shape == (4,) and high.shape == (4,):  # per quantity -> per network input
+            low, high = np.repeat(low, self.nn_joints.size), np.repeat(high, self.nn_joints.size)
+        self.z_low, self.z_high = rbf.check_bounds(low, high, self.input_dim)
+        per_dim = _nodes_per_dim(nodes_initial, self.input_dim)
+        self.lattice = rbf.lattice(per_dim, self.input_dim)  # (N0, L)
         self.nodes_initial = self.lattice.shape[0]
-        spacing = rbf.lattice_spacing(nodes_per_dim, self.input_dim)
-        self.width = spacing if width is None else float(width)
+        self.spacing = rbf.lattice_spacing(per_dim, self.input_dim)
+        self.width = self.spacing if width is None else float(width)
         if not self.width > 0:
             raise ConfigError(f"inner.width={width!r} not allowed; expected > 0")
         if not learning_rate > 0:
@@ -127,6 +163,23 @@ class RbfnnController:
         self.sigma_modification = float(sigma_modification)
         self.initial_weight = float(initial_weight)
         self.reset(1, 0)
+
+    def _joint_indices(self, nn_joints: Sequence[int] | Sequence[str] | None) -> np.ndarray:
+        if nn_joints is None:
+            return np.arange(self.n)
+        items = list(nn_joints)
+        if items and all(isinstance(j, str) for j in items):
+            if self.joint_names is None or not set(items) <= set(self.joint_names):
+                raise ConfigError(
+                    f"inner.nn_joints={items}: names must be among inner.joints={self.joint_names}"
+                )
+            items = [self.joint_names.index(j) for j in items]
+        idx = np.asarray(items, dtype=int)
+        if idx.ndim != 1 or idx.size == 0 or np.any(idx < 0) or np.any(idx >= self.n):
+            raise ConfigError(f"inner.nn_joints={items}: need indices in [0, {self.n})")
+        if np.unique(idx).size != idx.size:
+            raise ConfigError(f"inner.nn_joints={idx.tolist()}: indices must be unique")
+        return idx
 
     # --- state -------------------------------------------------------------------------------
     def capacity(self) -> int:
