@@ -2,7 +2,7 @@
 # experiment=paper. Every key is typed by a schema (admittance_bench/config/) and range-checked
 # before anything runs (admittance_bench/config/validate.py).
 defaults:
-  - admittance_schema
+  - base_schema
   - scene: contact
   - env: paper
   - outer: critic                      # the proposed admittance adaptation

@@ -27,6 +27,9 @@ class AdmittancePart:
     eval_start_s: float = 5.0
     x0: float = 0.0  # initial position (normalized units, eq. (76))
     xd0: float = 1.0  # initial desired position; x_d(k+1) = G x_d(k)
+    # x_d restarts from xd0 every xd_restart_s [s] (0: never), so that x_d keeps exciting the
+    # critic after G^k has decayed (with G = 0.98, x_d is 2 % of xd0 after 2 s)
+    xd_restart_s: float = 0.0
 
 
 @dataclass

@@ -23,9 +23,20 @@ from omegaconf import MISSING
 
 # group -> option -> the class its `_target_` names
 CONTROLLERS: dict[str, dict[str, str]] = {
-    "outer": {},
-    "inner": {},
-    "clik": {},
+    "outer": {
+        "critic": "admittance_bench.control.outer.CriticController",
+        "lqr": "admittance_bench.control.outer.LQRController",
+        "identified": "admittance_bench.control.outer.IdentifiedController",
+        "fixed": "admittance_bench.control.outer.FixedController",
+    },
+    "inner": {
+        "rbfnn": "admittance_bench.control.rbfnn.RbfnnController",
+        "prbfnn": "admittance_bench.control.prbfnn.PrbfnnController",
+    },
+    "clik": {
+        "transpose": "admittance_bench.control.clik.Clik",
+        "dls": "admittance_bench.control.clik.Clik",
+    },
 }
 
 
@@ -121,7 +132,7 @@ def register_schemas() -> None:
     from admittance_bench.config.environment import EnvSchema
 
     cs = ConfigStore.instance()
-    cs.store(name="admittance_schema", node=AdmittanceCost)
+    cs.store(name="base_schema", node={"seed": 0, "admittance": AdmittanceCost})
     cs.store(group="scene", name="scene_schema", node=SceneSchema)
     cs.store(group="recorder", name="recorder_schema", node=RecorderSchema)
     cs.store(group="experiment", name="experiment_schema", node=ExperimentSchema)

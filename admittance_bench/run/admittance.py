@@ -55,9 +55,19 @@ def lqr_reference_gains(A_e: np.ndarray, B_e: np.ndarray, S: float, R: float, G:
 
 
 def simulate(
-    controller: Any, A_e: np.ndarray, B_e: np.ndarray, G: float, x0: float, xd0: float, seed: int
+    controller: Any,
+    A_e: np.ndarray,
+    B_e: np.ndarray,
+    G: float,
+    x0: float,
+    xd0: float,
+    seed: int,
+    restart_every: int = 0,
 ) -> dict[str, np.ndarray]:
-    """One closed-loop episode of an outer controller on the discrete model (one run)."""
+    """One closed-loop episode of an outer controller on the discrete model (one run).
+
+    ``restart_every`` > 0: x_d jumps back to ``xd0`` every that many samples.
+    """
     samples = A_e.shape[0]
     controller.reset(1, seed)
     chi = np.array([[x0, xd0]])  # (1, 2)
@@ -66,7 +76,8 @@ def simulate(
     for k in range(samples):
         gains[k] = controller.admittance_gain(k)[0, 0]
         f = controller.act(chi, k)  # (1, 1)
-        chi_next = np.array([[A_e[k] * chi[0, 0] + B_e[k] * f[0, 0], G * chi[0, 1]]])
+        xd_next = xd0 if restart_every and (k + 1) % restart_every == 0 else G * chi[0, 1]
+        chi_next = np.array([[A_e[k] * chi[0, 0] + B_e[k] * f[0, 0], xd_next]])
         controller.update(chi, f, chi_next, k)
         xs[k], xds[k], fs[k] = chi[0, 0], chi[0, 1], f[0, 0]
         chi = chi_next
@@ -91,7 +102,8 @@ def run_admittance(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[di
         node = cfg[key]
         controller = instantiate(node, key, env_model=env_model, S=S, R=R, G=G, period=period)
         progress(f"admittance: {node.name} over {samples} samples")
-        traj = simulate(controller, A_e, B_e, G, part.x0, part.xd0, int(cfg.seed))
+        restart = int(round(part.xd_restart_s / period))
+        traj = simulate(controller, A_e, B_e, G, part.x0, part.xd0, int(cfg.seed), restart)
         x_r, _ = modified_reference(traj["force"], traj["x_d"], traj["gain"][:, None, :])
         reference = None if node.name == "lqr" else gain_lqr
         metrics = admittance_block(

@@ -1,0 +1,8 @@
+# CLIK with damped least squares: dq_r = J^T (J J^T + lambda^2 I)^-1 K_a e.
+defaults:
+  - dls_schema
+  - _self_
+name: dls
+method: dls
+gain: 50.0
+damping: 0.05

@@ -1,0 +1,7 @@
+# The paper's critic learning (Sec. III-B): Q-function value iteration with exponentially
+# weighted RLS; model-free (never reads A_e, B_e).
+defaults:
+  - critic_schema
+  - _self_
+name: critic
+forgetting: 0.9

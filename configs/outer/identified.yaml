@@ -1,0 +1,6 @@
+# Indirect adaptive baseline: EWRLS identification of (A_e, B_e), then the Riccati recursion on
+# the estimates. No prior knowledge of the environment.
+defaults:
+  - identified_schema
+  - _self_
+name: identified
