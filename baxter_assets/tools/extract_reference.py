@@ -24,6 +24,14 @@ def _floats(text: str | None, n: int) -> list[float]:
     return values
 
 
+def _attr(elem: ET.Element | None, key: str) -> str:
+    """Attribute ``key`` of ``elem``; a missing element or attribute is a malformed URDF."""
+    value = None if elem is None else elem.get(key)
+    if value is None:
+        raise ValueError(f"URDF element {elem!r} lacks attribute {key!r}")
+    return value
+
+
 def _origin(elem: ET.Element | None) -> dict:
     origin = None if elem is None else elem.find("origin")
     if origin is None:
@@ -33,7 +41,7 @@ def _origin(elem: ET.Element | None) -> dict:
 
 def main(urdf_path: str, params_path: str, out_path: str) -> None:
     root = ET.parse(urdf_path).getroot()
-    links = {}
+    links: dict[str, dict] = {}
     for link in root.findall("link"):
         inertial = link.find("inertial")
         if inertial is None:
@@ -41,21 +49,21 @@ def main(urdf_path: str, params_path: str, out_path: str) -> None:
         inertia = inertial.find("inertia")
         assert inertia is not None
         o = _origin(inertial)
-        links[link.get("name")] = {
-            "mass": float(inertial.find("mass").get("value")),
+        links[_attr(link, "name")] = {
+            "mass": float(_attr(inertial.find("mass"), "value")),
             "com": o["xyz"],
             "inertial_rpy": o["rpy"],
             "inertia": {
-                k: float(inertia.get(k)) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+                k: float(_attr(inertia, k)) for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
             },
         }
-    joints = {}
+    joints: dict[str, dict] = {}
     for joint in root.findall("joint"):
         o = _origin(joint)
-        entry = {
+        entry: dict[str, object] = {
             "type": joint.get("type"),
-            "parent": joint.find("parent").get("link"),
-            "child": joint.find("child").get("link"),
+            "parent": _attr(joint.find("parent"), "link"),
+            "child": _attr(joint.find("child"), "link"),
             "origin_xyz": o["xyz"],
             "origin_rpy": o["rpy"],
         }
@@ -65,12 +73,12 @@ def main(urdf_path: str, params_path: str, out_path: str) -> None:
         limit = joint.find("limit")
         if limit is not None:
             entry["limit"] = {
-                k: float(limit.get(k)) for k in ("lower", "upper", "effort", "velocity")
+                k: float(_attr(limit, k)) for k in ("lower", "upper", "effort", "velocity")
             }
         dyn = joint.find("dynamics")
         if dyn is not None:
-            entry["damping"] = float(dyn.get("damping", 0.0))
-        joints[joint.get("name")] = entry
+            entry["damping"] = float(dyn.get("damping", "0"))
+        joints[_attr(joint, "name")] = entry
     params = json.load(open(params_path))
     dh = params["dh"]["urdf_derived_exact"]
     out = {
