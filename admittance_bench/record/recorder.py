@@ -1,0 +1,231 @@
+"""Writing an episode to ``recording.rrd`` in one go, with the columnar API, atomically.
+
+``record_episode`` sends every series of an ``Episode`` with ``rr.send_columns`` (one call per plot
+line or body, never one ``rr.log`` per step) on the ``sim_time`` timeline [s], adds the 3D scene
+when a MuJoCo model is given, embeds the default blueprint, and writes to a temp file that is
+renamed onto ``recording.rrd`` only once Rerun has flushed and closed it, so no half-written
+recording is ever left behind.
+
+A run that stops early (interrupted, diverged) records ``layout.truncate(episode, t_stop)``.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import uuid
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
+import rerun as rr
+
+from admittance_bench.errors import ConfigError
+from admittance_bench.record import geometry, scene3d
+from admittance_bench.record.blueprint import paper_blueprint
+from admittance_bench.record.layout import (
+    ROBOT_GROUP,
+    RecordingError,
+    group_series,
+    group_time,
+    groups,
+    scalar_series,
+)
+
+if TYPE_CHECKING:
+    import mujoco
+
+FILENAME = "recording.rrd"
+APPLICATION_ID = "admittance-bench"
+
+
+@dataclass(frozen=True)
+class ContactView:
+    """How the compliant surface is drawn.
+
+    ``site``: name of the surface site (None: the first site whose name contains "surface");
+    ``normal``: interaction direction in the world (None: the site's z axis), the force arrow is
+    force x normal x ``force_scale`` [m/N] (None: the largest force drawn 0.25 m long).
+    """
+
+    site: str | None = None
+    normal: tuple[float, float, float] | None = None
+    force_scale: float | None = None
+
+
+def _target(path: str | os.PathLike[str]) -> Path:
+    """``path`` if it ends in .rrd, else ``path/recording.rrd`` (the directory must exist)."""
+    path = Path(path)
+    if path.suffix == ".rrd":
+        return path
+    if not path.is_dir():
+        raise RecordingError(
+            f"recording path: {str(path)!r} is neither a .rrd file nor a directory"
+        )
+    return path / FILENAME
+
+
+def _log_scalars(rec: rr.RecordingStream, episode: Mapping[str, np.ndarray]) -> None:
+    for line in scalar_series(episode):
+        rec.send_columns(
+            line.entity,
+            indexes=[scene3d.sim_time(line.time)],
+            columns=rr.Scalars.columns(scalars=line.values),
+        )
+        rec.log(line.entity, rr.SeriesLines(names=line.label), static=True)
+
+
+def _robot_poses(episode: Mapping[str, np.ndarray], nbody: int) -> tuple[np.ndarray, ...] | None:
+    """(time (T,), xpos (T, nbody, 3), xquat (T, nbody, 4)) if the episode has body poses."""
+    if ROBOT_GROUP + "/time" not in episode:
+        return None
+    time = group_time(episode, ROBOT_GROUP)
+    xpos = np.asarray(episode[ROBOT_GROUP + "/xpos"], np.float64)
+    xquat = np.asarray(episode[ROBOT_GROUP + "/xquat"], np.float64)
+    for name, arr, width in (("xpos", xpos, 3), ("xquat", xquat, 4)):
+        if arr.shape != (time.shape[0], nbody, width):
+            raise RecordingError(
+                f"robot/{name}: shape {arr.shape}, expected {(time.shape[0], nbody, width)}"
+                " (T, model.nbody, ...)"
+            )
+    return time, xpos, xquat
+
+
+def _log_scene(
+    rec: rr.RecordingStream,
+    episode: Mapping[str, np.ndarray],
+    model: mujoco.MjModel,
+    rate_hz: float | None,
+    contact: ContactView,
+) -> None:
+    names = geometry.body_names(model)
+    scene3d.log_geometry(rec, names, geometry.model_geoms(model))
+    poses = _robot_poses(episode, model.nbody)
+    if poses is None:
+        scene3d.log_static_body_poses(rec, names, *geometry.reference_poses(model))
+    else:
+        time, xpos, xquat = poses
+        idx = scene3d.subsample_indices(time, rate_hz)
+        scene3d.log_body_poses(rec, names, time[idx], xpos[idx], xquat[idx])
+    site = geometry.find_surface_site(model, contact.site)
+    if site is None:
+        return
+    surface = geometry.surface_from_site(
+        model, site, None if contact.normal is None else np.asarray(contact.normal)
+    )
+    for group in groups(episode):
+        series = group_series(episode, group)
+        controller = group.replace("/", "_")
+        time = group_time(episode, group)
+        idx = scene3d.subsample_indices(time, rate_hz)
+        if "stiffness" in series:
+            scene3d.log_surface(rec, controller, surface, time[idx], series["stiffness"][idx])
+        if "force" in series and "hand_pos" in series:
+            scene3d.log_force_arrow(
+                rec, controller, surface.normal, time[idx], series["force"][idx],
+                series["hand_pos"][idx], contact.force_scale,
+            )  # fmt: skip
+
+
+def record_episode(
+    path: str | os.PathLike[str],
+    episode: Mapping[str, np.ndarray],
+    model: mujoco.MjModel | None = None,
+    *,
+    application_id: str = APPLICATION_ID,
+    recording_name: str | None = None,
+    pose_rate_hz: float | None = 50.0,
+    contact: ContactView | None = None,
+    tested_joint: str = "right_s1",
+) -> Path:
+    """Write ``episode`` (and the 3D scene of ``model``) to a Rerun recording; return its path.
+
+    ``path``: a run directory (the file is ``recording.rrd`` in it) or a ``.rrd`` file path.
+    ``recording_name``: shown in the viewer (default: the run directory's name).
+    ``pose_rate_hz`` [Hz]: rate of the 3D view (None: every sample); scalar plots keep all samples.
+    Raises RecordingError (a ValueError) naming the series if the episode is malformed; then no
+    file is written.
+    """
+    target = _target(path)
+    scalar_series(episode)  # validates every series before anything is written
+    blueprint = paper_blueprint(episode, tested_joint=tested_joint, scene=model is not None)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".recording.", suffix=".rrd.tmp")
+    os.close(fd)
+    rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
+    strict = rr.strict_mode()
+    rr.set_strict_mode(True)  # a bad array raises here instead of a warning and a gap in the file
+    try:
+        rec.save(tmp, default_blueprint=blueprint)
+        rec.send_recording_name(recording_name or target.parent.resolve().name)
+        _log_scalars(rec, episode)
+        if model is not None:
+            _log_scene(rec, episode, model, pose_rate_hz, contact or ContactView())
+        rec.flush()
+        rec.disconnect()  # closes the file sink and writes the footer, synchronously
+        os.replace(tmp, target)
+    except BaseException:
+        rec.disconnect()
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    finally:
+        rr.set_strict_mode(strict)
+    return target
+
+
+class Recorder(Protocol):
+    """What a run calls once at its end (or at interruption, with the truncated episode)."""
+
+    def record(
+        self, run_dir: str | os.PathLike[str], episode: Mapping[str, np.ndarray],
+        model: mujoco.MjModel | None = None,
+    ) -> Path | None: ...  # fmt: skip
+
+
+@dataclass(frozen=True)
+class RerunRecorder:
+    """``recorder=rerun``: writes ``recording.rrd`` in the run directory."""
+
+    application_id: str = APPLICATION_ID
+    pose_rate_hz: float | None = 50.0
+    contact: ContactView = ContactView()
+    tested_joint: str = "right_s1"
+
+    def record(
+        self, run_dir: str | os.PathLike[str], episode: Mapping[str, np.ndarray],
+        model: mujoco.MjModel | None = None,
+    ) -> Path:  # fmt: skip
+        return record_episode(
+            run_dir, episode, model, application_id=self.application_id,
+            pose_rate_hz=self.pose_rate_hz, contact=self.contact, tested_joint=self.tested_joint,
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class NullRecorder:
+    """``recorder=off``: records nothing and writes no file."""
+
+    def record(
+        self, run_dir: str | os.PathLike[str], episode: Mapping[str, np.ndarray],
+        model: mujoco.MjModel | None = None,
+    ) -> None:  # fmt: skip
+        return None
+
+
+RECORDERS = {"rerun": RerunRecorder, "off": NullRecorder}
+
+
+def make_recorder(name: str, **options: object) -> RerunRecorder | NullRecorder:
+    """The recorder of config group ``recorder`` (``rerun`` or ``off``) with its options."""
+    if name not in RECORDERS:
+        raise ConfigError(f"recorder: {name!r} is not a recorder; allowed: {sorted(RECORDERS)}")
+    if name == "off" and options:
+        raise ConfigError(f"recorder=off: takes no options, got {sorted(options)}")
+    try:
+        return RECORDERS[name](**options)
+    except TypeError as exc:
+        allowed = sorted(RerunRecorder.__dataclass_fields__)
+        raise ConfigError(
+            f"recorder.{sorted(options)}: unknown option; allowed: {allowed}"
+        ) from exc
