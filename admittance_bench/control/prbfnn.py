@@ -1,0 +1,186 @@
+"""PRBFNN: the paper's dynamic RBFNN learning framework, eqs. (13)–(16) and (75), Sec. II-D-2.
+
+The law and the weight update are those of ``RbfnnController`` (61)–(63); after each weight step
+the node set adapts, per run, in this order:
+
+1. Pruning, (75) ("discard the nodes whose activation stays below π"). Each node keeps the running
+   maximum of its activation S_i over its current window and the window's age. A window lasts
+   ``prune_window_s`` from the node's creation (t = 0 for the lattice). At its end a node whose
+   maximum activation stayed below π (``prune_threshold``) is discarded (slot freed, weight
+   zeroed); a node that reached π starts a new window (``prune_repeat=True``) or is kept for good
+   (``prune_repeat=False``). The lattice nodes share their windows; an added node has its own.
+2. Adding, (13)–(16). Δ̄ is the mean of the m' = ``n_closest`` active centres nearest the input u
+   (14). If ‖u − Δ̄‖ > μ (``add_threshold``; the OCR prints "Δ̄ > μ" in (15), read here as the
+   input's distance from Δ̄; with m' = 1 this is "u farther than μ from every centre"), one node
+   is added at θ_e = Δ̄ + γ (u − Δ̄) (13, the OCR's ‖·‖ read as the vector difference, which puts
+   the node on the segment from Δ̄ to the input), σ_e = σ of the nearest node, W_e = 0 (16). At
+   most one node per run per step; with no free slot nothing is added and ``adds_refused`` counts
+   it. If every node has been pruned, the new node is placed at u.
+
+All distances, μ and σ are in the normalized input coordinates of ``RbfnnController``
+(the lattice box is [0, 1]^L). Node sets differ per run: the state is a padded array of
+``max_nodes`` slots with an active mask (B, N_max).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from admittance_bench.control import rbf
+from admittance_bench.control.rbfnn import (
+    DEFAULT_Z_HIGH,
+    DEFAULT_Z_LOW,
+    PAPER_KP,
+    PAPER_KV,
+    RbfnnController,
+)
+from admittance_bench.errors import ConfigError
+
+
+class PrbfnnController(RbfnnController):
+    """Adaptive RBFNN with node pruning (75) and adding (13)–(16); an ``InnerController``."""
+
+    def __init__(
+        self,
+        kp: Sequence[float] = PAPER_KP,
+        kv: Sequence[float] = PAPER_KV,
+        z_low: Sequence[float] = DEFAULT_Z_LOW,
+        z_high: Sequence[float] = DEFAULT_Z_HIGH,
+        nodes_initial: int = 256,
+        nn_joints: Sequence[int] | Sequence[str] | None = None,
+        joints: Sequence[str] | None = None,
+        width: float | None = None,
+        learning_rate: float = 0.01,
+        gain_inverse: bool = False,
+        sigma_modification: float = 0.015,
+        initial_weight: float = 0.0,
+        prune_threshold: float = 0.1,
+        prune_window_s: float = 10.0,
+        prune_repeat: bool = True,
+        gamma: float = 0.5,
+        add_threshold: float | None = None,
+        n_closest: int = 1,
+        max_nodes: int | None = None,
+    ) -> None:
+        """The parameters of ``RbfnnController``, plus: ``prune_threshold`` π of (75);
+        ``prune_window_s`` [s]; ``prune_repeat``; ``gamma`` γ ∈ (0, 1) and ``add_threshold`` μ
+        (normalized units; default half the lattice spacing) of (13), (15); ``n_closest`` m' of
+        (14); ``max_nodes`` slot capacity (default 2 × nodes_initial)."""
+        if not prune_threshold > 0:
+            raise ConfigError(
+                f"inner.prune_threshold={prune_threshold!r} not allowed; expected > 0"
+            )
+        if not prune_window_s > 0:
+            raise ConfigError(f"inner.prune_window_s={prune_window_s!r} not allowed; expected > 0")
+        if not 0 < gamma < 1:
+            raise ConfigError(f"inner.gamma={gamma!r} not allowed; expected 0 < gamma < 1")
+        if isinstance(n_closest, bool) or int(n_closest) != n_closest or n_closest < 1:
+            raise ConfigError(
+                f"inner.n_closest={n_closest!r} not allowed; expected an integer >= 1"
+            )
+        self.prune_threshold = float(prune_threshold)
+        self.prune_window_s = float(prune_window_s)
+        self.prune_repeat = bool(prune_repeat)
+        self.gamma = float(gamma)
+        self.n_closest = int(n_closest)
+        self._add_threshold = add_threshold
+        self._max_nodes = max_nodes
+        super().__init__(
+            kp, kv, z_low, z_high, nodes_initial, nn_joints, joints, width,
+            learning_rate, gain_inverse, sigma_modification, initial_weight,
+        )  # fmt: skip
+        self.add_threshold = 0.5 * self.spacing if add_threshold is None else float(add_threshold)
+        if not self.add_threshold > 0:
+            raise ConfigError(f"inner.add_threshold={add_threshold!r} not allowed; expected > 0")
+
+    def capacity(self) -> int:
+        cap = 2 * self.nodes_initial if self._max_nodes is None else self._max_nodes
+        if isinstance(cap, bool) or int(cap) != cap or cap < self.nodes_initial:
+            raise ConfigError(
+                f"inner.max_nodes={self._max_nodes!r} not allowed; expected an integer >= "
+                f"nodes_initial={self.nodes_initial}"
+            )
+        return int(cap)
+
+    def reset(self, n_runs: int, seed: int | np.random.SeedSequence = 0) -> None:
+        """Start B = n_runs runs from the lattice (deterministic: ``seed`` unused)."""
+        super().reset(n_runs, seed)
+        b = self.n_runs
+        self.window_max = np.zeros_like(self.widths)  # (B, N_max) max S_i in the current window
+        self.window_age = np.zeros_like(self.widths)  # (B, N_max) [s]; inf: never checked again
+        self.nodes_added = np.zeros(b, dtype=int)
+        self.nodes_pruned = np.zeros(b, dtype=int)
+        self.adds_refused = np.zeros(b, dtype=int)
+        self._count_history: list[np.ndarray] = []
+
+    def _after_update(self, u: np.ndarray, s: np.ndarray, dt: float) -> None:
+        self._prune(s, dt)
+        self._add(u)
+        self._count_history.append(self.node_count())
+
+    def _prune(self, s: np.ndarray, dt: float) -> None:
+        """Rule (75) at window ends, over the activations s (B, N_max) of this step."""
+        self.window_max = np.where(self.active, np.maximum(self.window_max, s), 0.0)
+        self.window_age = np.where(self.active, self.window_age + dt, 0.0)
+        due = self.active & (self.window_age >= self.prune_window_s * (1 - 1e-9))
+        if not due.any():
+            return
+        discard = due & (self.window_max < self.prune_threshold)
+        kept = due & ~discard
+        self.active &= ~discard
+        self.weights[discard] = 0.0
+        self.nodes_pruned += discard.sum(axis=1)
+        self.window_max[due] = 0.0
+        self.window_age[discard] = 0.0
+        self.window_age[kept] = 0.0 if self.prune_repeat else -np.inf
+
+    def _add(self, u: np.ndarray) -> None:
+        """Rules (13)–(16) for the normalized input u (B, L)."""
+        d2 = np.where(self.active, rbf.squared_distances(u, self.centres), np.inf)  # (B, N_max)
+        m = min(self.n_closest, d2.shape[1])
+        closest = np.argpartition(d2, m - 1, axis=1)[:, :m] if m < d2.shape[1] else None
+        if closest is None:
+            closest = np.broadcast_to(np.arange(d2.shape[1]), d2.shape)
+        rows = np.arange(self.n_runs)[:, None]
+        valid = np.isfinite(d2[rows, closest])  # (B, m): fewer active nodes than m'
+        n_valid = valid.sum(axis=1)
+        any_node = n_valid > 0
+        sums = np.einsum("bk,bkl->bl", valid.astype(float), self.centres[rows, closest])
+        delta = np.where(any_node[:, None], sums / np.maximum(n_valid, 1)[:, None], u)  # (14)
+        far = ~any_node | (np.linalg.norm(u - delta, axis=1) > self.add_threshold)  # (15)
+        free = ~self.active
+        has_free = free.any(axis=1)
+        self.adds_refused += far & ~has_free
+        grow = np.flatnonzero(far & has_free)
+        if grow.size == 0:
+            return
+        slot = np.argmax(free[grow], axis=1)
+        nearest = np.argmin(d2[grow], axis=1)
+        self.centres[grow, slot] = delta[grow] + self.gamma * (u[grow] - delta[grow])  # (13)
+        self.widths[grow, slot] = np.where(
+            any_node[grow], self.widths[grow, nearest], self.width
+        )  # σ_e = σ_i
+        self.weights[grow, slot] = 0.0  # W_e = 0, (16)
+        self.active[grow, slot] = True
+        self.window_max[grow, slot] = 0.0
+        self.window_age[grow, slot] = 0.0
+        self.nodes_added[grow] += 1
+
+    def node_count_history(self) -> np.ndarray:
+        """Active nodes per run after every step since ``reset`` (T, B) int."""
+        if not self._count_history:
+            return np.zeros((0, self.n_runs), dtype=int)
+        return np.stack(self._count_history)
+
+    def diagnostics(self) -> dict[str, Any]:
+        """Per-run values are (B,) arrays; ``nodes_final`` = initial − pruned + added."""
+        out = super().diagnostics()
+        out.update(
+            nodes_added=self.nodes_added.copy(),
+            nodes_pruned=self.nodes_pruned.copy(),
+            adds_refused=self.adds_refused.copy(),
+        )
+        return out
