@@ -305,3 +305,64 @@ def test_paper_values_match_the_papers_bookkeeping():
     )
     assert all(v.source for c in paper_values.TRACKING.values() for v in c.values())
     assert not math.isnan(paper_values.APPROX_ERROR_PEAK_TIME_S.value)
+
+
+def test_plots_skip_absent_series_and_draw_joint_space_when_present(tmp_path):
+    from admittance_bench.report.plots import plot_episode
+
+    t = np.linspace(0.0, 2.0, 50)
+    q_r = np.zeros((50, 7))
+    q_r[:, 3] = 0.1 * t
+    episode = {
+        "full_stack/critic/time": t,
+        "full_stack/critic/q_r": q_r,
+        "full_stack/critic/x_r": 0.1 * t,
+        "full_stack/critic/force": np.exp(-t),
+        "robot/time": t,
+        "robot/xpos": np.zeros((50, 3, 3)),
+    }
+    written = sorted(p.name for p in plot_episode(episode, tmp_path))
+    assert written == [
+        "full_stack_fig13_cartesian.png",
+        "full_stack_fig14_joint_space.png",
+        "full_stack_fig15_force.png",
+    ]
+
+
+def test_tested_joint_is_the_column_that_moves():
+    from admittance_bench.report.plots import tested_joint
+
+    q_d = np.full((100, 7), 0.3)
+    q_d[:, 1] += np.sin(np.linspace(0, 3, 100) / 10)
+    assert tested_joint(q_d) == 1
+
+
+def test_overlapping_dirs_count_each_run_once(multirun, tmp_path):
+    out = tmp_path / "out"
+    job = next(multirun.glob("*/*/0"))
+    assert main([str(multirun), str(job), "--out", str(out), "--quiet", "--no-plots"]) == 0
+    row = _csv_rows(out)[("paper inner.gamma=0.5", "admittance.lqr.cost")]
+    assert row["n"] == "3" and row["seeds"] == "0 1 2"
+
+
+def test_null_metric_counts_as_nan_not_as_a_dropped_seed(tmp_path):
+    for seed, cost in ((0, 1.0), (1, None)):
+        run = tmp_path / "runs" / str(seed)
+        run.mkdir(parents=True)
+        (run / "metrics.json").write_text(
+            json.dumps(
+                {
+                    "experiment": "admittance",
+                    "status": "ok",
+                    "seed": seed,
+                    "admittance": {"lqr": {"cost": cost, "gain_final": [1.0, 2.0]}},
+                }
+            )
+        )
+    out = tmp_path / "out"
+    assert main([str(tmp_path / "runs"), "--out", str(out), "--quiet", "--no-plots"]) == 0
+    rows = _csv_rows(out)
+    assert rows[("admittance", "admittance.lqr.cost")]["n"] == "2"
+    assert rows[("admittance", "admittance.lqr.cost")]["mean"] == ""  # NaN
+    assert float(rows[("admittance", "admittance.lqr.gain_final[1]")]["mean"]) == 2.0
+    assert float(rows[("admittance", "admittance.lqr.gain_final[1]")]["std"]) == 0.0

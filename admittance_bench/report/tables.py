@@ -194,11 +194,22 @@ def latex_escape(text: str) -> str:
     return "".join(_LATEX_SPECIAL.get(ch, ch) for ch in text)
 
 
+def _latex_number(text: str) -> str:
+    """``1.2e-05`` -> ``1.2\\times 10^{-5}`` (math mode)."""
+    match = re.fullmatch(r"(-?[0-9.]+)e([+-])0*([0-9]+)", text)
+    if not match:
+        return text
+    exponent = ("-" if match[2] == "-" else "") + match[3]
+    return f"{match[1]}\\times 10^{{{exponent}}}"
+
+
 def _latex_value(s: Summary | None) -> str:
     if s is None:
         return "--"
-    mean = format_value(s.mean)
-    return f"${mean}$" if math.isnan(s.std) else f"${mean} \\pm {s.std:.2g}$"
+    mean = _latex_number(format_value(s.mean))
+    if math.isnan(s.std):
+        return f"${mean}$"
+    return f"${mean} \\pm {_latex_number(f'{s.std:.2g}')}$"
 
 
 def _latex_tabular(header: list[str], rows: list[list[str]], align: str) -> list[str]:
