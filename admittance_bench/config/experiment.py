@@ -39,7 +39,10 @@ class FullStackPart:
     duration_s: float = 10.0
     eval_start_s: float = 2.0
     depth_m: float = 0.02  # x_d(0): desired penetration into the surface [m]
-    approach_s: float = 1.0  # time to bring the hand onto the surface before the loop starts
+    reference: str = "solve"  # how x_r comes from the admittance model: solve | integral
+    iota_x_min: float = 1e-3  # |iota_x| below it: x_r = x_d (the model fixes no position)
+    integral_gain: float = 0.5  # k_f of reference=integral [m per normalized force unit]
+    max_depth_m: float = 0.05  # x_r is kept within [x_0, max_depth_m] (safety)
 
 
 @dataclass
