@@ -5,6 +5,7 @@ centres are the corners of the unit cube, spacing and width 1.
 """
 
 import itertools
+from typing import Any
 
 import numpy as np
 import pytest
@@ -18,8 +19,10 @@ CORNERS = np.array(list(itertools.product([0.0, 1.0], repeat=4)))
 E_V = np.zeros((1, 1))
 
 
-def unit_cube_net(**kwargs) -> PrbfnnController:
-    args = dict(kp=[1.0], kv=[1.0], z_low=[0.0] * 4, z_high=[1.0] * 4, nodes_initial=16)
+def unit_cube_net(**kwargs: Any) -> PrbfnnController:
+    args: dict[str, Any] = dict(
+        kp=[1.0], kv=[1.0], z_low=[0.0] * 4, z_high=[1.0] * 4, nodes_initial=16
+    )
     args.update(kwargs)
     ctrl = PrbfnnController(**args)
     ctrl.reset(1, 0)

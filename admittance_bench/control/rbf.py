@@ -76,7 +76,7 @@ def activations(
 
 
 def check_bounds(
-    z_low: Sequence[float], z_high: Sequence[float], dim: int
+    z_low: Sequence[float] | np.ndarray, z_high: Sequence[float] | np.ndarray, dim: int
 ) -> tuple[np.ndarray, np.ndarray]:
     """Validate the lattice box: (L,) arrays with z_low < z_high, finite."""
     low = np.asarray(z_low, dtype=float)
