@@ -1,4 +1,4 @@
-"""Shared fixtures of the compliant-environment tests: a small MJCF and the profile/bad-config tables.
+"""Shared fixtures of the compliant-environment tests: a small MJCF, profile and bad-config tables.
 
 The test scene has a "hand" (site ``tip``) on three world-aligned slide joints and a "wall" (site
 ``surface``, outward normal NORMAL) on three more, so positions and velocities of both sites are
@@ -39,7 +39,8 @@ BAD_CONFIGS: list[tuple[dict[str, str | None], str, str]] = [
      "allowed: constant, sinusoid, piecewise, paper"),
     ({"site": None}, "config 'site' is missing", "allowed: the name of a site"),
     ({"surface": None}, "config 'surface' is missing", "allowed: the name of a site"),
-    ({"stiffness": "stiff"}, "config 'stiffness' = 'stiff'", "is not a number; allowed: a finite number"),
+    ({"stiffness": "stiff"}, "config 'stiffness' = 'stiff'",
+     "is not a number; allowed: a finite number"),
     ({"damping": "inf"}, "config 'damping' = 'inf'", "is not a number; allowed: a finite number"),
     ({"stiffness": None}, "config 'stiffness' is missing", "allowed: a number >= 0"),
     ({"clamp": "maybe"}, "config 'clamp' = 'maybe'", "is not a boolean; allowed: true, false"),
@@ -72,7 +73,8 @@ BAD_CONFIGS: list[tuple[dict[str, str | None], str, str]] = [
 
 # errors only the compiled model can detect (site names)
 BAD_SITES: list[tuple[dict[str, str | None], str, str]] = [
-    ({"site": "nope"}, "config 'site' = 'nope'", "names no site in the model; allowed: the name of a site"),
+    ({"site": "nope"}, "config 'site' = 'nope'",
+     "names no site in the model; allowed: the name of a site"),
     ({"surface": "nowhere"}, "config 'surface' = 'nowhere'",
      "names no site in the model; allowed: the name of a site"),
     ({"surface": "tip"}, "config 'surface' = 'tip'", "is the robot site; allowed: a site on the "

@@ -34,7 +34,7 @@ def make(config: dict[str, str], timestep: float = 0.002) -> tuple[mujoco.MjMode
 
 
 def reference_state(d: mujoco.MjData) -> tuple[float, float]:
-    """Penetration [m] and its rate [m/s] computed from qpos/qvel (slide joints along world axes)."""
+    """Penetration [m] and its rate [m/s] from qpos/qvel (slide joints along world axes)."""
     p_hand, p_surface = d.qpos[0:3], WALL_POS + d.qpos[3:6]
     v_hand, v_surface = d.qvel[0:3], d.qvel[3:6]
     return float(NORMAL @ (p_surface - p_hand)), float(NORMAL @ (v_surface - v_hand))
@@ -71,7 +71,8 @@ def test_config_keys_mirror_the_c_attribute_order() -> None:
         {"profile": "sinusoid", "stiffness": "11", "damping": "12", "stiffness_amplitude": "1",
          "stiffness_frequency": "2", "stiffness_phase": "3", "damping_amplitude": "4",
          "damping_frequency": "5", "damping_phase": "6", "clamp": "false"},
-        {"profile": "piecewise", "times": "0 1", "stiffness_values": "7 8", "damping_values": "9 10"},
+        {"profile": "piecewise", "times": "0 1", "stiffness_values": "7 8",
+         "damping_values": "9 10"},
         {"profile": "paper", "scale": "13", "period": "0.5", "rate": "14"},
     ]
     seen = set()

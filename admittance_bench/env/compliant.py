@@ -1,7 +1,7 @@
 """Pure numpy reference of the compliant environment simulated by the native plugin.
 
-The same law as ``admittance_bench/plugin/compliant_env.c`` (see ``admittance_bench/plugin/README.md``),
-configured from the same MJCF ``<config>`` values:
+The same law as ``admittance_bench/plugin/compliant_env.c`` (see
+``admittance_bench/plugin/README.md``), configured from the same MJCF ``<config>`` values:
 
 - penetration ``delta = n . (p_surface - p_site)`` [m] (> 0 inside), with n the surface's outward
   normal; the interaction direction is ``u = -n`` (into the environment);
@@ -9,8 +9,8 @@ configured from the same MJCF ``<config>`` values:
   ``f = -(K(t) delta + C(t) d(delta)/dt)`` for ``delta > 0``, else 0, and with ``clamp`` (default)
   ``f <= 0`` (the environment never pulls);
 - discrete-time model (paper eq. (4)) from explicit Euler of ``C x' + K x = -f`` at period T with
-  x = delta: ``x_{k+1} = A_e(k) x_k + B_e(k) f_k``, ``A_e = 1 - T K / C``, ``B_e = -T / C``, with K and C
-  taken at the sample instant t = kT.
+  x = delta: ``x_{k+1} = A_e(k) x_k + B_e(k) f_k``, ``A_e = 1 - T K / C``, ``B_e = -T / C``, with
+  K and C taken at the sample instant t = kT.
 
 Every function broadcasts over numpy arrays: times/sample indices of any shape against profile
 parameters of shape (B,) give a batch of environments. The LQR baseline reads ``discrete``; the
@@ -55,12 +55,18 @@ _USED_BY = {
     "paper": {"scale", "period", "rate"},
 }
 _COMMON = {"site", "surface", "profile", "clamp"}
+_REQUIRED = {
+    "constant": ("stiffness", "damping"),
+    "sinusoid": ("stiffness", "damping"),
+    "piecewise": ("times", "stiffness_values", "damping_values"),
+    "paper": (),
+}
 
 F = NDArray[np.float64]
 
 
 def paper_eq76(k: ArrayLike) -> tuple[F, F]:
-    """Eq. (76) as printed: ``A_e(k) = 0.99 - 0.01/c(k)``, ``B_e(k) = -0.01/c(k)``, same shape as k."""
+    """Eq. (76) as printed: ``A_e(k) = 0.99 - 0.01/c(k)``, ``B_e(k) = -0.01/c(k)`` (shape of k)."""
     c = paper_c(k)
     return 0.99 - 0.01 / c, -0.01 / c
 
@@ -114,7 +120,7 @@ class EnvironmentModel:
 
     @classmethod
     def from_config(cls, config: Mapping[str, object]) -> EnvironmentModel:
-        """Build from the plugin's MJCF config (key -> value strings or numbers), as the C side does.
+        """Build from the plugin's MJCF config (key -> value, strings or numbers), as the C side.
 
         Raises ConfigError with the same one-line messages as the plugin's init.
         """
@@ -138,6 +144,11 @@ class EnvironmentModel:
         clamp = str(config.get("clamp", "true"))
         if clamp not in ("true", "false"):
             raise ConfigError(f"config 'clamp' = '{clamp}' is not a boolean; allowed: true, false")
+        for key in _REQUIRED[name]:
+            if key not in config:
+                allowed = ("a space-separated list of numbers" if key in _LISTS
+                           else "a number >= 0")
+                raise ConfigError(f"config '{key}' is missing; allowed: {allowed}")
         params = {k: _parse_value(k, v) for k, v in config.items() if k in _USED_BY[name]}
         profile = PROFILES[name](**params)
         return cls(profile, clamp == "true", str(config["site"]), str(config["surface"]))
@@ -152,7 +163,8 @@ def model_config(model: object, instance: int = 0) -> dict[str, str]:
     """The config attributes of a plugin instance of a compiled MjModel (unset ones omitted)."""
     nplugin = int(model.nplugin)  # type: ignore[attr-defined]
     if not 0 <= instance < nplugin:
-        raise ConfigError(f"plugin instance = {instance} is out of range; allowed: 0..{nplugin - 1}")
+        raise ConfigError(f"plugin instance = {instance} is out of range; "
+                          f"allowed: 0..{nplugin - 1}")
     raw = bytes(model.plugin_attr)  # type: ignore[attr-defined]
     start = int(model.plugin_attradr[instance])  # type: ignore[attr-defined]
     values = raw[start:].split(b"\x00")[: len(CONFIG_KEYS)]

@@ -19,8 +19,9 @@ F = NDArray[np.float64]
 
 SAMPLE_TOL = 1e-6
 """k = floor(t/T + SAMPLE_TOL): a time within 1e-6 sample periods before kT counts as kT, so the
-rounding accumulated in MuJoCo's ``time += timestep`` (five steps of 0.002 s give
-0.009999999999999998) does not shift the sample index. The same constant is in compliant_env.c."""
+rounding accumulated in MuJoCo's ``time += timestep`` (1010 steps of 0.002 s give
+2.019999999999999, just before 2.02) does not shift the sample index. The same constant is in
+compliant_env.c."""
 
 PAPER_DEFAULT_SCALE = 1000.0
 """Default force scale s of the ``paper`` profile [N/m per normalized unit]: K = s (1 + c) is
@@ -31,7 +32,7 @@ PAPER_DEFAULT_PERIOD = 0.01
 
 
 def sample_index(t: ArrayLike, period: ArrayLike) -> F:
-    """Sample index k = floor(t / T + SAMPLE_TOL) of time t [s] at period T [s] (as a float array)."""
+    """Sample index k = floor(t / T + SAMPLE_TOL) of time t [s] at period T [s] (float array)."""
     return np.floor(np.asarray(t, dtype=float) / np.asarray(period, dtype=float) + SAMPLE_TOL)
 
 
@@ -40,7 +41,7 @@ def paper_c(k: ArrayLike, rate: ArrayLike = 1.0) -> F:
     return 0.15 * (np.sin(0.05 * np.asarray(rate, dtype=float) * np.asarray(k, dtype=float)) + 1.1)
 
 
-def _check_nonneg(key: str, value: ArrayLike, allowed: str) -> None:
+def _check_nonneg(key: str, value: object, allowed: str) -> None:
     if np.any(np.asarray(value, dtype=float) < 0):
         raise ConfigError(f"config '{key}' = '{value}' is out of range; allowed: {allowed}")
 
@@ -76,8 +77,8 @@ class SinusoidProfile(CompliantProfile):
             _check_nonneg(coeff, offset, "a number >= 0")
             amplitude = getattr(self, coeff + "_amplitude")
             if np.any(np.abs(np.asarray(amplitude, dtype=float)) > offset):
-                raise ConfigError(f"config '{coeff}_amplitude' = '{amplitude}' makes the coefficient "
-                                  "negative; allowed: |amplitude| <= the offset")
+                raise ConfigError(f"config '{coeff}_amplitude' = '{amplitude}' makes the "
+                                  "coefficient negative; allowed: |amplitude| <= the offset")
             _check_nonneg(coeff + "_frequency", getattr(self, coeff + "_frequency"),
                           "a number >= 0 [Hz]")
 
@@ -124,15 +125,15 @@ class PiecewiseProfile(CompliantProfile):
     def __post_init__(self) -> None:
         nt, nk, nc = len(self.times), len(self.stiffness_values), len(self.damping_values)
         if not nt == nk == nc or nt == 0:
-            raise ConfigError(f"config 'times', 'stiffness_values', 'damping_values' have {nt} times, "
-                              f"{nk} stiffness_values, {nc} damping_values; allowed: lists of equal "
-                              "length")
+            raise ConfigError(f"config 'times', 'stiffness_values', 'damping_values' have {nt} "
+                              f"times, {nk} stiffness_values, {nc} damping_values; allowed: lists "
+                              "of equal length")
         if np.any(np.diff(self.times) <= 0):
-            raise ConfigError(f"config 'times' = '{self.times}' is not strictly increasing; allowed: "
-                              "strictly increasing times [s]")
+            raise ConfigError(f"config 'times' = '{self.times}' is not strictly increasing; "
+                              "allowed: strictly increasing times [s]")
         if min(self.stiffness_values) < 0:
-            raise ConfigError(f"config 'stiffness_values' = '{self.stiffness_values}' has a negative "
-                              "value; allowed: values >= 0 [N/m]")
+            raise ConfigError(f"config 'stiffness_values' = '{self.stiffness_values}' has a "
+                              "negative value; allowed: values >= 0 [N/m]")
         if min(self.damping_values) < 0:
             raise ConfigError(f"config 'damping_values' = '{self.damping_values}' has a negative "
                               "value; allowed: values >= 0 [N s/m]")
@@ -158,8 +159,8 @@ class PaperProfile(CompliantProfile):
     def __post_init__(self) -> None:
         _check_nonneg("scale", self.scale, "a number >= 0 [N/m]")
         if np.any(np.asarray(self.period, dtype=float) <= 0):
-            raise ConfigError(f"config 'period' = '{self.period}' is out of range; allowed: a number "
-                              "> 0 [s]")
+            raise ConfigError(f"config 'period' = '{self.period}' is out of range; allowed: a "
+                              "number > 0 [s]")
         _check_nonneg("rate", self.rate, "a number >= 0")
 
     def coefficients(self, t: ArrayLike) -> tuple[F, F]:

@@ -29,8 +29,8 @@
 #define PLUGIN_NAME "admittance_bench.compliant_env"
 #define SENSOR_DIM 5
 // k = floor(t / T + SAMPLE_TOL): a time within SAMPLE_TOL sample periods before a sample instant
-// kT counts as that instant, so accumulated rounding in d->time (t = 0.009999999999999998 after
-// five steps of 0.002 s) does not shift the sample index. Mirrored in admittance_bench/env/compliant.py.
+// kT counts as that instant, so accumulated rounding in d->time (t = 2.019999999999999 after 1010
+// steps of 0.002 s, where kT = 2.02) does not shift the sample index. Mirrored in admittance_bench/env/compliant.py.
 #define SAMPLE_TOL 1e-6
 #define PAPER_DEFAULT_SCALE 1000.0
 #define PAPER_DEFAULT_PERIOD 0.01
