@@ -56,7 +56,7 @@ class BenchmarkPart:
 
 @dataclass
 class ExperimentSchema:
-    name: str = "paper"
+    name: str = "paper"  # the option's name; selects the parts below
     parts: list[str] = field(default_factory=lambda: ["tracking", "admittance", "full_stack"])
     tracking: TrackingPart = field(default_factory=TrackingPart)
     admittance: AdmittancePart = field(default_factory=AdmittancePart)

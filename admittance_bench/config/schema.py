@@ -32,6 +32,8 @@ CONTROLLERS: dict[str, dict[str, str]] = {
     "inner": {
         "rbfnn": "admittance_bench.control.rbfnn.RbfnnController",
         "prbfnn": "admittance_bench.control.prbfnn.PrbfnnController",
+        "pd": "admittance_bench.control.baselines.PdGravityController",
+        "computed_torque": "admittance_bench.control.baselines.ComputedTorqueController",
     },
     "clik": {
         "transpose": "admittance_bench.control.clik.Clik",
@@ -53,6 +55,7 @@ class AdmittanceCost:
 class SceneSchema:
     """The MuJoCo scene: a file of ``baxter_assets`` and the pose it starts from."""
 
+    name: str = "contact"
     file: str = "scene_contact.xml"
     keyframe: str = "home"
     timestep_s: float = 0.001

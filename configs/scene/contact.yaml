@@ -2,6 +2,7 @@
 defaults:
   - scene_schema
   - _self_
+name: contact
 file: scene_contact.xml
 keyframe: home
 timestep_s: 0.001

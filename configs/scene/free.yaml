@@ -2,6 +2,7 @@
 defaults:
   - scene_schema
   - _self_
+name: free
 file: scene.xml
 keyframe: home
 timestep_s: 0.001

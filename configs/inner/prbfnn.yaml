@@ -1,0 +1,18 @@
+# The paper's PRBFNN (Sec. III-D, IV-A): starts from the same 256-node lattice, prunes nodes whose
+# activation stays below pi over a window (75), adds nodes near the input (13)-(16).
+defaults:
+  - prbfnn_schema
+  - _self_
+name: prbfnn
+kp: [40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0]
+kv: [2.0, 3.0, 2.0, 2.0, 1.8, 1.5, 0.8]
+z_low: [-1.2, -0.3, -0.3, -0.3]
+z_high: [1.2, 0.3, 0.3, 0.3]
+nodes_initial: 256
+learning_rate: 0.01
+gain_inverse: false
+sigma_modification: 0.015
+initial_weight: 0.0
+prune_threshold: 0.1
+prune_window_s: 10.0
+gamma: 0.5

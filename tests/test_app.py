@@ -1,0 +1,155 @@
+"""The Hydra application: composition, validation, short runs of every experiment, determinism."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hydra.errors import HydraException
+from omegaconf.errors import OmegaConfBaseException
+
+from admittance_bench.assets import scene_path
+from admittance_bench.cli import config_dir
+from admittance_bench.env.sim import load_model
+from admittance_bench.run.arm import RIGHT_ARM
+from admittance_bench.errors import ConfigError
+from admittance_bench.run.app import run
+from admittance_bench.run.build import instantiate
+from admittance_bench.run.compose import compose_config
+
+# short horizons: every experiment in a few seconds
+SHORT = [
+    "recorder=off",
+    "experiment.record_timings=false",
+    "experiment.tracking.duration_s=1.0",
+    "experiment.tracking.eval_start_s=0.5",
+    "experiment.admittance.duration_s=3.0",
+    "experiment.admittance.eval_start_s=1.0",
+    "experiment.full_stack.duration_s=0.6",
+    "experiment.full_stack.eval_start_s=0.3",
+]
+
+TRACKING_KEYS = {
+    "max_abs_error_rad", "rms_error_rad", "eval_start_s", "approx_error_mean",
+    "approx_error_max_abs", "nodes_initial", "nodes_final", "nodes_added", "nodes_pruned",
+    "controller_us_per_step",
+}  # fmt: skip
+LQR_KEYS = {"gain_final", "force_rms_N", "force_peak_abs_N", "force_final_abs_N", "cost"}
+CRITIC_KEYS = LQR_KEYS | {"gain_rel_error_mean", "gain_rel_error_final", "gain_norm_rel_error_mean"}
+
+
+def options(group: str) -> list[str]:
+    return sorted(p.stem for p in (config_dir() / group).glob("*.yaml"))
+
+
+@pytest.mark.parametrize(
+    "group", ["scene", "env", "outer", "clik", "inner", "experiment", "recorder"]
+)
+def test_every_group_option_composes(group: str) -> None:
+    for option in options(group):
+        cfg = compose_config([f"{group}={option}"])
+        assert cfg[group].name == option
+
+
+@pytest.mark.parametrize("option", options("outer"))
+def test_every_outer_controller_instantiates_and_acts(option: str) -> None:
+    cfg = compose_config([f"outer={option}"])
+    ctrl = instantiate(
+        cfg.outer, "outer", env_model=lambda k: (np.array(0.93), np.array(-0.06)),
+        S=1.0, R=1.0, G=0.98, period=0.01,
+    )  # fmt: skip
+    ctrl.reset(2, 0)
+    f = ctrl.act(np.array([[0.0, 1.0], [0.1, 0.5]]), 0)
+    assert f.shape == (2, 1) and np.isfinite(f).all()
+    assert ctrl.admittance_gain(0).shape == (2, 1, 2)
+
+
+@pytest.mark.parametrize("option", options("inner"))
+def test_every_inner_controller_instantiates_and_acts(option: str) -> None:
+    cfg = compose_config([f"inner={option}"])
+    model = load_model(scene_path("scene.xml"))
+    ctrl = instantiate(cfg.inner, "inner", nn_joints=[1], joints=list(RIGHT_ARM), model=model)
+    ctrl.reset(2, 0)
+    z = np.zeros((2, 7))
+    tau = ctrl.torque(z, z, z + 0.1, z, z, z, 1e-3)
+    assert tau.shape == (2, 7) and np.isfinite(tau).all()
+
+
+def _check_keys(block: dict, keys: set[str]) -> None:
+    missing = keys - set(block)
+    assert not missing, f"missing metrics keys {missing}"
+
+
+@pytest.mark.parametrize("experiment", ["tracking", "admittance", "full_stack"])
+def test_short_run_writes_contract_files_and_keys(experiment: str, tmp_path: Path) -> None:
+    cfg = compose_config([f"experiment={experiment}", *SHORT])
+    metrics = run(cfg, tmp_path)
+    on_disk = json.loads((tmp_path / "metrics.json").read_text())
+    assert on_disk["status"] == "ok", on_disk["reason"]
+    assert on_disk["experiment"] == experiment and on_disk["seed"] == 0
+    assert (tmp_path / "table.md").read_text().strip()
+    assert not (tmp_path / "recording.rrd").exists()  # recorder=off
+    if experiment in ("tracking", "full_stack"):
+        assert set(on_disk["tracking"]) == {"rbfnn", "prbfnn"}
+        for block in on_disk["tracking"].values():
+            _check_keys(block, TRACKING_KEYS)
+    if experiment in ("admittance", "full_stack"):
+        assert set(on_disk["admittance"]) == {"lqr", "critic"}
+        _check_keys(on_disk["admittance"]["lqr"], LQR_KEYS)
+        _check_keys(on_disk["admittance"]["critic"], CRITIC_KEYS)
+    assert metrics["experiment"] == experiment
+
+
+def test_same_seed_gives_identical_metrics(tmp_path: Path) -> None:
+    overrides = ["experiment=admittance", *SHORT]
+    run(compose_config(overrides), tmp_path / "a")
+    run(compose_config(overrides), tmp_path / "b")
+    run(compose_config([*overrides, "seed=1"]), tmp_path / "c")
+    a, b, c = ((tmp_path / d / "metrics.json").read_bytes() for d in "abc")
+    assert a == b
+    assert a != c  # the critic's exploration noise depends on the seed
+
+
+def test_lqr_gain_in_admittance_run_is_the_riccati_recursion(tmp_path: Path) -> None:
+    """Independent check: the recorded LQR gain equals a hand loop of (25), (27) on eq. (76)."""
+    run(compose_config(["experiment=admittance", *SHORT]), tmp_path)
+    episode = np.load(tmp_path / "trajectories.npz")
+    gain = episode["admittance/lqr/gain"]
+    P = np.zeros((2, 2))
+    Q = np.array([[1.0, -1.0], [-1.0, 1.0]])
+    for k in range(gain.shape[0]):
+        c = 0.15 * (np.sin(0.05 * k) + 1.1)
+        A = np.diag([0.99 - 0.01 / c, 0.98])
+        B = np.array([[-0.01 / c], [0.0]])
+        K = -np.linalg.solve(1.0 + B.T @ P @ B, B.T @ P @ A)
+        np.testing.assert_allclose(gain[k], K[0], rtol=1e-9, atol=1e-12)
+        P = A.T @ P @ A + Q - A.T @ P @ B @ np.linalg.solve(1.0 + B.T @ P @ B, B.T @ P @ A)
+
+
+@pytest.mark.parametrize(
+    ("override", "needle"),
+    [
+        ("outer.forgetting=1.5", "outer.forgetting=1.5"),
+        ("admittance.R=0", "admittance.R=0"),
+        ("admittance.S=-1", "admittance.S=-1"),
+        ("inner.gamma=1.0", "inner.gamma=1.0"),
+        ("inner.prune_threshold=0", "inner.prune_threshold=0"),
+        ("env.period_s=0.0015", "env.period_s=0.0015"),
+        ("seed=-3", "seed=-3"),
+    ],
+)
+def test_out_of_range_values_are_rejected_naming_the_key(override: str, needle: str, tmp_path: Path) -> None:
+    cfg = compose_config(["experiment=admittance", override])
+    with pytest.raises(ConfigError) as err:
+        run(cfg, tmp_path)
+    message = str(err.value)
+    assert needle in message and "allowed" in message and "\n" not in message
+    assert not (tmp_path / "metrics.json").exists()
+
+
+@pytest.mark.parametrize("override", ["outer.forgtting=0.9", "outer.forgetting=abc", "outer=nope"])
+def test_typos_and_wrong_types_fail_while_composing(override: str) -> None:
+    with pytest.raises((HydraException, OmegaConfBaseException)):
+        compose_config([override])
