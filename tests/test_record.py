@@ -213,7 +213,7 @@ def test_derived_series(recorded):
 def test_series_have_legend_names(recorded):
     _, _, _, rec = recorded
     assert rec[("/tracking/prbfnn/q_d/right_s1", True)]["SeriesLines:names"] == [
-        ["prbfnn q_d[right_s1]"]
+        ["tracking/prbfnn q_d[right_s1]"]
     ]
 
 
@@ -403,3 +403,48 @@ def test_rewrite_replaces_the_previous_recording(tmp_path):
     record_episode(tmp_path, {"g/time": np.arange(3.0), "g/y": np.zeros(3)})
     record_episode(tmp_path, {"g/time": np.arange(2.0), "g/y": np.full(2, 7.0)})
     assert scalar(read(tmp_path / FILENAME), "/g/y")[1].tolist() == [7.0, 7.0]
+
+
+def test_comparison_puts_runs_side_by_side(tmp_path):
+    from admittance_bench.record.compare import main, record_comparison
+    from admittance_bench.run.trajectory import save
+
+    a = {"tracking/p/time": np.arange(3.0), "tracking/p/joint_error": np.array([1.0, 2.0, 3.0])}
+    b = {"tracking/p/time": np.arange(2.0), "tracking/p/joint_error": np.array([5.0, 6.0])}
+    rec = read(record_comparison(tmp_path / "c.rrd", {"a": a, "b": b}))
+    assert scalar(rec, "/a/tracking/p/joint_error")[1].tolist() == [1.0, 2.0, 3.0]
+    assert scalar(rec, "/b/tracking/p/joint_error")[1].tolist() == [5.0, 6.0]
+    with pytest.raises(RecordingError, match="run name: 'x/y'"):
+        record_comparison(tmp_path / "d.rrd", {"x/y": a})
+    # from the command line, on run folders holding trajectories.npz
+    for name, ep in (("run_a", a), ("run_b", b)):
+        (tmp_path / name).mkdir()
+        save(ep, tmp_path / name)
+    out = tmp_path / "cli.rrd"
+    main([str(tmp_path / "run_a"), str(tmp_path / "run_b"), "-o", str(out)])
+    rec = read(out)
+    assert scalar(rec, "/run_b/tracking/p/joint_error")[1].tolist() == [5.0, 6.0]
+
+
+def test_names_with_reserved_characters_are_escaped_in_data_and_layout(tmp_path):
+    g = "full_stack/critic+prbfnn"
+    ep = {f"{g}/time": np.arange(3.0), f"{g}/force": np.array([1.0, -1.0, 0.5])}
+    path = record_episode(tmp_path, ep)
+    rec = read(path)
+    assert scalar(rec, "/full_stack/critic\\+prbfnn/force")[1].tolist() == [1.0, -1.0, 0.5]
+    reader = RrdReader(path)
+    contents = []
+    for chunk in reader.stream(store=reader.blueprints()[0]).to_chunks():
+        batch = chunk.to_record_batch()
+        for col in batch.schema.names:
+            if col.endswith(":query"):
+                contents += [q for row in batch.column(col).to_pylist() for q in row]
+    assert any("/full_stack/critic\\+prbfnn/force" in q for q in contents)
+
+
+def test_recorder_options_from_a_config_mapping():
+    recorder = make_recorder("rerun", contact={"site": "s", "normal": [1, 0, 0]})
+    assert isinstance(recorder, RerunRecorder)
+    assert recorder.contact == ContactView(site="s", normal=(1, 0, 0))
+    with pytest.raises(ConfigError, match=r"recorder.contact: .* unknown fields; allowed: \["):
+        make_recorder("rerun", contact={"colour": "red"})

@@ -23,6 +23,7 @@ from admittance_bench.record.layout import (
     ROBOT_GROUP,
     column_labels,
     derived_series,
+    entity_path,
     group_series,
     groups,
 )
@@ -47,7 +48,7 @@ def _ts(name: str, contents: list[str]) -> rrb.TimeSeriesView:
 def _joint_entity(group: str, name: str, n_columns: int, joint: str) -> str:
     """Entity of column ``joint`` of a joint-space series, or all its columns if not labelled."""
     labels = column_labels(name, n_columns) if n_columns else ()
-    return f"/{group}/{name}/{joint}" if joint in labels else f"/{group}/{name}/**"
+    return entity_path(group, name, joint) if joint in labels else entity_path(group, name) + "/**"
 
 
 def paper_blueprint(
@@ -63,9 +64,9 @@ def paper_blueprint(
     if scene:
         side = []
         for g in having("stiffness"):
-            side.append(_ts(f"{g}: K, C", [f"/{g}/stiffness", f"/{g}/damping"]))
+            side.append(_ts(f"{g}: K, C", [entity_path(g, "stiffness"), entity_path(g, "damping")]))
         for g in having("force", "hand_pos"):
-            side.append(_ts(f"{g}: force", [f"/{g}/force"]))
+            side.append(_ts(f"{g}: force", [entity_path(g, "force")]))
         view = rrb.Spatial3DView(name="Baxter", origin="/world")
         tabs.append(
             rrb.Horizontal(view, rrb.Vertical(*side), column_shares=[3, 2], name="3D scene")
@@ -78,7 +79,7 @@ def paper_blueprint(
                 f"{g}: q, q_d [{tested_joint}]",
                 [_joint_entity(g, n, cat[g][n], tested_joint) for n in ("q", "q_d") if n in cat[g]],
             ),
-            _ts(f"{g}: tracking error q_d - q [rad]", [f"/{g}/joint_error"]),
+            _ts(f"{g}: tracking error q_d - q [rad]", [entity_path(g, "joint_error")]),
         )
         for g in having("joint_error")
     ]
@@ -86,25 +87,33 @@ def paper_blueprint(
         tabs.append(rrb.Horizontal(*tracking, name="Tracking (Figs. 6-7)"))
     approx = having("F", "F_hat")
     if approx:
-        per_group = [_ts(f"{g}: F, F_hat [N m]", [f"/{g}/F", f"/{g}/F_hat"]) for g in approx]
-        error = _ts("approximation error F - F_hat [N m]", [f"/{g}/approx_error" for g in approx])
+        per_group = [
+            _ts(f"{g}: F, F_hat [N m]", [entity_path(g, "F"), entity_path(g, "F_hat")])
+            for g in approx
+        ]
+        error = _ts(
+            "approximation error F - F_hat [N m]", [entity_path(g, "approx_error") for g in approx]
+        )
         tabs.append(
             rrb.Vertical(rrb.Horizontal(*per_group), error, name="Approximation (Figs. 8-10)")
         )
-    weights = [_ts(f"{g}: weights", [f"/{g}/weights/**"]) for g in having("weights")]
+    weights = [_ts(f"{g}: weights", [entity_path(g, "weights") + "/**"]) for g in having("weights")]
     if weights:
         tabs.append(rrb.Horizontal(*weights, name="Weights (Figs. 11-12)"))
     if having("nodes"):
         tabs.append(
             rrb.Horizontal(
-                _ts("active nodes", [f"/{g}/nodes" for g in having("nodes")]), name="Nodes"
+                _ts("active nodes", [entity_path(g, "nodes") for g in having("nodes")]),
+                name="Nodes",
             )
         )
     cartesian = [
-        _ts(f"{g}: x, x_d, x_r [m]", [f"/{g}/{n}" for n in ("x", "x_d", "x_r") if n in cat[g]])
+        _ts(
+            f"{g}: x, x_d, x_r [m]", [entity_path(g, n) for n in ("x", "x_d", "x_r") if n in cat[g]]
+        )
         for g in having("x_r")
     ]
-    joint = [_ts(f"{g}: q_r [rad]", [f"/{g}/q_r/**"]) for g in having("q_r")]
+    joint = [_ts(f"{g}: q_r [rad]", [entity_path(g, "q_r") + "/**"]) for g in having("q_r")]
     if cartesian or joint:
         rows = [rrb.Horizontal(*cartesian)] if cartesian else []
         rows += [rrb.Horizontal(*joint)] if joint else []
@@ -112,13 +121,18 @@ def paper_blueprint(
     if having("force"):
         tabs.append(
             rrb.Horizontal(
-                _ts("force [N]", [f"/{g}/force" for g in having("force")]), name="Force (Fig. 15)"
+                _ts("force [N]", [entity_path(g, "force") for g in having("force")]),
+                name="Force (Fig. 15)",
             )
         )
     gains = having("gain_norm")
     if gains:
-        norms = [f"/{g}/{n}" for g in gains for n in ("gain_norm", "gain_lqr_norm") if n in cat[g]]
-        parts = [f"/{g}/{n}/**" for g in gains for n in ("gain", "gain_lqr") if n in cat[g]]
+        norms = [
+            entity_path(g, n) for g in gains for n in ("gain_norm", "gain_lqr_norm") if n in cat[g]
+        ]
+        parts = [
+            entity_path(g, n) + "/**" for g in gains for n in ("gain", "gain_lqr") if n in cat[g]
+        ]
         tabs.append(
             rrb.Vertical(
                 _ts("gain norms", norms), _ts("gain components", parts), name="Gains (Fig. 16)"

@@ -1,8 +1,8 @@
 """From an ``Episode`` to the scalar plots of the recording: entity paths, labels, derived series.
 
-Pure numpy, no Rerun. Every series ``<group>/<name>`` of an episode (see
-``admittance_bench.run.trajectory``) becomes one or more ``ScalarSeries`` on the group's own time
-axis ``<group>/time`` [s]:
+Pure numpy (Rerun only escapes entity-path parts). Every series ``<group>/<name>`` of an episode
+(see ``admittance_bench.run.trajectory``) becomes one or more ``ScalarSeries`` on the group's own
+time axis ``<group>/time`` [s]:
 
 - a series of shape (T,) is one plot line at entity ``/<group>/<name>``;
 - a series of shape (T, n) is n lines at ``/<group>/<name>/<label>``, one entity per column, so
@@ -24,6 +24,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import rerun as rr
 
 from admittance_bench.errors import AdmittanceBenchError
 
@@ -56,6 +57,12 @@ class ScalarSeries:
     time: np.ndarray  # (T,) [s]
     values: np.ndarray  # (T,) float64
     label: str
+
+
+def entity_path(*names: str) -> str:
+    """``/a/b/c`` from names that may hold '/' separators, each part escaped for Rerun."""
+    parts = [p for name in names for p in name.split("/") if p]
+    return "/" + "/".join(rr.escape_entity_path_part(p) for p in parts)
 
 
 def groups(episode: Mapping[str, np.ndarray]) -> list[str]:
@@ -132,13 +139,12 @@ def scalar_series(episode: Mapping[str, np.ndarray]) -> list[ScalarSeries]:
                     f"{time.shape[0]} (the length of {group}/time)"
                 )
         series.update(derived_series(series))
-        controller = group.rsplit("/", 1)[-1]
         for name in sorted(series):
             for label, column in _columns(name, series[name]):
-                entity = f"/{group}/{name}" if label is None else f"/{group}/{name}/{label}"
-                legend = (
-                    f"{controller} {name}" if label is None else f"{controller} {name}[{label}]"
+                entity = (
+                    entity_path(group, name) if label is None else entity_path(group, name, label)
                 )
+                legend = f"{group} {name}" if label is None else f"{group} {name}[{label}]"
                 lines.append(ScalarSeries(entity, time, np.asarray(column, np.float64), legend))
     return lines
 

@@ -68,10 +68,14 @@ def _target(path: str | os.PathLike[str]) -> Path:
 
 
 def _log_scalars(rec: rr.RecordingStream, episode: Mapping[str, np.ndarray]) -> None:
+    timelines: dict[int, rr.TimeColumn] = {}  # one per group: its lines share the time array
     for line in scalar_series(episode):
+        if id(line.time) not in timelines:
+            timelines[id(line.time)] = scene3d.sim_time(line.time)
+        timeline = timelines[id(line.time)]
         rec.send_columns(
             line.entity,
-            indexes=[scene3d.sim_time(line.time)],
+            indexes=[timeline],
             columns=rr.Scalars.columns(scalars=line.values),
         )
         rec.log(line.entity, rr.SeriesLines(names=line.label), static=True)
@@ -222,6 +226,17 @@ def make_recorder(name: str, **options: object) -> RerunRecorder | NullRecorder:
         raise ConfigError(f"recorder: {name!r} is not a recorder; allowed: {sorted(RECORDERS)}")
     if name == "off" and options:
         raise ConfigError(f"recorder=off: takes no options, got {sorted(options)}")
+    contact = options.get("contact")
+    if isinstance(contact, Mapping):  # from a config file: a mapping of ContactView fields
+        try:
+            normal = contact.get("normal")
+            fields = {**contact, "normal": None if normal is None else tuple(normal)}
+            options = {**options, "contact": ContactView(**fields)}
+        except TypeError as exc:
+            allowed = sorted(ContactView.__dataclass_fields__)
+            raise ConfigError(
+                f"recorder.contact: {dict(contact)!r} has unknown fields; allowed: {allowed}"
+            ) from exc
     try:
         return RECORDERS[name](**options)
     except TypeError as exc:
