@@ -40,7 +40,7 @@ def arm7_xml(damping: float = 0.0, armature: float = 0.0, gravity: bool = True) 
   <compiler angle="radian"/>
   <option timestep="0.001" gravity="{g}" integrator="Euler"/>
   <worldbody>
-    <body name="head" pos="0 0 0.8">
+    <body name="head" pos="-0.6 0 0.8">
       <joint name="head_pan" axis="0 0 1" range="-1.5 1.5"/>
       <geom type="box" size="0.1 0.1 0.1" mass="1.0" pos="0.2 0 0"/>
     </body>

@@ -1,0 +1,228 @@
+"""Model-based inner-loop baselines: PD + gravity, and computed torque (exact inverse dynamics).
+
+Both read the true model (a copy of the simulation's MjModel, with an MjData of their own, never
+the simulation's) and act on the n active joints named in ``joints``; every other joint is
+assumed at rest at ``hold`` (qpos0 by default). ``RigidBodyModel`` also gives the paper's
+F(q, q̇, α, α̇) = D(q) α̇ + C(q, q̇) α + G(q) (Sec. IV-A), the target of the networks' F̂, for the
+approximation-error metric. ``tau_e`` is the interaction torque acting on the robot (J^T f_e);
+every law subtracts it, as (62) does.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Sequence
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from admittance_bench.control.joints import hold_configuration, select_joints
+from admittance_bench.control.rbfnn import PAPER_KP, PAPER_KV, positive_vector, tracking_errors
+from admittance_bench.errors import ConfigError
+
+
+class RigidBodyModel:
+    """Rigid-body terms of the active joints from MuJoCo's RNE, batched by looping over runs.
+
+    Constraints (contacts, limits, equalities) are disabled in the copy: these are the
+    free-space dynamics M q̈ + C q̇ + G = τ (+ MuJoCo's passive forces, see ``inverse_dynamics``).
+    """
+
+    def __init__(
+        self, model: mujoco.MjModel, joints: Sequence[str], discrete: bool = False
+    ) -> None:
+        """``discrete``: ``inverse_dynamics`` reads q̈ as (v_{k+1} − v_k)/h of the model's
+        one-step integrator (MuJoCo's invdiscrete flag; no effect with RK4)."""
+        self.model = copy.deepcopy(model)
+        self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+        invdiscrete = int(mujoco.mjtEnableBit.mjENBL_INVDISCRETE)
+        if discrete:
+            self.model.opt.enableflags |= invdiscrete
+        else:
+            self.model.opt.enableflags &= ~invdiscrete
+        self.joints = select_joints(self.model, joints)
+        self.data = mujoco.MjData(self.model)
+        self.hold = np.tile(self.model.qpos0, (1, 1))  # (B, nq)
+        self._rne = np.zeros(self.model.nv)
+
+    def set_hold(self, hold: np.ndarray | None, n_runs: int) -> None:
+        """Configuration of the other joints, (nq,) or (B, nq); qpos0 when None."""
+        self.hold = hold_configuration(self.model, hold, n_runs)
+
+    def _load(self, b: int, q: np.ndarray) -> None:
+        data = self.data
+        data.qpos[:] = self.hold[b % self.hold.shape[0]]
+        data.qpos[self.joints.qpos_adr] = q
+        mujoco.mj_kinematics(self.model, data)
+        mujoco.mj_comPos(self.model, data)
+
+    def _rne_at(self, v: np.ndarray | None, acc: np.ndarray | None) -> np.ndarray:
+        """RNE at the loaded q: M acc + C(q, v) v + G over the active dofs (v, acc (n,) or 0)."""
+        data, dofs = self.data, self.joints.dof_adr
+        data.qvel[:] = 0.0
+        if v is not None:
+            data.qvel[dofs] = v
+        mujoco.mj_comVel(self.model, data)
+        data.qacc[:] = 0.0
+        if acc is not None:
+            data.qacc[dofs] = acc
+        mujoco.mj_rne(self.model, data, int(acc is not None), self._rne)
+        return self._rne[dofs].copy()
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        """G(q) [N m] (B, n): qfrc_bias at zero velocity."""
+        out = np.empty_like(q, dtype=float)
+        for b in range(q.shape[0]):
+            self._load(b, q[b])
+            out[b] = self._rne_at(None, None)
+        return out
+
+    def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        """mj_inverse over the active joints [N m] (B, n): M q̈ + C q̇ + G − passive (damping,
+        springs), so that forward dynamics with these torques gives q̈ exactly (with
+        ``discrete``: the one-step integrator's velocity change over one physics step h is h q̈)."""
+        out = np.empty_like(q, dtype=float)
+        data, dofs = self.data, self.joints.dof_adr
+        for b in range(q.shape[0]):
+            data.qpos[:] = self.hold[b % self.hold.shape[0]]
+            data.qpos[self.joints.qpos_adr] = q[b]
+            data.qvel[:] = 0.0
+            data.qvel[dofs] = dq[b]
+            data.qacc[:] = 0.0
+            data.qacc[dofs] = ddq[b]
+            mujoco.mj_inverse(self.model, data)
+            out[b] = data.qfrc_inverse[dofs]
+        return out
+
+    def nn_target(
+        self, q: np.ndarray, dq: np.ndarray, alpha: np.ndarray, dalpha: np.ndarray
+    ) -> np.ndarray:
+        """F = D(q) α̇ + C(q, q̇) α + G(q) [N m] (B, n), C from the Christoffel symbols.
+
+        C(q, q̇) α is symmetric bilinear in (q̇, α) for the Christoffel C, so it is recovered by
+        polarization of the RNE Coriolis vector h(v) = C(q, v) v:
+        C(q, q̇) α = [h(q̇ + α) − h(q̇ − α)] / 4. Passive forces are not part of F.
+        """
+        out = np.empty_like(q, dtype=float)
+        for b in range(q.shape[0]):
+            self._load(b, q[b])
+            inertial_gravity = self._rne_at(None, dalpha[b])  # D α̇ + G
+            plus = self._rne_at(dq[b] + alpha[b], None)
+            minus = self._rne_at(dq[b] - alpha[b], None)
+            out[b] = inertial_gravity + (plus - minus) / 4.0
+        return out
+
+
+def _per_joint(value: Sequence[float] | float, n: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    return np.full(n, float(arr)) if arr.ndim == 0 else arr
+
+
+class _ModelBased:
+    """Shared set-up of the model-based baselines."""
+
+    def __init__(
+        self, model: mujoco.MjModel, joints: Sequence[str], discrete: bool = False
+    ) -> None:
+        self.dynamics = RigidBodyModel(model, joints, discrete)
+        self.n = self.dynamics.joints.n
+        self.n_runs = 1
+
+    def reset(
+        self, n_runs: int, seed: int | np.random.SeedSequence = 0, hold: np.ndarray | None = None
+    ) -> None:
+        """Start B = n_runs runs (no state; ``seed`` unused); ``hold``: qpos of other joints."""
+        if int(n_runs) != n_runs or n_runs < 1:
+            raise ConfigError(f"n_runs={n_runs!r} not allowed; expected an integer >= 1")
+        self.n_runs = int(n_runs)
+        self.dynamics.set_hold(hold, self.n_runs)
+
+    def _check(self, q: np.ndarray, dt: float) -> None:
+        if not dt > 0:
+            raise ConfigError(f"inner dt={dt!r} not allowed; expected > 0 [s]")
+        if np.shape(q) != (self.n_runs, self.n):
+            raise ConfigError(f"inner q: shape {np.shape(q)}; expected ({self.n_runs}, {self.n})")
+
+    def diagnostics(self) -> dict[str, Any]:
+        return {}
+
+
+class PdGravityController(_ModelBased):
+    """PD with gravity compensation from the true model, in the inner law's error terms:
+
+    τ = G(q) + K_v e_v − τ_e,  e_v = ė_p + K_p e_p   (the PD stiffness is K_v K_p, damping K_v),
+
+    i.e. (62) with F̂ replaced by the true gravity; same gains as the networks (paper defaults).
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        joints: Sequence[str],
+        kp: Sequence[float] = PAPER_KP,
+        kv: Sequence[float] = PAPER_KV,
+        gravity_compensation: bool = True,
+    ) -> None:
+        """kp (n,) [1/s], kv (n,) [N m s/rad]."""
+        super().__init__(model, joints)
+        self.kp = positive_vector("inner.kp", kp, self.n)
+        self.kv = positive_vector("inner.kv", kv, self.n)
+        self.gravity_compensation = bool(gravity_compensation)
+
+    def torque(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        q_r: np.ndarray,
+        dq_r: np.ndarray,
+        ddq_r: np.ndarray,
+        tau_e: np.ndarray,
+        dt: float,
+    ) -> np.ndarray:
+        """τ [N m] (B, n)."""
+        self._check(q, dt)
+        e_v = tracking_errors(q, dq, q_r, dq_r, ddq_r, self.kp)[4]
+        g = self.dynamics.gravity(q) if self.gravity_compensation else 0.0
+        return g + self.kv * e_v - tau_e
+
+
+class ComputedTorqueController(_ModelBased):
+    """Exact inverse dynamics (the upper bound no learner can beat):
+
+    τ = mj_inverse(q, q̇, a) − τ_e,  a = q̈_r + K_d ė + K_p e,  e = q_r − q,
+
+    so the tracking error obeys ë + K_d ė + K_p e = 0 (defaults: critically damped at 10 rad/s).
+    Its gains are its own (units 1/s², 1/s), not the paper's K_p, K_v. With ``discrete=True``
+    (default) the acceleration is imposed on the simulator's discrete step, (v_{k+1} − v_k)/h = a,
+    exact when the torque is recomputed at every physics step h (MuJoCo's invdiscrete: it undoes
+    the M → M − h ∂f/∂v of implicit damping); ``discrete=False`` imposes the continuous q̈ = a.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        joints: Sequence[str],
+        kp: Sequence[float] | float = 100.0,
+        kd: Sequence[float] | float = 20.0,
+        discrete: bool = True,
+    ) -> None:
+        """kp [1/s²], kd [1/s]: scalars or (n,)."""
+        super().__init__(model, joints, discrete)
+        self.kp = positive_vector("inner.kp", _per_joint(kp, self.n), self.n)
+        self.kd = positive_vector("inner.kd", _per_joint(kd, self.n), self.n)
+
+    def torque(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        q_r: np.ndarray,
+        dq_r: np.ndarray,
+        ddq_r: np.ndarray,
+        tau_e: np.ndarray,
+        dt: float,
+    ) -> np.ndarray:
+        """τ [N m] (B, n)."""
+        self._check(q, dt)
+        acc = ddq_r + self.kd * (dq_r - dq) + self.kp * (q_r - q)
+        return self.dynamics.inverse_dynamics(q, dq, acc) - tau_e
