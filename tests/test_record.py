@@ -318,12 +318,12 @@ def test_force_arrow_at_the_hand_along_the_normal(tmp_path, arm):
     t = np.arange(n) * 0.02
     force, hand = rng.normal(size=n), rng.normal(size=(n, 3))
     ep = {"full_stack/c/time": t, "full_stack/c/force": force, "full_stack/c/hand_pos": hand}
-    view = ContactView(site="contact_surface", normal=(0.0, 0.0, 2.0), force_scale=0.5)
+    view = ContactView(site="contact_surface", direction=(0.0, 0.0, 2.0), force_scale=0.5)
     path = record_episode(tmp_path / "x.rrd", ep, arm, contact=view)
     cols = read(path)[("/world/contact/full_stack_c/force", False)]
     np.testing.assert_allclose([v[0] for v in cols["Arrows3D:origins"]], hand, atol=1e-6)
     vectors = np.zeros((n, 3))
-    vectors[:, 2] = force * 0.5  # the normal is normalised
+    vectors[:, 2] = force * 0.5  # the direction is normalised
     np.testing.assert_allclose([v[0] for v in cols["Arrows3D:vectors"]], vectors, atol=1e-6)
 
 
@@ -443,8 +443,55 @@ def test_names_with_reserved_characters_are_escaped_in_data_and_layout(tmp_path)
 
 
 def test_recorder_options_from_a_config_mapping():
-    recorder = make_recorder("rerun", contact={"site": "s", "normal": [1, 0, 0]})
+    recorder = make_recorder("rerun", contact={"site": "s", "direction": [1, 0, 0]})
     assert isinstance(recorder, RerunRecorder)
-    assert recorder.contact == ContactView(site="s", normal=(1, 0, 0))
+    assert recorder.contact == ContactView(site="s", direction=(1, 0, 0))
     with pytest.raises(ConfigError, match=r"recorder.contact: .* unknown fields; allowed: \["):
         make_recorder("rerun", contact={"colour": "red"})
+
+
+@pytest.fixture(scope="module")
+def contact_scene() -> mujoco.MjModel:
+    from admittance_bench.errors import ModelError
+    from admittance_bench.plugin import load_model
+
+    try:
+        from admittance_bench.assets import scene_path
+
+        return load_model(scene_path("scene_contact.xml"))
+    except ModelError as exc:  # the plugin is not built in this checkout
+        pytest.skip(f"scene_contact.xml not loadable: {exc}")
+
+
+def test_baxter_contact_scene_surface_and_force_direction(tmp_path, contact_scene):
+    m = contact_scene
+    n = 5
+    force = np.array([0.0, -1.0, -2.0, -4.0, -2.0])  # negative pushes the hand back (-x)
+    hand = np.tile([0.8, -0.3, 1.15], (n, 1))
+    g = "full_stack/critic+prbfnn"
+    ep = {
+        f"{g}/time": np.arange(n) * 0.01, f"{g}/force": force, f"{g}/hand_pos": hand,
+        f"{g}/stiffness": np.array([1.0, 2.0, 3.0, 2.0, 1.0]),
+    }  # fmt: skip
+    rec = read(record_episode(tmp_path, ep, m, pose_rate_hz=None))
+    # exactly the visual geoms (group 2) and the world's own (the floor) are drawn, on their bodies
+    expected = {
+        f"/world/bodies/{m.body(int(m.geom_bodyid[i])).name}/{m.geom(i).name or f'geom_{i}'}"
+        for i in range(m.ngeom)
+        if m.geom_group[i] == 2 or (m.geom_bodyid[i] == 0 and m.geom_group[i] <= 2)
+    }
+    drawn = {e for e, s in rec if s and e.startswith("/world/bodies/") and e.count("/") == 4}
+    assert drawn == expected
+    assert len(expected) > 20
+    # the scene's interaction direction is world +x: the largest push is an arrow 0.25 m along -x
+    arrows = rec[("/world/contact/full_stack_critic\\+prbfnn/force", False)]
+    vectors = np.array([v[0] for v in arrows["Arrows3D:vectors"]])
+    np.testing.assert_allclose(vectors[3], [-0.25, 0.0, 0.0], atol=1e-6)
+    np.testing.assert_allclose(vectors[1], [-0.0625, 0.0, 0.0], atol=1e-6)
+    surface = rec[("/world/contact/full_stack_critic\\+prbfnn/surface", True)]
+    site = m.site("compliant_surface").id
+    data = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, data)
+    np.testing.assert_allclose(
+        surface["Transform3D:translation"][0][0], data.site_xpos[site], atol=1e-6
+    )

@@ -3,7 +3,7 @@
 Tabs (each present only when its series exist; ``<g>`` is every group having the series):
 
 - "3D scene": the Baxter, the surface and the force arrow; beside it stiffness, damping, force.
-- "Tracking (Figs. 6-7)": per group, q and q_d of the tested joint above the tracking error.
+- "Tracking (Figs. 6-7)": per group, q and q_d (or q_r) of the tested joint above the error.
 - "Approximation (Figs. 8-10)": per group, F and F_hat; below, F - F_hat of every group.
 - "Weights (Figs. 11-12)": per group, the recorded NN weights.
 - "Nodes": the active node count of every group.
@@ -76,8 +76,14 @@ def paper_blueprint(
     tracking = [
         rrb.Vertical(
             _ts(
-                f"{g}: q, q_d [{tested_joint}]",
-                [_joint_entity(g, n, cat[g][n], tested_joint) for n in ("q", "q_d") if n in cat[g]],
+                f"{g}: q, q_d [{tested_joint}]"
+                if "q_d" in cat[g]
+                else f"{g}: q, q_r [{tested_joint}]",
+                [
+                    _joint_entity(g, n, cat[g][n], tested_joint)
+                    for n in ("q", "q_d", "q_r")
+                    if n in cat[g]
+                ],
             ),
             _ts(f"{g}: tracking error q_d - q [rad]", [entity_path(g, "joint_error")]),
         )

@@ -123,12 +123,17 @@ def model_geoms(model: mujoco.MjModel) -> list[Geom]:
 
 @dataclass(frozen=True)
 class Surface:
-    """The compliant surface as drawn: a box at a site, and the interaction normal."""
+    """The compliant surface as drawn: a box at a site, and the interaction direction.
+
+    ``direction`` is the axis along which the force series are signed: into the surface, i.e.
+    minus the site's z axis when the site's z is the outward normal (as in scene_contact.xml,
+    where it is world +x and a negative force pushes the hand back).
+    """
 
     pos: np.ndarray  # (3,) [m] world
     quat_xyzw: np.ndarray  # (4,) world
     half_sizes: np.ndarray  # (3,) [m]
-    normal: np.ndarray  # (3,) unit, world
+    direction: np.ndarray  # (3,) unit, world
 
 
 DEFAULT_SURFACE_HALF_SIZES = (0.15, 0.15, 0.005)  # [m] when the site is not a box
@@ -146,12 +151,13 @@ def find_surface_site(model: mujoco.MjModel, name: str | None = None) -> int | N
 
 
 def surface_from_site(
-    model: mujoco.MjModel, site: int, normal: np.ndarray | None = None
+    model: mujoco.MjModel, site: int, direction: np.ndarray | None = None
 ) -> Surface:
     """The surface at ``site`` at the model's reference pose (qpos0).
 
     The box takes the site's half sizes if the site is a box, else DEFAULT_SURFACE_HALF_SIZES in the
-    site frame; the normal defaults to the site's z axis in the world.
+    site frame; the interaction direction defaults to minus the site's z axis (the site's z being
+    the surface's outward normal).
     """
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
@@ -162,14 +168,16 @@ def surface_from_site(
         half_sizes = np.asarray(model.site_size[site], dtype=np.float64).copy()
     else:
         half_sizes = np.array(DEFAULT_SURFACE_HALF_SIZES)
-    n = xmat[:, 2] if normal is None else np.asarray(normal, dtype=np.float64)
+    n = -xmat[:, 2] if direction is None else np.asarray(direction, dtype=np.float64)
     if n.shape != (3,) or not np.all(np.isfinite(n)) or np.linalg.norm(n) == 0.0:
-        raise RecordingError(f"surface normal: {normal!r}, expected a finite non-zero 3-vector")
+        raise RecordingError(
+            f"contact direction: {direction!r}, expected a finite non-zero 3-vector"
+        )
     return Surface(
         pos=np.asarray(data.site_xpos[site], dtype=np.float64).copy(),
         quat_xyzw=wxyz_to_xyzw(quat),
         half_sizes=half_sizes,
-        normal=n / np.linalg.norm(n),
+        direction=n / np.linalg.norm(n),
     )
 
 

@@ -46,12 +46,13 @@ class ContactView:
     """How the compliant surface is drawn.
 
     ``site``: name of the surface site (None: the first site whose name contains "surface");
-    ``normal``: interaction direction in the world (None: the site's z axis), the force arrow is
-    force x normal x ``force_scale`` [m/N] (None: the largest force drawn 0.25 m long).
+    ``direction``: the world axis the force series are signed along (None: into the surface,
+    minus the site's z axis); the force arrow at the hand is force x direction x ``force_scale``
+    [m/N] (None: the largest force drawn 0.25 m long), i.e. the force on the hand.
     """
 
     site: str | None = None
-    normal: tuple[float, float, float] | None = None
+    direction: tuple[float, float, float] | None = None
     force_scale: float | None = None
 
 
@@ -117,8 +118,9 @@ def _log_scene(
     if site is None:
         return
     surface = geometry.surface_from_site(
-        model, site, None if contact.normal is None else np.asarray(contact.normal)
+        model, site, None if contact.direction is None else np.asarray(contact.direction)
     )
+    arrows = 0
     for group in groups(episode):
         series = group_series(episode, group)
         controller = group.replace("/", "_")
@@ -128,9 +130,10 @@ def _log_scene(
             scene3d.log_surface(rec, controller, surface, time[idx], series["stiffness"][idx])
         if "force" in series and "hand_pos" in series:
             scene3d.log_force_arrow(
-                rec, controller, surface.normal, time[idx], series["force"][idx],
-                series["hand_pos"][idx], contact.force_scale,
+                rec, controller, surface.direction, time[idx], series["force"][idx],
+                series["hand_pos"][idx], contact.force_scale, colour_index=arrows,
             )  # fmt: skip
+            arrows += 1
 
 
 def record_episode(
@@ -229,8 +232,8 @@ def make_recorder(name: str, **options: object) -> RerunRecorder | NullRecorder:
     contact = options.get("contact")
     if isinstance(contact, Mapping):  # from a config file: a mapping of ContactView fields
         try:
-            normal = contact.get("normal")
-            fields = {**contact, "normal": None if normal is None else tuple(normal)}
+            direction = contact.get("direction")
+            fields = {**contact, "direction": None if direction is None else tuple(direction)}
             options = {**options, "contact": ContactView(**fields)}
         except TypeError as exc:
             allowed = sorted(ContactView.__dataclass_fields__)

@@ -10,7 +10,9 @@ Entity layout (all under ``/world``, world frame, z up, [m]):
 - ``/world/contact/<c>/surface``: a solid box at the surface site (static), coloured over time by
   the current stiffness ``full_stack/<c>/stiffness`` on a viridis map over the episode's range.
 - ``/world/contact/<c>/force``: an arrow at ``full_stack/<c>/hand_pos`` with vector
-  force x normal x scale, scale [m/N] chosen so that the largest |force| is 0.25 m unless given.
+  force x direction x scale (the force on the hand; ``direction`` is the axis the force is signed
+  along), scale [m/N] chosen so that the largest |force| is 0.25 m unless given. One colour per
+  group (red, blue, green, ...).
 
 The 3D data is subsampled to ``rate_hz`` (50 Hz by default): the viewer plays it smoothly and the
 recording stays small; the scalar plots keep every sample.
@@ -193,20 +195,25 @@ def force_scale(force: np.ndarray) -> float:
     return ARROW_MAX_LENGTH / peak if peak > 0 else 1.0
 
 
+ARROW_COLOURS = ((230, 60, 40), (40, 110, 230), (40, 170, 70), (200, 60, 200), (230, 160, 30))
+
+
 def log_force_arrow(
     rec: rr.RecordingStream,
     controller: str,
-    normal: np.ndarray,  # (3,) unit, world
+    direction: np.ndarray,  # (3,) unit, world
     time: np.ndarray,  # (T,) [s]
-    force: np.ndarray,  # (T,) [N] along the normal
+    force: np.ndarray,  # (T,) [N] signed along direction
     hand_pos: np.ndarray,  # (T, 3) [m]
     scale: float | None = None,  # [m/N]
+    colour_index: int = 0,
 ) -> None:
-    """The interaction force as an arrow at the hand over time."""
+    """The interaction force on the hand as an arrow at the hand over time."""
     path = f"{CONTACT}/{part(controller)}/force"
     scale = force_scale(force) if scale is None else scale
-    vectors = np.asarray(force, np.float64)[:, None] * np.asarray(normal)[None, :] * scale
-    rec.log(path, rr.Arrows3D.from_fields(colors=[[230, 60, 40, 255]]), static=True)
+    vectors = np.asarray(force, np.float64)[:, None] * np.asarray(direction)[None, :] * scale
+    colour = (*ARROW_COLOURS[colour_index % len(ARROW_COLOURS)], 255)
+    rec.log(path, rr.Arrows3D.from_fields(colors=[colour]), static=True)
     rec.send_columns(
         path,
         indexes=[sim_time(time)],
