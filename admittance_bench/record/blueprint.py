@@ -28,6 +28,10 @@ from admittance_bench.record.layout import (
     groups,
 )
 
+# Where the 3D view looks from, at [m]: in front of the robot and to its right, at the right hand.
+EYE_POSITION = (2.6, -2.0, 1.9)
+EYE_TARGET = (0.5, -0.3, 1.0)
+
 
 def _catalogue(episode: Mapping[str, np.ndarray]) -> dict[str, dict[str, int]]:
     """{group: {series name: number of columns (0 for 1-D)}}, derived series included."""
@@ -67,7 +71,10 @@ def paper_blueprint(
             side.append(_ts(f"{g}: K, C", [entity_path(g, "stiffness"), entity_path(g, "damping")]))
         for g in having("force", "hand_pos"):
             side.append(_ts(f"{g}: force", [entity_path(g, "force")]))
-        view = rrb.Spatial3DView(name="Baxter", origin="/world")
+        view = rrb.Spatial3DView(
+            name="Baxter", origin="/world",
+            eye_controls=rrb.EyeControls3D(position=EYE_POSITION, look_target=EYE_TARGET),
+        )  # fmt: skip
         tabs.append(
             rrb.Horizontal(view, rrb.Vertical(*side), column_shares=[3, 2], name="3D scene")
             if side

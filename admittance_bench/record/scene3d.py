@@ -119,7 +119,8 @@ def _primitive(geom: Geom) -> rr.AsComponents:
 
 
 def log_geometry(rec: rr.RecordingStream, names: Sequence[str], geoms: Sequence[Geom]) -> None:
-    """Static: every geom's primitive and its pose in its body."""
+    """Static: the world's axes (MuJoCo's z up), every geom's primitive and its pose in its body."""
+    rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     for geom in geoms:
         path = f"{BODIES}/{part(names[geom.body])}/{part(geom.name)}"
         rec.log(
