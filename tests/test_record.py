@@ -35,8 +35,8 @@ ARM_XML = """
   <asset><material name="red" rgba="0.8 0.1 0.1 1"/></asset>
   <worldbody>
     <geom name="floor" type="plane" size="0 0 0.05" rgba="0.9 0.9 0.9 1"/>
-    <site name="contact_surface" type="box" pos="0.6 0 0.5" size="0.01 0.2 0.2"
-          euler="0 90 0"/>
+    <site name="contact_surface" type="box" pos="0.6 0 0.5" size="0.2 0.2 0.01"
+          zaxis="-1 0 0"/>
     <body name="base" pos="0 0 0.5">
       <geom name="base_box" type="box" size="0.1 0.1 0.05" group="2" rgba="0.2 0.2 0.2 1"/>
       <geom type="box" size="0.1 0.1 0.05" group="3"/>
@@ -301,15 +301,17 @@ def test_geoms_are_primitives_of_the_model_sizes_and_colours(recorded, arm):
 
 def test_surface_coloured_by_stiffness(recorded, arm):
     ep, _, _, rec = recorded
-    cols = rec[("/world/contact/full_stack_critic/surface", False)]
+    cols = rec[("/world/bodies/world/surface/full_stack_critic", False)]
     stiffness = ep["full_stack/critic/stiffness"][np.arange(0, T_STACK, 10)]  # 500 Hz -> 50 Hz
     colors = np.array([c[0] for c in cols["Boxes3D:colors"]], dtype=np.uint64)
     assert len(colors) == len(stiffness)
     # the stiffest instant is viridis' yellow end, the softest its purple end
     assert colors[np.argmax(stiffness)] == (253 << 24) | (231 << 16) | (37 << 8) | 255
     assert colors[np.argmin(stiffness)] == (68 << 24) | (1 << 16) | (84 << 8) | 255
-    static = rec[("/world/contact/full_stack_critic/surface", True)]
-    assert static["Boxes3D:half_sizes"] == [[[pytest.approx(v) for v in (0.01, 0.2, 0.2)]]]
+    static = rec[("/world/bodies/world/surface/full_stack_critic", True)]
+    assert static["Boxes3D:half_sizes"] == [[[pytest.approx(v) for v in (0.2, 0.2, 0.01)]]]
+    # the box lies behind the site's plane: its front face is the surface
+    assert static["Boxes3D:centers"] == [[[0.0, 0.0, pytest.approx(-0.01)]]]
 
 
 def test_force_arrow_at_the_hand_along_the_normal(tmp_path, arm):
@@ -480,7 +482,9 @@ def test_baxter_contact_scene_surface_and_force_direction(tmp_path, contact_scen
         for i in range(m.ngeom)
         if m.geom_group[i] == 2 or (m.geom_bodyid[i] == 0 and m.geom_group[i] <= 2)
     }
-    drawn = {e for e, s in rec if s and e.startswith("/world/bodies/") and e.count("/") == 4}
+    drawn = {e for e, s in rec if s and e.startswith("/world/bodies/") and e.count("/") == 4} - {
+        f"/world/bodies/{m.body(int(m.site('compliant_surface').bodyid[0])).name}/surface"
+    }
     assert drawn == expected
     assert len(expected) > 20
     # the scene's interaction direction is world +x: the largest push is an arrow 0.25 m along -x
@@ -488,10 +492,20 @@ def test_baxter_contact_scene_surface_and_force_direction(tmp_path, contact_scen
     vectors = np.array([v[0] for v in arrows["Arrows3D:vectors"]])
     np.testing.assert_allclose(vectors[3], [-0.25, 0.0, 0.0], atol=1e-6)
     np.testing.assert_allclose(vectors[1], [-0.0625, 0.0, 0.0], atol=1e-6)
-    surface = rec[("/world/contact/full_stack_critic\\+prbfnn/surface", True)]
-    site = m.site("compliant_surface").id
+    # the surface frame, on the mocap body at its reference pose, is the site's world pose
+    site = m.site("compliant_surface")
+    body = m.body(int(site.bodyid[0])).name
+    frame = rec[(f"/world/bodies/{body}/surface", True)]
+    body_pose = rec[(f"/world/bodies/{body}", True)]
+    body_r = Rotation.from_quat(body_pose["Transform3D:quaternion"][0][0])
+    local_r = Rotation.from_quat(frame["Transform3D:quaternion"][0][0])
+    world_t = np.array(body_pose["Transform3D:translation"][0][0]) + body_r.apply(
+        frame["Transform3D:translation"][0][0]
+    )
     data = mujoco.MjData(m)
     mujoco.mj_kinematics(m, data)
+    np.testing.assert_allclose(world_t, data.site_xpos[site.id], atol=1e-6)
     np.testing.assert_allclose(
-        surface["Transform3D:translation"][0][0], data.site_xpos[site], atol=1e-6
+        (body_r * local_r).as_matrix(), data.site_xmat[site.id].reshape(3, 3), atol=1e-6
     )
+    assert (f"/world/bodies/{body}/surface/full_stack_critic\\+prbfnn", False) in rec

@@ -123,17 +123,21 @@ def model_geoms(model: mujoco.MjModel) -> list[Geom]:
 
 @dataclass(frozen=True)
 class Surface:
-    """The compliant surface as drawn: a box at a site, and the interaction direction.
+    """The compliant surface as drawn: a box behind a site, on the site's body, and the direction.
 
-    ``direction`` is the axis along which the force series are signed: into the surface, i.e.
-    minus the site's z axis when the site's z is the outward normal (as in scene_contact.xml,
-    where it is world +x and a negative force pushes the hand back).
+    The box's front face is the site's xy plane (the surface), its thickness behind it (along the
+    site's -z). It is placed in the site's body frame, so it follows the body if the body moves
+    (the surface of scene_contact.xml is a mocap body). ``direction`` is the world axis along which
+    the force series are signed: into the surface, i.e. minus the site's z axis when the site's z
+    is the outward normal (as in scene_contact.xml, where it is world +x and a negative force
+    pushes the hand back).
     """
 
-    pos: np.ndarray  # (3,) [m] world
-    quat_xyzw: np.ndarray  # (4,) world
-    half_sizes: np.ndarray  # (3,) [m]
-    direction: np.ndarray  # (3,) unit, world
+    body: int
+    pos: np.ndarray  # (3,) [m] site in its body's frame
+    quat_xyzw: np.ndarray  # (4,) site in its body's frame
+    half_sizes: np.ndarray  # (3,) [m] of the box, in the site frame
+    direction: np.ndarray  # (3,) unit, world, at the reference pose
 
 
 DEFAULT_SURFACE_HALF_SIZES = (0.15, 0.15, 0.005)  # [m] when the site is not a box
@@ -153,17 +157,15 @@ def find_surface_site(model: mujoco.MjModel, name: str | None = None) -> int | N
 def surface_from_site(
     model: mujoco.MjModel, site: int, direction: np.ndarray | None = None
 ) -> Surface:
-    """The surface at ``site`` at the model's reference pose (qpos0).
+    """The surface at ``site``.
 
     The box takes the site's half sizes if the site is a box, else DEFAULT_SURFACE_HALF_SIZES in the
-    site frame; the interaction direction defaults to minus the site's z axis (the site's z being
-    the surface's outward normal).
+    site frame; the interaction direction defaults to minus the site's z axis in the world at the
+    model's reference pose (qpos0), the site's z being the surface's outward normal.
     """
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     xmat = np.asarray(data.site_xmat[site], dtype=np.float64).reshape(3, 3)
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, xmat.ravel())
     if int(model.site_type[site]) == mujoco.mjtGeom.mjGEOM_BOX:
         half_sizes = np.asarray(model.site_size[site], dtype=np.float64).copy()
     else:
@@ -174,8 +176,9 @@ def surface_from_site(
             f"contact direction: {direction!r}, expected a finite non-zero 3-vector"
         )
     return Surface(
-        pos=np.asarray(data.site_xpos[site], dtype=np.float64).copy(),
-        quat_xyzw=wxyz_to_xyzw(quat),
+        body=int(model.site_bodyid[site]),
+        pos=np.asarray(model.site_pos[site], dtype=np.float64).copy(),
+        quat_xyzw=wxyz_to_xyzw(model.site_quat[site]),
         half_sizes=half_sizes,
         direction=n / np.linalg.norm(n),
     )

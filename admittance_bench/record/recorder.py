@@ -127,7 +127,9 @@ def _log_scene(
         time = group_time(episode, group)
         idx = scene3d.subsample_indices(time, rate_hz)
         if "stiffness" in series:
-            scene3d.log_surface(rec, controller, surface, time[idx], series["stiffness"][idx])
+            scene3d.log_surface(
+                rec, names, controller, surface, time[idx], series["stiffness"][idx]
+            )
         if "force" in series and "hand_pos" in series:
             scene3d.log_force_arrow(
                 rec, controller, surface.direction, time[idx], series["force"][idx],

@@ -7,8 +7,9 @@ Entity layout (all under ``/world``, world frame, z up, [m]):
   MuJoCo gives world poses).
 - ``/world/bodies/<body>/<geom>``: the geom's pose in its body (static Transform3D) and its
   primitive (static Boxes3D, Ellipsoids3D, Capsules3D, Cylinders3D or Mesh3D) in the geom's rgba.
-- ``/world/contact/<c>/surface``: a solid box at the surface site (static), coloured over time by
-  the current stiffness ``full_stack/<c>/stiffness`` on a viridis map over the episode's range.
+- ``/world/bodies/<body>/surface/<c>``: a solid box behind the surface site, on the site's body
+  (static), coloured over time by the current stiffness ``full_stack/<c>/stiffness`` on a viridis
+  map over the episode's range.
 - ``/world/contact/<c>/force``: an arrow at ``full_stack/<c>/hand_pos`` with vector
   force x direction x scale (the force on the hand; ``direction`` is the axis the force is signed
   along), scale [m/N] chosen so that the largest |force| is 0.25 m unless given. One colour per
@@ -165,27 +166,28 @@ def log_static_body_poses(
 
 def log_surface(
     rec: rr.RecordingStream,
+    names: Sequence[str],
     controller: str,
     surface: Surface,
     time: np.ndarray,  # (T,) [s]
     stiffness: np.ndarray,  # (T,)
 ) -> None:
-    """The surface box (static) coloured by its stiffness over time."""
-    path = f"{CONTACT}/{part(controller)}/surface"
+    """The surface box (static, on the site's body) coloured by its stiffness over time."""
+    frame = f"{BODIES}/{part(names[surface.body])}/surface"
+    quat = rr.Quaternion(xyzw=surface.quat_xyzw)
+    rec.log(frame, rr.Transform3D(translation=surface.pos, quaternion=quat), static=True)
+    path = f"{frame}/{part(controller)}"
+    behind = [0.0, 0.0, -float(surface.half_sizes[2])]  # front face on the surface plane
     rec.log(
         path,
-        rr.Transform3D(translation=surface.pos, quaternion=rr.Quaternion(xyzw=surface.quat_xyzw)),
+        rr.Boxes3D(
+            half_sizes=[surface.half_sizes], centers=[behind],
+            fill_mode=rr.components.FillMode.Solid,
+        ),
         static=True,
-    )
-    rec.log(
-        path,
-        rr.Boxes3D(half_sizes=[surface.half_sizes], fill_mode=rr.components.FillMode.Solid),
-        static=True,
-    )
+    )  # fmt: skip
     rec.send_columns(
-        path,
-        indexes=[sim_time(time)],
-        columns=rr.Boxes3D.columns(colors=colormap(stiffness)),
+        path, indexes=[sim_time(time)], columns=rr.Boxes3D.columns(colors=colormap(stiffness))
     )
 
 
