@@ -153,3 +153,24 @@ def test_out_of_range_values_are_rejected_naming_the_key(override: str, needle: 
 def test_typos_and_wrong_types_fail_while_composing(override: str) -> None:
     with pytest.raises((HydraException, OmegaConfBaseException)):
         compose_config([override])
+
+
+def test_a_users_controller_runs_by_target_from_the_command_line(tmp_path: Path) -> None:
+    """The README's example: a class outside the package, chosen by _target_, in a subprocess."""
+    import os
+    import subprocess
+    import sys
+
+    repo = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=str(repo / "experiments" / "custom_controller"))
+    cmd = [
+        sys.executable, "-m", "admittance_bench.cli", "experiment=admittance", "recorder=off",
+        "outer=custom", "outer._target_=mylab.ProportionalAdmittance", "+outer.stiffness=0.3",
+        "experiment.admittance.duration_s=2", "experiment.admittance.eval_start_s=1",
+        f"hydra.run.dir={tmp_path}",
+    ]  # fmt: skip
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["status"] == "ok"
+    np.testing.assert_allclose(metrics["admittance"]["custom"]["gain_final"], [-0.3, 0.3])

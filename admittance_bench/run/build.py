@@ -18,6 +18,12 @@ from admittance_bench.errors import ConfigError
 
 def instantiate(node: DictConfig, key: str, **runtime: Any) -> Any:
     """Instantiate the controller config at ``key`` (e.g. ``outer``) with its run-time arguments."""
+    if not isinstance(node, DictConfig):
+        group = {"baseline_outer": "outer", "baseline_inner": "inner"}.get(key, key)
+        raise ConfigError(
+            f"{key}={node!r} is not a controller config: allowed is choosing an option of the "
+            f"{group} group, written {group}@{key}={node} on the command line"
+        )
     target = node.get("_target_")
     if not target:
         raise ConfigError(f"{key}._target_ is missing: allowed is a class path, e.g. mylab.MyCtrl")
