@@ -29,7 +29,6 @@ from typing import Any
 
 import numpy as np
 
-from admittance_bench.control import rbf
 from admittance_bench.control.rbfnn import (
     DEFAULT_Z_HIGH,
     DEFAULT_Z_LOW,
@@ -68,7 +67,7 @@ class PrbfnnController(RbfnnController):
         """The parameters of ``RbfnnController``, plus: ``prune_threshold`` π of (75);
         ``prune_window_s`` [s]; ``prune_repeat``; ``gamma`` γ ∈ (0, 1) and ``add_threshold`` μ
         (normalized units; default half the lattice spacing) of (13), (15); ``n_closest`` m' of
-        (14); ``max_nodes`` slot capacity (default 2 × nodes_initial)."""
+        (14); ``max_nodes`` slot capacity (default 1.5 × nodes_initial)."""
         if not prune_threshold > 0:
             raise ConfigError(
                 f"inner.prune_threshold={prune_threshold!r} not allowed; expected > 0"
@@ -97,7 +96,7 @@ class PrbfnnController(RbfnnController):
             raise ConfigError(f"inner.add_threshold={add_threshold!r} not allowed; expected > 0")
 
     def capacity(self) -> int:
-        cap = 2 * self.nodes_initial if self._max_nodes is None else self._max_nodes
+        cap = (3 * self.nodes_initial) // 2 if self._max_nodes is None else self._max_nodes
         if isinstance(cap, bool) or int(cap) != cap or cap < self.nodes_initial:
             raise ConfigError(
                 f"inner.max_nodes={self._max_nodes!r} not allowed; expected an integer >= "
@@ -115,16 +114,24 @@ class PrbfnnController(RbfnnController):
         self.nodes_pruned = np.zeros(b, dtype=int)
         self.adds_refused = np.zeros(b, dtype=int)
         self._count_history: list[np.ndarray] = []
+        self._centre_sq = np.einsum("bnl,bnl->bn", self.centres, self.centres)  # (B, N_max)
 
-    def _after_update(self, u: np.ndarray, s: np.ndarray, dt: float) -> None:
+    def squared_distances(self, u: np.ndarray) -> np.ndarray:
+        """‖u − θ_i‖² (B, N_max) over every slot (per-run centres), via the expansion."""
+        cross = np.matmul(self.centres, u[:, :, None])[:, :, 0]  # (B, N_max)
+        d2 = np.einsum("bl,bl->b", u, u)[:, None] - 2.0 * cross + self._centre_sq
+        return np.maximum(d2, 0.0, out=d2)
+
+    def _after_update(self, u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float) -> None:
         self._prune(s, dt)
-        self._add(u)
+        self._add(u, d2)
         self._count_history.append(self.node_count())
 
     def _prune(self, s: np.ndarray, dt: float) -> None:
-        """Rule (75) at window ends, over the activations s (B, N_max) of this step."""
-        self.window_max = np.where(self.active, np.maximum(self.window_max, s), 0.0)
-        self.window_age = np.where(self.active, self.window_age + dt, 0.0)
+        """Rule (75) at window ends, over the activations s (B, N_max) of this step (zero in
+        free slots, whose window_max and window_age stay 0)."""
+        np.maximum(self.window_max, s, out=self.window_max)
+        self.window_age += dt * self.active
         due = self.active & (self.window_age >= self.prune_window_s * (1 - 1e-9))
         if not due.any():
             return
@@ -137,20 +144,26 @@ class PrbfnnController(RbfnnController):
         self.window_age[discard] = 0.0
         self.window_age[kept] = 0.0 if self.prune_repeat else -np.inf
 
-    def _add(self, u: np.ndarray) -> None:
-        """Rules (13)–(16) for the normalized input u (B, L)."""
-        d2 = np.where(self.active, rbf.squared_distances(u, self.centres), np.inf)  # (B, N_max)
-        m = min(self.n_closest, d2.shape[1])
-        closest = np.argpartition(d2, m - 1, axis=1)[:, :m] if m < d2.shape[1] else None
-        if closest is None:
-            closest = np.broadcast_to(np.arange(d2.shape[1]), d2.shape)
-        rows = np.arange(self.n_runs)[:, None]
-        valid = np.isfinite(d2[rows, closest])  # (B, m): fewer active nodes than m'
-        n_valid = valid.sum(axis=1)
-        any_node = n_valid > 0
-        sums = np.einsum("bk,bkl->bl", valid.astype(float), self.centres[rows, closest])
-        delta = np.where(any_node[:, None], sums / np.maximum(n_valid, 1)[:, None], u)  # (14)
+    def _add(self, u: np.ndarray, d2: np.ndarray) -> None:
+        """Rules (13)–(16) for the normalized input u (B, L); d2 (B, N_max) from this step."""
+        d2 = np.where(self.active, d2, np.inf)
+        rows = np.arange(self.n_runs)
+        nearest = np.argmin(d2, axis=1)  # (B,)
+        any_node = np.isfinite(d2[rows, nearest])
+        if self.n_closest == 1:
+            delta = self.centres[rows, nearest]  # (B, L)
+        else:
+            m = min(self.n_closest, d2.shape[1])
+            closest = np.argpartition(d2, m - 1, axis=1)[:, :m]  # (B, m')
+            valid = np.isfinite(d2[rows[:, None], closest])  # fewer active nodes than m'
+            sums = np.einsum(
+                "bk,bkl->bl", valid.astype(float), self.centres[rows[:, None], closest]
+            )
+            delta = sums / np.maximum(valid.sum(axis=1), 1)[:, None]  # (14)
+        delta = np.where(any_node[:, None], delta, u)
         far = ~any_node | (np.linalg.norm(u - delta, axis=1) > self.add_threshold)  # (15)
+        if not far.any():
+            return
         free = ~self.active
         has_free = free.any(axis=1)
         self.adds_refused += far & ~has_free
@@ -158,11 +171,11 @@ class PrbfnnController(RbfnnController):
         if grow.size == 0:
             return
         slot = np.argmax(free[grow], axis=1)
-        nearest = np.argmin(d2[grow], axis=1)
-        self.centres[grow, slot] = delta[grow] + self.gamma * (u[grow] - delta[grow])  # (13)
-        self.widths[grow, slot] = np.where(
-            any_node[grow], self.widths[grow, nearest], self.width
-        )  # σ_e = σ_i
+        centre = delta[grow] + self.gamma * (u[grow] - delta[grow])  # (13)
+        self.centres[grow, slot] = centre
+        self._centre_sq[grow, slot] = np.einsum("bl,bl->b", centre, centre)
+        width = np.where(any_node[grow], self.widths[grow, nearest[grow]], self.width)
+        self.widths[grow, slot] = width  # σ_e = σ_i
         self.weights[grow, slot] = 0.0  # W_e = 0, (16)
         self.active[grow, slot] = True
         self.window_max[grow, slot] = 0.0

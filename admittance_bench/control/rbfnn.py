@@ -149,6 +149,7 @@ class RbfnnController:
         per_dim = _nodes_per_dim(nodes_initial, self.input_dim)
         self.lattice = rbf.lattice(per_dim, self.input_dim)  # (N0, L)
         self.nodes_initial = self.lattice.shape[0]
+        self._lattice_sq = np.einsum("nl,nl->n", self.lattice, self.lattice)  # (N0,)
         self.spacing = rbf.lattice_spacing(per_dim, self.input_dim)
         self.width = self.spacing if width is None else float(width)
         if not self.width > 0:
@@ -222,20 +223,35 @@ class RbfnnController:
         j = self.nn_joints
         return np.concatenate([q[:, j], dq[:, j], alpha[:, j], dalpha[:, j]], axis=1)
 
+    def squared_distances(self, u: np.ndarray) -> np.ndarray:
+        """‖u − θ_i‖² (B, N_max) for normalized inputs u (B, L), via ‖u‖² − 2 u·θ + ‖θ‖²."""
+        lat = self.lattice
+        d2 = np.zeros((u.shape[0], self.capacity()))
+        d2[:, : lat.shape[0]] = (
+            np.einsum("bl,bl->b", u, u)[:, None] - 2.0 * (u @ lat.T) + self._lattice_sq
+        )
+        return np.maximum(d2, 0.0, out=d2)
+
     def network_step(self, z: np.ndarray, e_v: np.ndarray, dt: float) -> np.ndarray:
-        """F̂ = Ŵᵀ S(Z) (B, n) with the current weights, then one Euler step of (63) over dt [s]."""
+        """F̂ = Ŵᵀ S(Z) (B, n) with the current weights, then one Euler step of (63) over dt [s]:
+        Ŵ ← (1 − dt rate ϱ) Ŵ + dt rate S(Z) e_vᵀ."""
         u = rbf.normalize(z, self.z_low, self.z_high)
-        s = rbf.activations(u, self.centres, self.widths, self.active)  # (B, N_max)
-        f_hat = np.einsum("bi,bij->bj", s, self.weights)
-        grad = s[:, :, None] * e_v[:, None, :] - self.sigma_modification * self.weights
-        self.weights += (dt * self.rate) * grad
+        d2 = self.squared_distances(u)  # (B, N_max)
+        s = np.exp(-d2 / np.square(self.widths))  # eq. (8)
+        s *= self.active
+        f_hat = np.matmul(s[:, None, :], self.weights)[:, 0, :]  # (B, n)
+        step = dt * self.rate
+        if self.sigma_modification:
+            self.weights *= 1.0 - step * self.sigma_modification
+        self.weights += np.einsum("bi,bj->bij", s, step * e_v)
         self.estimate, self.regressor = f_hat, s
         self.time += dt
-        self._after_update(u, s, dt)
+        self._after_update(u, s, d2, dt)
         return f_hat
 
-    def _after_update(self, u: np.ndarray, s: np.ndarray, dt: float) -> None:
-        """Structure adaptation hook (PRBFNN); the fixed lattice does nothing."""
+    def _after_update(self, u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float) -> None:
+        """Structure adaptation hook (PRBFNN), given this step's u (B, L), S (B, N_max) and
+        squared distances (B, N_max); the fixed lattice does nothing."""
 
     def torque(
         self,
