@@ -12,6 +12,7 @@ Inner loop (paper Sec. III-D). Joint-space arrays are (B, n) for the n active jo
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -19,10 +20,26 @@ import numpy as np
 
 @runtime_checkable
 class OuterController(Protocol):
-    """Admittance adaptation: chooses the interaction force from chi and learns from transitions."""
+    """Admittance adaptation: chooses the interaction force from chi and learns from transitions.
 
-    def reset(self, n_runs: int, seed: int | np.random.SeedSequence) -> None:
-        """Start B = n_runs independent runs; every random source is drawn from ``seed``."""
+    Per sample k (non-decreasing): ``admittance_gain(k)`` / ``act(chi_k, k)``, then
+    ``update(chi_k, f_k, chi_{k+1}, k)`` with the f_k actually applied. ``chi_next`` is the state
+    the transition reached; the runner may then reset chi (e.g. restart x_d) before the next act.
+    The x_r of the admittance model comes from ``admittance.modified_reference``.
+    Implementations: ``admittance_bench.control.outer`` (lqr, critic, fixed, identified).
+    """
+
+    def reset(
+        self,
+        n_runs: int,
+        seed: int | np.random.SeedSequence | Sequence[int | np.random.SeedSequence],
+    ) -> None:
+        """Start B = n_runs independent runs; every random source is drawn from ``seed``.
+
+        An int or SeedSequence is split into n_runs children (``outer.seeding.run_seeds``, the
+        ``SeedSequence.spawn`` children); a sequence of n_runs seeds gives each run its own, so
+        run b of ``reset(B, s)`` equals ``reset(1, [run_seeds(s, B)[b]])``.
+        """
 
     def admittance_gain(self, k: int) -> np.ndarray:
         """Current admittance gain iota, eq. (58), without exploration. (B, 1, 2)"""
@@ -31,7 +48,7 @@ class OuterController(Protocol):
         """Force f_k [N] to apply at sample k: iota chi_k plus any exploration noise. (B, 1)"""
 
     def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
-        """Learn from the transition (chi_k, f_k) -> chi_{k+1}. Model-based controllers ignore it."""
+        """Learn from the transition (chi_k, f_k) -> chi_{k+1}; model-based ones ignore it."""
 
     def diagnostics(self) -> dict[str, Any]:
         """Counters and summaries for metrics.json (e.g. how often a safeguard acted)."""

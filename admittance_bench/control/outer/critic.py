@@ -1,0 +1,206 @@
+"""Critic learning of the optimal admittance gain, paper Sec. III-B, Algorithm 1, eqs. (29)-(42).
+
+Model-free: it never reads A_e, B_e. Q-function Q(chi, u) = z^T H z, z = [chi; u] (33), on the
+unique quadratic terms of z (``QuadraticBasis``). Per transition (chi_k, f_k) -> chi_{k+1}:
+
+- value-iteration target (31): g_k = r(chi_k, f_k) + Q_j(chi_{k+1}, iota_j chi_{k+1})
+  = r + chi_{k+1}^T P_j chi_{k+1}, with P_j = [I iota_j^T] H_j [I iota_j^T]^T (44), held fixed;
+- EWRLS (38)-(40) with forgetting factor beta fits W ~ vec H_{j+1}; covariance reset (41);
+- every ``target_window`` samples: policy improvement (35) iota = -H_uu^{-1} H_u,chi, and the
+  target advances to j + 1 (the prototypes: advancing it every sample with the paper's RLS
+  diverged; holding it over a window converged);
+- exploration (42): f_k = iota chi_k + e_k, e_k white Gaussian with std ``noise_std`` [N].
+
+``retarget=True`` (default) keeps, beside the RLS covariance
+omega = (sum beta^{N-i} phi phi^T)^{-1}, the weighted sums b = sum beta^{N-i} phi_i r_i and
+C = sum beta^{N-i} phi_i phi_chi(chi_{i+1})^T, so that every advance of the target re-fits *all*
+weighted data to the *current* target,
+W_{j+1} = omega (b + C vec P_j): the exact EW least-squares fit of (38) with g(i) evaluated with
+Q_j, as (38) is written. With ``retarget=False`` the targets g(i) are computed once with the Q_j of
+their time and fed to the RLS recursion (39)-(40) as they come.
+
+Safeguard (the critic cannot check the true closed loop): a new (H, iota) is accepted only if it is
+finite, H_uu > 0, max |iota| <= ``gain_max``, and P = [I iota^T] H [I iota^T]^T is positive
+semi-definite (the value of a stabilizing policy with S_bar >= 0); otherwise the last good gain and
+target are kept and ``safeguard_rejections`` counts it.
+
+Shapes: B runs, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 regressors.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from admittance_bench.control.admittance import augmented_weights, stage_cost
+from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
+from admittance_bench.control.outer.common import check_positive, gain_array, weights
+from admittance_bench.control.outer.quadratic import QuadraticBasis
+from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
+from admittance_bench.errors import ConfigError
+
+
+class CriticController:
+    """Q-learning value iteration with EWRLS; implements ``OuterController``.
+
+    Args:
+        S, R: weights of the admittance cost (53) (S >= 0, R > 0); chi = [x; x_d], f scalar.
+        state_weight: optional (n, n) weight on chi used instead of S_bar(S) (a generic LQR
+            problem, e.g. a 2-state plant); R is then (m, m) or a scalar.
+        forgetting: beta of (38)-(40), 0 < beta <= 1.
+        target_window: samples per value iteration (target held, then policy improvement).
+        retarget: re-fit all weighted data to the current target (see module doc).
+        noise_std: std of the exploration noise e_k of (42) [N].
+        K_beta, K_beta_min: reset (41): omega <- K_beta I when lambda_min(omega) <= K_beta_min.
+        max_covariance: optional reset when lambda_max(omega) exceeds it (wind-up guard).
+        initial_covariance: omega_0 = initial_covariance I (default K_beta).
+        initial_gain: iota_0 (m, n) or (B, m, n) broadcastable (default zero).
+        gain_max: largest plausible |iota| entry, for the safeguard.
+        warmup: samples before the first policy improvement (default 2 p, p regressors): the
+            first fits are rank-deficient and give arbitrary gains.
+    """
+
+    def __init__(
+        self,
+        S: float = 1.0,
+        R: float | np.ndarray = 1.0,
+        *,
+        state_weight: np.ndarray | None = None,
+        forgetting: float = 0.9,
+        target_window: int = 1,
+        retarget: bool = True,
+        noise_std: float = 0.5,
+        K_beta: float = 100.0,
+        K_beta_min: float = 1e-8,
+        max_covariance: float | None = 1e8,
+        initial_covariance: float | None = None,
+        initial_gain: np.ndarray | None = None,
+        gain_max: float = 1e3,
+        warmup: int | None = None,
+    ):
+        self.Q, self.R = weights(S, R, state_weight, augmented_weights)
+        self.n, self.m = self.Q.shape[0], self.R.shape[0]
+        self.beta = check_forgetting(forgetting, "outer.forgetting")
+        if not (isinstance(target_window, int | np.integer) and target_window >= 1):
+            raise ConfigError(f"outer.target_window = {target_window!r}; allowed: integer >= 1")
+        self.window = int(target_window)
+        self.retarget = bool(retarget)
+        self.noise_std = check_positive("outer.noise_std", noise_std, allow_zero=True)
+        self.K_beta = check_positive("outer.K_beta", K_beta)
+        self.K_beta_min = check_positive("outer.K_beta_min", K_beta_min, allow_zero=True)
+        self.max_cov = (
+            None
+            if max_covariance is None
+            else check_positive("outer.max_covariance", max_covariance)
+        )
+        self.omega0 = (
+            self.K_beta
+            if initial_covariance is None
+            else check_positive("outer.initial_covariance", initial_covariance)
+        )
+        self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
+        self.gain_max = check_positive("outer.gain_max", gain_max)
+        self.basis = QuadraticBasis(self.n + self.m)
+        self.basis_x = QuadraticBasis(self.n)
+        self.warmup = 2 * self.basis.size if warmup is None else int(warmup)
+        if self.warmup < 0:
+            raise ConfigError(f"outer.warmup = {warmup!r} is out of range; allowed: integer >= 0")
+        self.n_runs = 0
+
+    # -- OuterController -------------------------------------------------------------------
+    def reset(self, n_runs: int, seed: Seed) -> None:
+        seeds = run_seeds(seed, n_runs)
+        Bn, p, q, d = n_runs, self.basis.size, self.basis_x.size, self.n + self.m
+        self.n_runs = Bn
+        self._noise = GaussianNoise(seeds, self.m, self.noise_std)
+        self.W = np.zeros((Bn, p, 1))
+        self.omega = np.broadcast_to(self.omega0 * np.eye(p), (Bn, p, p)).copy()
+        self._b = np.zeros((Bn, p))  # omega_0^{-1} W_0 + sum beta^{N-i} phi_i r_i
+        self._C = np.zeros((Bn, p, q))  # sum beta^{N-i} phi_i phi_chi(chi_{i+1})^T
+        self.H = np.zeros((Bn, d, d))  # H_j of the held target
+        self.P = np.zeros((Bn, self.n, self.n))  # P_j (44); zero like P(0) = 0 of (27)
+        self.iota = np.broadcast_to(self.initial_gain, (Bn, self.m, self.n)).copy()
+        self._since = 0
+        self._samples = 0
+        self.safeguard_rejections = np.zeros(Bn, dtype=int)
+        self.covariance_resets = np.zeros(Bn, dtype=int)
+        self.improvements = np.zeros(Bn, dtype=int)
+
+    def admittance_gain(self, k: int) -> np.ndarray:
+        return self.iota.copy()
+
+    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
+        return np.einsum("bmn,bn->bm", self.iota, chi) + self._noise.draw()
+
+    def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
+        phi = self.basis.features(np.concatenate([chi, f], axis=1))  # (B, p)
+        r = stage_cost(chi, f, self.Q, self.R)  # (B,)
+        if self.retarget:
+            phi_x = self.basis_x.features(chi_next)  # (B, q)
+            w_phi = np.einsum("bij,bj->bi", self.omega, phi)
+            F = w_phi / (self.beta + np.einsum("bi,bi->b", phi, w_phi))[:, None]
+            omega = (self.omega - F[:, :, None] * w_phi[:, None, :]) / self.beta
+            self.omega = 0.5 * (omega + np.swapaxes(omega, 1, 2))
+            self._b = self.beta * self._b + phi * r[:, None]
+            self._C = self.beta * self._C + phi[:, :, None] * phi_x[:, None, :]
+        else:
+            p_next = np.einsum("bij,bj->bi", self.P, chi_next)
+            g = r + np.einsum("bi,bi->b", chi_next, p_next)  # target (31)
+            self.W, self.omega = ewrls_update(self.W, self.omega, phi, g[:, None], self.beta)
+        self.omega, was_reset = covariance_reset(
+            self.omega, self.K_beta, self.K_beta_min, self.max_cov
+        )
+        if np.any(was_reset):
+            self.covariance_resets += was_reset
+            if self.retarget:  # prior at the current fit, old data forgotten
+                W_now = self._fit()
+                self._b[was_reset] = W_now[was_reset] / self.K_beta
+                self._C[was_reset] = 0.0
+        self._samples += 1
+        self._since += 1
+        if self._since >= self.window and self._samples >= self.warmup:
+            self._since = 0
+            self._improve()
+
+    def diagnostics(self) -> dict[str, Any]:
+        return {
+            "safeguard_rejections": self.safeguard_rejections.tolist(),
+            "covariance_resets": self.covariance_resets.tolist(),
+            "policy_improvements": self.improvements.tolist(),
+            "gain_final": self.iota.reshape(self.n_runs, -1).tolist(),
+        }
+
+    # -- internals -------------------------------------------------------------------------
+    def _fit(self) -> np.ndarray:
+        """Current EW least-squares estimate W (B, p) for the held target."""
+        if not self.retarget:
+            return self.W[:, :, 0]
+        rhs = self._b + np.einsum("bpq,bq->bp", self._C, self.basis_x.from_matrix(self.P))
+        return np.einsum("bij,bj->bi", self.omega, rhs)
+
+    def _improve(self) -> None:
+        """Policy improvement (35) and target advance, with the safeguard."""
+        n = self.n
+        H = self.basis.to_matrix(self._fit())  # (B, d, d)
+        # Contiguous blocks: strided views take other summation paths for B > 1 than for B = 1.
+        H_uu, H_ux = np.ascontiguousarray(H[:, n:, n:]), np.ascontiguousarray(H[:, n:, :n])
+        H_xx, H_xu = np.ascontiguousarray(H[:, :n, :n]), np.ascontiguousarray(H[:, :n, n:])
+        finite = np.all(np.isfinite(H), axis=(1, 2))
+        H_uu_safe = np.where(finite[:, None, None], H_uu, np.eye(self.m))
+        uu_pd = np.linalg.eigvalsh(H_uu_safe)[:, 0] > 0.0
+        H_uu_safe = np.where(uu_pd[:, None, None], H_uu_safe, np.eye(self.m))
+        iota = -np.linalg.solve(H_uu_safe, np.where(finite[:, None, None], H_ux, 0.0))
+        cross = H_xu @ iota  # (B, n, n)
+        iota_t = np.ascontiguousarray(np.swapaxes(iota, 1, 2))
+        P = H_xx + cross + np.swapaxes(cross, 1, 2) + iota_t @ (H_uu @ iota)
+        P = 0.5 * (P + np.swapaxes(P, 1, 2))
+        ok = finite & uu_pd & np.all(np.abs(iota) <= self.gain_max, axis=(1, 2))
+        P_safe = np.where(ok[:, None, None], P, 0.0)
+        scale = np.maximum(1.0, np.abs(P_safe).max(axis=(1, 2)))
+        ok &= np.linalg.eigvalsh(P_safe)[:, 0] >= -1e-9 * scale
+        self.iota = np.where(ok[:, None, None], iota, self.iota)
+        self.P = np.where(ok[:, None, None], P, self.P)
+        self.H = np.where(ok[:, None, None], H, self.H)
+        self.improvements += ok
+        self.safeguard_rejections += ~ok

@@ -1,0 +1,107 @@
+"""Model-based LQR baseline of the outer loop, reading the true environment (A_e(k), B_e(k)).
+
+``mode="recursion"`` (default, what the paper compares against): the time-varying gain (25) along
+the Riccati recursion (27) from P(0) = 0, advanced one step per sample k with the model of that
+sample, so the gains equal ``riccati_recursion`` on the same sequence (bit for bit).
+``mode="dare"``: the frozen-time DARE (26) of the model at k (re-solved only when it changes).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from admittance_bench.control.admittance import EnvModel, augmented_model, augmented_weights
+from admittance_bench.control.lqr import riccati_step, solve_dare_batched
+from admittance_bench.control.outer.common import weights
+from admittance_bench.control.outer.seeding import Seed, run_seeds
+from admittance_bench.errors import ConfigError
+
+SystemModel = Callable[[int], tuple[np.ndarray, np.ndarray]]
+"""k -> (A(k) (B, n, n), B(k) (B, n, m)), leading axis broadcastable to the batch."""
+
+
+class LQRController:
+    """LQR admittance f = iota_k chi (58) with iota_k from the true model; no exploration.
+
+    Args:
+        env_model: k -> (A_e(k), B_e(k)) broadcastable to (B,); augmented with G by (55)-(56).
+        S, R, G: weights of (53) and the desired-trajectory gain (54).
+        system_model: instead of env_model, a generic k -> (A (B, n, n), B (B, n, m)).
+        state_weight: (n, n) state weight for a generic system (default S_bar of (57)).
+        mode: "recursion" (27) or "dare" (26).
+    """
+
+    def __init__(
+        self,
+        env_model: EnvModel | None = None,
+        S: float = 1.0,
+        R: float | np.ndarray = 1.0,
+        G: float = 0.98,
+        *,
+        system_model: SystemModel | None = None,
+        state_weight: np.ndarray | None = None,
+        mode: str = "recursion",
+    ):
+        if (env_model is None) == (system_model is None):
+            raise ConfigError("LQRController: give exactly one of env_model and system_model")
+        if mode not in ("recursion", "dare"):
+            raise ConfigError(f"outer.mode = {mode!r} is not allowed; allowed: recursion, dare")
+        if system_model is not None:
+            self.model: SystemModel = system_model
+        else:
+            assert env_model is not None
+            self.model = augmented_model(env_model, G)
+        self.Q, self.R = weights(S, R, state_weight, augmented_weights)
+        self.mode = mode
+        self.n_runs = 0
+
+    def _system(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        A, B = self.model(k)
+        Bn, n, m = self.n_runs, self.Q.shape[0], self.R.shape[0]
+        # Contiguous copies: strided or broadcast views round differently for B > 1 than B = 1.
+        return (
+            np.ascontiguousarray(np.broadcast_to(np.asarray(A, float), (Bn, n, n))),
+            np.ascontiguousarray(np.broadcast_to(np.asarray(B, float), (Bn, n, m))),
+        )
+
+    def reset(self, n_runs: int, seed: Seed) -> None:
+        run_seeds(seed, n_runs)  # validates; the LQR draws no random numbers
+        self.n_runs = n_runs
+        self._k = 0
+        self._P = np.zeros((n_runs, self.Q.shape[0], self.Q.shape[0]))  # P_k, P(0) = 0
+        self._step: tuple[np.ndarray, np.ndarray] | None = None  # (K_k, P_{k+1})
+        self._dare: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # (A, B, K)
+        self._gain: np.ndarray | None = None
+
+    def admittance_gain(self, k: int) -> np.ndarray:
+        if self.mode == "dare":
+            A, B = self._system(k)
+            if self._dare is None or not (
+                np.array_equal(self._dare[0], A) and np.array_equal(self._dare[1], B)
+            ):
+                self._dare = (A.copy(), B.copy(), solve_dare_batched(A, B, self.Q, self.R)[0])
+            self._gain = self._dare[2]
+            return self._gain.copy()
+        if k < self._k:
+            raise ConfigError(f"LQRController: sample k = {k} is before the current k = {self._k}")
+        while True:
+            if self._step is None:
+                self._step = riccati_step(*self._system(self._k), self.Q, self.R, self._P)
+            if self._k == k:
+                self._gain = self._step[0]
+                return self._gain.copy()
+            self._P, self._step = self._step[1], None
+            self._k += 1
+
+    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
+        return np.einsum("bmn,bn->bm", self.admittance_gain(k), chi)
+
+    def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
+        """Model-based: nothing to learn."""
+
+    def diagnostics(self) -> dict[str, Any]:
+        gain = None if self._gain is None else self._gain.reshape(self.n_runs, -1).tolist()
+        return {"mode": self.mode, "gain_final": gain}
