@@ -86,6 +86,19 @@ def run(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     return metrics
 
 
+def _recorded_model(cfg: DictConfig, episode: Episode) -> Any:
+    """The MuJoCo model whose body poses the episode holds (``robot/*``), for the 3D view."""
+    if "robot/xpos" not in episode:
+        return None
+    from admittance_bench.assets import scene_path
+    from admittance_bench.config.environment import plugin_config
+    from admittance_bench.env.sim import load_model
+
+    if "full_stack" in cfg.experiment.parts:  # the last part that logs poses wins
+        return load_model(scene_path(cfg.scene.file), plugin_config=plugin_config(cfg.env))
+    return load_model(scene_path(cfg.experiment.tracking.scene))
+
+
 def _write_outputs(
     cfg: DictConfig, run_dir: Path, metrics: dict[str, Any], episode: Episode
 ) -> None:
@@ -100,7 +113,7 @@ def _write_outputs(
         if cfg.recorder.enabled:
             from admittance_bench.record import record_episode
 
-            record_episode(run_dir / "recording.rrd", episode)
+            record_episode(run_dir / "recording.rrd", episode, _recorded_model(cfg, episode))
     io.write_json_atomic(run_dir / "metrics.json", metrics)
     print(table)
     progress(f"wrote {run_dir} in {wall:.1f} s")

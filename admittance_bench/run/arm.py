@@ -53,3 +53,27 @@ class InverseDynamics:
         d.qacc[self.dof_adr] = dalpha
         mujoco.mj_inverse(self.model, d)
         return d.qfrc_inverse[self.dof_adr].copy()
+
+
+class PoseLog:
+    """Body poses at ``rate_hz`` for the 3D view of the recording: ``robot/{time,xpos,xquat}``."""
+
+    def __init__(self, model: mujoco.MjModel, duration_s: float, rate_hz: float):
+        self.every = max(1, int(round(1.0 / (rate_hz * model.opt.timestep)))) if rate_hz > 0 else 0
+        n = int(duration_s / model.opt.timestep) // self.every + 1 if self.every else 0
+        self.time = np.zeros(n)
+        self.xpos = np.zeros((n, model.nbody, 3))
+        self.xquat = np.zeros((n, model.nbody, 4))
+        self.count = 0
+
+    def __call__(self, step: int, data: mujoco.MjData) -> None:
+        if self.every and step % self.every == 0 and self.count < self.time.size:
+            i = self.count
+            self.time[i], self.xpos[i], self.xquat[i] = data.time, data.xpos, data.xquat
+            self.count += 1
+
+    def series(self) -> dict[str, np.ndarray]:
+        n = self.count
+        if n == 0:
+            return {}
+        return {"robot/time": self.time[:n], "robot/xpos": self.xpos[:n], "robot/xquat": self.xquat[:n]}

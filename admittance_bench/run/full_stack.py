@@ -32,7 +32,7 @@ from admittance_bench.errors import ConfigError, DivergenceError
 from admittance_bench.metrics.admittance import admittance_block
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.run.admittance import discrete_sequence, lqr_reference_gains
-from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics
+from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics, PoseLog
 from admittance_bench.run.build import instantiate
 from admittance_bench.run.trajectory import Episode
 
@@ -91,6 +91,7 @@ def run_stack(
              "stiffness": (), "damping": (), "hand_pos": (3,), "q": (7,), "q_r": (7,),
              "joint_error": (), "F": (), "F_hat": (), "nodes": ()}  # fmt: skip
     out = {name: np.zeros((samples, *shape)) for name, shape in names.items()}
+    poses = PoseLog(model, part.duration_s, cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0)
     chi_prev = f_prev = None
     spent_inner = 0.0
     F_e = np.zeros(3)
@@ -132,6 +133,7 @@ def run_stack(
                 rec["joint_error"][k] = q_r[0, j] - q[j]
                 if hasattr(inner, "node_count"):
                     rec["nodes"][k] = inner.node_count()[0]
+            poses(k * substeps + sub, sim.data)
             ctrl = np.zeros(model.nu)
             ctrl[hold.actuator] = hold.torque(sim.data)
             sim.step(tau, ctrl)
@@ -166,7 +168,7 @@ def run_stack(
     group = f"full_stack/{cfg[outer_key].name}+{cfg[inner_key].name}"
     series = {f"{group}/{name}": values for name, values in out.items()}
     series[f"{group}/gain_lqr"] = gain_lqr
-    return adm, trk, series
+    return adm, trk, series | poses.series()
 
 
 def run_full_stack(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[dict[str, Any], Episode]:

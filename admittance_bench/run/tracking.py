@@ -19,7 +19,7 @@ from admittance_bench.assets import scene_path
 from admittance_bench.env.sim import Simulation, load_model
 from admittance_bench.errors import ConfigError
 from admittance_bench.metrics.tracking import tracking_block
-from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics
+from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics, PoseLog
 from admittance_bench.run.build import instantiate
 from admittance_bench.run.trajectory import Episode
 
@@ -62,6 +62,7 @@ def run_episode(cfg: DictConfig, key: str, progress: Callable[[str], None]) -> t
     }  # fmt: skip
     kp = np.asarray(getattr(ctrl, "kp", np.zeros(7)))
     tau_e = np.zeros((1, 7))
+    poses = PoseLog(model, part.duration_s, cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0)
     spent = 0.0
     report_every = max(1, steps // 4)
     for i in range(steps):
@@ -85,6 +86,7 @@ def run_episode(cfg: DictConfig, key: str, progress: Callable[[str], None]) -> t
         if weights is not None:
             w = weights[0, :, j]
             out["weights"][i, : min(n_w, w.size)] = w[:n_w]
+        poses(i, sim.data)
         ctrl_full = np.zeros(model.nu)
         ctrl_full[hold.actuator] = hold.torque(sim.data)
         sim.step(tau, ctrl_full)
@@ -101,7 +103,7 @@ def run_episode(cfg: DictConfig, key: str, progress: Callable[[str], None]) -> t
     if not cfg.experiment.record_timings:
         block["controller_us_per_step"] = None
     group = f"tracking/{node.name}"
-    return block, {f"{group}/{name}": values for name, values in out.items()}
+    return block, {f"{group}/{name}": values for name, values in out.items()} | poses.series()
 
 
 def run_tracking(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[dict[str, Any], Episode]:

@@ -33,6 +33,12 @@ Episode = dict[str, np.ndarray]
 FILENAME = "trajectories.npz"
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def groups(episode: Mapping[str, np.ndarray]) -> list[str]:
     """The series groups of an episode: every prefix that has a ``<group>/time`` series."""
     return sorted(name[: -len("/time")] for name in episode if name.endswith("/time"))
@@ -55,6 +61,7 @@ def save(episode: Mapping[str, np.ndarray], run_dir: str | Path) -> Path:
     try:
         with os.fdopen(fd, "wb") as fh:
             np.savez_compressed(fh, **{k: np.asarray(v) for k, v in episode.items()})
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, target)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
