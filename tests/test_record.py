@@ -509,3 +509,34 @@ def test_baxter_contact_scene_surface_and_force_direction(tmp_path, contact_scen
         (body_r * local_r).as_matrix(), data.site_xmat[site.id].reshape(3, 3), atol=1e-6
     )
     assert (f"/world/bodies/{body}/surface/full_stack_critic\\+prbfnn", False) in rec
+
+
+def test_each_stack_with_its_own_poses_gets_its_own_robot_and_view(tmp_path, arm):
+    poses = simulate(arm, 21)
+    ep = {}
+    for c, shift in (("a", 0.0), ("b", 1.0)):
+        g = f"full_stack/{c}"
+        ep |= {
+            f"{g}/time": poses["robot/time"], f"{g}/xquat": poses["robot/xquat"],
+            f"{g}/xpos": poses["robot/xpos"] + shift, f"{g}/stiffness": np.linspace(1, 2, 21),
+        }  # fmt: skip
+    path = record_episode(tmp_path, ep, arm, pose_rate_hz=None)
+    rec = read(path)
+    assert not any("xpos" in e or "xquat" in e for e, _ in rec)  # poses are not plotted
+    hand = arm.body("hand").id
+    for c, shift in (("a", 0.0), ("b", 1.0)):
+        cols = rec[(f"/world/robots/full_stack_{c}/hand", False)]
+        np.testing.assert_allclose(
+            [v[0] for v in cols["Transform3D:translation"]],
+            poses["robot/xpos"][:, hand] + shift, atol=1e-6,
+        )  # fmt: skip
+        assert (f"/world/robots/full_stack_{c}/hand/hand_ball", True) in rec
+        assert (f"/world/robots/full_stack_{c}/world/surface/full_stack_{c}", False) in rec
+    assert not any(e.startswith("/world/bodies/") for e, _ in rec)  # no unposed robot drawn
+    reader = RrdReader(path)
+    names = set()
+    for chunk in reader.stream(store=reader.blueprints()[0]).to_chunks():
+        batch = chunk.to_record_batch()
+        if "ViewBlueprint:display_name" in batch.schema.names:
+            names.update(v[0] for v in batch.column("ViewBlueprint:display_name").to_pylist())
+    assert {"full_stack/a", "full_stack/b"} <= names

@@ -2,7 +2,8 @@
 
 Tabs (each present only when its series exist; ``<g>`` is every group having the series):
 
-- "3D scene": the Baxter, the surface and the force arrow; beside it stiffness, damping, force.
+- "3D scene": the Baxter, the surface and the force arrow (one view per robot when stacks carry
+  their own body poses); beside it stiffness, damping, force.
 - "Tracking (Figs. 6-7)": per group, q and q_d (or q_r) of the tested joint above the error.
 - "Approximation (Figs. 8-10)": per group, F and F_hat; below, F - F_hat of every group.
 - "Weights (Figs. 11-12)": per group, the recorded NN weights.
@@ -26,6 +27,8 @@ from admittance_bench.record.layout import (
     entity_path,
     group_series,
     groups,
+    pose_groups,
+    robot_root,
 )
 
 # Where the 3D view looks from, at [m]: in front of the robot and to its right, at the right hand.
@@ -55,6 +58,27 @@ def _joint_entity(group: str, name: str, n_columns: int, joint: str) -> str:
     return entity_path(group, name, joint) if joint in labels else entity_path(group, name) + "/**"
 
 
+def _scene_views(
+    episode: Mapping[str, np.ndarray], cat: dict[str, dict[str, int]]
+) -> list[rrb.Spatial3DView]:
+    """One 3D view of the whole world, or one per robot when groups carry poses of their own."""
+    eye = rrb.EyeControls3D(position=EYE_POSITION, look_target=EYE_TARGET)
+    robots = [g for g in pose_groups(episode) if g != ROBOT_GROUP]
+    if not robots:
+        return [rrb.Spatial3DView(name="Baxter", origin="/world", eye_controls=eye)]
+    views = []
+    shared = [g for g in cat if g not in robots]  # drawn on the robot of the `robot` group
+    for group in ([ROBOT_GROUP] if ROBOT_GROUP in pose_groups(episode) else []) + robots:
+        own = shared if group == ROBOT_GROUP else [group]
+        contents = ["+ /world", f"+ {robot_root(group)}/**"] + [
+            f"+ {entity_path('world', 'contact', g.replace('/', '_'))}/**" for g in own
+        ]
+        views.append(
+            rrb.Spatial3DView(name=group, origin="/world", contents=contents, eye_controls=eye)
+        )
+    return views
+
+
 def paper_blueprint(
     episode: Mapping[str, np.ndarray], *, tested_joint: str = "right_s1", scene: bool = True
 ) -> rrb.Blueprint:
@@ -71,14 +95,13 @@ def paper_blueprint(
             side.append(_ts(f"{g}: K, C", [entity_path(g, "stiffness"), entity_path(g, "damping")]))
         for g in having("force", "hand_pos"):
             side.append(_ts(f"{g}: force", [entity_path(g, "force")]))
-        view = rrb.Spatial3DView(
-            name="Baxter", origin="/world",
-            eye_controls=rrb.EyeControls3D(position=EYE_POSITION, look_target=EYE_TARGET),
-        )  # fmt: skip
+        views = _scene_views(episode, cat)
         tabs.append(
-            rrb.Horizontal(view, rrb.Vertical(*side), column_shares=[3, 2], name="3D scene")
+            rrb.Horizontal(
+                *views, rrb.Vertical(*side), column_shares=[3] * len(views) + [2], name="3D scene"
+            )
             if side
-            else rrb.Horizontal(view, name="3D scene")
+            else rrb.Horizontal(*views, name="3D scene")
         )
     tracking = [
         rrb.Vertical(

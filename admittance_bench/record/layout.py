@@ -15,7 +15,8 @@ Derived series, added to the recording only (never to the episode), when their i
 the episode has no series of that name: ``approx_error`` = F - F_hat [N m] (Fig. 10),
 ``gain_norm`` = ||gain|| and ``gain_lqr_norm`` = ||gain_lqr|| (Fig. 16).
 
-The group ``robot`` (body poses for the 3D view) is not plotted.
+Body poses are not plotted: neither the group ``robot`` nor the series ``xpos``/``xquat`` of any
+group (a group may carry its own robot's poses, e.g. each stack of ``full_stack``).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ import rerun as rr
 from admittance_bench.errors import AdmittanceBenchError
 
 ROBOT_GROUP = "robot"
+POSE_SERIES = ("xpos", "xquat")  # (T, nbody, 3) [m], (T, nbody, 4) wxyz
 
 BAXTER_RIGHT_ARM = (
     "right_s0", "right_s1", "right_e0", "right_e1", "right_w0", "right_w1", "right_w2",
@@ -79,6 +81,19 @@ def group_series(episode: Mapping[str, np.ndarray], group: str) -> dict[str, np.
         if name.startswith(prefix) and rest and "/" not in rest and rest != "time":
             out[rest] = np.asarray(values)
     return out
+
+
+def pose_groups(episode: Mapping[str, np.ndarray]) -> list[str]:
+    """Groups that carry body poses (``xpos`` and ``xquat``), ``robot`` first."""
+    found = [g for g in groups(episode) if all(f"{g}/{n}" in episode for n in POSE_SERIES)]
+    return sorted(found, key=lambda g: (g != ROBOT_GROUP, g))
+
+
+def robot_root(group: str) -> str:
+    """Entity under which the bodies of ``group``'s robot sit (``/world/bodies`` for ``robot``)."""
+    if group == ROBOT_GROUP:
+        return "/world/bodies"
+    return entity_path("world", "robots", group.replace("/", "_"))
 
 
 def group_time(episode: Mapping[str, np.ndarray], group: str) -> np.ndarray:
@@ -132,6 +147,8 @@ def scalar_series(episode: Mapping[str, np.ndarray]) -> list[ScalarSeries]:
             continue
         time = group_time(episode, group)
         series = group_series(episode, group)
+        for name in POSE_SERIES:
+            series.pop(name, None)
         for name, values in series.items():
             if values.ndim == 0 or values.shape[0] != time.shape[0]:
                 raise RecordingError(

@@ -31,6 +31,8 @@ from admittance_bench.record.layout import (
     group_series,
     group_time,
     groups,
+    pose_groups,
+    robot_root,
     scalar_series,
 )
 
@@ -82,17 +84,17 @@ def _log_scalars(rec: rr.RecordingStream, episode: Mapping[str, np.ndarray]) -> 
         rec.log(line.entity, rr.SeriesLines(names=line.label), static=True)
 
 
-def _robot_poses(episode: Mapping[str, np.ndarray], nbody: int) -> tuple[np.ndarray, ...] | None:
-    """(time (T,), xpos (T, nbody, 3), xquat (T, nbody, 4)) if the episode has body poses."""
-    if ROBOT_GROUP + "/time" not in episode:
-        return None
-    time = group_time(episode, ROBOT_GROUP)
-    xpos = np.asarray(episode[ROBOT_GROUP + "/xpos"], np.float64)
-    xquat = np.asarray(episode[ROBOT_GROUP + "/xquat"], np.float64)
+def _poses(
+    episode: Mapping[str, np.ndarray], group: str, nbody: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(time (T,), xpos (T, nbody, 3), xquat (T, nbody, 4)) of a group that carries body poses."""
+    time = group_time(episode, group)
+    xpos = np.asarray(episode[f"{group}/xpos"], np.float64)
+    xquat = np.asarray(episode[f"{group}/xquat"], np.float64)
     for name, arr, width in (("xpos", xpos, 3), ("xquat", xquat, 4)):
         if arr.shape != (time.shape[0], nbody, width):
             raise RecordingError(
-                f"robot/{name}: shape {arr.shape}, expected {(time.shape[0], nbody, width)}"
+                f"{group}/{name}: shape {arr.shape}, expected {(time.shape[0], nbody, width)}"
                 " (T, model.nbody, ...)"
             )
     return time, xpos, xquat
@@ -106,14 +108,21 @@ def _log_scene(
     contact: ContactView,
 ) -> None:
     names = geometry.body_names(model)
-    scene3d.log_geometry(rec, names, geometry.model_geoms(model))
-    poses = _robot_poses(episode, model.nbody)
-    if poses is None:
-        scene3d.log_static_body_poses(rec, names, *geometry.reference_poses(model))
-    else:
-        time, xpos, xquat = poses
+    geoms = geometry.model_geoms(model)
+    robots = pose_groups(episode)
+    for group in robots:
+        time, xpos, xquat = _poses(episode, group, model.nbody)
         idx = scene3d.subsample_indices(time, rate_hz)
-        scene3d.log_body_poses(rec, names, time[idx], xpos[idx], xquat[idx])
+        root = robot_root(group)
+        scene3d.log_geometry(rec, names, geoms, root)
+        scene3d.log_body_poses(rec, names, time[idx], xpos[idx], xquat[idx], root)
+    unposed = [g for g in groups(episode) if g not in robots and f"{g}/stiffness" in episode]
+    if ROBOT_GROUP not in robots and (unposed or not robots):
+        # the model at its reference pose: drawn if nothing moves it, else only the frames on
+        # which the surfaces of groups without poses of their own sit
+        scene3d.log_static_body_poses(rec, names, *geometry.reference_poses(model))
+        if not robots:
+            scene3d.log_geometry(rec, names, geoms)
     site = geometry.find_surface_site(model, contact.site)
     if site is None:
         return
@@ -127,8 +136,9 @@ def _log_scene(
         time = group_time(episode, group)
         idx = scene3d.subsample_indices(time, rate_hz)
         if "stiffness" in series:
+            root = robot_root(group) if group in robots else robot_root(ROBOT_GROUP)
             scene3d.log_surface(
-                rec, names, controller, surface, time[idx], series["stiffness"][idx]
+                rec, names, controller, surface, time[idx], series["stiffness"][idx], root
             )
         if "force" in series and "hand_pos" in series:
             scene3d.log_force_arrow(

@@ -4,7 +4,8 @@ Entity layout (all under ``/world``, world frame, z up, [m]):
 
 - ``/world/bodies/<body>``: one Transform3D per body, the world pose from ``robot/xpos`` and
   ``robot/xquat``, sent as columns on ``sim_time`` (bodies are flat siblings, not nested, because
-  MuJoCo gives world poses).
+  MuJoCo gives world poses). A group with its own ``xpos``/``xquat`` (one robot per stack) has
+  its bodies at ``/world/robots/<group>/<body>`` instead (``/`` in the group as ``_``).
 - ``/world/bodies/<body>/<geom>``: the geom's pose in its body (static Transform3D) and its
   primitive (static Boxes3D, Ellipsoids3D, Capsules3D, Cylinders3D or Mesh3D) in the geom's rgba.
 - ``/world/bodies/<body>/surface/<c>``: a solid box behind the surface site, on the site's body
@@ -119,11 +120,13 @@ def _primitive(geom: Geom) -> rr.AsComponents:
     raise ValueError(f"geom kind {geom.kind!r}")  # model_geoms never produces another kind
 
 
-def log_geometry(rec: rr.RecordingStream, names: Sequence[str], geoms: Sequence[Geom]) -> None:
+def log_geometry(
+    rec: rr.RecordingStream, names: Sequence[str], geoms: Sequence[Geom], root: str = BODIES
+) -> None:
     """Static: the world's axes (MuJoCo's z up), every geom's primitive and its pose in its body."""
     rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     for geom in geoms:
-        path = f"{BODIES}/{part(names[geom.body])}/{part(geom.name)}"
+        path = f"{root}/{part(names[geom.body])}/{part(geom.name)}"
         rec.log(
             path,
             rr.Transform3D(translation=geom.pos, quaternion=rr.Quaternion(xyzw=geom.quat_xyzw)),
@@ -138,25 +141,30 @@ def log_body_poses(
     time: np.ndarray,  # (T,) [s]
     xpos: np.ndarray,  # (T, nbody, 3) [m]
     xquat: np.ndarray,  # (T, nbody, 4) wxyz
+    root: str = BODIES,
 ) -> None:
     """Every body's world pose over time, one Transform3D column per body."""
     index = [sim_time(time)]
     quat = wxyz_to_xyzw(xquat)
     for b, name in enumerate(names):
         rec.send_columns(
-            f"{BODIES}/{part(name)}",
+            f"{root}/{part(name)}",
             indexes=index,
             columns=rr.Transform3D.columns(translation=xpos[:, b], quaternion=quat[:, b]),
         )
 
 
 def log_static_body_poses(
-    rec: rr.RecordingStream, names: Sequence[str], xpos: np.ndarray, xquat: np.ndarray
+    rec: rr.RecordingStream,
+    names: Sequence[str],
+    xpos: np.ndarray,
+    xquat: np.ndarray,
+    root: str = BODIES,
 ) -> None:
     """One fixed pose per body, (nbody, 3) and (nbody, 4) wxyz: a model without a trajectory."""
     quat = wxyz_to_xyzw(xquat)
     for b, name in enumerate(names):
-        path = f"{BODIES}/{part(name)}"
+        path = f"{root}/{part(name)}"
         rec.log(
             path,
             rr.Transform3D(translation=xpos[b], quaternion=rr.Quaternion(xyzw=quat[b])),
@@ -171,9 +179,10 @@ def log_surface(
     surface: Surface,
     time: np.ndarray,  # (T,) [s]
     stiffness: np.ndarray,  # (T,)
+    root: str = BODIES,
 ) -> None:
     """The surface box (static, on the site's body) coloured by its stiffness over time."""
-    frame = f"{BODIES}/{part(names[surface.body])}/surface"
+    frame = f"{root}/{part(names[surface.body])}/surface"
     quat = rr.Quaternion(xyzw=surface.quat_xyzw)
     rec.log(frame, rr.Transform3D(translation=surface.pos, quaternion=quat), static=True)
     path = f"{frame}/{part(controller)}"
