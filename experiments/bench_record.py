@@ -6,7 +6,8 @@ series of one tracking and one admittance group with numpy. This is a lower boun
 (no controllers), so the percentage printed is an upper bound on what recording adds.
 
 Recording = ``record_episode`` of the same episode (scalar plots at full rate, the 3D view at
-50 Hz, blueprint, temp file + rename), and, for comparison, with the 3D view at full rate.
+50 Hz, blueprint, temp file + rename), and, for comparison, with the 3D view at full rate, and
+with the plots at 100 Hz (``plot_rate_hz``, smaller files for sweeps).
 
 Usage: ``python experiments/bench_record.py [--seconds 60] [--repeats 3]``. Prints the figures.
 """
@@ -118,6 +119,11 @@ def main() -> None:
             lambda: record_episode(full, episode, model, pose_rate_hz=None), args.repeats
         )
         size_full = full.stat().st_size
+        small = Path(tmp) / "small.rrd"
+        t_small = median_time(
+            lambda: record_episode(small, episode, model, plot_rate_hz=100.0), args.repeats
+        )
+        size_small = small.stat().st_size
 
     n = episode["robot/time"].shape[0]
     print(f"scene: {scene} ({model.nbody} bodies, {len(model.geom_group)} geoms)")
@@ -130,6 +136,10 @@ def main() -> None:
     print(
         f"record, 3D at full rate:                  {t_full * 1e3:8.1f} ms"
         f"  = {100 * t_full / t_gen:5.1f} % of generating, file {size_full / 1e6:.1f} MB"
+    )
+    print(
+        f"record, 3D 50 Hz, plots at 100 Hz:        {t_small * 1e3:8.1f} ms"
+        f"  = {100 * t_small / t_gen:5.1f} % of generating, file {size_small / 1e6:.1f} MB"
     )
     print(f"(median of {args.repeats} runs each)")
 

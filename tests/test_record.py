@@ -540,3 +540,12 @@ def test_each_stack_with_its_own_poses_gets_its_own_robot_and_view(tmp_path, arm
         if "ViewBlueprint:display_name" in batch.schema.names:
             names.update(v[0] for v in batch.column("ViewBlueprint:display_name").to_pylist())
     assert {"full_stack/a", "full_stack/b"} <= names
+
+
+def test_plot_rate_subsamples_the_scalar_plots(tmp_path):
+    t = np.arange(101) * 1e-3  # 1 kHz
+    ep = {"g/time": t, "g/y": np.sin(t)}
+    rec = read(record_episode(tmp_path, ep, plot_rate_hz=100.0))
+    t_ns, y = scalar(rec, "/g/y")
+    np.testing.assert_array_equal(t_ns, np.arange(0, 101, 10) * 1_000_000)
+    np.testing.assert_array_equal(y, np.sin(t[::10]))

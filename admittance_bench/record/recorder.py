@@ -70,16 +70,20 @@ def _target(path: str | os.PathLike[str]) -> Path:
     return path / FILENAME
 
 
-def _log_scalars(rec: rr.RecordingStream, episode: Mapping[str, np.ndarray]) -> None:
-    timelines: dict[int, rr.TimeColumn] = {}  # one per group: its lines share the time array
+def _log_scalars(
+    rec: rr.RecordingStream, episode: Mapping[str, np.ndarray], rate_hz: float | None
+) -> None:
+    # one timeline and one subsampling per group: its lines share the time array
+    timelines: dict[int, tuple[rr.TimeColumn, np.ndarray]] = {}
     for line in scalar_series(episode):
         if id(line.time) not in timelines:
-            timelines[id(line.time)] = scene3d.sim_time(line.time)
-        timeline = timelines[id(line.time)]
+            idx = scene3d.subsample_indices(line.time, rate_hz)
+            timelines[id(line.time)] = (scene3d.sim_time(line.time[idx]), idx)
+        timeline, idx = timelines[id(line.time)]
         rec.send_columns(
             line.entity,
             indexes=[timeline],
-            columns=rr.Scalars.columns(scalars=line.values),
+            columns=rr.Scalars.columns(scalars=line.values[idx]),
         )
         rec.log(line.entity, rr.SeriesLines(names=line.label), static=True)
 
@@ -156,6 +160,7 @@ def record_episode(
     application_id: str = APPLICATION_ID,
     recording_name: str | None = None,
     pose_rate_hz: float | None = 50.0,
+    plot_rate_hz: float | None = None,
     contact: ContactView | None = None,
     tested_joint: str = "right_s1",
 ) -> Path:
@@ -163,7 +168,9 @@ def record_episode(
 
     ``path``: a run directory (the file is ``recording.rrd`` in it) or a ``.rrd`` file path.
     ``recording_name``: shown in the viewer (default: the run directory's name).
-    ``pose_rate_hz`` [Hz]: rate of the 3D view (None: every sample); scalar plots keep all samples.
+    ``pose_rate_hz`` [Hz]: rate of the 3D view (None: every sample); ``plot_rate_hz`` [Hz]: rate
+    of the scalar plots (None, the default: every sample; a lower rate makes smaller files for
+    sweeps).
     Raises RecordingError (a ValueError) naming the series if the episode is malformed; then no
     file is written.
     """
@@ -178,7 +185,7 @@ def record_episode(
     try:
         rec.save(tmp, default_blueprint=blueprint)
         rec.send_recording_name(recording_name or target.parent.resolve().name)
-        _log_scalars(rec, episode)
+        _log_scalars(rec, episode, plot_rate_hz)
         if model is not None:
             _log_scene(rec, episode, model, pose_rate_hz, contact or ContactView())
         rec.flush()
@@ -208,6 +215,7 @@ class RerunRecorder:
 
     application_id: str = APPLICATION_ID
     pose_rate_hz: float | None = 50.0
+    plot_rate_hz: float | None = None
     contact: ContactView = ContactView()
     tested_joint: str = "right_s1"
 
@@ -217,7 +225,8 @@ class RerunRecorder:
     ) -> Path:  # fmt: skip
         return record_episode(
             run_dir, episode, model, application_id=self.application_id,
-            pose_rate_hz=self.pose_rate_hz, contact=self.contact, tested_joint=self.tested_joint,
+            pose_rate_hz=self.pose_rate_hz, plot_rate_hz=self.plot_rate_hz,
+            contact=self.contact, tested_joint=self.tested_joint,
         )  # fmt: skip
 
 
