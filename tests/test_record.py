@@ -162,6 +162,7 @@ def test_writes_recording_rrd_in_the_run_dir_and_nothing_else(recorded):
     _, _, path, _ = recorded
     assert path.name == FILENAME
     assert sorted(p.name for p in path.parent.iterdir()) == [FILENAME]
+    RrdReader(path).store()  # needs the footer: the file was finalized before the rename
 
 
 def test_every_series_has_an_entity_mirroring_its_name(recorded):
@@ -388,6 +389,12 @@ def test_malformed_episode_raises_and_leaves_no_file(tmp_path):
         record_episode(tmp_path, {"g/time": np.array([0.0, np.nan])})
     with pytest.raises(RecordingError, match="neither a .rrd file nor a directory"):
         record_episode(tmp_path / "missing", {"g/time": np.arange(2.0)})
+    with pytest.raises(RecordingError, match="directory .*missing' does not exist"):
+        record_episode(tmp_path / "missing" / "x.rrd", {"g/time": np.arange(2.0)})
+    with pytest.raises(ConfigError, match=r"recorder.pose_rate_hz: 0.0, expected a rate > 0"):
+        record_episode(tmp_path, {"g/time": np.arange(2.0)}, pose_rate_hz=0.0)
+    with pytest.raises(ConfigError, match=r"recorder.plot_rate_hz: -5, expected a rate > 0"):
+        record_episode(tmp_path, {"g/time": np.arange(2.0)}, plot_rate_hz=-5)
     assert list(tmp_path.iterdir()) == []
 
 

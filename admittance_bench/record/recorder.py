@@ -62,6 +62,8 @@ def _target(path: str | os.PathLike[str]) -> Path:
     """``path`` if it ends in .rrd, else ``path/recording.rrd`` (the directory must exist)."""
     path = Path(path)
     if path.suffix == ".rrd":
+        if not path.parent.is_dir():
+            raise RecordingError(f"recording path: directory {str(path.parent)!r} does not exist")
         return path
     if not path.is_dir():
         raise RecordingError(
@@ -174,6 +176,9 @@ def record_episode(
     Raises RecordingError (a ValueError) naming the series if the episode is malformed; then no
     file is written.
     """
+    for key, rate in (("pose_rate_hz", pose_rate_hz), ("plot_rate_hz", plot_rate_hz)):
+        if rate is not None and not (isinstance(rate, (int, float)) and 0 < rate < float("inf")):
+            raise ConfigError(f"recorder.{key}: {rate!r}, expected a rate > 0 [Hz] or None")
     target = _target(path)
     scalar_series(episode)  # validates every series before anything is written
     blueprint = paper_blueprint(episode, tested_joint=tested_joint, scene=model is not None)
