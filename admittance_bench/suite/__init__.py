@@ -1,0 +1,146 @@
+"""The paper's tasks as dm_control environments (``dm_env``), registered with tags as in the suite.
+
+```python
+from admittance_bench import suite
+env = suite.load("contact", task_kwargs={"random": 0, "env": "slow"})
+```
+
+Tasks (``ALL_TASKS``; ``SUITE.tagged("paper")`` etc.):
+
+- ``tracking`` (benchmarking, paper): Sec. IV-A, right_s1 tracks q_d = sin(t / 10) from ``zero``.
+- ``contact`` (benchmarking, paper, contact): Fig. 1's interaction with the compliant plugin,
+  ``env`` selectable (``paper``, ``constant``, ``slow``), reward from the cost (53).
+- ``contact_constant``, ``contact_slow`` (benchmarking, contact): ``contact`` on those profiles.
+
+Every factory takes ``time_limit`` [s] (default: the app's experiment duration), ``random`` (seed),
+``overrides`` (Hydra overrides of the app's config, e.g. ``["admittance.S=2"]``), task options, and
+``environment_kwargs`` (``control_timestep`` [s], default 0.01 s = 10 physics steps; or
+``n_sub_steps``; ``flat_observation``; ``legacy_step``). ``env.task.episode_metrics()`` gives the
+episode's metrics.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from dm_control.rl import control
+from dm_control.utils import containers
+
+from admittance_bench.assets import scene_path
+from admittance_bench.config.environment import plugin_config
+from admittance_bench.errors import ConfigError
+from admittance_bench.suite.environment import app_config, make_environment
+from admittance_bench.suite.physics import BaxterPhysics
+from admittance_bench.suite.tasks import ContactTask, TrackingTask
+
+SUITE = containers.TaggedTasks()
+TRACKING_CONTROL_TIMESTEP = 0.01  # [s]: 100 Hz torque commands, 10 physics steps of 1 ms
+
+
+@SUITE.add("benchmarking", "paper")
+def tracking(
+    time_limit: float | None = None, random: Any = None, overrides: Sequence[str] = (),
+    error_scale_rad: float = 0.05, init_noise_rad: float = 0.0,
+    environment_kwargs: Mapping[str, Any] | None = None,
+) -> control.Environment:  # fmt: skip
+    """Sec. IV-A in MuJoCo: ``experiment.tracking`` of the app (joint, amplitude, time scale,
+    keyframe, scene, evaluation window, duration), ``scene.timestep_s``; reward from |e| [rad]."""
+    cfg = app_config(overrides)
+    part = cfg.experiment.tracking
+    physics = BaxterPhysics.from_scene(scene_path(part.scene), timestep=cfg.scene.timestep_s)
+    task = TrackingTask(
+        joint=part.joint, amplitude_rad=part.amplitude_rad, time_scale_s=part.time_scale_s,
+        error_scale_rad=error_scale_rad, keyframe=part.keyframe, init_noise_rad=init_noise_rad,
+        eval_start_s=part.eval_start_s, random=random,
+    )  # fmt: skip
+    limit = float(part.duration_s) if time_limit is None else time_limit
+    return make_environment(physics, task, limit, TRACKING_CONTROL_TIMESTEP, environment_kwargs)
+
+
+@SUITE.add("benchmarking", "paper", "contact")
+def contact(
+    time_limit: float | None = None, random: Any = None, env: str = "paper",
+    overrides: Sequence[str] = (), cost_scale: float = 1e-3, init_noise_rad: float = 0.0,
+    environment_kwargs: Mapping[str, Any] | None = None,
+) -> control.Environment:  # fmt: skip
+    """Fig. 1's interaction in MuJoCo with the ``env`` profile of the app (``env=<name>``): the
+    contact plugin configured by ``plugin_config``, x_d, S, R, G, depth and duration from
+    ``experiment.full_stack`` and ``admittance``; control period ``env.period_s`` by default."""
+    cfg = app_config([f"env={env}", *overrides])
+    part = cfg.experiment.full_stack
+    physics = BaxterPhysics.from_scene(
+        scene_path(cfg.scene.file),
+        plugin_config=plugin_config(cfg.env),
+        timestep=cfg.scene.timestep_s,
+    )
+    if not physics.has_contact:
+        raise ConfigError(
+            f"scene.file={cfg.scene.file!r} is invalid for contact: "
+            "allowed is a scene with the contact plugin"
+        )
+    task = ContactTask(
+        period_s=cfg.env.period_s, force_scale=cfg.env.force_scale, depth_m=part.depth_m,
+        G=cfg.admittance.G, S=cfg.admittance.S, R=cfg.admittance.R, cost_scale=cost_scale,
+        keyframe=cfg.scene.keyframe, init_noise_rad=init_noise_rad, eval_start_s=part.eval_start_s,
+        random=random,
+    )  # fmt: skip
+    limit = float(part.duration_s) if time_limit is None else time_limit
+    return make_environment(physics, task, limit, float(cfg.env.period_s), environment_kwargs)
+
+
+@SUITE.add("benchmarking", "contact")
+def contact_constant(**kwargs: Any) -> control.Environment:
+    """``contact`` on ``env=constant`` (eq. (76) frozen at k = 0)."""
+    return contact(env="constant", **kwargs)
+
+
+@SUITE.add("benchmarking", "contact")
+def contact_slow(**kwargs: Any) -> control.Environment:
+    """``contact`` on ``env=slow`` (eq. (76) varying 20 times more slowly)."""
+    return contact(env="slow", **kwargs)
+
+
+ALL_TASKS: tuple[str, ...] = tuple(SUITE)
+BENCHMARKING: tuple[str, ...] = tuple(
+    name for name in SUITE if name in SUITE.tagged("benchmarking")
+)
+PAPER: tuple[str, ...] = tuple(name for name in SUITE if name in SUITE.tagged("paper"))
+
+
+def _parameters(task_name: str) -> list[str]:
+    factory = SUITE[task_name]
+    if task_name.startswith("contact_"):
+        factory = contact
+    return [
+        p for p in inspect.signature(factory).parameters if p not in ("environment_kwargs", "env")
+    ]
+
+
+def load(
+    task_name: str,
+    task_kwargs: Mapping[str, Any] | None = None,
+    environment_kwargs: Mapping[str, Any] | None = None,
+) -> control.Environment:
+    """The environment of a registered task, like ``dm_control.suite.load`` without a domain.
+
+    ``task_kwargs`` go to the task's factory (``time_limit``, ``random``, ``overrides``, ...),
+    ``environment_kwargs`` to ``control.Environment``. Unknown names raise ``ConfigError``.
+    """
+    if task_name not in SUITE:
+        raise ConfigError(
+            f"task_name={task_name!r} is invalid: allowed is one of {list(ALL_TASKS)}"
+        )
+    kwargs = dict(task_kwargs or {})
+    allowed = _parameters(task_name) + (["env"] if task_name == "contact" else [])
+    for key in kwargs:
+        if key not in allowed:
+            raise ConfigError(
+                f"task_kwargs key {key!r} is invalid for {task_name!r}: allowed is one of {allowed}"
+            )
+    return SUITE[task_name](environment_kwargs=environment_kwargs, **kwargs)
+
+
+__all__ = ["ALL_TASKS", "BENCHMARKING", "PAPER", "SUITE", "BaxterPhysics", "ContactTask",
+           "TrackingTask", "load"]  # fmt: skip

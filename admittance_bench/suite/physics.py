@@ -1,0 +1,148 @@
+"""The dm_control physics of the Baxter scenes: named read-only accessors for right arm and contact.
+
+The scene is compiled by ``admittance_bench.env.sim.load_model`` (so the ``env`` config replaces the
+contact plugin's attributes and ``scene.timestep_s`` the physics step, exactly as in the app) and
+wrapped in ``dm_control.mujoco.Physics`` through ``Physics.from_model``. The contact plugin is
+registered by ``import mujoco`` through our entry point, so nothing else is needed.
+
+The interaction direction u is the inward normal of the surface site (minus its z-axis, world +x in
+``scene_contact.xml``); x = u · (p_hand − p_surface) [m] is the hand position along it, > 0 inside
+(the same x as ``run/full_stack.py`` and the plugin's penetration δ).
+
+The arm no task uses is held by an ``ArmHold`` (PD + the true bias forces) that the physics applies
+at every physics step, as the experiments do: held once per control step (zero-order hold over
+10 ms) its PD on the light wrist joints is unstable and the left arm drifts by tenths of a radian
+within a second.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from dm_control import mujoco as dm_mujoco
+from dm_control.mujoco.wrapper import core
+
+from admittance_bench.env.sim import CONTACT_SENSOR, load_model
+from admittance_bench.errors import ModelError
+from admittance_bench.run.arm import RIGHT_ARM, ArmHold
+
+HAND_SITE = "right_hand"
+SURFACE_SITE = "compliant_surface"
+
+
+class BaxterPhysics(dm_mujoco.Physics):
+    """``mujoco.Physics`` with the right arm (``RIGHT_ARM``), the hand and the contact sensor.
+
+    Every accessor returns a copy: tasks read the state through them and never write it.
+    """
+
+    @classmethod
+    def from_scene(
+        cls,
+        path: str | Path,
+        *,
+        plugin_config: Mapping[str, str] | None = None,
+        timestep: float | None = None,
+    ) -> BaxterPhysics:
+        """Compile a scene with ``load_model`` (``ModelError`` if rejected) and wrap it."""
+        model = load_model(path, plugin_config=plugin_config, timestep=timestep)
+        physics = cls.from_model(core.MjModel(model))
+        assert isinstance(physics, BaxterPhysics)
+        return physics
+
+    def _reload_from_data(self, data: core.MjData) -> None:
+        super()._reload_from_data(data)
+        m = self.model.ptr
+        ids = []
+        for name in RIGHT_ARM:
+            j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+            a = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
+            if j < 0 or a < 0:
+                raise ModelError(f"the model has no joint and actuator named {name!r}")
+            ids.append((j, a))
+        self._qpos_adr = np.array([m.jnt_qposadr[j] for j, _ in ids])  # (7,)
+        self._dof_adr = np.array([m.jnt_dofadr[j] for j, _ in ids])  # (7,)
+        self._actuator = np.array([a for _, a in ids])  # (7,)
+        self._hand = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, HAND_SITE)
+        if self._hand < 0:
+            raise ModelError(f"the model has no site named {HAND_SITE!r}")
+        self._surface = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, SURFACE_SITE)
+        sensor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR)
+        self._contact_adr = int(m.sensor_adr[sensor]) if sensor >= 0 else -1
+        self._hold: ArmHold | None = None
+
+    def set_hold(self, hold: ArmHold | None) -> None:
+        """Apply ``hold``'s torques to its actuators before every physics step (None: stop)."""
+        self._hold = hold
+
+    def step(self, nstep: int = 1) -> None:
+        """``nstep`` physics steps, the hold's torques recomputed before each (same ``legacy_step``
+        semantics: (mj_step2, mj_step1) n times is mj_step2, mj_step n − 1 times, mj_step1)."""
+        if self._hold is None:
+            super().step(nstep)
+            return
+        for _ in range(nstep):
+            self.data.ctrl[self._hold.actuator] = self._hold.torque(self.data.ptr)
+            super().step(1)
+
+    def set_arm_torque(self, tau: np.ndarray) -> None:
+        """Right-arm motor commands [N m] (7,), held over the next ``step``."""
+        self.data.ctrl[self._actuator] = tau
+
+    # the right arm
+    @property
+    def arm_actuators(self) -> np.ndarray:
+        """Actuator ids of the right arm, in ``RIGHT_ARM`` order (7,)."""
+        return self._actuator.copy()
+
+    def arm_ctrlrange(self) -> np.ndarray:
+        """Torque limits of the right-arm motors [N m] (7, 2)."""
+        return np.asarray(self.model.actuator_ctrlrange[self._actuator], dtype=float).copy()
+
+    def arm_q(self) -> np.ndarray:
+        """Right-arm joint positions [rad] (7,)."""
+        return self.data.qpos[self._qpos_adr].copy()
+
+    def arm_dq(self) -> np.ndarray:
+        """Right-arm joint velocities [rad/s] (7,)."""
+        return self.data.qvel[self._dof_adr].copy()
+
+    def set_arm_q(self, q: np.ndarray) -> None:
+        """Set the right-arm joint positions [rad] (7,) (episode initialization only)."""
+        self.data.qpos[self._qpos_adr] = q
+
+    # the hand and the compliant environment
+    def hand_position(self) -> np.ndarray:
+        """World position of the hand site [m] (3,)."""
+        return self.data.site_xpos[self._hand].copy()
+
+    @property
+    def has_contact(self) -> bool:
+        """Whether the scene has the contact plugin's sensor and the surface site."""
+        return self._contact_adr >= 0 and self._surface >= 0
+
+    def _require_contact(self) -> None:
+        if not self.has_contact:
+            raise ModelError(
+                f"the model has no {CONTACT_SENSOR!r} sensor and {SURFACE_SITE!r} site: "
+                "use a scene with the contact plugin (scene_contact.xml)"
+            )
+
+    def interaction_direction(self) -> np.ndarray:
+        """u, the unit vector into the environment (minus the surface site's z-axis) (3,)."""
+        self._require_contact()
+        return -self.data.site_xmat[self._surface].reshape(3, 3)[:, 2].copy()
+
+    def interaction_position(self) -> float:
+        """x = u · (p_hand − p_surface) [m]: the hand along u, > 0 inside the environment."""
+        self._require_contact()
+        p_s = self.data.site_xpos[self._surface]
+        return float(self.interaction_direction() @ (self.data.site_xpos[self._hand] - p_s))
+
+    def contact(self) -> np.ndarray:
+        """The plugin sensor [f [N], δ [m], K [N/m], C [N s/m], δ̇ [m/s]] (5,); f < 0 pushes back."""
+        self._require_contact()
+        return self.data.sensordata[self._contact_adr : self._contact_adr + 5].copy()
