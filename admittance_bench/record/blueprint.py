@@ -106,16 +106,16 @@ def paper_blueprint(
     tracking = [
         rrb.Vertical(
             _ts(
-                f"{g}: q, q_d [{tested_joint}]"
-                if "q_d" in cat[g]
-                else f"{g}: q, q_r [{tested_joint}]",
+                f"{g}: "
+                + ", ".join(n for n in ("q", "q_d", "q_r") if n in cat[g])
+                + f" [{tested_joint}]",
                 [
                     _joint_entity(g, n, cat[g][n], tested_joint)
                     for n in ("q", "q_d", "q_r")
                     if n in cat[g]
                 ],
             ),
-            _ts(f"{g}: tracking error q_d - q [rad]", [entity_path(g, "joint_error")]),
+            _ts(f"{g}: tracking error [rad]", [entity_path(g, "joint_error")]),
         )
         for g in having("joint_error")
     ]
