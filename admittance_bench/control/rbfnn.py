@@ -46,10 +46,12 @@ class PaperGains:
     prune_threshold: float = 0.1  # π of (75)
 
 
-# Lattice box of Sec. IV-A's one network joint (q_d = sin(t/10)): [q, q̇, α, α̇] in
-# [rad, rad/s, rad/s, rad/s²]. An experiment with other ranges passes its own.
-DEFAULT_Z_LOW = (-1.2, -0.3, -0.3, -0.3)
-DEFAULT_Z_HIGH = (1.2, 0.3, 0.3, 0.3)
+# Lattice box for Sec. IV-A's one network joint (s1, q_d = sin(t/10)): [q, q̇, α, α̇] in
+# [rad, rad/s, rad/s, rad/s²]. Measured on baxter_assets/baxter.xml from the "zero" pose with
+# Ŵ_0 = 0: while the arm first sags under gravity, α reaches about −23 rad/s and α̇ ±60 rad/s². A
+# box that misses this transient leaves S(Z) ≈ 0 there and the network never starts learning.
+DEFAULT_Z_LOW = (-1.2, -2.0, -25.0, -60.0)
+DEFAULT_Z_HIGH = (1.2, 2.0, 25.0, 60.0)
 
 
 def _nodes_per_dim(nodes_initial: int, dim: int) -> int:
