@@ -113,7 +113,13 @@ def _write_outputs(
         if cfg.recorder.enabled:
             from admittance_bench.record import record_episode
 
-            record_episode(run_dir / "recording.rrd", episode, _recorded_model(cfg, episode))
+            record_episode(
+                run_dir / "recording.rrd",
+                episode,
+                _recorded_model(cfg, episode),
+                pose_rate_hz=float(cfg.recorder.robot_rate_hz),
+                tested_joint=str(cfg.experiment.tracking.joint),
+            )
     io.write_json_atomic(run_dir / "metrics.json", metrics)
     print(table)
     progress(f"wrote {run_dir} in {wall:.1f} s")
