@@ -5,6 +5,7 @@ seeding; one-line ConfigErrors for bad control periods and names."""
 from __future__ import annotations
 
 from collections.abc import Callable
+from pathlib import Path
 
 import dm_env
 import mujoco
@@ -223,3 +224,11 @@ def test_flat_observation() -> None:
     env = suite.load("contact", {"time_limit": 0.05}, {"flat_observation": True})
     obs = env.reset().observation
     assert list(obs) == ["observations"] and obs["observations"].shape == (7 + 7 + 5,)
+
+
+def test_readme_example_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    text = (Path(suite.__file__).parent / "README.md").read_text()
+    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(code, "suite/README.md", "exec"), {})
+    ret, metrics = capsys.readouterr().out.split(" ", 1)
+    assert 0.0 <= float(ret) <= 200.0 and "'steps': 200" in metrics
