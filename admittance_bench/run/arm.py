@@ -17,18 +17,29 @@ LEFT_ARM = tuple(name.replace("right_", "left_") for name in RIGHT_ARM)
 
 
 class ArmHold:
-    """PD + bias compensation holding a set of joints at q_hold (the arm no experiment uses)."""
+    """PD + bias compensation holding a set of joints at their start (the arm no experiment uses).
 
-    def __init__(self, model: mujoco.MjModel, joints: tuple[str, ...], kp: float = 200.0, kd: float = 20.0):
+    Gains scale with each joint's inertia, kp = w^2 M_ii, kd = 2 w M_ii (critically damped at w
+    [rad/s]): fixed gains that hold the shoulder make the light wrist joints unstable.
+    """
+
+    def __init__(self, model: mujoco.MjModel, joints: tuple[str, ...], omega: float = 20.0):
         ids = [model.joint(name).id for name in joints]
+        self.model = model
         self.qpos_adr = np.array([model.jnt_qposadr[i] for i in ids])
         self.dof_adr = np.array([model.jnt_dofadr[i] for i in ids])
         self.actuator = np.array([model.actuator(name).id for name in joints])
-        self.kp, self.kd = kp, kd
+        self.omega = float(omega)
         self.q_hold = np.zeros(len(joints))
+        self.kp = self.kd = np.zeros(len(joints))
 
     def reset(self, data: mujoco.MjData) -> None:
+        """Hold the current pose (``data`` forward-computed, so that qM is current)."""
         self.q_hold = data.qpos[self.qpos_adr].copy()
+        full = np.zeros((self.model.nv, self.model.nv))
+        mujoco.mj_fullM(self.model, data, full)
+        inertia = np.diag(full)[self.dof_adr]
+        self.kp, self.kd = self.omega**2 * inertia, 2.0 * self.omega * inertia
 
     def torque(self, data: mujoco.MjData) -> np.ndarray:
         """[N m] (n,): uses qfrc_bias of the last forward pass (the true model)."""

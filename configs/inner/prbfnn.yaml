@@ -6,13 +6,16 @@ defaults:
 name: prbfnn
 kp: [40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0]
 kv: [2.0, 3.0, 2.0, 2.0, 1.8, 1.5, 0.8]
-z_low: [-1.2, -0.3, -0.3, -0.3]
-z_high: [1.2, 0.3, 0.3, 0.3]
+z_low: [-1.2, -2.0, -25.0, -60.0]
+z_high: [1.2, 2.0, 25.0, 60.0]
 nodes_initial: 256
-learning_rate: 0.01
+# Gamma: the paper prints Gamma^-1 in (63) and "learning rate Gamma = 0.01"; neither reading
+# learns on this Baxter (0.01: too slow to catch gravity; 100: unstable), 1.0 does
+learning_rate: 1.0
 gain_inverse: false
 sigma_modification: 0.015
 initial_weight: 0.0
 prune_threshold: 0.1
 prune_window_s: 10.0
+prune_repeat: false
 gamma: 0.5

@@ -6,11 +6,14 @@ defaults:
 name: rbfnn
 kp: [40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0]
 kv: [2.0, 3.0, 2.0, 2.0, 1.8, 1.5, 0.8]
-# lattice box of Z for q_d = sin(t/10) on one joint: [q, dq, alpha, dalpha]
-z_low: [-1.2, -0.3, -0.3, -0.3]
-z_high: [1.2, 0.3, 0.3, 0.3]
+# lattice box of Z = [q, dq, alpha, dalpha] of the tested joint: it must cover the transient of
+# the first second (alpha ~ K_p e reaches -23, dalpha +-60 while the weights learn gravity)
+z_low: [-1.2, -2.0, -25.0, -60.0]
+z_high: [1.2, 2.0, 25.0, 60.0]
 nodes_initial: 256
-learning_rate: 0.01
+# Gamma: the paper prints Gamma^-1 in (63) and "learning rate Gamma = 0.01"; neither reading
+# learns on this Baxter (0.01: too slow to catch gravity; 100: unstable), 1.0 does
+learning_rate: 1.0
 gain_inverse: false
 sigma_modification: 0.015
 initial_weight: 0.0
