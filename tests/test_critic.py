@@ -146,8 +146,49 @@ def test_critic_seeds_reproduce_and_differ():
         ({"S": -1.0}, "admittance.S"),
         ({"R": 0.0}, "admittance.R"),
         ({"initial_gain": np.zeros(3)}, "outer.initial_gain"),
+        ({"backups": 0}, "outer.backups = 0"),
+        ({"backups": 2, "retarget": False}, "needs outer.retarget"),
+        ({"rho_max": 0.0}, "outer.rho_max"),
+        ({"warmup": -1}, "outer.warmup = -1"),
+        ({"safeguard_forgetting": 2.0}, "outer.safeguard_forgetting"),
     ],
 )
 def test_critic_rejects_bad_knobs(kwargs, match):
     with pytest.raises(ConfigError, match=match):
         CriticController(**kwargs)
+
+
+def test_psd_part_clips_negative_eigenvalues():
+    from admittance_bench.control.outer.safeguard import psd_part
+
+    V = np.array([[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]])
+    P = np.stack([V @ np.diag([-0.5, 2.0]) @ V.T, V @ np.diag([0.1, 2.0]) @ V.T])
+    P_plus, clipped = psd_part(P)
+    assert clipped.tolist() == [True, False]
+    np.testing.assert_allclose(P_plus[0], V @ np.diag([0.0, 2.0]) @ V.T, atol=1e-14)
+    np.testing.assert_allclose(P_plus[1], P[1], atol=1e-14)
+
+
+def test_transition_stats_closed_loop_radius_from_exact_data():
+    from admittance_bench.control.outer.safeguard import TransitionStats
+
+    A = np.array([[0.9, 0.2], [0.0, 0.98]])
+    B = np.array([[-0.5], [0.0]])
+    stats = TransitionStats(1, 2, 1, beta=0.9)
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        z = rng.normal(size=(1, 3))
+        stats.add(z, z[:, :2] @ A.T + z[:, 2:] @ B.T)
+    for iota in ([[0.0, 0.0]], [[0.5, 0.1]], [[-1.0, 0.0]], [[4.0, 0.0]]):
+        iota = np.array(iota)
+        expected = np.abs(np.linalg.eigvals(A + B @ iota)).max()
+        assert stats.closed_loop_radius(iota[None])[0] == pytest.approx(expected, rel=1e-6)
+
+
+def test_critic_stability_veto_refuses_gains_that_destabilize_the_observed_loop():
+    # rho_max below the open-loop radius of the x_d block (G = 0.98): no gain can pass.
+    A, B = augmented(*eq76(0.0))
+    ctrl = CriticController(rho_max=0.9)
+    gains, _, _ = simulate(ctrl, constant(A[0], B[0]), 200, 1, seed=0, restart_every=50)
+    np.testing.assert_array_equal(gains, 0.0)
+    assert ctrl.diagnostics()["safeguard_rejections"][0] == 200 - ctrl.warmup + 1

@@ -6,9 +6,10 @@ unique quadratic terms of z (``QuadraticBasis``). Per transition (chi_k, f_k) ->
 - value-iteration target (31): g_k = r(chi_k, f_k) + Q_j(chi_{k+1}, iota_j chi_{k+1})
   = r + chi_{k+1}^T P_j chi_{k+1}, with P_j = [I iota_j^T] H_j [I iota_j^T]^T (44), held fixed;
 - EWRLS (38)-(40) with forgetting factor beta fits W ~ vec H_{j+1}; covariance reset (41);
-- every ``target_window`` samples: policy improvement (35) iota = -H_uu^{-1} H_u,chi, and the
-  target advances to j + 1 (the prototypes: advancing it every sample with the paper's RLS
-  diverged; holding it over a window converged);
+- every ``target_window`` samples (after ``warmup``): policy improvement (35)
+  iota = -H_uu^{-1} H_u,chi, and the target advances to j + 1 (the prototypes: advancing it
+  every sample with the paper's RLS diverged; holding it over a window converged; with
+  ``retarget`` advancing every sample is exact value iteration on the weighted data);
 - exploration (42): f_k = iota chi_k + e_k, e_k white Gaussian with std ``noise_std`` [N].
 
 ``retarget=True`` (default) keeps, beside the RLS covariance
@@ -19,10 +20,12 @@ W_{j+1} = omega (b + C vec P_j): the exact EW least-squares fit of (38) with g(i
 Q_j, as (38) is written. With ``retarget=False`` the targets g(i) are computed once with the Q_j of
 their time and fed to the RLS recursion (39)-(40) as they come.
 
-Safeguard (the critic cannot check the true closed loop): a new (H, iota) is accepted only if it is
-finite, H_uu > 0, max |iota| <= ``gain_max``, and P = [I iota^T] H [I iota^T]^T is positive
-semi-definite (the value of a stabilizing policy with S_bar >= 0); otherwise the last good gain and
-target are kept and ``safeguard_rejections`` counts it.
+Safeguard (the critic cannot check the true closed loop). The target advances only when the fit
+is a valid Q-function (finite, H_uu > 0); it is the PSD part of P = [I iota^T] H [I iota^T]^T
+(``target_projections`` counts clipped eigenvalues). The gain applied to the environment is the
+greedy one only if moreover max |iota| <= ``gain_max`` and, with ``rho_max`` set, the closed loop
+estimated from the observed transitions (``safeguard.TransitionStats``, a veto only) has spectral
+radius < rho_max; otherwise the last good gain is kept and ``safeguard_rejections`` counts it.
 
 Shapes: B runs, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 regressors.
 """
@@ -37,6 +40,7 @@ from admittance_bench.control.admittance import augmented_weights, stage_cost
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
 from admittance_bench.control.outer.common import check_positive, gain_array, weights
 from admittance_bench.control.outer.quadratic import QuadraticBasis
+from admittance_bench.control.outer.safeguard import TransitionStats, psd_part
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
 from admittance_bench.errors import ConfigError
 
@@ -56,9 +60,16 @@ class CriticController:
         max_covariance: optional reset when lambda_max(omega) exceeds it (wind-up guard).
         initial_covariance: omega_0 = initial_covariance I (default K_beta).
         initial_gain: iota_0 (m, n) or (B, m, n) broadcastable (default zero).
-        gain_max: largest plausible |iota| entry, for the safeguard.
+        gain_max: largest plausible |iota| entry, for the safeguard (default
+            10 sqrt(lambda_max(Q) / lambda_min(R)), from the cost weights alone).
         warmup: samples before the first policy improvement (default 2 p, p regressors): the
             first fits are rank-deficient and give arbitrary gains.
+        rho_max: veto gains whose data-estimated closed loop has spectral radius >= rho_max
+            (None: no such check).
+        backups: value-iteration backups per target advance (re-fits to the new target; > 1
+            needs ``retarget``). More than one did not track a varying environment better.
+        safeguard_forgetting: forgetting factor of the data behind the rho_max check (default
+            ``forgetting``).
     """
 
     def __init__(
@@ -67,17 +78,20 @@ class CriticController:
         R: float | np.ndarray = 1.0,
         *,
         state_weight: np.ndarray | None = None,
-        forgetting: float = 0.9,
+        forgetting: float = 0.85,
         target_window: int = 1,
         retarget: bool = True,
-        noise_std: float = 0.5,
+        noise_std: float = 1.0,
         K_beta: float = 100.0,
         K_beta_min: float = 1e-8,
         max_covariance: float | None = 1e8,
         initial_covariance: float | None = None,
         initial_gain: np.ndarray | None = None,
-        gain_max: float = 1e3,
+        gain_max: float | None = None,
         warmup: int | None = None,
+        rho_max: float | None = 1.0,
+        backups: int = 1,
+        safeguard_forgetting: float | None = None,
     ):
         self.Q, self.R = weights(S, R, state_weight, augmented_weights)
         self.n, self.m = self.Q.shape[0], self.R.shape[0]
@@ -100,12 +114,29 @@ class CriticController:
             else check_positive("outer.initial_covariance", initial_covariance)
         )
         self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
-        self.gain_max = check_positive("outer.gain_max", gain_max)
+        # Default plausible gain scale from the cost alone: 10 sqrt(lambda_max(Q) / lambda_min(R)).
+        scale = np.sqrt(np.linalg.eigvalsh(self.Q)[-1] / np.linalg.eigvalsh(self.R)[0])
+        self.gain_max = (
+            10.0 * max(float(scale), 1e-12)
+            if gain_max is None
+            else check_positive("outer.gain_max", gain_max)
+        )
         self.basis = QuadraticBasis(self.n + self.m)
         self.basis_x = QuadraticBasis(self.n)
         self.warmup = 2 * self.basis.size if warmup is None else int(warmup)
         if self.warmup < 0:
             raise ConfigError(f"outer.warmup = {warmup!r} is out of range; allowed: integer >= 0")
+        self.rho_max = None if rho_max is None else check_positive("outer.rho_max", rho_max)
+        if not (isinstance(backups, int | np.integer) and backups >= 1):
+            raise ConfigError(f"outer.backups = {backups!r} is out of range; allowed: integer >= 1")
+        if backups > 1 and not retarget:
+            raise ConfigError("outer.backups > 1 needs outer.retarget = true (re-fit to a target)")
+        self.backups = int(backups)
+        self.beta_safeguard = (
+            self.beta
+            if safeguard_forgetting is None
+            else check_forgetting(safeguard_forgetting, "outer.safeguard_forgetting")
+        )
         self.n_runs = 0
 
     # -- OuterController -------------------------------------------------------------------
@@ -126,6 +157,8 @@ class CriticController:
         self.safeguard_rejections = np.zeros(Bn, dtype=int)
         self.covariance_resets = np.zeros(Bn, dtype=int)
         self.improvements = np.zeros(Bn, dtype=int)
+        self.target_projections = np.zeros(Bn, dtype=int)
+        self._transitions = TransitionStats(Bn, self.n, self.m, self.beta_safeguard)
 
     def admittance_gain(self, k: int) -> np.ndarray:
         return self.iota.copy()
@@ -134,7 +167,10 @@ class CriticController:
         return np.einsum("bmn,bn->bm", self.iota, chi) + self._noise.draw()
 
     def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
-        phi = self.basis.features(np.concatenate([chi, f], axis=1))  # (B, p)
+        z = np.ascontiguousarray(np.concatenate([chi, f], axis=1))  # (B, d)
+        phi = self.basis.features(z)  # (B, p)
+        if self.rho_max is not None:
+            self._transitions.add(z, chi_next)
         r = stage_cost(chi, f, self.Q, self.R)  # (B,)
         if self.retarget:
             phi_x = self.basis_x.features(chi_next)  # (B, q)
@@ -161,13 +197,15 @@ class CriticController:
         self._since += 1
         if self._since >= self.window and self._samples >= self.warmup:
             self._since = 0
-            self._improve()
+            for _ in range(self.backups):
+                self._improve()
 
     def diagnostics(self) -> dict[str, Any]:
         return {
             "safeguard_rejections": self.safeguard_rejections.tolist(),
             "covariance_resets": self.covariance_resets.tolist(),
             "policy_improvements": self.improvements.tolist(),
+            "target_projections": self.target_projections.tolist(),
             "gain_final": self.iota.reshape(self.n_runs, -1).tolist(),
         }
 
@@ -195,12 +233,18 @@ class CriticController:
         iota_t = np.ascontiguousarray(np.swapaxes(iota, 1, 2))
         P = H_xx + cross + np.swapaxes(cross, 1, 2) + iota_t @ (H_uu @ iota)
         P = 0.5 * (P + np.swapaxes(P, 1, 2))
-        ok = finite & uu_pd & np.all(np.abs(iota) <= self.gain_max, axis=(1, 2))
-        P_safe = np.where(ok[:, None, None], P, 0.0)
-        scale = np.maximum(1.0, np.abs(P_safe).max(axis=(1, 2)))
-        ok &= np.linalg.eigvalsh(P_safe)[:, 0] >= -1e-9 * scale
+        # The value-iteration target advances whenever the fit is a valid Q-function (finite,
+        # convex in u); the gain applied to the environment must also pass the plausibility
+        # checks, else the last good one is kept.
+        valid = finite & uu_pd
+        P, clipped = psd_part(np.where(valid[:, None, None], P, 0.0))
+        self.target_projections += clipped & valid
+        self.P = np.where(valid[:, None, None], P, self.P)
+        self.H = np.where(valid[:, None, None], H, self.H)
+        ok = valid & np.all(np.abs(iota) <= self.gain_max, axis=(1, 2))
+        if self.rho_max is not None:
+            radius = self._transitions.closed_loop_radius(np.where(ok[:, None, None], iota, 0.0))
+            ok &= radius < self.rho_max
         self.iota = np.where(ok[:, None, None], iota, self.iota)
-        self.P = np.where(ok[:, None, None], P, self.P)
-        self.H = np.where(ok[:, None, None], H, self.H)
         self.improvements += ok
         self.safeguard_rejections += ~ok

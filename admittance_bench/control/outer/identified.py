@@ -38,7 +38,7 @@ class IdentifiedController:
         R: float | np.ndarray = 1.0,
         *,
         state_weight: np.ndarray | None = None,
-        forgetting: float = 0.95,
+        forgetting: float = 0.75,
         noise_std: float = 0.5,
         mode: str = "recursion",
         K_beta: float = 100.0,
