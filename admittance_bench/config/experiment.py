@@ -38,7 +38,16 @@ class FullStackPart:
 
     duration_s: float = 10.0
     eval_start_s: float = 2.0
+    # the joints CLIK moves; the others are held at the start pose. The paper tests joint s1 alone
+    # ("other joints are fixed"), and then the NN input Z of s1 determines the whole arm's F.
+    active_joints: list[str] = field(default_factory=lambda: ["right_s1"])
+    # the interaction direction u: "motion" (the hand's motion direction J/|J| of a single active
+    # joint at the start; the surface is placed across it) or "scene" (the scene's surface normal)
+    direction: str = "motion"
+    surface_gap_m: float = 0.03  # distance from the hand to the surface at the start [m]
+    settle_s: float = 2.0  # the inner loop holds the start pose (and learns gravity) first [s]
     depth_m: float = 0.02  # x_d(0): desired penetration into the surface [m]
+    xd_restart_s: float = 2.5  # x_d restarts from depth_m every xd_restart_s [s] (0: never)
     reference: str = "solve"  # how x_r comes from the admittance model: solve | integral
     iota_x_min: float = 1e-3  # |iota_x| below it: x_r = x_d (the model fixes no position)
     integral_gain: float = 0.5  # k_f of reference=integral [m per normalized force unit]

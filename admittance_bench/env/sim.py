@@ -101,6 +101,36 @@ class Simulation:
         """World position of the hand site [m] (3,)."""
         return self.data.site_xpos[self.site].copy()
 
+    def hand_jacobian(self) -> np.ndarray:
+        """Position Jacobian of the hand site over the arm joints [m/rad] (3, n), at the current q."""
+        jacp = np.zeros((3, self.model.nv))
+        mujoco.mj_jacSite(self.model, self.data, jacp, None, self.site)
+        return jacp[:, self.dof_adr]
+
+    def place_surface(self, site: str, point: np.ndarray, direction: np.ndarray) -> None:
+        """Move the (mocap) environment body so that ``site`` sits at ``point`` [m] with its
+        z-axis (the outward normal) along −``direction`` (the interaction direction u)."""
+        sid = self._id(mujoco.mjtObj.mjOBJ_SITE, site, "site")
+        body = int(self.model.site_bodyid[sid])
+        mocap = int(self.model.body_mocapid[body])
+        if mocap < 0:
+            raise ModelError(f"site {site!r} is not on a mocap body: the surface cannot be moved")
+        u = np.asarray(direction, dtype=float) / np.linalg.norm(direction)
+        # the body rotation that takes the site's current normal (-z of the site) onto u
+        normal = -self.data.site_xmat[sid].reshape(3, 3)[:, 2]
+        axis = np.cross(normal, u)
+        angle = float(np.arctan2(np.linalg.norm(axis), normal @ u))
+        turn = np.array([1.0, 0.0, 0.0, 0.0])
+        if np.linalg.norm(axis) > 1e-12:
+            mujoco.mju_axisAngle2Quat(turn, axis / np.linalg.norm(axis), angle)
+        quat = np.empty(4)
+        mujoco.mju_mulQuat(quat, turn, self.data.mocap_quat[mocap].copy())
+        self.data.mocap_quat[mocap] = quat
+        mujoco.mj_kinematics(self.model, self.data)
+        # then translate so that the site lands on the point
+        self.data.mocap_pos[mocap] += point - self.data.site_xpos[sid]
+        mujoco.mj_forward(self.model, self.data)
+
     def contact(self) -> np.ndarray:
         """The plugin sensor: [f [N], delta [m], K [N/m], C [N s/m], ddelta [m/s]] (5,)."""
         if self._contact_adr < 0:

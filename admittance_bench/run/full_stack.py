@@ -62,9 +62,12 @@ def run_stack(
     period = float(env.period_s)
     substeps = int(round(period / dt))
     samples = int(round(part.duration_s / period))
+    settle = int(round(part.settle_s / period))  # samples before the outer loop starts
+    restart = int(round(part.xd_restart_s / period))
     scale = float(env.force_scale)
     S, R, G = float(cfg.admittance.S), float(cfg.admittance.R), float(cfg.admittance.G)
-    A_e, B_e = discrete_sequence(env, samples)
+    A_all, B_all = discrete_sequence(env, settle + samples)
+    A_e, B_e = A_all[settle:], B_all[settle:]  # what the outer loop sees from its first sample
     gain_lqr = lqr_reference_gains(A_e, B_e, S, R, G)
 
     def env_model(k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -72,29 +75,77 @@ def run_stack(
 
     outer = instantiate(cfg[outer_key], outer_key, env_model=env_model, S=S, R=R, G=G, period=period)
     outer.reset(1, int(cfg.seed))
-    clik = instantiate(cfg.clik, "clik", model=model, joints=list(RIGHT_ARM), site="right_hand")
+    active = [str(name) for name in part.active_joints]
+    unknown = [name for name in active if name not in RIGHT_ARM]
+    if unknown or not active:
+        raise ConfigError(f"experiment.full_stack.active_joints={active!r} is invalid: allowed is a non-empty subset of {list(RIGHT_ARM)}")
+    cols = np.array([RIGHT_ARM.index(name) for name in active])  # active joints among the arm's
+    clik = instantiate(cfg.clik, "clik", model=model, joints=active, site="right_hand")
     q0 = sim.q()
-    clik.reset(q0[None], hold=sim.data.qpos.copy())
+    clik.reset(q0[cols][None], hold=sim.data.qpos.copy())
     j = RIGHT_ARM.index(cfg.experiment.tracking.joint)
     inner = instantiate(cfg[inner_key], inner_key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
     inner.reset(1, int(cfg.seed))
 
+    x_d = float(part.depth_m)
+    u = np.zeros(3)  # interaction direction, set once the surface is placed
+    kp = np.asarray(getattr(inner, "kp", np.zeros(7)))
+    poses = PoseLog(model, part.duration_s, cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0)
+
+    def physics_steps(p_r: np.ndarray, k: int, rec: dict[str, np.ndarray] | None) -> float:
+        """One outer period of CLIK + inner loop + physics; returns the inner loop's time [s]."""
+        spent = 0.0
+        for sub in range(substeps):
+            qa, dqa, ddqa = clik.step(p_r, dt)
+            q_r, dq_r, ddq_r = q0[None].copy(), np.zeros((1, 7)), np.zeros((1, 7))
+            q_r[:, cols], dq_r[:, cols], ddq_r[:, cols] = qa, dqa, ddqa
+            q, dq = sim.q(), sim.dq()
+            F_e = sim.contact()[0] * u  # measured force on the hand [N] (3,)
+            tau_e = (sim.hand_jacobian().T @ F_e)[None]  # tau_e = J^T f_e (61)
+            t0 = wallclock.perf_counter()
+            tau = inner.torque(q[None], dq[None], q_r, dq_r, ddq_r, tau_e, dt)[0]
+            spent += wallclock.perf_counter() - t0
+            if rec is not None and sub == 0:
+                dalpha = ddq_r[0] + kp * (dq_r[0] - dq)
+                rec["F"][k] = oracle(sim.data.qpos, sim.data.qvel, dalpha)[j]
+                est = getattr(inner, "estimate", None)
+                rec["F_hat"][k] = 0.0 if est is None else est[0, j]
+                rec["joint_error"][k] = q_r[0, j] - q[j]
+                if hasattr(inner, "node_count"):
+                    rec["nodes"][k] = inner.node_count()[0]
+            if rec is not None:
+                poses(k * substeps + sub, sim.data)
+            ctrl = np.zeros(model.nu)
+            ctrl[hold.actuator] = hold.torque(sim.data)
+            sim.step(tau, ctrl)
+        return spent
+
+    # the inner loop learns to hold the arm at its start before the interaction begins; the
+    # surface is then placed surface_gap_m ahead of where the hand has settled
+    p_home = sim.hand_position()
+    for _ in range(settle):
+        physics_steps(p_home[None], 0, None)
+    t_start = sim.time
+    p0 = sim.hand_position()
+    if part.direction == "motion":
+        if len(active) != 1:
+            raise ConfigError(f"experiment.full_stack.direction='motion' is invalid with {len(active)} active joints: allowed is one active joint, or direction=scene")
+        motion = sim.hand_jacobian()[:, cols[0]]
+        sim.place_surface("compliant_surface", p0 + part.surface_gap_m * motion / np.linalg.norm(motion), motion)
+    elif part.direction != "scene":
+        raise ConfigError(f"experiment.full_stack.direction={part.direction!r} is invalid: allowed is 'motion' or 'scene'")
     surface = model.site("compliant_surface").id
     p_s = sim.data.site_xpos[surface].copy()
     u = -sim.data.site_xmat[surface].reshape(3, 3)[:, 2]  # into the environment
-    p0 = sim.hand_position()
     x0 = float(u @ (p0 - p_s))
-    x_r, x_d = x0, float(part.depth_m)
-    kp = np.asarray(getattr(inner, "kp", np.zeros(7)))
+    x_r = x0
 
     names = {"time": (), "x": (), "x_d": (), "x_r": (), "force": (), "force_N": (), "gain": (2,),
              "stiffness": (), "damping": (), "hand_pos": (3,), "q": (7,), "q_r": (7,),
              "joint_error": (), "F": (), "F_hat": (), "nodes": ()}  # fmt: skip
     out = {name: np.zeros((samples, *shape)) for name, shape in names.items()}
-    poses = PoseLog(model, part.duration_s, cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0)
     chi_prev = f_prev = None
     spent_inner = 0.0
-    F_e = np.zeros(3)
     for k in range(samples):
         reading = sim.contact()  # [f, delta, K, C, ddelta]
         f_norm = reading[0] / scale
@@ -113,36 +164,20 @@ def run_stack(
         x_r = float(np.clip(x_r, x0, part.max_depth_m))
         p_r = (p0 + (x_r - x0) * u)[None]
         rec = out
-        rec["time"][k], rec["x"][k], rec["x_d"][k], rec["x_r"][k] = sim.time, x, x_d, x_r
+        rec["time"][k], rec["x"][k], rec["x_d"][k], rec["x_r"][k] = sim.time - t_start, x, x_d, x_r
         rec["force"][k], rec["force_N"][k], rec["gain"][k] = f_norm, reading[0], iota[0, 0]
         rec["stiffness"][k], rec["damping"][k] = reading[2], reading[3]
-        rec["hand_pos"][k], rec["q"][k], rec["q_r"][k] = sim.hand_position(), sim.q(), clik.q_r[0]
-        for sub in range(substeps):
-            q_r, dq_r, ddq_r = clik.step(p_r, dt)
-            q, dq = sim.q(), sim.dq()
-            F_e = sim.contact()[0] * u
-            tau_e = np.einsum("bmn,m->bn", clik.jacobian(q[None]), F_e)
-            t0 = wallclock.perf_counter()
-            tau = inner.torque(q[None], dq[None], q_r, dq_r, ddq_r, tau_e, dt)[0]
-            spent_inner += wallclock.perf_counter() - t0
-            if sub == 0:
-                dalpha = ddq_r[0] + kp * (dq_r[0] - dq)
-                rec["F"][k] = oracle(sim.data.qpos, sim.data.qvel, dalpha)[j]
-                est = getattr(inner, "estimate", None)
-                rec["F_hat"][k] = 0.0 if est is None else est[0, j]
-                rec["joint_error"][k] = q_r[0, j] - q[j]
-                if hasattr(inner, "node_count"):
-                    rec["nodes"][k] = inner.node_count()[0]
-            poses(k * substeps + sub, sim.data)
-            ctrl = np.zeros(model.nu)
-            ctrl[hold.actuator] = hold.torque(sim.data)
-            sim.step(tau, ctrl)
+        q_r_now = q0.copy()
+        q_r_now[cols] = clik.q_r[0]
+        rec["hand_pos"][k], rec["q"][k], rec["q_r"][k] = sim.hand_position(), sim.q(), q_r_now
+        spent_inner += physics_steps(p_r, k, rec)
         if abs(x) > 0.5:
             raise DivergenceError(f"hand left the workspace (x = {x:.3f} m) at t={sim.time:.3f} s")
         chi_prev, f_prev = chi, f_now
-        x_d = G * x_d
+        x_d = float(part.depth_m) if restart and (k + 1) % restart == 0 else G * x_d
         if k and k % max(1, samples // 4) == 0:
-            progress(f"full_stack: {cfg[outer_key].name}+{cfg[inner_key].name} {sim.time:.1f}/{part.duration_s:.1f} s")
+            name = f"{cfg[outer_key].name}+{cfg[inner_key].name}"
+            progress(f"full_stack: {name} {sim.time - t_start:.1f}/{part.duration_s:.1f} s")
 
     adm = admittance_block(
         out["time"], out["x"], out["x_d"], out["force"], out["gain"], S, R,
