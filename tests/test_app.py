@@ -51,9 +51,12 @@ def test_every_group_option_composes(group: str) -> None:
     for option in options(group):
         cfg = compose_config([f"{group}={option}"])
         assert cfg[group].name == option
+    if group in ("outer", "inner"):  # custom needs its _target_ from the user
+        cfg = compose_config([f"{group}=custom", f"{group}._target_=mylab.Ctrl"])
+        assert cfg[group]._target_ == "mylab.Ctrl"
 
 
-@pytest.mark.parametrize("option", options("outer"))
+@pytest.mark.parametrize("option", [o for o in options("outer") if o != "custom"])
 def test_every_outer_controller_instantiates_and_acts(option: str) -> None:
     cfg = compose_config([f"outer={option}"])
     ctrl = instantiate(
@@ -66,7 +69,7 @@ def test_every_outer_controller_instantiates_and_acts(option: str) -> None:
     assert ctrl.admittance_gain(0).shape == (2, 1, 2)
 
 
-@pytest.mark.parametrize("option", options("inner"))
+@pytest.mark.parametrize("option", [o for o in options("inner") if o != "custom"])
 def test_every_inner_controller_instantiates_and_acts(option: str) -> None:
     cfg = compose_config([f"inner={option}"])
     model = load_model(scene_path("scene.xml"))
