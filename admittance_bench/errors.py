@@ -10,11 +10,11 @@ class AdmittanceBenchError(Exception):
 
 
 class ConfigError(AdmittanceBenchError, ValueError):
-    """A configuration value is invalid: the message names the key, the value and what is allowed."""
+    """A configuration value is invalid: the message names key, value and what is allowed."""
 
 
 class ModelError(AdmittanceBenchError):
-    """A MuJoCo model could not be loaded or compiled (missing file, rejected plugin config, ...)."""
+    """A MuJoCo model could not be loaded or compiled (missing file, rejected plugin config)."""
 
 
 class DivergenceError(AdmittanceBenchError):

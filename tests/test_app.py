@@ -13,9 +13,9 @@ from omegaconf.errors import OmegaConfBaseException
 from admittance_bench.assets import scene_path
 from admittance_bench.cli import config_dir
 from admittance_bench.env.sim import load_model
-from admittance_bench.run.arm import RIGHT_ARM
 from admittance_bench.errors import ConfigError
 from admittance_bench.run.app import run
+from admittance_bench.run.arm import RIGHT_ARM
 from admittance_bench.run.build import instantiate
 from admittance_bench.run.compose import compose_config
 
@@ -143,7 +143,9 @@ def test_lqr_gain_in_admittance_run_is_the_riccati_recursion(tmp_path: Path) -> 
         ("seed=-3", "seed=-3"),
     ],
 )
-def test_out_of_range_values_are_rejected_naming_the_key(override: str, needle: str, tmp_path: Path) -> None:
+def test_out_of_range_values_are_rejected_naming_the_key(
+    override: str, needle: str, tmp_path: Path
+) -> None:
     cfg = compose_config(["experiment=admittance", override])
     with pytest.raises(ConfigError) as err:
         run(cfg, tmp_path)

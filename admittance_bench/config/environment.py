@@ -49,7 +49,9 @@ _PROFILE_KEYS = {
 }
 
 
-def plugin_config(env: Any, site: str = "right_hand", surface: str = "compliant_surface") -> dict[str, str]:
+def plugin_config(
+    env: Any, site: str = "right_hand", surface: str = "compliant_surface"
+) -> dict[str, str]:
     """MJCF ``<config key=... value=...>`` pairs of the contact plugin for an ``env`` config.
 
     Stiffness and damping are given to the plugin in physical units: the normalized values

@@ -131,8 +131,8 @@ def schema_from_target(target: str, name: str, runtime: frozenset[str] = frozens
 
 def register_schemas() -> None:
     """Store every schema in Hydra's ConfigStore (idempotent)."""
-    from admittance_bench.config.experiment import ExperimentSchema
     from admittance_bench.config.environment import EnvSchema
+    from admittance_bench.config.experiment import ExperimentSchema
 
     cs = ConfigStore.instance()
     cs.store(name="base_schema", node={"seed": 0, "admittance": AdmittanceCost})

@@ -17,7 +17,9 @@ import numpy as np
 from admittance_bench.errors import DivergenceError, ModelError
 
 PLUGIN_NAME = "admittance_bench.compliant_env"
-CONTACT_SENSOR = "compliant_env"  # sensor of the plugin: [f [N], delta [m], K [N/m], C [N s/m], ddelta]
+CONTACT_SENSOR = (
+    "compliant_env"  # sensor of the plugin: [f [N], delta [m], K [N/m], C [N s/m], ddelta]
+)
 
 
 def load_model(
@@ -102,7 +104,7 @@ class Simulation:
         return self.data.site_xpos[self.site].copy()
 
     def hand_jacobian(self) -> np.ndarray:
-        """Position Jacobian of the hand site over the arm joints [m/rad] (3, n), at the current q."""
+        """Position Jacobian of the hand site over the arm joints [m/rad] (3, n), at current q."""
         jacp = np.zeros((3, self.model.nv))
         mujoco.mj_jacSite(self.model, self.data, jacp, None, self.site)
         return jacp[:, self.dof_adr]

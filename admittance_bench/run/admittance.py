@@ -16,7 +16,11 @@ import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.config.environment import plugin_config
-from admittance_bench.control.admittance import augmented_system, augmented_weights, modified_reference
+from admittance_bench.control.admittance import (
+    augmented_system,
+    augmented_weights,
+    modified_reference,
+)
 from admittance_bench.control.lqr import riccati_recursion
 from admittance_bench.env.compliant import EnvironmentModel
 from admittance_bench.metrics.admittance import admittance_block
@@ -44,10 +48,14 @@ def _with_scale(env: DictConfig, scale: float) -> DictConfig:
 def discrete_sequence(env: DictConfig, samples: int) -> tuple[np.ndarray, np.ndarray]:
     """(A_e(k), B_e(k)) for k = 0 .. samples-1, each (samples,), normalized units."""
     A_e, B_e = normalized_model(env).discrete(np.arange(samples), float(env.period_s))
-    return np.broadcast_to(A_e, (samples,)).astype(float), np.broadcast_to(B_e, (samples,)).astype(float)
+    return np.broadcast_to(A_e, (samples,)).astype(float), np.broadcast_to(B_e, (samples,)).astype(
+        float
+    )
 
 
-def lqr_reference_gains(A_e: np.ndarray, B_e: np.ndarray, S: float, R: float, G: float) -> np.ndarray:
+def lqr_reference_gains(
+    A_e: np.ndarray, B_e: np.ndarray, S: float, R: float, G: float
+) -> np.ndarray:
     """The time-varying LQR gain (27) from P(0) = 0 along the environment's sequence. (K, 2)"""
     A_bar, B_bar = augmented_system(A_e, B_e, G)  # (K, 2, 2), (K, 2, 1)
     Q, R_bar = augmented_weights(S, R)
@@ -84,7 +92,9 @@ def simulate(
     return {"x": xs, "x_d": xds, "force": fs, "gain": gains}
 
 
-def run_admittance(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[dict[str, Any], Episode]:
+def run_admittance(
+    cfg: DictConfig, progress: Callable[[str], None]
+) -> tuple[dict[str, Any], Episode]:
     part = cfg.experiment.admittance
     period = float(cfg.env.period_s)
     samples = int(round(part.duration_s / period))

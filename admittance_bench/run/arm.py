@@ -87,4 +87,8 @@ class PoseLog:
         n = self.count
         if n == 0:
             return {}
-        return {"robot/time": self.time[:n], "robot/xpos": self.xpos[:n], "robot/xquat": self.xquat[:n]}
+        return {
+            "robot/time": self.time[:n],
+            "robot/xpos": self.xpos[:n],
+            "robot/xquat": self.xquat[:n],
+        }

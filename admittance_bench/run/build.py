@@ -30,7 +30,9 @@ def instantiate(node: DictConfig, key: str, **runtime: Any) -> Any:
     try:
         cls = hydra.utils.get_class(str(target))
     except Exception:
-        raise ConfigError(f"{key}._target_={target!r} cannot be imported: allowed is an importable class path") from None
+        raise ConfigError(
+            f"{key}._target_={target!r} cannot be imported: allowed is an importable class path"
+        ) from None
     params = inspect.signature(cls).parameters
     takes_all = any(p.kind is p.VAR_KEYWORD for p in params.values())
     extra = {k: v for k, v in runtime.items() if takes_all or k in params}

@@ -27,17 +27,26 @@ from admittance_bench.run.trajectory import Episode
 def desired(t: float, amplitude: float, time_scale: float) -> tuple[float, float, float]:
     """q_d, q̇_d, q̈_d of q_d = A sin(t / T_s) [rad, rad/s, rad/s²]."""
     w = 1.0 / time_scale
-    return amplitude * np.sin(w * t), amplitude * w * np.cos(w * t), -amplitude * w * w * np.sin(w * t)
+    return (
+        amplitude * np.sin(w * t),
+        amplitude * w * np.cos(w * t),
+        -amplitude * w * w * np.sin(w * t),
+    )
 
 
 def _diag_int(diag: dict[str, Any], key: str) -> int:
     return int(np.asarray(diag.get(key, 0)).reshape(-1)[0])
 
 
-def run_episode(cfg: DictConfig, key: str, progress: Callable[[str], None]) -> tuple[dict[str, Any], Episode]:
+def run_episode(
+    cfg: DictConfig, key: str, progress: Callable[[str], None]
+) -> tuple[dict[str, Any], Episode]:
     part = cfg.experiment.tracking
     if part.joint not in RIGHT_ARM:
-        raise ConfigError(f"experiment.tracking.joint={part.joint!r} is invalid: allowed is one of {list(RIGHT_ARM)}")
+        raise ConfigError(
+            f"experiment.tracking.joint={part.joint!r} is invalid: "
+            f"allowed is one of {list(RIGHT_ARM)}"
+        )
     model = load_model(scene_path(part.scene), timestep=cfg.scene.timestep_s)
     sim = Simulation(model, RIGHT_ARM)
     sim.reset(part.keyframe)
@@ -62,7 +71,9 @@ def run_episode(cfg: DictConfig, key: str, progress: Callable[[str], None]) -> t
     }  # fmt: skip
     kp = np.asarray(getattr(ctrl, "kp", np.zeros(7)))
     tau_e = np.zeros((1, 7))
-    poses = PoseLog(model, part.duration_s, cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0)
+    poses = PoseLog(
+        model, part.duration_s, cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0
+    )
     spent = 0.0
     report_every = max(1, steps // 4)
     for i in range(steps):
@@ -106,7 +117,9 @@ def run_episode(cfg: DictConfig, key: str, progress: Callable[[str], None]) -> t
     return block, {f"{group}/{name}": values for name, values in out.items()} | poses.series()
 
 
-def run_tracking(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[dict[str, Any], Episode]:
+def run_tracking(
+    cfg: DictConfig, progress: Callable[[str], None]
+) -> tuple[dict[str, Any], Episode]:
     block: dict[str, Any] = {}
     episode: Episode = {}
     for key in ("baseline_inner", "inner"):

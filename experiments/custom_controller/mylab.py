@@ -1,4 +1,4 @@
-"""A controller of your own, benchmarked without editing the package (see README, "Your controller").
+"""A controller of your own, benchmarked without editing the package (README, "Your controller").
 
 Run it with:  PYTHONPATH=experiments/custom_controller admittance-bench experiment=admittance \
                   outer=custom outer._target_=mylab.ProportionalAdmittance +outer.stiffness=0.3
