@@ -12,6 +12,7 @@ Group files (``configs/<group>/<option>.yaml``) start from ``<option>_schema`` i
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib
 import inspect
 import typing
@@ -120,7 +121,9 @@ def schema_from_target(target: str, name: str, runtime: frozenset[str] = frozens
             default = list(default)
         ftype = _field_type(hints.get(param.name, param.annotation), default)
         if isinstance(default, list):
-            fields.append((param.name, ftype, field(default_factory=lambda d=default: list(d))))
+            fields.append(
+                (param.name, ftype, field(default_factory=functools.partial(list, default)))
+            )
         elif default is None or isinstance(default, _SIMPLE):
             ftype = ftype if default is not None else Any
             fields.append((param.name, ftype, field(default=default)))

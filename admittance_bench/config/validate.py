@@ -10,7 +10,7 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from admittance_bench.errors import ConfigError
 
@@ -92,10 +92,3 @@ def _check_periods(cfg: DictConfig) -> None:
                 f"env.period_s={period!r} is invalid: allowed is a whole multiple of "
                 f"scene.timestep_s={dt!r}"
             )
-
-
-def resolved(cfg: DictConfig) -> dict[str, Any]:
-    """The config as plain data, interpolations resolved (for hashing and metrics.json)."""
-    out = OmegaConf.to_container(cfg, resolve=True)
-    assert isinstance(out, dict)
-    return out

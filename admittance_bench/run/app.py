@@ -8,6 +8,7 @@ Hydra wrapper around it; tests call it directly.
 
 from __future__ import annotations
 
+import importlib
 import sys
 import time
 from collections.abc import Callable
@@ -33,16 +34,19 @@ EXPERIMENTS: dict[str, tuple[str, ...]] = {
 PartResult = tuple[dict[str, Any], Episode]
 
 
+# part -> (module, function); imported lazily, so a tracking run need not import the benchmark
+PARTS: dict[str, tuple[str, str]] = {
+    "tracking": ("admittance_bench.run.tracking", "run_tracking"),
+    "admittance": ("admittance_bench.run.admittance", "run_admittance"),
+    "full_stack": ("admittance_bench.run.full_stack", "run_full_stack"),
+    "benchmark": ("admittance_bench.run.benchmark", "run_benchmark"),
+}
+
+
 def _part(name: str) -> Callable[[DictConfig, Callable[[str], None]], PartResult]:
-    # Imported lazily: a tracking run need not import the benchmark, and vice versa.
-    if name == "tracking":
-        from admittance_bench.run.tracking import run_tracking as fn
-    elif name == "admittance":
-        from admittance_bench.run.admittance import run_admittance as fn
-    elif name == "full_stack":
-        from admittance_bench.run.full_stack import run_full_stack as fn
-    else:
-        from admittance_bench.run.benchmark import run_benchmark as fn
+    module, function = PARTS[name]
+    fn: Callable[[DictConfig, Callable[[str], None]], PartResult]
+    fn = getattr(importlib.import_module(module), function)
     return fn
 
 

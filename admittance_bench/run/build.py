@@ -36,8 +36,9 @@ def instantiate(node: DictConfig, key: str, **runtime: Any) -> Any:
     params = inspect.signature(cls).parameters
     takes_all = any(p.kind is p.VAR_KEYWORD for p in params.values())
     extra = {k: v for k, v in runtime.items() if takes_all or k in params}
-    kwargs = OmegaConf.to_container(node, resolve=True)
-    assert isinstance(kwargs, dict)
+    container = OmegaConf.to_container(node, resolve=True)
+    assert isinstance(container, dict)
+    kwargs: dict[str, Any] = {str(k): v for k, v in container.items()}
     kwargs.pop("_target_", None)
     kwargs.pop("name", None)
     kwargs.update(extra)

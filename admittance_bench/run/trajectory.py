@@ -60,7 +60,7 @@ def save(episode: Mapping[str, np.ndarray], run_dir: str | Path) -> Path:
     fd, tmp = tempfile.mkstemp(dir=run_dir, prefix=".trajectories.", suffix=".npz")
     try:
         with os.fdopen(fd, "wb") as fh:
-            np.savez_compressed(fh, **{k: np.asarray(v) for k, v in episode.items()})
+            np.savez_compressed(fh, **{k: np.asarray(v) for k, v in episode.items()})  # type: ignore[arg-type]
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, target)
     except BaseException:
