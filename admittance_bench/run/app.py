@@ -111,6 +111,11 @@ def _write_outputs(
     # wall time varies between runs: keep it out of the reproducible metrics file
     wall = metrics.pop("wall_time_s")
     table = comparison_tables(metrics)
+    stack = metrics.get("full_stack")
+    if metrics["experiment"] == "paper" and isinstance(stack, dict):
+        # the same comparisons inside the full loop of Fig. 1 (MuJoCo, contact plugin)
+        body = comparison_tables({"status": metrics["status"], **stack}).split("\n", 1)[1]
+        table += "\n## Fig. 1, the full loop in MuJoCo (contact plugin, CLIK)\n" + body
     io.write_text_atomic(run_dir / "table.md", table)
     if episode:
         trajectory.save(episode, run_dir)
