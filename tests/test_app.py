@@ -29,6 +29,7 @@ SHORT = [
     "experiment.admittance.eval_start_s=1.0",
     "experiment.full_stack.duration_s=0.6",
     "experiment.full_stack.eval_start_s=0.3",
+    "experiment.full_stack.settle_s=0.2",
 ]
 
 TRACKING_KEYS = {

@@ -44,14 +44,21 @@ class FullStackPart:
     # the interaction direction u: "motion" (the hand's motion direction J/|J| of a single active
     # joint at the start; the surface is placed across it) or "scene" (the scene's surface normal)
     direction: str = "motion"
-    surface_gap_m: float = 0.03  # distance from the hand to the surface at the start [m]
-    settle_s: float = 2.0  # the inner loop holds the start pose (and learns gravity) first [s]
+    surface_gap_m: float = 0.0  # distance from the hand to the surface at the start [m]
+    # the inner loop holds the start pose (and learns gravity) first; the RBFNN hold error is
+    # ~50 mm after 2 s, ~7 mm from 8 s on (measured) [s]
+    settle_s: float = 8.0
     depth_m: float = 0.02  # x_d(0): desired penetration into the surface [m]
     xd_restart_s: float = 2.5  # x_d restarts from depth_m every xd_restart_s [s] (0: never)
-    reference: str = "solve"  # how x_r comes from the admittance model: solve | integral
+    reference: str = "integral"  # how x_r comes from the admittance model: integral | solve
     iota_x_min: float = 1e-3  # |iota_x| below it: x_r = x_d (the model fixes no position)
-    integral_gain: float = 0.5  # k_f of reference=integral [m per normalized force unit]
+    integral_gain: float = 0.01  # k_f of reference=integral [m per normalized force unit]
     max_depth_m: float = 0.05  # x_r is kept within [x_0, max_depth_m] (safety)
+    reference_lowpass_s: float = 0.0  # first-order filter of the solved x_r (solve only) [s]
+    rate_limit_m_s: float = 0.0  # |x_r(k+1) - x_r(k)| <= rate_limit_m_s T (0: none) [m/s]
+    smoothing_rad_s: float = 60.0  # x_r -> CLIK through a critically damped filter (0: held) [rad/s]
+    learn_in_contact_only: bool = True  # outer.update only while model (4) holds (f < 0)
+    length_scale_m: float = 0.02  # the outer loop sees x / ell, f / (force_scale ell) [m]
 
 
 @dataclass
