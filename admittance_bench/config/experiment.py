@@ -65,9 +65,11 @@ class FullStackPart:
 class BenchmarkPart:
     """Speed of the closed loop against bare mj_step (CONTRACT.md ``benchmark``)."""
 
-    steps: int = 2000
-    repeats: int = 5
-    batch_sizes: list[int] = field(default_factory=lambda: [1, 16, 64])
+    steps: int = 2000  # bare mj_step: steps per timed run, from the scene's keyframe
+    repeats: int = 5  # timed runs (bare) and episodes (closed loop); the medians are reported
+    batch_sizes: list[int] = field(default_factory=lambda: [1, 16, 64])  # batched runner (todo)
+    episode_s: float = 2.0  # closed loop: the full stack's interaction phase per episode [s]
+    settle_s: float = 0.5  # closed loop: its settling phase before it (inner loop only) [s]
 
 
 @dataclass

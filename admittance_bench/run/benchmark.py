@@ -1,0 +1,232 @@
+"""``experiment=benchmark``: the speed of the closed loop of Fig. 1 against bare ``mj_step``.
+
+Measured in one process, on one scene (``scene.file``, scene_contact.xml by default), with the
+model compiled exactly as the full stack compiles it (``env`` plugin config, ``scene.timestep_s``):
+
+- bare ``mj_step`` [µs/step]: from the ``scene.keyframe`` (home) pose, ``steps`` consecutive
+  ``mj_step`` calls with zero control; the median over ``repeats`` runs;
+- the closed loop, single: ``run_stack`` (the proposed stack: ``outer`` + ``inner``, e.g. critic +
+  CLIK + PRBFNN + contact plugin + sensors + the recorder's array logging) for an episode of
+  ``settle_s`` + ``episode_s``; its whole wall time (set-up included: nothing is subtracted)
+  divided by its physics steps; the median over ``repeats`` episodes;
+- the same closed loop with the recorder's logging off, and the time to write the episode's
+  ``.rrd`` from the arrays: what recording adds to a run;
+- peak memory of the process (``ru_maxrss``).
+
+The batched runner (``mujoco.batch``) does not exist yet: the batched keys are null and
+``notes`` says so; no batched number is estimated. A benchmark measures; no test asserts a time.
+"""
+
+from __future__ import annotations
+
+import math
+import platform
+import resource
+import statistics
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import mujoco
+from omegaconf import DictConfig, OmegaConf
+
+from admittance_bench.assets import scene_path
+from admittance_bench.config.environment import plugin_config
+from admittance_bench.env.sim import load_model
+from admittance_bench.errors import ConfigError
+from admittance_bench.run.trajectory import Episode
+
+PREFIX = "experiment.benchmark"
+NOTES_BATCHED = (
+    "batched keys are null: the batched runner (mujoco.batch, issue 6) is not implemented yet; "
+    "nothing was measured at any batch size"
+)
+
+
+def _check(part: DictConfig) -> None:
+    """Range checks of ``experiment.benchmark``; raise ``ConfigError`` naming the key."""
+    for key in ("steps", "repeats"):
+        value = part[key]
+        if not (isinstance(value, int) and value >= 1):
+            raise ConfigError(f"{PREFIX}.{key}={value!r} is invalid: allowed is an integer >= 1")
+    for key, positive in (("episode_s", True), ("settle_s", False)):
+        value = float(part[key])
+        if not math.isfinite(value) or value < 0 or (positive and value == 0):
+            allowed = "a duration > 0 [s]" if positive else "a duration >= 0 [s]"
+            raise ConfigError(f"{PREFIX}.{key}={part[key]!r} is invalid: allowed is {allowed}")
+    sizes = list(part.batch_sizes)
+    if not sizes or any(not (isinstance(b, int) and b >= 1) for b in sizes):
+        allowed = "a non-empty list of integers >= 1"
+        raise ConfigError(f"{PREFIX}.batch_sizes={sizes!r} is invalid: allowed is {allowed}")
+
+
+def bare_mj_step_us(model: mujoco.MjModel, keyframe: str, steps: int, repeats: int) -> list[float]:
+    """Wall time of one ``mj_step`` [µs], one value per run of ``steps`` steps from ``keyframe``."""
+    data = mujoco.MjData(model)
+    key = model.key(keyframe).id
+    runs = []
+    for _ in range(repeats):
+        mujoco.mj_resetDataKeyframe(model, data, key)
+        data.ctrl[:] = 0.0
+        start = time.perf_counter()
+        for _ in range(steps):
+            mujoco.mj_step(model, data)
+        runs.append((time.perf_counter() - start) / steps * 1e6)
+    return runs
+
+
+def stack_config(cfg: DictConfig, recorder_logging: bool) -> DictConfig:
+    """The full-stack config of the timed episode: ``settle_s`` + ``episode_s``, logging on/off."""
+    part = cfg.experiment.benchmark
+    stack = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+    assert isinstance(stack, DictConfig)
+    stack.experiment.full_stack.settle_s = float(part.settle_s)
+    stack.experiment.full_stack.duration_s = float(part.episode_s)
+    stack.experiment.full_stack.eval_start_s = float(part.episode_s) / 2  # (K_0 = 0: not at 0)
+    stack.recorder.enabled = bool(recorder_logging)
+    return stack
+
+
+def physics_steps(cfg: DictConfig) -> tuple[int, int]:
+    """(physics steps of one ``run_stack`` episode, outer samples after the settling phase)."""
+    part = cfg.experiment.full_stack
+    period, dt = float(cfg.env.period_s), float(cfg.scene.timestep_s)
+    substeps = int(round(period / dt))
+    samples = int(round(part.duration_s / period))
+    settle = int(round(part.settle_s / period))
+    return (settle + samples) * substeps, samples
+
+
+def time_stack(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[float, Episode]:
+    """Wall time [s] of one ``run_stack`` episode of ``cfg`` (outer + inner), and its series."""
+    from admittance_bench.run.full_stack import run_stack
+
+    start = time.perf_counter()
+    _, _, series = run_stack(cfg, "outer", "inner", progress)
+    return time.perf_counter() - start, series
+
+
+def _quiet(message: str) -> None:
+    """The timed episodes print nothing (their progress lines would be timed too)."""
+
+
+def peak_rss_mib() -> float:
+    """Peak resident memory of this process so far [MiB] (``ru_maxrss``: KiB on Linux)."""
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 2**20 if platform.system() == "Darwin" else peak / 2**10
+
+
+def run_benchmark(
+    cfg: DictConfig, progress: Callable[[str], None]
+) -> tuple[dict[str, Any], Episode]:
+    """Measure bare ``mj_step`` and the closed loop single: the ``benchmark`` block."""
+    part = cfg.experiment.benchmark
+    _check(part)
+    steps, repeats = int(part.steps), int(part.repeats)
+    model = load_model(
+        scene_path(cfg.scene.file),
+        plugin_config=plugin_config(cfg.env),
+        timestep=cfg.scene.timestep_s,
+    )
+
+    progress(f"benchmark: bare mj_step, {repeats} x {steps} steps")
+    bare_runs = bare_mj_step_us(model, str(cfg.scene.keyframe), steps, repeats)
+    bare = statistics.median(bare_runs)
+
+    recorded, unrecorded = stack_config(cfg, True), stack_config(cfg, False)
+    n_steps, samples = physics_steps(recorded)
+    progress(f"benchmark: closed loop single, {repeats} episodes x {n_steps} physics steps")
+    closed_runs, plain_runs = [], []
+    series: Episode = {}
+    for _ in range(repeats):  # interleaved, so a change of load on the machine hits both
+        wall, series = time_stack(recorded, _quiet)
+        closed_runs.append(wall / n_steps * 1e6)
+        wall, _ = time_stack(unrecorded, _quiet)
+        plain_runs.append(wall / n_steps * 1e6)
+    times = [v for k, v in series.items() if k.startswith("full_stack/") and k.endswith("/time")]
+    if len(times) != 1 or len(times[0]) != samples:
+        found = [len(t) for t in times]
+        raise RuntimeError(f"benchmark: run_stack gave {found} outer samples, expected {samples}")
+    closed, plain = statistics.median(closed_runs), statistics.median(plain_runs)
+
+    progress("benchmark: writing the episode's recording")
+    write_s = _time_recording(recorded, series)
+    recorded_run_us = closed + 1e6 * write_s / n_steps
+    block = {
+        "scene": str(cfg.scene.file),
+        "mujoco_version": mujoco.__version__,
+        "timestep_s": float(model.opt.timestep),
+        "stack": f"{cfg.outer.name} + {cfg.clik.name} CLIK + {cfg.inner.name}",
+        "bare_mj_step_us": bare,
+        "bare_mj_step_us_runs": bare_runs,
+        "bare_steps_per_run": steps,
+        "closed_loop_single_us_per_step": closed,
+        "closed_loop_single_us_per_step_runs": closed_runs,
+        "closed_loop_physics_steps": n_steps,
+        "closed_loop_unrecorded_us_per_step": plain,
+        "recording_write_s": write_s,
+        "recording_overhead_fraction": recorded_run_us / plain - 1.0,
+        "batch_size": None,
+        "batch_sizes_requested": [int(b) for b in part.batch_sizes],
+        "closed_loop_batched_us_per_sim_step": None,
+        "ratio_batched_to_bare": None,
+        "ratio_single_to_bare": closed / bare,
+        "peak_rss_MiB": peak_rss_mib(),
+        "repeats": repeats,
+        "notes": NOTES_BATCHED,
+    }
+    return {"benchmark": block}, {}
+
+
+def _time_recording(cfg: DictConfig, series: Episode) -> float:
+    """Wall time [s] of writing ``series`` (and the 3D view) to a ``.rrd`` in a temporary folder."""
+    from admittance_bench.record import record_episode
+
+    model = load_model(scene_path(cfg.scene.file), plugin_config=plugin_config(cfg.env))
+    with tempfile.TemporaryDirectory() as folder:
+        start = time.perf_counter()
+        record_episode(
+            Path(folder) / "recording.rrd", series, model,
+            pose_rate_hz=float(cfg.recorder.robot_rate_hz),
+            tested_joint=str(cfg.experiment.tracking.joint),
+        )  # fmt: skip
+        return time.perf_counter() - start
+
+
+def benchmark_table(block: dict[str, Any]) -> str:
+    """Markdown table of a ``benchmark`` block (``table.md`` of experiment=benchmark)."""
+
+    def us(value: Any) -> str:
+        return "n/a (not implemented)" if value is None else f"{value:.1f}"
+
+    def ratio(value: Any) -> str:
+        return "n/a" if value is None else f"{value:.1f}x"
+
+    bare, plain = block["bare_mj_step_us"], block["closed_loop_unrecorded_us_per_step"]
+    batched = block["closed_loop_batched_us_per_sim_step"]
+    rows = [
+        ("bare mj_step", us(bare), "1.0x"),
+        (f"closed loop single ({block.get('stack', 'full stack')}, recorder logging)",
+         us(block["closed_loop_single_us_per_step"]), ratio(block["ratio_single_to_bare"])),
+        ("closed loop single, recorder logging off", us(plain), ratio(plain / bare)),
+        (f"closed loop batched (B = {block['batch_size']})", us(batched),
+         ratio(block["ratio_batched_to_bare"])),
+    ]  # fmt: skip
+    lines = [
+        f"### Benchmark: {block['scene']}, dt = {1e3 * block['timestep_s']:g} ms, "
+        f"MuJoCo {block['mujoco_version']}",
+        "",
+        "| | µs per physics step | × bare mj_step |",
+        "| --- | ---: | ---: |",
+        *(f"| {name} | {value} | {r} |" for name, value, r in rows),
+        "",
+        f"Recording adds {100 * block['recording_overhead_fraction']:.1f} % to a run (array "
+        f"logging + writing the .rrd, {block['recording_write_s']:.2f} s for "
+        f"{block['closed_loop_physics_steps']} steps). Peak memory {block['peak_rss_MiB']:.0f} MiB "
+        f"(ru_maxrss). Medians of {block['repeats']} runs.",
+        "",
+        f"Note: {block['notes']}.",
+    ]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,144 @@
+"""experiment=benchmark: the CONTRACT keys, their consistency and the config checks (no timings)."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import statistics
+import sys
+from pathlib import Path
+
+import pytest
+
+from admittance_bench.errors import ConfigError
+from admittance_bench.run.app import run
+from admittance_bench.run.benchmark import (
+    benchmark_table,
+    peak_rss_mib,
+    physics_steps,
+    run_benchmark,
+    stack_config,
+)
+from admittance_bench.run.compose import compose_config
+
+# tiny settings: 2 runs of 50 bare steps, 2 x 2 closed-loop episodes of (0.05 + 0.1) s
+TINY = [
+    "experiment=benchmark",
+    "recorder=off",
+    "experiment.benchmark.steps=50",
+    "experiment.benchmark.repeats=2",
+    "experiment.benchmark.episode_s=0.1",
+    "experiment.benchmark.settle_s=0.05",
+]
+CONTRACT_KEYS = {
+    "scene", "bare_mj_step_us", "closed_loop_single_us_per_step", "batch_size",
+    "closed_loop_batched_us_per_sim_step", "ratio_batched_to_bare", "ratio_single_to_bare",
+}  # fmt: skip
+BATCHED_KEYS = {"batch_size", "closed_loop_batched_us_per_sim_step", "ratio_batched_to_bare"}
+
+
+def _positive(value: object) -> bool:
+    return isinstance(value, float) and math.isfinite(value) and value > 0
+
+
+@pytest.fixture(scope="module")
+def metrics(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    folder = tmp_path_factory.mktemp("benchmark")
+    returned = run(compose_config(TINY), folder)
+    written = json.loads((folder / "metrics.json").read_text())
+    assert written["status"] == "ok" and written["experiment"] == "benchmark"
+    assert written["benchmark"] == returned["benchmark"]
+    return written
+
+
+def test_benchmark_block_has_the_contract_keys(metrics: dict) -> None:
+    block = metrics["benchmark"]
+    assert CONTRACT_KEYS <= set(block)
+    assert block["scene"] == "scene_contact.xml"
+    for key in CONTRACT_KEYS - BATCHED_KEYS - {"scene"}:
+        assert _positive(block[key]), (key, block[key])
+
+
+def test_batched_keys_are_null_and_the_notes_say_why(metrics: dict) -> None:
+    block = metrics["benchmark"]
+    for key in BATCHED_KEYS:
+        assert block[key] is None, key
+    assert "not implemented" in block["notes"]
+    assert block["batch_sizes_requested"] == [1, 16, 64]
+
+
+def test_figures_are_the_medians_and_the_ratio_of_the_same_runs(metrics: dict) -> None:
+    block = metrics["benchmark"]
+    assert (
+        len(block["bare_mj_step_us_runs"]) == 2 == len(block["closed_loop_single_us_per_step_runs"])
+    )
+    assert all(_positive(v) for v in block["bare_mj_step_us_runs"])
+    assert block["bare_mj_step_us"] == statistics.median(block["bare_mj_step_us_runs"])
+    closed = block["closed_loop_single_us_per_step"]
+    assert closed == statistics.median(block["closed_loop_single_us_per_step_runs"])
+    assert block["ratio_single_to_bare"] == pytest.approx(
+        closed / block["bare_mj_step_us"], rel=1e-12
+    )
+    assert _positive(block["closed_loop_unrecorded_us_per_step"])
+    assert _positive(block["recording_write_s"])
+    assert math.isfinite(block["recording_overhead_fraction"])
+    assert _positive(block["peak_rss_MiB"])
+    # 0.05 s settling + 0.1 s interaction at T = 10 ms, 10 physics steps of 1 ms per sample
+    assert block["closed_loop_physics_steps"] == (5 + 10) * 10
+    assert block["timestep_s"] == 0.001
+
+
+def test_benchmark_writes_no_series(tmp_path: Path) -> None:
+    cfg = compose_config(TINY)
+    block, episode = run_benchmark(cfg, lambda message: None)
+    assert episode == {}
+    assert set(block) == {"benchmark"}
+
+
+def test_timed_episodes_are_the_benchmark_lengths_with_logging_switched() -> None:
+    cfg = compose_config(TINY)
+    on, off = stack_config(cfg, True), stack_config(cfg, False)
+    assert on.recorder.enabled and not off.recorder.enabled
+    assert not cfg.recorder.enabled  # the run's own config is not changed
+    assert on.experiment.full_stack.duration_s == 0.1
+    assert on.experiment.full_stack.settle_s == 0.05
+    assert physics_steps(on) == (150, 10)
+    long = stack_config(compose_config([*TINY[:-2], "scene.timestep_s=0.0005"]), True)
+    # default 0.5 s + 2 s at T = 10 ms, 20 physics steps of 0.5 ms per sample
+    assert physics_steps(long) == ((50 + 200) * 20, 200)
+
+
+def test_table_shows_every_row(metrics: dict) -> None:
+    block = metrics["benchmark"]
+    table = benchmark_table(block)
+    assert f"{block['bare_mj_step_us']:.1f}" in table
+    assert f"{block['closed_loop_single_us_per_step']:.1f}" in table
+    assert f"{block['ratio_single_to_bare']:.1f}x" in table
+    assert "closed loop batched" in table and "n/a (not implemented)" in table
+    assert table.count("\n| ") == 6  # header, separator and four rows
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc/self/status is Linux")
+def test_peak_memory_is_the_kernels_high_water_mark() -> None:
+    status = Path("/proc/self/status").read_text().splitlines()
+    hwm_kib = next(int(line.split()[1]) for line in status if line.startswith("VmHWM:"))
+    assert peak_rss_mib() == pytest.approx(hwm_kib / 1024, rel=0.05)
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("experiment.benchmark.steps=0", "experiment.benchmark.steps=0"),
+        ("experiment.benchmark.repeats=0", "experiment.benchmark.repeats=0"),
+        ("experiment.benchmark.episode_s=0", "experiment.benchmark.episode_s=0"),
+        ("experiment.benchmark.settle_s=-1", "experiment.benchmark.settle_s=-1"),
+        ("experiment.benchmark.batch_sizes=[]", "experiment.benchmark.batch_sizes=[]"),
+        ("experiment.benchmark.batch_sizes=[64,0]", "experiment.benchmark.batch_sizes=[64, 0]"),
+    ],
+)
+def test_bad_settings_raise_one_line_naming_the_key(override: str, key: str) -> None:
+    cfg = compose_config([*TINY, override])
+    with pytest.raises(ConfigError, match="^" + re.escape(key)) as err:
+        run_benchmark(cfg, lambda message: None)
+    assert "\n" not in str(err.value) and "allowed is" in str(err.value)
