@@ -206,12 +206,13 @@ def benchmark_table(block: dict[str, Any]) -> str:
 
     bare, plain = block["bare_mj_step_us"], block["closed_loop_unrecorded_us_per_step"]
     batched = block["closed_loop_batched_us_per_sim_step"]
+    size = block["batch_size"] or max(block.get("batch_sizes_requested") or [0])
     rows = [
         ("bare mj_step", us(bare), "1.0x"),
         (f"closed loop single ({block.get('stack', 'full stack')}, recorder logging)",
          us(block["closed_loop_single_us_per_step"]), ratio(block["ratio_single_to_bare"])),
         ("closed loop single, recorder logging off", us(plain), ratio(plain / bare)),
-        (f"closed loop batched (B = {block['batch_size']})", us(batched),
+        (f"closed loop batched (B = {size})", us(batched),
          ratio(block["ratio_batched_to_bare"])),
     ]  # fmt: skip
     lines = [
