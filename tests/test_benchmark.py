@@ -77,6 +77,13 @@ def test_figures_are_the_medians_and_the_ratio_of_the_same_runs(metrics: dict) -
     assert block["bare_mj_step_us"] == statistics.median(block["bare_mj_step_us_runs"])
     closed = block["closed_loop_single_us_per_step"]
     assert closed == statistics.median(block["closed_loop_single_us_per_step_runs"])
+    cpu = block["closed_loop_single_cpu_us_per_step"]
+    assert block["ratio_single_to_bare_cpu"] == pytest.approx(
+        cpu / block["bare_mj_step_cpu_us"], rel=1e-12
+    )
+    for key in ("bare_mj_step_cpu_us", "closed_loop_single_cpu_us_per_step",
+                "closed_loop_unrecorded_cpu_us_per_step"):  # fmt: skip
+        assert _positive(block[key]), key
     assert block["ratio_single_to_bare"] == pytest.approx(
         closed / block["bare_mj_step_us"], rel=1e-12
     )
@@ -117,6 +124,7 @@ def test_table_shows_every_row(metrics: dict) -> None:
     assert f"{block['ratio_single_to_bare']:.1f}x" in table
     assert "closed loop batched" in table and "n/a (not implemented)" in table
     assert table.count("\n| ") == 6  # header, separator and four rows
+    assert f"{block['ratio_single_to_bare_cpu']:.1f}x" in table
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc/self/status is Linux")

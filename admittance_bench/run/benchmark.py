@@ -13,6 +13,10 @@ model compiled exactly as the full stack compiles it (``env`` plugin config, ``s
   ``.rrd`` from the arrays: what recording adds to a run;
 - peak memory of the process (``ru_maxrss``).
 
+The runs are interleaved (bare, closed loop, closed loop without logging; ``repeats`` times) and
+each is timed by the wall clock (the CONTRACT keys) and by the process's CPU time (``*_cpu_*``
+keys), which leaves out the time the process waited while others ran on a shared machine.
+
 The batched runner (``mujoco.batch``) does not exist yet: the batched keys are null and
 ``notes`` says so; no batched number is estimated. A benchmark measures; no test asserts a time.
 """
@@ -39,6 +43,7 @@ from admittance_bench.errors import ConfigError
 from admittance_bench.run.trajectory import Episode
 
 PREFIX = "experiment.benchmark"
+RUNS = ("bare_wall", "bare_cpu", "closed_wall", "closed_cpu", "plain_wall", "plain_cpu")
 NOTES_BATCHED = (
     "batched keys are null: the batched runner (mujoco.batch, issue 6) is not implemented yet; "
     "nothing was measured at any batch size"
@@ -62,19 +67,22 @@ def _check(part: DictConfig) -> None:
         raise ConfigError(f"{PREFIX}.batch_sizes={sizes!r} is invalid: allowed is {allowed}")
 
 
-def bare_mj_step_us(model: mujoco.MjModel, keyframe: str, steps: int, repeats: int) -> list[float]:
-    """Wall time of one ``mj_step`` [µs], one value per run of ``steps`` steps from ``keyframe``."""
+def _clock() -> tuple[float, float]:
+    """(wall clock [s], CPU time of this process [s]): the CPU time leaves out the time the
+    process waits while other processes run (the machine is shared)."""
+    return time.perf_counter(), time.process_time()
+
+
+def bare_mj_step_us(model: mujoco.MjModel, keyframe: str, steps: int) -> tuple[float, float]:
+    """``steps`` ``mj_step`` calls from ``keyframe``, zero control: (wall, CPU) [µs/step]."""
     data = mujoco.MjData(model)
-    key = model.key(keyframe).id
-    runs = []
-    for _ in range(repeats):
-        mujoco.mj_resetDataKeyframe(model, data, key)
-        data.ctrl[:] = 0.0
-        start = time.perf_counter()
-        for _ in range(steps):
-            mujoco.mj_step(model, data)
-        runs.append((time.perf_counter() - start) / steps * 1e6)
-    return runs
+    mujoco.mj_resetDataKeyframe(model, data, model.key(keyframe).id)
+    data.ctrl[:] = 0.0
+    wall, cpu = _clock()
+    for _ in range(steps):
+        mujoco.mj_step(model, data)
+    wall_end, cpu_end = _clock()
+    return (wall_end - wall) / steps * 1e6, (cpu_end - cpu) / steps * 1e6
 
 
 def stack_config(cfg: DictConfig, recorder_logging: bool) -> DictConfig:
@@ -99,13 +107,14 @@ def physics_steps(cfg: DictConfig) -> tuple[int, int]:
     return (settle + samples) * substeps, samples
 
 
-def time_stack(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[float, Episode]:
-    """Wall time [s] of one ``run_stack`` episode of ``cfg`` (outer + inner), and its series."""
+def time_stack(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[float, float, Episode]:
+    """One ``run_stack`` episode of ``cfg`` (outer + inner): (wall [s], CPU time [s], series)."""
     from admittance_bench.run.full_stack import run_stack
 
-    start = time.perf_counter()
+    wall, cpu = _clock()
     _, _, series = run_stack(cfg, "outer", "inner", progress)
-    return time.perf_counter() - start, series
+    wall_end, cpu_end = _clock()
+    return wall_end - wall, cpu_end - cpu, series
 
 
 def _quiet(message: str) -> None:
@@ -131,25 +140,31 @@ def run_benchmark(
         timestep=cfg.scene.timestep_s,
     )
 
-    progress(f"benchmark: bare mj_step, {repeats} x {steps} steps")
-    bare_runs = bare_mj_step_us(model, str(cfg.scene.keyframe), steps, repeats)
-    bare = statistics.median(bare_runs)
-
     recorded, unrecorded = stack_config(cfg, True), stack_config(cfg, False)
     n_steps, samples = physics_steps(recorded)
-    progress(f"benchmark: closed loop single, {repeats} episodes x {n_steps} physics steps")
-    closed_runs, plain_runs = [], []
+    progress(
+        f"benchmark: {repeats} x (bare mj_step {steps} steps, closed loop {n_steps} physics steps "
+        "with recorder logging and without)"
+    )
+    runs: dict[str, list[float]] = {name: [] for name in RUNS}
     series: Episode = {}
-    for _ in range(repeats):  # interleaved, so a change of load on the machine hits both
-        wall, series = time_stack(recorded, _quiet)
-        closed_runs.append(wall / n_steps * 1e6)
-        wall, _ = time_stack(unrecorded, _quiet)
-        plain_runs.append(wall / n_steps * 1e6)
+    keyframe = str(cfg.scene.keyframe)
+    for _ in range(repeats):  # interleaved, so that a change of load on the machine hits all
+        wall, cpu = bare_mj_step_us(model, keyframe, steps)
+        runs["bare_wall"].append(wall)
+        runs["bare_cpu"].append(cpu)
+        wall, cpu, series = time_stack(recorded, _quiet)
+        runs["closed_wall"].append(wall / n_steps * 1e6)
+        runs["closed_cpu"].append(cpu / n_steps * 1e6)
+        wall, cpu, _ = time_stack(unrecorded, _quiet)
+        runs["plain_wall"].append(wall / n_steps * 1e6)
+        runs["plain_cpu"].append(cpu / n_steps * 1e6)
     times = [v for k, v in series.items() if k.startswith("full_stack/") and k.endswith("/time")]
     if len(times) != 1 or len(times[0]) != samples:
         found = [len(t) for t in times]
         raise RuntimeError(f"benchmark: run_stack gave {found} outer samples, expected {samples}")
-    closed, plain = statistics.median(closed_runs), statistics.median(plain_runs)
+    med = {name: statistics.median(values) for name, values in runs.items()}
+    bare, closed, plain = med["bare_wall"], med["closed_wall"], med["plain_wall"]
 
     progress("benchmark: writing the episode's recording")
     write_s = _time_recording(recorded, series)
@@ -160,12 +175,15 @@ def run_benchmark(
         "timestep_s": float(model.opt.timestep),
         "stack": f"{cfg.outer.name} + {cfg.clik.name} CLIK + {cfg.inner.name}",
         "bare_mj_step_us": bare,
-        "bare_mj_step_us_runs": bare_runs,
+        "bare_mj_step_us_runs": runs["bare_wall"],
+        "bare_mj_step_cpu_us": med["bare_cpu"],
         "bare_steps_per_run": steps,
         "closed_loop_single_us_per_step": closed,
-        "closed_loop_single_us_per_step_runs": closed_runs,
+        "closed_loop_single_us_per_step_runs": runs["closed_wall"],
+        "closed_loop_single_cpu_us_per_step": med["closed_cpu"],
         "closed_loop_physics_steps": n_steps,
         "closed_loop_unrecorded_us_per_step": plain,
+        "closed_loop_unrecorded_cpu_us_per_step": med["plain_cpu"],
         "recording_write_s": write_s,
         "recording_overhead_fraction": recorded_run_us / plain - 1.0,
         "batch_size": None,
@@ -173,6 +191,7 @@ def run_benchmark(
         "closed_loop_batched_us_per_sim_step": None,
         "ratio_batched_to_bare": None,
         "ratio_single_to_bare": closed / bare,
+        "ratio_single_to_bare_cpu": med["closed_cpu"] / med["bare_cpu"],
         "peak_rss_MiB": peak_rss_mib(),
         "repeats": repeats,
         "notes": NOTES_BATCHED,
@@ -204,29 +223,36 @@ def benchmark_table(block: dict[str, Any]) -> str:
     def ratio(value: Any) -> str:
         return "n/a" if value is None else f"{value:.1f}x"
 
-    bare, plain = block["bare_mj_step_us"], block["closed_loop_unrecorded_us_per_step"]
+    bare, bare_cpu = block["bare_mj_step_us"], block["bare_mj_step_cpu_us"]
+    plain, plain_cpu = (
+        block["closed_loop_unrecorded_us_per_step"],
+        block["closed_loop_unrecorded_cpu_us_per_step"],
+    )
     batched = block["closed_loop_batched_us_per_sim_step"]
     size = block["batch_size"] or max(block.get("batch_sizes_requested") or [0])
     rows = [
-        ("bare mj_step", us(bare), "1.0x"),
+        ("bare mj_step", us(bare), "1.0x", us(bare_cpu), "1.0x"),
         (f"closed loop single ({block.get('stack', 'full stack')}, recorder logging)",
-         us(block["closed_loop_single_us_per_step"]), ratio(block["ratio_single_to_bare"])),
-        ("closed loop single, recorder logging off", us(plain), ratio(plain / bare)),
-        (f"closed loop batched (B = {size})", us(batched),
-         ratio(block["ratio_batched_to_bare"])),
+         us(block["closed_loop_single_us_per_step"]), ratio(block["ratio_single_to_bare"]),
+         us(block["closed_loop_single_cpu_us_per_step"]), ratio(block["ratio_single_to_bare_cpu"])),
+        ("closed loop single, recorder logging off", us(plain), ratio(plain / bare),
+         us(plain_cpu), ratio(plain_cpu / bare_cpu)),
+        (f"closed loop batched (B = {size})", us(batched), ratio(block["ratio_batched_to_bare"]),
+         us(None), "n/a"),
     ]  # fmt: skip
     lines = [
         f"### Benchmark: {block['scene']}, dt = {1e3 * block['timestep_s']:g} ms, "
         f"MuJoCo {block['mujoco_version']}",
         "",
-        "| | µs per physics step | × bare mj_step |",
-        "| --- | ---: | ---: |",
-        *(f"| {name} | {value} | {r} |" for name, value, r in rows),
+        "| | wall µs per physics step | × bare | CPU µs per physics step | × bare (CPU) |",
+        "| --- | ---: | ---: | ---: | ---: |",
+        *("| " + " | ".join(row) + " |" for row in rows),
         "",
         f"Recording adds {100 * block['recording_overhead_fraction']:.1f} % to a run (array "
         f"logging + writing the .rrd, {block['recording_write_s']:.2f} s for "
         f"{block['closed_loop_physics_steps']} steps). Peak memory {block['peak_rss_MiB']:.0f} MiB "
-        f"(ru_maxrss). Medians of {block['repeats']} runs.",
+        f"(ru_maxrss). Medians of {block['repeats']} interleaved runs; CPU time leaves out the "
+        "time other processes of the machine took.",
         "",
         f"Note: {block['notes']}.",
     ]
