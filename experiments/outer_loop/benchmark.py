@@ -28,7 +28,7 @@ from admittance_bench.control.outer import (  # noqa: E402
 G = 0.98
 
 
-def step_time_us(make, n_runs: int, steps: int, warmup: int = 200) -> float:
+def step_time_us(make, n_runs: int, steps: int, warmup: int = 50) -> float:
     """Mean time of act + update per control step [us] (the environment step excluded)."""
     env = paper_env(0.05)
     ctrl = make(env)
@@ -71,8 +71,10 @@ def main() -> None:
     print(f"\n| controller | B = 1 [us/step] | B = {b} [us/step] | B = {b} [us/(run step)] |")
     print("|---|---|---|---|")
     for name, make in makers.items():
-        t1 = np.median([step_time_us(make, 1, args.steps) for _ in range(args.repeats)])
-        tb = np.median([step_time_us(make, args.batch, args.steps) for _ in range(args.repeats)])
+        # The DARE is re-solved at every sample of a varying environment: fewer steps suffice.
+        steps = max(20, args.steps // 20) if "DARE" in name else args.steps
+        t1 = np.median([step_time_us(make, 1, steps) for _ in range(args.repeats)])
+        tb = np.median([step_time_us(make, args.batch, steps) for _ in range(args.repeats)])
         print(f"| {name} | {t1:.1f} | {tb:.1f} | {tb / args.batch:.2f} |", flush=True)
 
 

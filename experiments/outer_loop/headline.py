@@ -110,6 +110,9 @@ def main() -> None:
         )
         ctrls = {
             "critic": CriticController(S, R, **critic_kw),
+            "critic, RLS on targets as they come (retarget=False, window 10, beta 0.95)": (
+                CriticController(S, R, retarget=False, target_window=10, forgetting=0.95)
+            ),
             "identified": IdentifiedController(S, R),
             "lqr, frozen-time DARE": LQRController(env, S, R, G, mode="dare"),
             "fixed (DARE at c = 0.165)": FixedController(fixed_gain),
