@@ -28,7 +28,7 @@ def main() -> None:
     time_stack(cfg, lambda message: None)  # warm-up: imports, first compilation
     profile = cProfile.Profile()
     profile.enable()
-    wall, _ = time_stack(cfg, lambda message: None)
+    wall, _, _ = time_stack(cfg, lambda message: None)
     profile.disable()
     stats = pstats.Stats(profile)
     rows = sorted(stats.stats.items(), key=lambda item: item[1][2], reverse=True)  # type: ignore[attr-defined]
