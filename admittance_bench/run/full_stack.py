@@ -29,7 +29,9 @@ reference x_r (``reference``):
   real position loop (measured: the hand bangs between the clip limits). Filtered it is an
   integral reading with k_f = α/iota_x plus a pull of x_r toward x.
 
-x_r is kept within [x_r(0), max_depth_m] (no pulling, safety) and optionally rate limited
+x_r is kept within [min(x_r(0), min_depth_m), max_depth_m] (safety; retracting behind the surface
+lets the integral undo the inner loop's steady offset, which otherwise presses the hand in by a
+few N; out of contact f* = iota chi brings it back to the surface) and optionally rate limited
 (``rate_limit_m_s``). ``PositionLoop`` smooths it at the physics rate (``smoothing_rad_s``), CLIK
 turns p_r = p_home + (x_r − x_r(0)) u into q_r, and the inner loop produces the torques with
 tau_e = Jᵀ F_e from the measured contact force.
@@ -155,7 +157,8 @@ def run_stack(
     loop.aim(u, p_home, x_home)
     loop.poses = poses
     loop.spent = 0.0  # time the inner loop takes during the episode only
-    x_r = x_lo = x_home
+    x_r = x_home
+    x_lo = min(x_home, float(part.min_depth_m))  # x_r may retract behind the surface
     x_d = float(part.depth_m)
     step_max = float(part.rate_limit_m_s) * period if part.rate_limit_m_s > 0 else np.inf
     lowpass = period / (period + float(part.reference_lowpass_s))  # first-order filter of x_r
