@@ -8,6 +8,7 @@ a user error into one line on stderr and exit code 2.
 from __future__ import annotations
 
 import sys
+import warnings
 from pathlib import Path
 
 import hydra
@@ -42,6 +43,12 @@ def _hydra_task(cfg: DictConfig) -> None:
 def main() -> None:
     """Entry point of ``admittance-bench``."""
     register_schemas()
+    # our launcher files (configs/hydra/launcher/) name the plugins' schemas on purpose
+    warnings.filterwarnings(
+        "ignore",
+        message=r"(?s).*validated against ConfigStore schema with the same name",
+        category=UserWarning,
+    )
     task = hydra.main(config_path=str(config_dir()), config_name="config", version_base="1.3")
     task(_hydra_task)()
 

@@ -24,12 +24,13 @@ class AdmittancePart:
     """Sec. IV-B on the exact discrete environment model x_{k+1} = A_e(k) x_k + B_e(k) f_k."""
 
     duration_s: float = 20.0  # samples = duration_s / env.period_s
-    eval_start_s: float = 5.0
+    eval_start_s: float = 10.0  # at least two periods of eq. (76) before the window
     x0: float = 0.0  # initial position (normalized units, eq. (76))
     xd0: float = 1.0  # initial desired position; x_d(k+1) = G x_d(k)
-    # x_d restarts from xd0 every xd_restart_s [s] (0: never), so that x_d keeps exciting the
-    # critic after G^k has decayed (with G = 0.98, x_d is 2 % of xd0 after 2 s)
-    xd_restart_s: float = 0.0
+    # x_d decays (G = 0.98: 2 % of xd0 after 2 s) and nothing excites it again, so it restarts
+    # every xd_restart_s [s] (0: never): x_d ~ N(0, xd0^2) ("random") or x_d = xd0 ("fixed")
+    xd_restart_s: float = 0.5
+    xd_restart: str = "random"
 
 
 @dataclass

@@ -152,7 +152,7 @@ class Simulation:
         d = self.data
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             raise DivergenceError(f"non-finite state at t={d.time:.4f} s")
-        for i, w in enumerate(d.warning):
-            if w.number:
-                name = mujoco.mjtWarning(i).name
-                raise DivergenceError(f"MuJoCo warning {name} at t={d.time:.4f} s")
+        counts = d.warning.number  # (mjNWARNING,) array: no Python object per slot
+        if counts.any():
+            name = mujoco.mjtWarning(int(np.flatnonzero(counts)[0])).name
+            raise DivergenceError(f"MuJoCo warning {name} at t={d.time:.4f} s")

@@ -22,6 +22,7 @@ from admittance_bench.control.admittance import (
     modified_reference,
 )
 from admittance_bench.control.lqr import riccati_recursion
+from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.env.compliant import EnvironmentModel
 from admittance_bench.metrics.admittance import admittance_block
 from admittance_bench.run.build import instantiate
@@ -71,21 +72,29 @@ def simulate(
     xd0: float,
     seed: int,
     restart_every: int = 0,
+    restart_random: bool = True,
 ) -> dict[str, np.ndarray]:
     """One closed-loop episode of an outer controller on the discrete model (one run).
 
-    ``restart_every`` > 0: x_d jumps back to ``xd0`` every that many samples.
+    Every ``restart_every`` > 0 samples the desired trajectory restarts: x_d ~ N(0, xd0^2) from
+    the run's own stream (``restart_random``) or x_d = xd0. The restart is not a transition:
+    the controller learns from chi_{k+1} = A_bar chi_k + B_bar f_k, then x_d jumps. The
+    controller's noise and the restarts come from two children of ``seed``, as in
+    experiments/outer_loop, so the same seed gives the same episode there and here.
     """
     samples = A_e.shape[0]
-    controller.reset(1, seed)
+    run_seed = run_seeds(seed, 1)[0]
+    controller.reset(1, [child_seed(run_seed, 0)])
+    restarts = np.random.default_rng(child_seed(run_seed, 1))
     chi = np.array([[x0, xd0]])  # (1, 2)
     xs, xds, fs = np.zeros(samples), np.zeros(samples), np.zeros(samples)
     gains = np.zeros((samples, 2))
     for k in range(samples):
+        if restart_every and k and k % restart_every == 0:
+            chi[0, 1] = xd0 * restarts.standard_normal() if restart_random else xd0
         gains[k] = controller.admittance_gain(k)[0, 0]
         f = controller.act(chi, k)  # (1, 1)
-        xd_next = xd0 if restart_every and (k + 1) % restart_every == 0 else G * chi[0, 1]
-        chi_next = np.array([[A_e[k] * chi[0, 0] + B_e[k] * f[0, 0], xd_next]])
+        chi_next = np.array([[A_e[k] * chi[0, 0] + B_e[k] * f[0, 0], G * chi[0, 1]]])
         controller.update(chi, f, chi_next, k)
         xs[k], xds[k], fs[k] = chi[0, 0], chi[0, 1], f[0, 0]
         chi = chi_next
@@ -113,7 +122,10 @@ def run_admittance(
         controller = instantiate(node, key, env_model=env_model, S=S, R=R, G=G, period=period)
         progress(f"admittance: {node.name} over {samples} samples")
         restart = int(round(part.xd_restart_s / period))
-        traj = simulate(controller, A_e, B_e, G, part.x0, part.xd0, int(cfg.seed), restart)
+        traj = simulate(
+            controller, A_e, B_e, G, part.x0, part.xd0, int(cfg.seed), restart,
+            part.xd_restart == "random",
+        )  # fmt: skip
         x_r, _ = modified_reference(traj["force"], traj["x_d"], traj["gain"][:, None, :])
         reference = None if node.name == "lqr" else gain_lqr
         metrics = admittance_block(

@@ -111,6 +111,10 @@ def _write_outputs(
     # wall time varies between runs: keep it out of the reproducible metrics file
     wall = metrics.pop("wall_time_s")
     table = comparison_tables(metrics)
+    if isinstance(metrics.get("benchmark"), dict):
+        from admittance_bench.run.benchmark import benchmark_table
+
+        table += "\n" + benchmark_table(metrics["benchmark"])
     stack = metrics.get("full_stack")
     if metrics["experiment"] == "paper" and isinstance(stack, dict):
         # the same comparisons inside the full loop of Fig. 1 (MuJoCo, contact plugin)

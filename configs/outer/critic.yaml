@@ -4,4 +4,5 @@ defaults:
   - critic_schema
   - _self_
 name: critic
-forgetting: 0.9
+forgetting: 0.85
+noise_std: 1.0
