@@ -55,6 +55,7 @@ class FullStackPart:
     iota_x_min: float = 1e-3  # |iota_x| below it: x_r = x_d (the model fixes no position)
     integral_gain: float = 0.01  # k_f of reference=integral [m per normalized force unit]
     max_depth_m: float = 0.05  # x_r <= max_depth_m (safety) [m]
+    force_limit_N: float = 30.0  # abs(f*) <= force_limit_N: a bound on the demanded force [N]
     min_depth_m: float = 0.0  # x_r >= min(x_r(0), min_depth_m) [m] (< 0: may retract behind)
     reference_lowpass_s: float = 0.0  # first-order filter of the solved x_r (solve only) [s]
     rate_limit_m_s: float = 0.0  # |x_r(k+1) - x_r(k)| <= rate_limit_m_s T (0: none) [m/s]

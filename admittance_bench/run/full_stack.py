@@ -11,7 +11,9 @@ gain is invariant to the scaling); only the LQR baseline reads the environment's
 It learns from (chi_{k−1}, f_{k−1}) → chi_k only while the hand pushes at both samples (f < 0,
 ``learn_in_contact_only``): the linear model (4) does not hold out of contact or clamped.
 
-The admittance model (58), f = iota chi (+ the controller's exploration), gives the modified
+The admittance model (58), f* = iota chi (+ the controller's exploration), bounded to
+abs(f*) <= ``force_limit_N`` (a learned gain far off the LQR's must not demand a large force; the
+critic learns from the measured force, so the bound does not bias its data), gives the modified
 reference x_r (``reference``):
 
 - ``integral`` (default): x_r(k+1) = x_r(k) + k_f (f_e(k) − f*(k)), f* = act(chi_k), k_f =
@@ -180,6 +182,7 @@ def run_stack(
             outer.update(chi_prev / ell, f_prev / ell, chi / ell, k - 1)
         iota = outer.admittance_gain(k)  # (1, 1, 2)
         f_star = ell * float(outer.act(chi / ell, k)[0, 0])  # the admittance model (58) + e
+        f_star = float(np.clip(f_star, -part.force_limit_N / scale, part.force_limit_N / scale))
         if part.reference == "solve":
             i_x = float(iota[0, 0, 0])
             target = x + (f_norm - f_star) / i_x if abs(i_x) > part.iota_x_min else x_d
