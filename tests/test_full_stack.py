@@ -1,0 +1,61 @@
+"""The full stack's reference smoothing and the integral x_r reading against closed forms."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from admittance_bench.errors import ConfigError
+from admittance_bench.run.compose import compose_config
+from admittance_bench.run.full_stack import run_stack
+from admittance_bench.run.stack_plant import ReferenceSmoother
+
+
+def test_smoother_step_response_is_the_critically_damped_closed_form() -> None:
+    omega, dt = 60.0, 1e-4
+    smoother = ReferenceSmoother(omega, 0.0)
+    t = dt * np.arange(1, 2001)
+    x = np.array([smoother.step(1.0, dt)[0] for _ in t])
+    exact = 1.0 - (1.0 + omega * t) * np.exp(-omega * t)  # x'' = w^2 (1 - x) - 2 w x', at rest
+    assert np.max(np.abs(x - exact)) < 0.01  # first order in omega dt = 0.006
+    assert np.all(x <= 1.0)  # critically damped: no overshoot
+
+
+def test_smoother_off_passes_the_reference_through() -> None:
+    smoother = ReferenceSmoother(0.0, 0.5)
+    assert smoother.step(0.7, 1e-3) == (0.7, 0.0)
+
+
+def test_smoother_rejects_a_negative_bandwidth() -> None:
+    with pytest.raises(ConfigError, match="smoothing_rad_s=-1.0"):
+        ReferenceSmoother(-1.0, 0.0)
+
+
+def test_bad_length_scale_is_a_one_line_config_error() -> None:
+    cfg = compose_config(["experiment=full_stack", "experiment.full_stack.length_scale_m=0"])
+    with pytest.raises(ConfigError, match="experiment.full_stack.length_scale_m=0"):
+        run_stack(cfg, "outer", "inner", lambda _: None)
+
+
+def test_integral_reading_settles_on_the_admittance_model() -> None:
+    """Fixed iota, constant x_d (G = 1), constant environment, exact inner loop: the integral's
+    fixed point f_e = iota_x x + iota_d x_d with f_e = -K x gives
+    x = -iota_d x_d / (K + iota_x) and f_e = -K x (K normalized by force_scale)."""
+    iota_x, iota_d, depth = 0.3, -0.5, 0.02
+    cfg = compose_config([
+        "experiment=full_stack", "recorder=off", "env=constant", "admittance.G=1.0",
+        "outer=fixed", f"outer.gain=[{iota_x},{iota_d}]",
+        "inner=computed_torque", "inner@baseline_inner=computed_torque",
+        "experiment.full_stack.settle_s=0.2", "experiment.full_stack.duration_s=2.0",
+        "experiment.full_stack.eval_start_s=1.0", "experiment.full_stack.xd_restart_s=0",
+        f"experiment.full_stack.depth_m={depth}", "experiment.full_stack.integral_gain=0.05",
+    ])  # fmt: skip
+    _, _, series = run_stack(cfg, "outer", "inner", lambda _: None)
+    stiffness = float(cfg.env.stiffness)  # normalized [per m]
+    x_expected = -iota_d * depth / (stiffness + iota_x)
+    x = series["full_stack/fixed+computed_torque/x"]
+    force = series["full_stack/fixed+computed_torque/force_N"]
+    assert x[-1] == pytest.approx(x_expected, rel=1e-3)
+    assert force[-1] == pytest.approx(
+        -float(cfg.env.force_scale) * stiffness * x_expected, rel=1e-3
+    )
