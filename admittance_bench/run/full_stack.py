@@ -9,7 +9,8 @@ chi_k = [x_k; x_d,k]. It works in scaled units, chi / ell and f / (force_scale e
 ell = ``length_scale_m`` (x_d(0) = depth_m = ell is 1, as in the model-level experiment; the LQR
 gain is invariant to the scaling); only the LQR baseline reads the environment's true (A_e, B_e).
 It learns from (chi_{k−1}, f_{k−1}) → chi_k only while the hand pushes at both samples (f < 0,
-``learn_in_contact_only``): the linear model (4) does not hold out of contact or clamped.
+``learn_in_contact_only``): the linear model (4) does not hold out of contact or clamped; nor
+across a restart of x_d, where x_d(k) = G x_d(k−1) (54) does not hold.
 
 The admittance model (58), f* = iota chi (+ the controller's exploration), bounded to
 abs(f*) <= ``force_limit_N`` (a learned gain far off the LQR's must not demand a large force; the
@@ -178,7 +179,9 @@ def run_stack(
         chi = np.array([[x, x_d]])
         f_now = np.array([[f_norm]])
         touching = reading[0] < 0.0  # pushing, unclamped: (4) holds
-        if chi_prev is not None and (touching and touched or not part.learn_in_contact_only):
+        restarted = bool(restart) and k % restart == 0  # x_d jumped: not x_d(k) = G x_d(k-1)
+        in_model = touching and touched or not part.learn_in_contact_only
+        if chi_prev is not None and in_model and not restarted:
             outer.update(chi_prev / ell, f_prev / ell, chi / ell, k - 1)
         iota = outer.admittance_gain(k)  # (1, 1, 2)
         f_star = ell * float(outer.act(chi / ell, k)[0, 0])  # the admittance model (58) + e
