@@ -45,6 +45,9 @@ class FullStackPart:
     # the interaction direction u: "motion" (the hand's motion direction J/|J| of a single active
     # joint at the start; the surface is placed across it) or "scene" (the scene's surface normal)
     direction: str = "motion"
+    # the inactive right-arm joints are fixed by PD + true bias (the paper's "others fixed")
+    # rather than by the inner loop (whose adaptive term, seeing only s1's Z, can make them ring)
+    hold_others: bool = True
     surface_gap_m: float = 0.0  # distance from the hand to the surface at the start [m]
     # the inner loop holds the start pose (and learns gravity) first; the RBFNN hold error is
     # ~50 mm after 2 s, ~7 mm from 8 s on (measured) [s]
@@ -59,7 +62,9 @@ class FullStackPart:
     min_depth_m: float = 0.0  # x_r >= min(x_r(0), min_depth_m) [m] (< 0: may retract behind)
     reference_lowpass_s: float = 0.0  # first-order filter of the solved x_r (solve only) [s]
     rate_limit_m_s: float = 0.0  # |x_r(k+1) - x_r(k)| <= rate_limit_m_s T (0: none) [m/s]
-    smoothing_rad_s: float = 60.0  # x_r -> CLIK through a critically damped filter (0: held) [rad/s]
+    smoothing_rad_s: float = (
+        60.0  # x_r -> CLIK through a critically damped filter (0: held) [rad/s]
+    )
     learn_in_contact_only: bool = True  # outer.update only while model (4) holds (f < 0)
     length_scale_m: float = 0.02  # the outer loop sees x / ell, f / (force_scale ell) [m]
 

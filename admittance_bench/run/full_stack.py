@@ -37,7 +37,10 @@ lets the integral undo the inner loop's steady offset, which otherwise presses t
 few N; out of contact f* = iota chi brings it back to the surface) and optionally rate limited
 (``rate_limit_m_s``). ``PositionLoop`` smooths it at the physics rate (``smoothing_rad_s``), CLIK
 turns p_r = p_home + (x_r − x_r(0)) u into q_r, and the inner loop produces the torques with
-tau_e = Jᵀ F_e from the measured contact force.
+tau_e = Jᵀ F_e from the measured contact force. With ``hold_others`` (default) the right arm's
+inactive joints are fixed by PD + true bias (the paper: "joint s1 tested, others fixed"): held by
+the inner loop instead, whose adaptive term sees only s1's Z, s0 and e0 ring and diverge at the
+home pose once the adaptation gain grows (PRBFNN's added nodes, or RBFNN with Γ = 2; measured).
 """
 
 from __future__ import annotations
@@ -127,7 +130,9 @@ def run_stack(
         cfg[inner_key], inner_key, nn_joints=[j], joints=list(RIGHT_ARM), model=model
     )
     inner.reset(1, int(cfg.seed))
-    loop = PositionLoop(sim, clik, inner, cols, j, float(part.smoothing_rad_s))
+    loop = PositionLoop(
+        sim, clik, inner, cols, j, float(part.smoothing_rad_s), bool(part.hold_others)
+    )
     loop.substeps = substeps
     poses = PoseLog(
         model, part.duration_s, cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0

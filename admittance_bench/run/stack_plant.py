@@ -51,12 +51,21 @@ class PositionLoop:
     ``advance(x_r, rec, k)`` runs one outer period; x along u is measured by the caller.
     """
 
-    def __init__(self, sim: Any, clik: Any, inner: Any, cols: np.ndarray, j: int, omega: float):
+    def __init__(
+        self, sim: Any, clik: Any, inner: Any, cols: np.ndarray, j: int, omega: float,
+        hold_others: bool = False,
+    ):  # fmt: skip
         self.sim, self.clik, self.inner = sim, clik, inner
         self.model = sim.model
         self.cols, self.j = cols, j
         self.hold = ArmHold(self.model, tuple(n.replace("right_", "left_") for n in RIGHT_ARM))
         self.hold.reset(sim.data)
+        # hold_others: the right arm's inactive joints are fixed by ArmHold (PD + true bias, minus
+        # their share of tau_e) instead of by the inner loop's output
+        held = [i for i in range(len(RIGHT_ARM)) if i not in set(np.asarray(cols).tolist())]
+        self.held = np.array(held, dtype=int) if hold_others else np.zeros(0, dtype=int)
+        self.hold_right = ArmHold(self.model, tuple(RIGHT_ARM[i] for i in self.held))
+        self.hold_right.reset(sim.data)
         self.oracle = InverseDynamics(self.model, sim.qpos_adr, sim.dof_adr)
         self.q0 = sim.q()
         self.kp = np.asarray(getattr(inner, "kp", np.zeros(7)))
@@ -90,6 +99,9 @@ class PositionLoop:
             t0 = wallclock.perf_counter()
             tau = self.inner.torque(q[None], dq[None], q_r, dq_r, ddq_r, tau_e, dt)[0]
             self.spent += wallclock.perf_counter() - t0
+            if self.held.size:
+                tau = tau.copy()
+                tau[self.held] = self.hold_right.torque(sim.data) - tau_e[0, self.held]
             if rec is not None and sub == 0:
                 j = self.j
                 dalpha = ddq_r[0] + self.kp * (dq_r[0] - dq)
