@@ -62,9 +62,7 @@ class FullStackPart:
     min_depth_m: float = 0.0  # x_r >= min(x_r(0), min_depth_m) [m] (< 0: may retract behind)
     reference_lowpass_s: float = 0.0  # first-order filter of the solved x_r (solve only) [s]
     rate_limit_m_s: float = 0.0  # |x_r(k+1) - x_r(k)| <= rate_limit_m_s T (0: none) [m/s]
-    smoothing_rad_s: float = (
-        60.0  # x_r -> CLIK through a critically damped filter (0: held) [rad/s]
-    )
+    smoothing_rad_s: float = 60.0  # x_r -> CLIK via a critically damped filter (0: off) [rad/s]
     learn_in_contact_only: bool = True  # outer.update only while model (4) holds (f < 0)
     length_scale_m: float = 0.02  # the outer loop sees x / ell, f / (force_scale ell) [m]
 
