@@ -76,7 +76,7 @@ def run_stacks_batched(
         raise ConfigError(
             f"scene.file={cfg.scene.file!r} is invalid for full_stack: allowed is a scene with the contact plugin"
         )
-    sim.qvel_limit = float(getattr(cfg.scene, "max_joint_speed_rad_s", np.inf))
+    # (run_stack sets no joint speed limit: Simulation's default, none)
     sim.reset(cfg.scene.keyframe)
     one = sim.one.data  # the start state every row shares
 
