@@ -1,15 +1,18 @@
 """The ``admittance-bench`` command: a thin Hydra 1.3 application around ``run(cfg)``.
 
 Everything the command does is in ``admittance_bench.run.app.run``, which tests call directly with
-a composed config; this module only finds the config folder, registers the typed schemas and turns
-a user error into one line on stderr and exit code 2.
+a composed config; this module only finds the config folder, registers the typed schemas, checks
+every job of the command line before Hydra creates a folder (``run.preflight``), turns a user
+error into one line on stderr and exit code 2, and makes SIGTERM stop a run as Ctrl-C does.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import warnings
 from pathlib import Path
+from typing import NoReturn
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
@@ -29,19 +32,40 @@ def config_dir() -> Path:
     raise SystemExit("admittance-bench: error: configs/config.yaml not found beside the package")
 
 
+# statuses of the runs this process ran (the basic launcher runs every job in this process)
+_STATUSES: list[str] = []
+
+
+def _fail(message: str) -> NoReturn:
+    print(f"admittance-bench: error: {message}", file=sys.stderr, flush=True)
+    raise SystemExit(2)
+
+
 def _hydra_task(cfg: DictConfig) -> None:
     from admittance_bench.run.app import run  # imported here so `--help` stays fast
 
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     try:
-        run(cfg, run_dir)
+        metrics = run(cfg, run_dir)
     except AdmittanceBenchError as err:
-        print(f"admittance-bench: error: {err}", file=sys.stderr)
-        raise SystemExit(2) from None
+        _fail(str(err))
+    except Exception:
+        _STATUSES.append("failed")
+        raise  # a bug: metrics.json says failed; Hydra runs the other jobs, then reports it
+    _STATUSES.append(str(metrics.get("status", "failed")))
 
 
 def main() -> None:
-    """Entry point of ``admittance-bench``."""
+    """Entry point of ``admittance-bench``.
+
+    Exit codes: 0 every run ok, 1 a run ended diverged or failed (its files are written), 2 a
+    user error (one line, nothing run), 128 + the signal number after Ctrl-C or SIGTERM.
+    """
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    from admittance_bench.run import preflight, status
+
     register_schemas()
     # our launcher files (configs/hydra/launcher/) name the plugins' schemas on purpose
     warnings.filterwarnings(
@@ -49,8 +73,40 @@ def main() -> None:
         message=r"(?s).*validated against ConfigStore schema with the same name",
         category=UserWarning,
     )
+    argv = sys.argv[1:]
+    user_wants_traceback = "HYDRA_FULL_ERROR" in os.environ
+    status.handle_signals()
+    try:
+        preflight.check_command_line(argv)  # every job, before any folder exists
+    except AdmittanceBenchError as err:
+        _fail(str(err))
+    except (HydraException, OmegaConfBaseException) as err:
+        if user_wants_traceback:
+            raise
+        _fail(preflight.one_line(err))
+    except KeyboardInterrupt as err:
+        raise SystemExit(status.RunInterrupted(status.signal_name(err)).exit_code) from None
+    # Hydra raises instead of printing its multi-line report, so that it is one line here
+    os.environ.setdefault("HYDRA_FULL_ERROR", "1")
     task = hydra.main(config_path=str(config_dir()), config_name="config", version_base="1.3")
-    task(_hydra_task)()
+    try:
+        task(_hydra_task)()
+    except KeyboardInterrupt as err:
+        name = status.signal_name(err)
+        print(f"admittance-bench: interrupted ({name}): metrics.json says so", file=sys.stderr)
+        raise SystemExit(status.RunInterrupted(name).exit_code) from None
+    except (HydraException, OmegaConfBaseException) as err:
+        if user_wants_traceback:
+            raise
+        _fail(preflight.one_line(err, argv))
+    not_ok = [s for s in _STATUSES if s != "ok"]
+    if not_ok:
+        print(
+            f"admittance-bench: {len(not_ok)} of {len(_STATUSES)} runs not ok "
+            f"({', '.join(sorted(set(not_ok)))}): see their metrics.json",
+            file=sys.stderr,
+        )
+        raise SystemExit(status.EXIT_NOT_OK)
 
 
 if __name__ == "__main__":

@@ -13,8 +13,12 @@ defaults:
   - recorder: rerun
   - experiment: paper
   - _self_
+  # no job log file: a run folder holds .hydra/ and the run's own files only (progress is stderr)
+  - override hydra/job_logging: none
 
 seed: 0
+# a run folder whose metrics.json says ok for the same config is skipped; rerun=true runs it again
+rerun: false
 
 # cost (53) and desired trajectory (54): S = R = 1, G = 0.98 as in the paper
 admittance:

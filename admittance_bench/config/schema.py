@@ -60,6 +60,11 @@ class SceneSchema:
     file: str = "scene_contact.xml"
     keyframe: str = "home"
     timestep_s: float = 0.001
+    # a joint faster than this stops the run as diverged [rad/s]. The URDF's limits (1.5 rad/s
+    # shoulder and elbow, 4 rad/s wrist) are not in the MJCF and learning controllers overshoot
+    # them in transients (7.3 rad/s measured in experiment=full_stack), so the bound is 5 times
+    # the fastest URDF limit: a run this fast has left any physical meaning
+    max_joint_speed_rad_s: float = 20.0
 
 
 @dataclass
@@ -138,7 +143,7 @@ def register_schemas() -> None:
     from admittance_bench.config.experiment import ExperimentSchema
 
     cs = ConfigStore.instance()
-    cs.store(name="base_schema", node={"seed": 0, "admittance": AdmittanceCost})
+    cs.store(name="base_schema", node={"seed": 0, "rerun": False, "admittance": AdmittanceCost})
     cs.store(group="scene", name="scene_schema", node=SceneSchema)
     cs.store(group="recorder", name="recorder_schema", node=RecorderSchema)
     cs.store(group="experiment", name="experiment_schema", node=ExperimentSchema)

@@ -1,7 +1,10 @@
 """Range checks on a composed config, each failing with one line naming key, value and range.
 
 Types are checked by OmegaConf against the schemas in ``schema.py`` while Hydra composes the
-config; the ranges, which dataclasses cannot express, are checked here before anything runs.
+config; the ranges, which dataclasses cannot express, are checked here before anything runs:
+the rules below, the scene (file, keyframe, the contact plugin's acceptance of the ``env``
+config: the plugin is the judge of its own values) and every controller the experiment's parts
+build (constructed once, as the run will, so a gain it rejects fails here and not an hour in).
 """
 
 from __future__ import annotations
@@ -40,7 +43,28 @@ RULES: list[Rule] = [
     ("inner.prune_threshold", lambda v: _num(v) and v > 0, "a number pi > 0"),
     ("env.period_s", lambda v: _num(v) and v > 0, "a period > 0 [s]"),
     ("scene.timestep_s", lambda v: _num(v) and v > 0, "a time step > 0 [s]"),
+    ("scene.max_joint_speed_rad_s", lambda v: _num(v) and v > 0, "a speed > 0 [rad/s]"),
+    ("rerun", lambda v: isinstance(v, bool), "true or false"),
+    ("env.force_scale", lambda v: _num(v) and v > 0, "a scale > 0 [N per normalized unit]"),
+    ("env.rate", _num, "a finite number"),
+    ("recorder.robot_rate_hz", lambda v: _num(v) and v > 0, "a rate > 0 [Hz]"),
+    ("experiment.tracking.amplitude_rad", _num, "a finite amplitude [rad]"),
+    ("experiment.tracking.time_scale_s", lambda v: _num(v) and v > 0, "a time scale > 0 [s]"),
+    ("experiment.tracking.weights_logged", lambda v: _int(v) and v >= 0, "an integer >= 0"),
+    ("experiment.admittance.x0", _num, "a finite number"),
+    ("experiment.admittance.xd0", _num, "a finite number"),
+    ("experiment.admittance.xd_restart_s", lambda v: _num(v) and v >= 0, "a time >= 0 [s]"),
+    ("experiment.admittance.xd_restart", lambda v: v in ("random", "fixed"), "random or fixed"),
+    ("experiment.full_stack.reference", lambda v: v in ("integral", "solve"), "integral or solve"),
+    ("experiment.full_stack.direction", lambda v: v in ("motion", "scene"), "motion or scene"),
 ]
+for _key in ("settle_s", "surface_gap_m", "reference_lowpass_s", "rate_limit_m_s",
+             "smoothing_rad_s", "xd_restart_s", "iota_x_min"):  # fmt: skip
+    RULES.append((f"experiment.full_stack.{_key}", lambda v: _num(v) and v >= 0, "a number >= 0"))
+for _key in ("length_scale_m", "integral_gain", "force_limit_N"):
+    RULES.append((f"experiment.full_stack.{_key}", lambda v: _num(v) and v > 0, "a number > 0"))
+for _key in ("depth_m", "max_depth_m", "min_depth_m"):
+    RULES.append((f"experiment.full_stack.{_key}", _num, "a finite number [m]"))
 
 # experiment durations and windows
 for _part in ("tracking", "admittance", "full_stack"):
@@ -69,6 +93,10 @@ def validate(cfg: DictConfig) -> None:
             raise ConfigError(f"{key}={value!r} is invalid: allowed is {allowed}")
     _check_windows(cfg)
     _check_periods(cfg)
+    _check_parts(cfg)
+    from admittance_bench.config.buildable import check_parts
+
+    check_parts(cfg)
 
 
 def _check_windows(cfg: DictConfig) -> None:
@@ -91,4 +119,33 @@ def _check_periods(cfg: DictConfig) -> None:
             raise ConfigError(
                 f"env.period_s={period!r} is invalid: allowed is a whole multiple of "
                 f"scene.timestep_s={dt!r}"
+            )
+
+
+def _check_parts(cfg: DictConfig) -> None:
+    from admittance_bench.run.arm import RIGHT_ARM
+
+    known = ("tracking", "admittance", "full_stack", "benchmark")
+    present, parts = _lookup(cfg, "experiment.parts")
+    if present and not all(str(p) in known for p in parts):
+        raise ConfigError(
+            f"experiment.parts={list(parts)!r} is invalid: allowed is a subset of {list(known)}"
+        )
+    present, joint = _lookup(cfg, "experiment.tracking.joint")
+    if present and joint not in RIGHT_ARM:
+        raise ConfigError(
+            f"experiment.tracking.joint={joint!r} is invalid: allowed is one of {list(RIGHT_ARM)}"
+        )
+    present, active = _lookup(cfg, "experiment.full_stack.active_joints")
+    if present:
+        names = [str(a) for a in active]
+        if not names or any(a not in RIGHT_ARM for a in names) or len(set(names)) < len(names):
+            raise ConfigError(
+                f"experiment.full_stack.active_joints={names!r} is invalid: allowed is a "
+                f"non-empty subset of {list(RIGHT_ARM)}"
+            )
+        if cfg.experiment.full_stack.get("direction") == "motion" and len(names) != 1:
+            raise ConfigError(
+                f"experiment.full_stack.active_joints={names!r} is invalid with direction=motion: "
+                "allowed is one joint (or experiment.full_stack.direction=scene)"
             )

@@ -67,6 +67,7 @@ class Simulation:
         self.site = self._id(mujoco.mjtObj.mjOBJ_SITE, site, "site")
         sensor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR)
         self._contact_adr = int(model.sensor_adr[sensor]) if sensor >= 0 else -1
+        # a joint speed beyond it is a divergence [rad/s] (the runs set scene.max_joint_speed_rad_s)
         self.qvel_limit = np.inf
 
     def _id(self, kind: mujoco.mjtObj, name: str, what: str) -> int:
@@ -148,10 +149,21 @@ class Simulation:
         self.check()
 
     def check(self) -> None:
-        """Raise ``DivergenceError`` on NaN/Inf state or any MuJoCo warning."""
+        """Raise ``DivergenceError`` on NaN/Inf state, any MuJoCo warning, or a joint speed
+        beyond ``qvel_limit`` [rad/s]."""
         d = self.data
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             raise DivergenceError(f"non-finite state at t={d.time:.4f} s")
+        speed = np.abs(d.qvel)
+        if speed.max() > self.qvel_limit:
+            i = int(speed.argmax())
+            joint = mujoco.mj_id2name(
+                self.model, mujoco.mjtObj.mjOBJ_JOINT, int(self.model.dof_jntid[i])
+            )
+            raise DivergenceError(
+                f"joint {joint} speed {speed[i]:.3g} rad/s beyond the limit {self.qvel_limit:g} "
+                f"rad/s at t={d.time:.4f} s"
+            )
         counts = d.warning.number  # (mjNWARNING,) array: no Python object per slot
         if counts.any():
             name = mujoco.mjtWarning(int(np.flatnonzero(counts)[0])).name

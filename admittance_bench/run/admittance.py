@@ -24,7 +24,9 @@ from admittance_bench.control.admittance import (
 from admittance_bench.control.lqr import riccati_recursion
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.env.compliant import EnvironmentModel
+from admittance_bench.errors import DivergenceError
 from admittance_bench.metrics.admittance import admittance_block
+from admittance_bench.run import status
 from admittance_bench.run.build import instantiate
 from admittance_bench.run.trajectory import Episode
 
@@ -73,6 +75,8 @@ def simulate(
     seed: int,
     restart_every: int = 0,
     restart_random: bool = True,
+    group: str = "admittance",
+    period: float = 1.0,
 ) -> dict[str, np.ndarray]:
     """One closed-loop episode of an outer controller on the discrete model (one run).
 
@@ -89,15 +93,27 @@ def simulate(
     chi = np.array([[x0, xd0]])  # (1, 2)
     xs, xds, fs = np.zeros(samples), np.zeros(samples), np.zeros(samples)
     gains = np.zeros((samples, 2))
-    for k in range(samples):
-        if restart_every and k and k % restart_every == 0:
-            chi[0, 1] = xd0 * restarts.standard_normal() if restart_random else xd0
-        gains[k] = controller.admittance_gain(k)[0, 0]
-        f = controller.act(chi, k)  # (1, 1)
-        chi_next = np.array([[A_e[k] * chi[0, 0] + B_e[k] * f[0, 0], G * chi[0, 1]]])
-        controller.update(chi, f, chi_next, k)
-        xs[k], xds[k], fs[k] = chi[0, 0], chi[0, 1], f[0, 0]
-        chi = chi_next
+    k = 0
+    try:
+        for k in range(samples):
+            if restart_every and k and k % restart_every == 0:
+                chi[0, 1] = xd0 * restarts.standard_normal() if restart_random else xd0
+            gains[k] = controller.admittance_gain(k)[0, 0]
+            f = controller.act(chi, k)  # (1, 1)
+            chi_next = np.array([[A_e[k] * chi[0, 0] + B_e[k] * f[0, 0], G * chi[0, 1]]])
+            if not (
+                np.isfinite(f).all() and np.isfinite(chi_next).all() and np.isfinite(gains[k]).all()
+            ):
+                raise DivergenceError(
+                    f"non-finite force, gain or state at sample {k} (t={k * period:.4f} s)"
+                )
+            controller.update(chi, f, chi_next, k)
+            xs[k], xds[k], fs[k] = chi[0, 0], chi[0, 1], f[0, 0]
+            chi = chi_next
+    except BaseException as err:  # diverged or interrupted at sample k: keep 0 .. k-1
+        series = {"time": np.arange(k) * period, "x": xs, "x_d": xds, "force": fs, "gain": gains}
+        status.attach(err, status.rows(series, k, group), k, k * period, group)
+        raise
     return {"x": xs, "x_d": xds, "force": fs, "gain": gains}
 
 
@@ -122,10 +138,17 @@ def run_admittance(
         controller = instantiate(node, key, env_model=env_model, S=S, R=R, G=G, period=period)
         progress(f"admittance: {node.name} over {samples} samples")
         restart = int(round(part.xd_restart_s / period))
-        traj = simulate(
-            controller, A_e, B_e, G, part.x0, part.xd0, int(cfg.seed), restart,
-            part.xd_restart == "random",
-        )  # fmt: skip
+        group = f"admittance/{node.name}"
+        try:
+            traj = simulate(
+                controller, A_e, B_e, G, part.x0, part.xd0, int(cfg.seed), restart,
+                part.xd_restart == "random", group=group, period=period,
+            )  # fmt: skip
+        except BaseException as err:  # keep the episodes that finished
+            status.attach(
+                err, episode, None, None, metrics={"admittance": block} if block else None
+            )
+            raise
         x_r, _ = modified_reference(traj["force"], traj["x_d"], traj["gain"][:, None, :])
         reference = None if node.name == "lqr" else gain_lqr
         metrics = admittance_block(
@@ -135,7 +158,6 @@ def run_admittance(
         if hasattr(controller, "diagnostics"):
             metrics["diagnostics"] = controller.diagnostics()
         block[str(node.name)] = metrics
-        group = f"admittance/{node.name}"
         episode[f"{group}/time"] = time
         episode.update({f"{group}/{k}": v for k, v in traj.items()})
         episode[f"{group}/x_r"] = x_r

@@ -9,17 +9,21 @@ Hydra wrapper around it; tests call it directly.
 from __future__ import annotations
 
 import importlib
+import json
+import signal
 import sys
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
 from admittance_bench.config.validate import validate
-from admittance_bench.errors import DivergenceError
-from admittance_bench.run import io, trajectory
+from admittance_bench.errors import ConfigError, DivergenceError, ModelError
+from admittance_bench.run import io, status, trajectory
 from admittance_bench.run.trajectory import Episode
 
 # name -> the parts it runs, in order
@@ -58,11 +62,24 @@ def progress(message: str) -> None:
 def run(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     """Run the experiment ``cfg.experiment.name`` and write its files into ``run_dir``.
 
-    Returns the metrics dictionary that was written to ``metrics.json``.
+    Returns the metrics dictionary that was written to ``metrics.json``. A run folder whose
+    ``metrics.json`` says ok for the same config (``config_hash``) is skipped unless
+    ``cfg.rerun``. A part that diverges ends the run with status diverged (returned); an
+    interruption (Ctrl-C, SIGTERM) or a bug ends it with status interrupted or failed and is
+    re-raised after the files are written. Either way the episode recorded until the stop is
+    kept, and ``stopped_at`` holds the part, episode, step and time.
     """
     validate(cfg)
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
+    digest = status.config_hash(cfg)
+    if not cfg.get("rerun", False):
+        previous = _finished_ok(run_dir, digest)
+        if previous is not None:
+            progress(f"skipped {run_dir}: ok with the same config (rerun=true runs it again)")
+            return previous
+    for name in OUTPUTS:  # a rerun replaces everything; a hard kill leaves no stale metrics
+        (run_dir / name).unlink(missing_ok=True)
     name = cfg.experiment.name
     parts = [p for p in EXPERIMENTS[name] if p in cfg.experiment.parts]
     metrics: dict[str, Any] = {
@@ -70,42 +87,108 @@ def run(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         "status": "ok",
         "reason": "",
         "seed": int(cfg.seed),
+        "config_hash": digest,
         "config": OmegaConf.to_container(cfg, resolve=True),
     }
     episode: Episode = {}
     started = time.perf_counter()
+    stop: BaseException | None = None
+    pose_part: str | None = None  # the last part that logged body poses (robot/*)
     for part in parts:
         progress(f"{name}: {part} ...")
         t0 = time.perf_counter()
         try:
             block, part_episode = _part(part)(cfg, progress)
-        except DivergenceError as err:
-            metrics.update(status="diverged", reason=f"{part}: {err}")
+        except (ConfigError, ModelError):
+            raise  # a user error found late: nothing but Hydra's record is written
+        except BaseException as err:  # diverged, interrupted (KeyboardInterrupt) or a bug
+            stop = err
+            _stopped(metrics, episode, part, err)
+            pose_part = part if "robot/xpos" in status.partial(err) else pose_part
             break
         metrics.update(block)
         episode.update(part_episode)
+        pose_part = part if "robot/xpos" in part_episode else pose_part
         progress(f"{name}: {part} done in {time.perf_counter() - t0:.1f} s")
     metrics["wall_time_s"] = time.perf_counter() - started
-    _write_outputs(cfg, run_dir, metrics, episode)
+    with _signals_deferred():  # a second Ctrl-C waits until the files are complete
+        _write_outputs(cfg, run_dir, metrics, episode, pose_part)
+    if stop is not None and not isinstance(stop, DivergenceError):
+        raise stop
     return metrics
 
 
-def _recorded_model(cfg: DictConfig, episode: Episode) -> Any:
+# what a run writes (besides Hydra's .hydra/)
+OUTPUTS = ("metrics.json", "table.md", trajectory.FILENAME, "recording.rrd")
+
+
+def _finished_ok(run_dir: Path, digest: str) -> dict[str, Any] | None:
+    """The metrics of an earlier run in ``run_dir`` that ended ok with this config, if any."""
+    try:
+        previous = json.loads((run_dir / "metrics.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if isinstance(previous, dict) and previous.get("status") == "ok":
+        if previous.get("config_hash") == digest:
+            return previous
+    return None
+
+
+def _stopped(metrics: dict[str, Any], episode: Episode, part: str, err: BaseException) -> None:
+    """Status, reason, location and the partial episode of a part stopped by ``err``."""
+    kind = status.status_of(err)
+    if kind == "diverged":
+        reason = f"{part}: {err}"
+    elif kind == "interrupted":
+        reason = f"{part}: {status.signal_name(err)} received"
+    else:
+        reason = f"{part}: {type(err).__name__}: {err}".splitlines()[0]
+    metrics.update(status.partial_metrics(err))
+    metrics.update(status=kind, reason=reason, stopped_at={"part": part, **status.stopped_at(err)})
+    episode.update(status.partial(err))
+    at = metrics["stopped_at"]
+    where = ", ".join(f"{k} {at[k]}" for k in ("episode", "step", "time_s") if k in at)
+    progress(f"{metrics['experiment']}: {kind} ({reason}){' at ' + where if where else ''}")
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Block SIGINT and SIGTERM (main thread, POSIX) while the run's files are written."""
+    main = threading.current_thread() is threading.main_thread()
+    if not main or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    blocked = {signal.SIGINT, signal.SIGTERM}
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _recorded_model(cfg: DictConfig, pose_part: str | None) -> Any:
     """The MuJoCo model whose body poses the episode holds (``robot/*``), for the 3D view."""
-    if "robot/xpos" not in episode:
+    if pose_part is None:
         return None
     from admittance_bench.assets import scene_path
     from admittance_bench.config.environment import plugin_config
     from admittance_bench.env.sim import load_model
 
-    if "full_stack" in cfg.experiment.parts:  # the last part that logs poses wins
+    if pose_part == "full_stack":
         return load_model(scene_path(cfg.scene.file), plugin_config=plugin_config(cfg.env))
     return load_model(scene_path(cfg.experiment.tracking.scene))
 
 
+def _nonempty(episode: Episode) -> Episode:
+    """Without the groups that have no sample (a part stopped at its first step)."""
+    empty = [g for g in trajectory.groups(episode) if len(episode[g + "/time"]) == 0]
+    return {k: v for k, v in episode.items() if not any(k.startswith(g + "/") for g in empty)}
+
+
 def _write_outputs(
-    cfg: DictConfig, run_dir: Path, metrics: dict[str, Any], episode: Episode
-) -> None:
+    cfg: DictConfig, run_dir: Path, metrics: dict[str, Any], episode: Episode,
+    pose_part: str | None = None,
+) -> None:  # fmt: skip
     from admittance_bench.report.tables import comparison_tables
 
     # wall time varies between runs: keep it out of the reproducible metrics file
@@ -121,18 +204,32 @@ def _write_outputs(
         body = comparison_tables({"status": metrics["status"], **stack}).split("\n", 1)[1]
         table += "\n## Fig. 1, the full loop in MuJoCo (contact plugin, CLIK)\n" + body
     io.write_text_atomic(run_dir / "table.md", table)
+    episode = _nonempty(episode)
     if episode:
         trajectory.save(episode, run_dir)
         if cfg.recorder.enabled:
-            from admittance_bench.record import record_episode
-
-            record_episode(
-                run_dir / "recording.rrd",
-                episode,
-                _recorded_model(cfg, episode),
-                pose_rate_hz=float(cfg.recorder.robot_rate_hz),
-                tested_joint=str(cfg.experiment.tracking.joint),
-            )
+            _record(cfg, run_dir, metrics, episode, pose_part if "robot/xpos" in episode else None)
     io.write_json_atomic(run_dir / "metrics.json", metrics)
     print(table)
     progress(f"wrote {run_dir} in {wall:.1f} s")
+
+
+def _record(
+    cfg: DictConfig, run_dir: Path, metrics: dict[str, Any], episode: Episode,
+    pose_part: str | None,
+) -> None:  # fmt: skip
+    """``recording.rrd``; for a run that stopped early a failure to record is noted, not raised."""
+    from admittance_bench.record import record_episode
+
+    try:
+        record_episode(
+            run_dir / "recording.rrd",
+            episode,
+            _recorded_model(cfg, pose_part),
+            pose_rate_hz=float(cfg.recorder.robot_rate_hz),
+            tested_joint=str(cfg.experiment.tracking.joint),
+        )
+    except Exception as err:
+        if metrics["status"] == "ok":
+            raise
+        metrics["recording"] = f"not written: {type(err).__name__}: {err}".splitlines()[0]

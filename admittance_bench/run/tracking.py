@@ -19,6 +19,7 @@ from admittance_bench.assets import scene_path
 from admittance_bench.env.sim import Simulation, load_model
 from admittance_bench.errors import ConfigError
 from admittance_bench.metrics.tracking import tracking_block
+from admittance_bench.run import status
 from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics, PoseLog
 from admittance_bench.run.build import instantiate
 from admittance_bench.run.trajectory import Episode
@@ -49,6 +50,7 @@ def run_episode(
         )
     model = load_model(scene_path(part.scene), timestep=cfg.scene.timestep_s)
     sim = Simulation(model, RIGHT_ARM)
+    sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)  # divergence beyond it
     sim.reset(part.keyframe)
     hold = ArmHold(model, LEFT_ARM)
     hold.reset(sim.data)
@@ -75,34 +77,40 @@ def run_episode(
         model, part.duration_s, cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0
     )
     spent = 0.0
-    report_every = max(1, steps // 4)
-    for i in range(steps):
-        t = sim.time
-        q, dq = sim.q(), sim.dq()
-        q_r, dq_r, ddq_r = q_hold.copy(), np.zeros(7), np.zeros(7)
-        q_r[j], dq_r[j], ddq_r[j] = desired(t, part.amplitude_rad, part.time_scale_s)
-        t0 = wallclock.perf_counter()
-        tau = ctrl.torque(q[None], dq[None], q_r[None], dq_r[None], ddq_r[None], tau_e, dt)[0]
-        spent += wallclock.perf_counter() - t0
-        dalpha = ddq_r + kp * (dq_r - dq)
-        F = oracle(sim.data.qpos, sim.data.qvel, dalpha)
-        out["time"][i], out["q"][i], out["q_d"][i] = t, q, q_r
-        out["joint_error"][i] = q_r[j] - q[j]
-        out["F"][i] = F[j]
-        estimate = getattr(ctrl, "estimate", None)
-        out["F_hat"][i] = np.nan if estimate is None else estimate[0, j]
-        if hasattr(ctrl, "node_count"):
-            out["nodes"][i] = ctrl.node_count()[0]
-        weights = getattr(ctrl, "weights", None)
-        if weights is not None:
-            w = weights[0, :, j]
-            out["weights"][i, : min(n_w, w.size)] = w[:n_w]
-        poses(i, sim.data)
-        ctrl_full = np.zeros(model.nu)
-        ctrl_full[hold.actuator] = hold.torque(sim.data)
-        sim.step(tau, ctrl_full)
-        if (i + 1) % report_every == 0:
-            progress(f"tracking: {node.name} {sim.time:.1f}/{part.duration_s:.1f} s")
+    report_every = max(1, min(steps // 4, int(round(5.0 / dt))))  # a line per 5 s at least
+    group = f"tracking/{node.name}"
+    i = 0
+    try:
+        for i in range(steps):
+            t = sim.time
+            q, dq = sim.q(), sim.dq()
+            q_r, dq_r, ddq_r = q_hold.copy(), np.zeros(7), np.zeros(7)
+            q_r[j], dq_r[j], ddq_r[j] = desired(t, part.amplitude_rad, part.time_scale_s)
+            t0 = wallclock.perf_counter()
+            tau = ctrl.torque(q[None], dq[None], q_r[None], dq_r[None], ddq_r[None], tau_e, dt)[0]
+            spent += wallclock.perf_counter() - t0
+            dalpha = ddq_r + kp * (dq_r - dq)
+            F = oracle(sim.data.qpos, sim.data.qvel, dalpha)
+            out["time"][i], out["q"][i], out["q_d"][i] = t, q, q_r
+            out["joint_error"][i] = q_r[j] - q[j]
+            out["F"][i] = F[j]
+            estimate = getattr(ctrl, "estimate", None)
+            out["F_hat"][i] = np.nan if estimate is None else estimate[0, j]
+            if hasattr(ctrl, "node_count"):
+                out["nodes"][i] = ctrl.node_count()[0]
+            weights = getattr(ctrl, "weights", None)
+            if weights is not None:
+                w = weights[0, :, j]
+                out["weights"][i, : min(n_w, w.size)] = w[:n_w]
+            poses(i, sim.data)
+            ctrl_full = np.zeros(model.nu)
+            ctrl_full[hold.actuator] = hold.torque(sim.data)
+            sim.step(tau, ctrl_full)
+            if (i + 1) % report_every == 0:
+                progress(f"tracking: {node.name} {sim.time:.1f}/{part.duration_s:.1f} s")
+    except BaseException as err:  # diverged or interrupted at step i: keep rows 0 .. i-1
+        status.attach(err, status.rows(out, i, group) | poses.series(), i, sim.time, group)
+        raise
     diag = ctrl.diagnostics() if hasattr(ctrl, "diagnostics") else {}
     us = 1e6 * spent / steps if cfg.experiment.record_timings else float("nan")
     F_hat = out["F_hat"] if np.isfinite(out["F_hat"]).all() else np.zeros(steps)
@@ -113,7 +121,6 @@ def run_episode(
     )  # fmt: skip
     if not cfg.experiment.record_timings:
         block["controller_us_per_step"] = None
-    group = f"tracking/{node.name}"
     return block, {f"{group}/{name}": values for name, values in out.items()} | poses.series()
 
 
@@ -123,7 +130,11 @@ def run_tracking(
     block: dict[str, Any] = {}
     episode: Episode = {}
     for key in ("baseline_inner", "inner"):
-        metrics, series = run_episode(cfg, key, progress)
+        try:
+            metrics, series = run_episode(cfg, key, progress)
+        except BaseException as err:  # keep the episodes that finished
+            status.attach(err, episode, None, None, metrics={"tracking": block} if block else None)
+            raise
         block[str(cfg[key].name)] = metrics
         episode.update(series)
     return {"tracking": block}, episode

@@ -1,0 +1,157 @@
+"""The checks of a config that need the model: scene file, keyframe, plugin, controllers.
+
+``check_parts(cfg)`` loads every scene the experiment's parts use (cached), lets the contact
+plugin judge the ``env`` config (the C plugin for the MuJoCo parts, its Python twin
+``EnvironmentModel.from_config`` for the model-level part: same rules, same messages), and
+constructs every controller the parts build with the run-time arguments they will get. Each
+failure is a ``ConfigError`` of one line naming the key, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+
+from admittance_bench.errors import AdmittanceBenchError, ConfigError, ModelError
+
+# the controller keys each part builds
+PART_CONTROLLERS: dict[str, tuple[str, ...]] = {
+    "tracking": ("baseline_inner", "inner"),
+    "admittance": ("baseline_outer", "outer"),
+    "full_stack": ("baseline_outer", "outer", "clik", "baseline_inner", "inner"),
+    "benchmark": ("outer", "clik", "inner"),
+}
+CONTACT_PARTS = ("full_stack", "benchmark")  # parts in the contact scene with the plugin
+ENV_PARTS = ("admittance", *CONTACT_PARTS)
+
+# "config 'damping' = '-1000.0' is out of range; allowed: a number >= 0" (plugin and twin)
+_PLUGIN_MESSAGE = re.compile(r"config '(\w+)' = '([^']*)' (.*?); allowed: (.*?)(?= admittance_|$)")
+_ENV_KEY = {"scale": "force_scale", "period": "period_s"}  # plugin key -> env key
+
+
+def _env_error(env: DictConfig, message: str) -> ConfigError:
+    match = _PLUGIN_MESSAGE.search(message)
+    if match is None:
+        return ConfigError(f"env={env.get('name')!r} is invalid: {message}")
+    key, raw, what, allowed = match.groups()
+    env_key = _ENV_KEY.get(key, key)
+    value = env.get(env_key, raw)
+    return ConfigError(
+        f"env.{env_key}={value!r} is invalid (the contact plugin got {key}={raw!r}: {what}): "
+        f"allowed is {allowed.strip()}"
+    )
+
+
+@functools.lru_cache(maxsize=16)
+def _model(path: str, plugin: tuple[tuple[str, str], ...] | None, timestep: float) -> Any:
+    from admittance_bench.env.sim import load_model
+
+    return load_model(path, plugin_config=dict(plugin) if plugin else None, timestep=timestep)
+
+
+def _scene(cfg: DictConfig, key: str, name: str, plugin: dict[str, str] | None) -> Any:
+    """The compiled scene ``name`` (config key ``key``), or a ConfigError naming the key."""
+    from admittance_bench.assets import scene_path
+
+    try:
+        path = scene_path(str(name))
+    except ModelError as err:
+        raise ConfigError(
+            f"{key}={name!r} is invalid: {err}; allowed is one of those or an absolute path"
+        ) from None
+    try:
+        items = tuple(sorted(plugin.items())) if plugin is not None else None
+        return _model(str(path), items, float(cfg.scene.timestep_s))
+    except ModelError as err:
+        if plugin is not None and _PLUGIN_MESSAGE.search(str(err)):
+            raise _env_error(cfg.env, str(err)) from None
+        raise ConfigError(f"{key}={name!r} is invalid: {err}") from None
+
+
+def _keyframe(model: Any, key: str, name: str) -> None:
+    import mujoco
+
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, str(name)) < 0:
+        names = [model.key(i).name for i in range(model.nkey)]
+        raise ConfigError(f"{key}={name!r} is invalid: allowed is a keyframe of the scene {names}")
+
+
+def _construct(cfg: DictConfig, key: str, **runtime: Any) -> None:
+    """Build (and reset) the controller at ``key`` as the run will; its rejection is one line."""
+    from admittance_bench.run.build import instantiate
+
+    if key not in cfg:
+        group = {"baseline_outer": "outer", "baseline_inner": "inner"}.get(key, key)
+        raise ConfigError(f"{key} is missing: allowed is an option of the {group} group")
+    try:
+        ctrl = instantiate(cfg[key], key, **runtime)
+        if hasattr(ctrl, "reset") and key != "clik":
+            ctrl.reset(1, int(cfg.seed))
+        if key.endswith("outer"):  # one action on chi = [x; x_d] (1, 2): f (1, 1), iota (1, 1, 2)
+            shapes = (np.shape(ctrl.act(np.zeros((1, 2)), 0)), np.shape(ctrl.admittance_gain(0)))
+            if shapes != ((1, 1), (1, 1, 2)):
+                raise ValueError(f"f, iota of shapes {shapes}, expected (1, 1) and (1, 1, 2)")
+    except AdmittanceBenchError:
+        raise
+    except Exception as err:  # numpy or the constructor's own checks on a bad parameter
+        text = " ".join(f"{type(err).__name__}: {err}".split())
+        raise ConfigError(
+            f"{key}={cfg[key].get('name')!r} is invalid: {cfg[key].get('_target_')} fails with "
+            f"these parameters ({text}); allowed are the parameters its docstring describes"
+        ) from None
+
+
+def check_parts(cfg: DictConfig) -> None:
+    """Raise ``ConfigError`` if a part of ``cfg.experiment.parts`` could not start."""
+    from admittance_bench.config.environment import plugin_config
+    from admittance_bench.env.compliant import EnvironmentModel
+    from admittance_bench.run.arm import RIGHT_ARM
+
+    parts = [str(p) for p in cfg.experiment.get("parts", [])]
+    keys = {k for p in parts for k in PART_CONTROLLERS[p]}
+    if any(p in ENV_PARTS for p in parts):
+        try:
+            EnvironmentModel.from_config(plugin_config(cfg.env))
+        except ConfigError as err:
+            raise _env_error(cfg.env, str(err)) from None
+    models = []  # the scenes the inner controllers are built on
+    if "tracking" in parts:
+        part = cfg.experiment.tracking
+        models.append(_scene(cfg, "experiment.tracking.scene", part.scene, None))
+        _keyframe(models[-1], "experiment.tracking.keyframe", part.keyframe)
+    if any(p in CONTACT_PARTS for p in parts):
+        import mujoco
+
+        from admittance_bench.env.sim import CONTACT_SENSOR
+
+        model = _scene(cfg, "scene.file", cfg.scene.file, plugin_config(cfg.env))
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR) < 0:
+            raise ConfigError(
+                f"scene.file={cfg.scene.file!r} is invalid for {parts}: allowed is a scene with "
+                "the contact plugin (e.g. scene_contact.xml)"
+            )
+        _keyframe(model, "scene.keyframe", cfg.scene.keyframe)
+        active = [str(a) for a in cfg.experiment.full_stack.active_joints]
+        _construct(cfg, "clik", model=model, joints=active, site="right_hand",
+                   dt=float(model.opt.timestep))  # fmt: skip
+        models.append(model)
+    if any(p in ENV_PARTS for p in parts):
+        from admittance_bench.run.admittance import discrete_sequence
+
+        A_e, B_e = discrete_sequence(cfg.env, 1)
+        S, R, G = (float(cfg.admittance[k]) for k in ("S", "R", "G"))
+
+        def env_model(k: int) -> tuple[np.ndarray, np.ndarray]:
+            return np.asarray(A_e[0]), np.asarray(B_e[0])
+
+        for key in sorted(k for k in keys if k.endswith("outer")):
+            _construct(cfg, key, env_model=env_model, S=S, R=R, G=G,
+                       period=float(cfg.env.period_s))  # fmt: skip
+    j = RIGHT_ARM.index(str(cfg.experiment.tracking.joint))
+    for model in models:
+        for key in sorted(k for k in keys if k.endswith("inner")):
+            _construct(cfg, key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)

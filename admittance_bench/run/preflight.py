@@ -1,0 +1,157 @@
+"""Checking a command line before Hydra creates any folder, and Hydra's errors as one line.
+
+``check_command_line(argv)`` reads the arguments as Hydra will (its own parser), expands a
+``-m`` sweep as the basic sweeper does, composes every job's config and validates it (ranges,
+scene, plugin, controllers): a mistyped value in job 97 of a sweep fails in a second, before
+job 0 starts, and leaves no run folder. ``one_line(err, overrides)`` turns Hydra's and
+OmegaConf's multi-line composition errors into one line naming the key, the value and what is
+allowed.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+from collections.abc import Sequence
+
+from omegaconf.errors import ConfigAttributeError, ConfigKeyError, ValidationError
+
+from admittance_bench.errors import ConfigError
+
+# Hydra flags after which the command does not run the app (help, printing the config, ...)
+_NOT_RUNNING = ("help", "hydra_help", "cfg", "info", "shell_completion", "experimental_rerun")
+# flags that change where the config comes from: left to Hydra (its errors are still one line)
+_OTHER_SOURCE = ("config_path", "config_name", "config_dir")
+
+
+def job_overrides(argv: Sequence[str]) -> list[list[str]] | None:
+    """The overrides of every job ``admittance-bench argv`` runs (None: it runs none here)."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra._internal.utils import get_args_parser
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    printed = io.StringIO()
+    try:
+        with contextlib.redirect_stderr(printed):  # argparse's usage block: kept to its last line
+            args = get_args_parser().parse_args(list(argv))
+    except SystemExit:
+        lines = [line for line in printed.getvalue().splitlines() if line.strip()]
+        last = lines[-1].split("error: ", 1)[-1] if lines else "the arguments cannot be parsed"
+        raise ConfigError(f"{last}; allowed is admittance-bench [-m] [key=value ...]") from None
+    if any(getattr(args, name) for name in (*_NOT_RUNNING, *_OTHER_SOURCE)):
+        return None
+    if not args.multirun:
+        return [list(args.overrides)]
+    parsed = OverridesParser.create().parse_overrides(list(args.overrides))
+    return [job for batch in BasicSweeper.split_arguments(parsed, None) for job in batch]
+
+
+def check_command_line(argv: Sequence[str]) -> int:
+    """Compose and validate every job of the command line; returns how many were checked.
+
+    Raises Hydra's or OmegaConf's composition errors, or ``ConfigError``.
+    """
+    from hydra import compose, initialize_config_dir
+
+    from admittance_bench.cli import config_dir
+    from admittance_bench.config.validate import validate
+
+    jobs = job_overrides(argv)
+    if not jobs:
+        return 0
+    with initialize_config_dir(str(config_dir()), version_base="1.3"):
+        for overrides in jobs:
+            try:
+                cfg = compose("config", overrides=overrides)
+            except Exception as err:
+                err.add_note("\n".join(overrides))  # one_line finds the faulty override in it
+                raise
+            validate(cfg)
+    return len(jobs)
+
+
+def _override_of(key: str, overrides: Sequence[str]) -> str | None:
+    for item in overrides:
+        name, _, _ = item.partition("=")
+        if name.lstrip("+~") == key:
+            return item
+    return None
+
+
+def _unparsable(overrides: Sequence[str]) -> str | None:
+    """The first override that Hydra's grammar cannot parse."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parser = OverridesParser.create()
+    for item in overrides:
+        try:
+            parser.parse_overrides([item])
+        except Exception:
+            return item
+    return None
+
+
+def _options(message: str) -> list[str]:
+    """The options listed after "Available options in 'group':" (schemas left out)."""
+    block = message.split("Available options in", 1)
+    if len(block) < 2:
+        return []
+    lines = block[1].splitlines()[1:]
+    options = []
+    for line in lines:
+        if not line.startswith("\t"):
+            break
+        if not line.strip().endswith("_schema"):
+            options.append(line.strip())
+    return options
+
+
+def one_line(err: BaseException, overrides: Sequence[str] = ()) -> str:
+    """A one-line message for a composition error: key, value and what is allowed."""
+    notes = getattr(err, "__notes__", None)
+    if notes and not overrides:
+        overrides = notes[-1].splitlines()
+    cause = err.__cause__
+    message = str(err)
+    if type(err).__name__ == "OverrideParseException":
+        bad = _unparsable(overrides)
+        first = message.splitlines()[0] if message else "cannot be parsed"
+        return f"{bad or 'an override'} is invalid: {first}; allowed is key=value (Hydra's grammar)"
+    missing = re.search(r"Could not (?:find|load) '([^']+)'", message)
+    if missing:
+        path = missing.group(1)
+        group, _, option = path.rpartition("/")
+        options = _options(message)
+        allowed = f"one of {options}" if options else f"an option of the {group} group"
+        return f"{group}={option} is invalid: no such option; allowed is {allowed}"
+    if isinstance(cause, ConfigAttributeError | ConfigKeyError) and cause.full_key:
+        key = str(cause.full_key)
+        item = _override_of(key, overrides) or key
+        parent, _, leaf = key.rpartition(".")
+        where = f"in {parent}" if parent else "at the top level"
+        return (
+            f"{item} is invalid: there is no key {leaf!r} {where}; allowed are the keys the "
+            f"config has (`admittance-bench --cfg job` lists them; +{key}=... adds a new one)"
+        )
+    if isinstance(cause, ValidationError) and cause.full_key:
+        key = str(cause.full_key)
+        item = _override_of(key, overrides) or key
+        kind = re.search(r"converted to (\w+)", str(cause.msg))
+        allowed = (
+            f"a value of type {kind.group(1).lower()}" if kind else "a value of the key's type"
+        )
+        first = str(cause.msg).splitlines()[0]
+        return f"{item} is invalid: {first}; allowed is {allowed}"
+    if "Ambiguous value for argument" in message:
+        item = re.search(r"argument '([^']*)'", message)
+        name = item.group(1) if item else "the override"
+        return (
+            f"{name} is invalid: a comma-separated value is a sweep; allowed is one value, "
+            "key=[a,b] for a list, or -m (--multirun) to sweep"
+        )
+    lines = [line.strip() for line in message.splitlines() if line.strip()]
+    lines = [line for line in lines if "HYDRA_FULL_ERROR" not in line]
+    if cause is not None:
+        lines += [line.strip() for line in str(cause).splitlines() if line.strip()]
+    return "; ".join(lines) or type(err).__name__

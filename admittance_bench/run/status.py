@@ -1,0 +1,116 @@
+"""How a run ends: ok, diverged, interrupted or failed, with what it had recorded until then.
+
+- ``RunInterrupted`` is the ``KeyboardInterrupt`` that SIGTERM raises once ``handle_signals`` is
+  installed, so that Ctrl-C (SIGINT) and SIGTERM take the same path: the run writes what it has,
+  with status ``interrupted``, and the process stops.
+- A loop that stops at step ``step`` (an exception: a ``DivergenceError``, an interruption, a bug)
+  calls ``attach(err, series, step, time_s)`` before re-raising, so the run can still record the
+  episode up to that point (``partial(err)``).
+- ``config_hash`` names a resolved config (without Hydra's and the ``rerun`` flag) so that a
+  re-run of a multirun can skip runs that already ended ok with the same config.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import signal
+import threading
+from collections.abc import Mapping
+from types import FrameType
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from admittance_bench.errors import DivergenceError
+
+STATUSES = ("ok", "diverged", "interrupted", "failed")
+NOT_HASHED = ("hydra", "rerun")  # keys that do not change a run's result
+
+# exit codes of the command line: 0 every run ok, 1 a run not ok, 2 user error, 128 + signal
+EXIT_NOT_OK = 1
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """SIGTERM (or SIGINT) during a run; ``signal_name`` is "SIGINT" or "SIGTERM"."""
+
+    def __init__(self, signal_name: str = "SIGINT"):
+        super().__init__(signal_name)
+        self.signal_name = signal_name
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + int(getattr(signal, self.signal_name, signal.SIGINT))
+
+
+def _raise_interrupted(signum: int, _frame: FrameType | None) -> None:
+    raise RunInterrupted(signal.Signals(signum).name)
+
+
+def handle_signals() -> None:
+    """SIGINT and SIGTERM raise ``RunInterrupted`` in the main thread (no-op in other threads)."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _raise_interrupted)
+        signal.signal(signal.SIGINT, _raise_interrupted)
+
+
+def signal_name(err: BaseException) -> str:
+    return getattr(err, "signal_name", "SIGINT")
+
+
+def status_of(err: BaseException) -> str:
+    """The status a run stopped by ``err`` ends with."""
+    if isinstance(err, DivergenceError):
+        return "diverged"
+    if isinstance(err, KeyboardInterrupt):
+        return "interrupted"
+    return "failed"
+
+
+def attach(
+    err: BaseException,
+    series: Mapping[str, np.ndarray],
+    step: int | None,
+    time_s: float | None,
+    episode: str | None = None,
+    metrics: Mapping[str, Any] | None = None,
+) -> None:
+    """Give ``err`` the series recorded before it and where it happened (the first, innermost
+    attach gives the location; outer callers add the series and metrics blocks they finished)."""
+    previous: dict[str, np.ndarray] = getattr(err, "partial_series", {})
+    err.partial_series = {**series, **previous}
+    done: dict[str, Any] = getattr(err, "partial_metrics", {})
+    err.partial_metrics = {**(metrics or {}), **done}
+    if getattr(err, "stopped_at", None) is None:
+        at = {"episode": episode, "step": step, "time_s": time_s}
+        err.stopped_at = {k: v for k, v in at.items() if v is not None}
+
+
+def partial(err: BaseException) -> dict[str, np.ndarray]:
+    """The series ``err`` carries (empty when it was raised outside any loop)."""
+    return dict(getattr(err, "partial_series", {}))
+
+
+def partial_metrics(err: BaseException) -> dict[str, Any]:
+    """The metrics blocks finished before ``err`` (e.g. the baseline's episode of a part)."""
+    return dict(getattr(err, "partial_metrics", {}))
+
+
+def stopped_at(err: BaseException) -> dict[str, Any]:
+    """{"episode", "step", "time_s"} where ``err`` stopped the run (what is known of it)."""
+    return dict(getattr(err, "stopped_at", None) or {})
+
+
+def rows(out: Mapping[str, np.ndarray], n: int, group: str) -> dict[str, np.ndarray]:
+    """The first ``n`` rows of every series of a loop's preallocated ``out``, named ``group/*``."""
+    return {f"{group}/{name}": np.asarray(values)[:n] for name, values in out.items()}
+
+
+def config_hash(cfg: DictConfig) -> str:
+    """sha256 of the resolved config without ``hydra`` and ``rerun`` (sorted-key JSON)."""
+    container = OmegaConf.to_container(cfg, resolve=True)
+    assert isinstance(container, dict)
+    kept = {str(k): v for k, v in container.items() if k not in NOT_HASHED}
+    text = json.dumps(kept, sort_keys=True, default=str, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
