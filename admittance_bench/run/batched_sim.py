@@ -68,7 +68,7 @@ class BatchPoseLog:
         self.xquat = np.zeros((nsim, size, model.nbody, 4))
         self.count = 0
 
-    def __call__(self, step: int, sim: "BatchedSimulation") -> None:
+    def __call__(self, step: int, sim: BatchedSimulation) -> None:
         if self.every and step % self.every == 0 and self.count < self.time.shape[1]:
             i = self.count
             self.time[:, i], self.xpos[:, i], self.xquat[:, i] = sim.time_rows, sim.xpos, sim.xquat
