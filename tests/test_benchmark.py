@@ -60,12 +60,26 @@ def test_benchmark_block_has_the_contract_keys(metrics: dict) -> None:
         assert _positive(block[key]), (key, block[key])
 
 
-def test_batched_keys_are_null_and_the_notes_say_why(metrics: dict) -> None:
+def test_batched_keys_are_measured_at_every_requested_size(metrics: dict) -> None:
     block = metrics["benchmark"]
-    for key in BATCHED_KEYS:
-        assert block[key] is None, key
-    assert "not implemented" in block["notes"]
     assert block["batch_sizes_requested"] == [1, 16, 64]
+    assert block["batch_size"] == 64
+    assert set(block["batched"]) == {"1", "16", "64"}
+    for size, entry in block["batched"].items():
+        assert entry["runs_ok"] == int(size)  # every run of the batch finished
+        assert entry["ratio_to_bare"] == pytest.approx(
+            entry["wall_us"] / entry["bare_mj_step_us"], rel=1e-12
+        )
+        assert _positive(entry["cpu_us"]) and _positive(entry["peak_rss_MiB"])
+    entry = block["batched"]["64"]
+    assert block["closed_loop_batched_us_per_sim_step"] == entry["wall_us"]
+    assert block["ratio_batched_to_bare"] == entry["ratio_to_bare"]
+    for key in BATCHED_KEYS - {"batch_size"}:
+        assert _positive(block[key]), key
+    # sizes run in increasing order: the process's peak memory never decreases
+    peaks = [block["batched"][b]["peak_rss_MiB"] for b in ("1", "16", "64")]
+    assert peaks == sorted(peaks) and peaks[-1] <= block["peak_rss_MiB"]
+    assert block["batched"]["1"]["runs"] == 2 == block["batched"]["16"]["runs"]
 
 
 def test_figures_are_the_medians_and_the_ratio_of_the_same_runs(metrics: dict) -> None:
@@ -122,8 +136,9 @@ def test_table_shows_every_row(metrics: dict) -> None:
     assert f"{block['bare_mj_step_us']:.1f}" in table
     assert f"{block['closed_loop_single_us_per_step']:.1f}" in table
     assert f"{block['ratio_single_to_bare']:.1f}x" in table
-    assert "closed loop batched" in table and "n/a (not implemented)" in table
-    assert table.count("\n| ") == 6  # header, separator and four rows
+    assert "closed loop batched (B = 64" in table and "n/a" not in table
+    assert f"{block['ratio_batched_to_bare']:.1f}x" in table
+    assert table.count("\n| ") == 8  # header, separator, three single rows, three batched
     assert f"{block['ratio_single_to_bare_cpu']:.1f}x" in table
 
 

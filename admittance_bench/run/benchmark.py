@@ -17,8 +17,15 @@ The runs are interleaved (bare, closed loop, closed loop without logging; ``repe
 each is timed by the wall clock (the CONTRACT keys) and by the process's CPU time (``*_cpu_*``
 keys), which leaves out the time the process waited while others ran on a shared machine.
 
-The batched runner (``mujoco.batch``) does not exist yet: the batched keys are null and
-``notes`` says so; no batched number is estimated. A benchmark measures; no test asserts a time.
+- the closed loop, batched (``batched_bench``): the same episode for B runs at once (seeds
+  ``seed`` … ``seed`` + B − 1) on one ``mujoco.batch.Batch`` (one thread, as bare ``mj_step``), for
+  each B of ``batch_sizes`` in increasing order; its whole wall time divided by B × its physics
+  steps, after a bare ``mj_step`` run of its own for the ratio at the same load; once per size
+  (``repeats`` times for B <= 16). The CONTRACT's ``batch_size`` is 64 when it is requested (the
+  largest size otherwise); ``batched`` holds every size, with the peak memory after it (sizes run
+  in increasing order, so the peak after the largest is that of the largest batch).
+
+A benchmark measures; no test asserts a time.
 """
 
 from __future__ import annotations
@@ -45,9 +52,10 @@ from admittance_bench.run.trajectory import Episode
 PREFIX = "experiment.benchmark"
 RUNS = ("bare_wall", "bare_cpu", "closed_wall", "closed_cpu", "plain_wall", "plain_cpu")
 NOTES_BATCHED = (
-    "batched keys are null: the batched runner (mujoco.batch, issue 6) is not implemented yet; "
-    "nothing was measured at any batch size"
+    "batched: the proposed stack for B runs (seeds seed .. seed+B-1) on one mujoco.batch.Batch, "
+    "one thread; wall time per simulated physics step, set-up included"
 )
+CONTRACT_BATCH_SIZE = 64
 
 
 def _check(part: DictConfig) -> None:
@@ -165,6 +173,9 @@ def run_benchmark(
         raise RuntimeError(f"benchmark: run_stack gave {found} outer samples, expected {samples}")
     med = {name: statistics.median(values) for name, values in runs.items()}
     bare, closed, plain = med["bare_wall"], med["closed_wall"], med["plain_wall"]
+    batched = _time_batched(recorded, model, keyframe, steps, repeats, part.batch_sizes, progress)
+    sizes = sorted(batched)
+    size = CONTRACT_BATCH_SIZE if CONTRACT_BATCH_SIZE in batched else sizes[-1]
 
     progress("benchmark: writing the episode's recording")
     write_s = _time_recording(recorded, series)
@@ -186,10 +197,11 @@ def run_benchmark(
         "closed_loop_unrecorded_cpu_us_per_step": med["plain_cpu"],
         "recording_write_s": write_s,
         "recording_overhead_fraction": recorded_run_us / plain - 1.0,
-        "batch_size": None,
+        "batch_size": size,
         "batch_sizes_requested": [int(b) for b in part.batch_sizes],
-        "closed_loop_batched_us_per_sim_step": None,
-        "ratio_batched_to_bare": None,
+        "closed_loop_batched_us_per_sim_step": batched[size]["wall_us"],
+        "ratio_batched_to_bare": batched[size]["ratio_to_bare"],
+        "batched": {str(b): batched[b] for b in sizes},
         "ratio_single_to_bare": closed / bare,
         "ratio_single_to_bare_cpu": med["closed_cpu"] / med["bare_cpu"],
         "peak_rss_MiB": peak_rss_mib(),
@@ -197,6 +209,34 @@ def run_benchmark(
         "notes": NOTES_BATCHED,
     }
     return {"benchmark": block}, {}
+
+
+def _time_batched(
+    cfg: DictConfig, model: mujoco.MjModel, keyframe: str, steps: int, repeats: int,
+    sizes: Any, progress: Callable[[str], None],
+) -> dict[int, dict[str, Any]]:  # fmt: skip
+    """Per batch size B (increasing): the batched closed loop and a bare run beside it."""
+    from admittance_bench.run.batched_bench import batched_closed_loop_us_per_sim_step
+
+    out: dict[int, dict[str, Any]] = {}
+    for size in sorted({int(b) for b in sizes}):
+        progress(f"benchmark: closed loop batched, B = {size}")
+        walls, cpus, bares, bares_cpu = [], [], [], []
+        for _ in range(repeats if size <= 16 else 1):
+            bare_wall, bare_cpu = bare_mj_step_us(model, keyframe, steps)
+            timed = batched_closed_loop_us_per_sim_step(cfg, size)
+            walls.append(timed["wall_us"])
+            cpus.append(timed["cpu_us"])
+            bares.append(bare_wall)
+            bares_cpu.append(bare_cpu)
+        wall, cpu = statistics.median(walls), statistics.median(cpus)
+        bare, bare_c = statistics.median(bares), statistics.median(bares_cpu)
+        out[size] = {
+            "wall_us": wall, "cpu_us": cpu, "bare_mj_step_us": bare, "bare_mj_step_cpu_us": bare_c,
+            "ratio_to_bare": wall / bare, "ratio_to_bare_cpu": cpu / bare_c,
+            "runs_ok": timed["runs_ok"], "runs": len(walls), "peak_rss_MiB": peak_rss_mib(),
+        }  # fmt: skip
+    return out
 
 
 def _time_recording(cfg: DictConfig, series: Episode) -> float:
@@ -228,8 +268,15 @@ def benchmark_table(block: dict[str, Any]) -> str:
         block["closed_loop_unrecorded_us_per_step"],
         block["closed_loop_unrecorded_cpu_us_per_step"],
     )
-    batched = block["closed_loop_batched_us_per_sim_step"]
-    size = block["batch_size"] or max(block.get("batch_sizes_requested") or [0])
+    batched_rows = [
+        (f"closed loop batched (B = {b}, {entry['runs_ok']}/{b} runs ok, peak "
+         f"{entry['peak_rss_MiB']:.0f} MiB)", us(entry["wall_us"]), ratio(entry["ratio_to_bare"]),
+         us(entry["cpu_us"]), ratio(entry["ratio_to_bare_cpu"]))
+        for b, entry in (block.get("batched") or {}).items()
+    ]  # fmt: skip
+    if not batched_rows:
+        size = block["batch_size"] or max(block.get("batch_sizes_requested") or [0])
+        batched_rows = [(f"closed loop batched (B = {size})", us(None), "n/a", us(None), "n/a")]
     rows = [
         ("bare mj_step", us(bare), "1.0x", us(bare_cpu), "1.0x"),
         (f"closed loop single ({block.get('stack', 'full stack')}, recorder logging)",
@@ -237,8 +284,7 @@ def benchmark_table(block: dict[str, Any]) -> str:
          us(block["closed_loop_single_cpu_us_per_step"]), ratio(block["ratio_single_to_bare_cpu"])),
         ("closed loop single, recorder logging off", us(plain), ratio(plain / bare),
          us(plain_cpu), ratio(plain_cpu / bare_cpu)),
-        (f"closed loop batched (B = {size})", us(batched), ratio(block["ratio_batched_to_bare"]),
-         us(None), "n/a"),
+        *batched_rows,
     ]  # fmt: skip
     lines = [
         f"### Benchmark: {block['scene']}, dt = {1e3 * block['timestep_s']:g} ms, "
@@ -252,7 +298,8 @@ def benchmark_table(block: dict[str, Any]) -> str:
         f"logging + writing the .rrd, {block['recording_write_s']:.2f} s for "
         f"{block['closed_loop_physics_steps']} steps). Peak memory {block['peak_rss_MiB']:.0f} MiB "
         f"(ru_maxrss). Medians of {block['repeats']} interleaved runs; CPU time leaves out the "
-        "time other processes of the machine took.",
+        "time other processes of the machine took. Batched rows: ratios against a bare "
+        "mj_step run timed just before each batched episode (same load).",
         "",
         f"Note: {block['notes']}.",
     ]
