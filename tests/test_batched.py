@@ -72,10 +72,12 @@ def test_batch_clik_equals_clik_bit_for_bit() -> None:
         target = single.forward_kinematics(q0)[0] + 0.05 * rng.standard_normal((3, 3))
         for _ in range(20):
             dx = 0.01 * rng.standard_normal((3, 3)) if method == "dls" else None
-            for a, b in zip(single.step(target, 1e-3, dx), batched.step(target, 1e-3, dx)):
+            for a, b in zip(
+                single.step(target, 1e-3, dx), batched.step(target, 1e-3, dx), strict=True
+            ):
                 assert np.array_equal(a, b)
         assert np.array_equal(single.jacobian(single.q_r), batched.jacobian(batched.q_r))
-        for a, b in zip(single.forward_kinematics(q0), batched.forward_kinematics(q0)):
+        for a, b in zip(single.forward_kinematics(q0), batched.forward_kinematics(q0), strict=True):
             assert np.array_equal(a, b)
 
 
@@ -91,9 +93,8 @@ def test_full_stack_runs_in_a_batch_equal_their_single_runs() -> None:
         assert same_json(block, result[0])
         assert_same_series(episode, result[1])
     # the seeds matter: the critic's exploration differs, so do its metrics
-    assert not same_json(
-        batched[0][0]["admittance"]["critic"], batched[1][0]["admittance"]["critic"]
-    )  # type: ignore[index]
+    critic = [r[0]["admittance"]["critic"] for r in batched if not isinstance(r, str)]
+    assert len(critic) == 3 and not same_json(critic[0], critic[1])
 
 
 def test_tracking_runs_in_a_batch_equal_their_single_runs() -> None:
@@ -108,7 +109,9 @@ def test_tracking_runs_in_a_batch_equal_their_single_runs() -> None:
         assert not isinstance(result, str), result
         assert same_json(block, result[0])
         assert_same_series(episode, result[1])
-    pruned = [r[0]["tracking"]["prbfnn"]["nodes_pruned"] for r in batched]  # type: ignore[index]
+    pruned = [
+        int(r[0]["tracking"]["prbfnn"]["nodes_pruned"]) for r in batched if not isinstance(r, str)
+    ]
     assert pruned[1] > 0 == pruned[0]  # the short prune window of run 1 did act
 
 
@@ -136,7 +139,7 @@ def test_outer_group_learns_only_in_masked_rows_as_single_runs_do(
         chi_next = 0.9 * chi + 0.1 * f + 0.01 * rng.standard_normal((n, 2))
         mask = rng.random(n) < 0.6
         group.update(chi, f, chi_next, k, mask)
-        for i in np.flatnonzero(mask):
+        for i in np.flatnonzero(mask).tolist():
             singles[i].update(chi[i : i + 1], f[i : i + 1], chi_next[i : i + 1], k)
         gains = group.admittance_gain(k + 1)
         for i, ctrl in enumerate(singles):

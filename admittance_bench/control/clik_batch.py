@@ -40,7 +40,7 @@ def kinematics_model(model: mujoco.MjModel) -> mujoco.MjModel:
 
 
 class BatchClik(Clik):
-    """``Clik`` over B runs with kinematics from one ``mujoco.batch.Batch`` (``nthread`` threads)."""
+    """``Clik`` over B runs, kinematics from one ``mujoco.batch.Batch`` (``nthread`` threads)."""
 
     def __init__(
         self,

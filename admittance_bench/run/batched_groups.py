@@ -49,7 +49,7 @@ class RowExactRbfnn(RbfnnController):
         return np.maximum(d2, 0.0, out=d2)
 
 
-def row_exact(inner: object) -> object:
+def row_exact(inner: Any) -> Any:
     """The inner controller, made row-exact where its class is known not to be (in place)."""
     if type(inner) is RbfnnController:
         inner.__class__ = RowExactRbfnn
@@ -115,6 +115,7 @@ class OuterGroup:
     def __init__(self, make: Callable[[], Any], n: int):
         self.n = n
         first = make()
+        self.ctrls: list[Any]
         if isinstance(first, LQRController | FixedController):
             self.mode, self.ctrls = "static", [first]
         elif isinstance(first, CriticController):

@@ -50,14 +50,16 @@ def batch_clik(node: Any, model: mujoco.MjModel, joints: Sequence[str], nthread:
 
     if str(node.get("_target_", "")) not in CLIK_TARGETS:
         return instantiate(node, "clik", model=model, joints=list(joints), site="right_hand")
-    params = OmegaConf.to_container(node, resolve=True)
-    assert isinstance(params, dict)
-    params = {str(k): v for k, v in params.items() if k not in ("_target_", "name")}
+    container = OmegaConf.to_container(node, resolve=True)
+    assert isinstance(container, dict)
+    params: dict[str, Any] = {
+        str(k): v for k, v in container.items() if k not in ("_target_", "name")
+    }
     return BatchClik(model, list(joints), site="right_hand", nthread=nthread, **params)
 
 
 class BatchPoseLog:
-    """``PoseLog`` for B runs: body poses at ``rate_hz`` of each row, ``robot/{time,xpos,xquat}``."""
+    """``PoseLog`` for B runs: body poses at ``rate_hz`` per row, ``robot/{time,xpos,xquat}``."""
 
     def __init__(self, model: mujoco.MjModel, nsim: int, duration_s: float, rate_hz: float):
         dt = model.opt.timestep

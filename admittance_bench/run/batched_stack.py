@@ -65,8 +65,19 @@ def run_stacks_batched(
     ReferenceSmoother(float(part.smoothing_rad_s), 0.0)  # validates it as the single run does
     if part.reference not in ("solve", "integral"):
         raise ConfigError(
-            f"experiment.full_stack.reference={part.reference!r} is invalid: allowed is one of ['solve', 'integral']"
+            f"experiment.full_stack.reference={part.reference!r} is invalid: "
+            "allowed is one of ['solve', 'integral']"
         )
+    for key in ("length_scale_m", "integral_gain"):
+        if not float(part[key]) > 0:
+            raise ConfigError(
+                f"experiment.full_stack.{key}={part[key]!r} is invalid: allowed is > 0"
+            )
+    for key in ("settle_s", "surface_gap_m", "reference_lowpass_s", "rate_limit_m_s"):
+        if not float(part[key]) >= 0:
+            raise ConfigError(
+                f"experiment.full_stack.{key}={part[key]!r} is invalid: allowed is >= 0"
+            )
     model = load_model(
         scene_path(cfg.scene.file), plugin_config=plugin_config(env), timestep=cfg.scene.timestep_s
     )
@@ -74,7 +85,8 @@ def run_stacks_batched(
     sim = BatchedSimulation(model, n, RIGHT_ARM, nthread=nthread)
     if not sim.has_contact:
         raise ConfigError(
-            f"scene.file={cfg.scene.file!r} is invalid for full_stack: allowed is a scene with the contact plugin"
+            f"scene.file={cfg.scene.file!r} is invalid for full_stack: "
+            "allowed is a scene with the contact plugin"
         )
     # (run_stack sets no joint speed limit: Simulation's default, none)
     sim.reset(cfg.scene.keyframe)
@@ -102,7 +114,8 @@ def run_stacks_batched(
     active = [str(name) for name in part.active_joints]
     if not active or any(name not in RIGHT_ARM for name in active):
         raise ConfigError(
-            f"experiment.full_stack.active_joints={active!r} is invalid: allowed is a non-empty subset of {list(RIGHT_ARM)}"
+            f"experiment.full_stack.active_joints={active!r} is invalid: "
+            f"allowed is a non-empty subset of {list(RIGHT_ARM)}"
         )
     cols = np.array([RIGHT_ARM.index(name) for name in active])
     j = RIGHT_ARM.index(cfg.experiment.tracking.joint)
@@ -209,7 +222,8 @@ def run_stacks_batched(
         if part.direction == "motion":
             if len(active) != 1:
                 raise ConfigError(
-                    f"experiment.full_stack.direction='motion' is invalid with {len(active)} active joints: allowed is one active joint, or direction=scene"
+                    f"experiment.full_stack.direction='motion' is invalid with {len(active)} "
+                    "active joints: allowed is one active joint, or direction=scene"
                 )
             motion = sim.hand_jacobian()[:, :, cols[0]]  # (B, 3)
             norm = np.array([np.linalg.norm(m) for m in motion])
@@ -218,7 +232,8 @@ def run_stacks_batched(
             sim.place_surface(live, "compliant_surface", points[live], motion[live])
         elif part.direction != "scene":
             raise ConfigError(
-                f"experiment.full_stack.direction={part.direction!r} is invalid: allowed is 'motion' or 'scene'"
+                f"experiment.full_stack.direction={part.direction!r} is invalid: "
+                "allowed is 'motion' or 'scene'"
             )
         p_s = sim.site_xpos[:, surface].copy()
         u[:] = -sim.site_xmat[:, surface].reshape(n, 3, 3)[:, :, 2]
@@ -254,7 +269,7 @@ def run_stacks_batched(
             in_model = (touching & touched) | (not part.learn_in_contact_only)
             learn = in_model & alive & (chi_prev is not None) & (not restarted)
             for rows, group in outers:
-                if chi_prev is not None:
+                if chi_prev is not None and f_prev is not None:
                     group.update(chi_prev[rows] / ell, f_prev[rows] / ell, chi[rows] / ell, k - 1,
                                  learn[rows])  # fmt: skip
                 iota[rows] = group.admittance_gain(k)
@@ -277,20 +292,23 @@ def run_stacks_batched(
             out["hand_pos"][:, k], out["q"][:, k] = sim.hand_position(), sim.q()
             advance(np.where(sim.alive, x_r, x_home), k, True, bool(rate))
             far = sim.alive & (np.abs(x) > 0.5)
-            for b in np.flatnonzero(far):
+            for b in np.flatnonzero(far).tolist():
                 t = float(sim.time_rows[b])
-                sim.kill([b], [f"hand left the workspace (x = {x[b]:.3f} m) at t={t:.3f} s"])
+                sim.kill(
+                    np.array([b]), [f"hand left the workspace (x = {x[b]:.3f} m) at t={t:.3f} s"]
+                )
             chi_prev, f_prev, touched = chi, f_now, touching
             x_d = float(part.depth_m) if restart and (k + 1) % restart == 0 else G * x_d
             if k and k % max(1, samples // 4) == 0:
                 progress(
-                    f"full_stack (batched, {n} rows): {float(sim.time_rows.max() - t_start[0]):.1f}/{part.duration_s:.1f} s"
+                    f"full_stack (batched, {n} rows): "
+                    f"{float(sim.time_rows.max() - t_start[0]):.1f}/{part.duration_s:.1f} s"
                 )
 
     results: list[list[StackResult]] = [[""] * n_stacks for _ in range(n_runs)]
     for s, (outer_key, inner_key) in enumerate(stacks):
         for r, c in enumerate(cfgs):
-            b = s * n_runs + r
+            b = int(s * n_runs + r)
             if not sim.alive[b]:
                 results[r][s] = sim.reasons[b]
                 continue
@@ -321,9 +339,9 @@ def run_stacks_batched(
             )  # fmt: skip
             if us is None:
                 trk["controller_us_per_step"] = None
-            group = f"full_stack/{c[outer_key].name}+{c[inner_key].name}"
-            series = {f"{group}/{name}": values for name, values in rows_out.items()}
-            series[f"{group}/gain_lqr"] = gain_lqr
+            label = f"full_stack/{c[outer_key].name}+{c[inner_key].name}"
+            series = {f"{label}/{name}": values for name, values in rows_out.items()}
+            series[f"{label}/gain_lqr"] = gain_lqr
             results[r][s] = (adm, trk, series | poses.series(b))
     return results
 

@@ -1,0 +1,29 @@
+"""Hydra plugin ``hydra/launcher=batched`` (``admittance_bench.run.batched_launcher``).
+
+Hydra instantiates launchers only from the ``hydra_plugins`` namespace package and registers the
+classes it finds there, so the launcher is declared here; its ConfigStore node makes
+``hydra/launcher=batched`` (with ``hydra.launcher.nthread``, ``hydra.launcher.max_batch``) work
+without a file in ``configs/hydra/launcher/``.
+"""
+
+from dataclasses import dataclass
+
+from hydra.core.config_store import ConfigStore
+
+from admittance_bench.run.batched_launcher import BatchedLauncher as _BatchedLauncher
+
+
+class BatchedLauncher(_BatchedLauncher):
+    """``admittance_bench.run.batched_launcher.BatchedLauncher``, where Hydra looks for it."""
+
+
+@dataclass
+class BatchedLauncherConf:
+    _target_: str = "hydra_plugins.admittance_bench_batched.BatchedLauncher"
+    nthread: int = 1  # threads of each batch's physics (0: every core)
+    max_batch: int = 256  # runs per batch at most (B = 256 full-stack runs: ~0.3 GiB)
+
+
+ConfigStore.instance().store(
+    group="hydra/launcher", name="batched", node=BatchedLauncherConf, provider="admittance_bench"
+)
