@@ -213,3 +213,27 @@ def test_run_batched_writes_what_app_run_writes(tmp_path: Path) -> None:
             assert sorted(a.files) == sorted(b.files)
             assert all(np.array_equal(a[k], b[k], equal_nan=True) for k in a.files)
     assert mujoco.__version__  # the batch is mujoco's own (mujoco.batch)
+
+
+def test_batched_launcher_writes_each_job_what_the_basic_launcher_writes(tmp_path: Path) -> None:
+    import shutil
+    import subprocess
+    import sys
+
+    script = Path(sys.executable).parent / "admittance-bench"
+    command = str(script) if script.is_file() else shutil.which("admittance-bench")
+    assert command, "the admittance-bench script is installed"
+    sweep = ["-m", *SHORT_STACK, "seed=0,1"]
+    for launcher in ("batched", "basic"):
+        done = subprocess.run(
+            [command, *sweep, f"hydra/launcher={launcher}",
+             f"hydra.sweep.dir={tmp_path / launcher}"],
+            capture_output=True, text=True, check=False,
+        )  # fmt: skip
+        assert done.returncode == 0, done.stderr[-2000:]
+        if launcher == "batched":
+            assert "batched full_stack: 2 runs in one batch" in done.stderr
+    for job in ("0", "1"):
+        batched = (tmp_path / "batched" / job / "metrics.json").read_text()
+        assert batched == (tmp_path / "basic" / job / "metrics.json").read_text()
+        assert json.loads(batched)["status"] == "ok"
