@@ -51,8 +51,11 @@ def run_key(cfg: DictConfig) -> str:
 
 
 def batchable(cfg: DictConfig) -> bool:
-    """Whether a run has a part that batching speeds up."""
+    """Whether a run may join a batch: it has a part that batching speeds up, and its config does
+    not opt out (``experiment.batched: false``, read when the key exists)."""
     name = str(cfg.experiment.name)
+    if not bool(cfg.experiment.get("batched", True)):
+        return False
     return name not in NOT_BATCHED_EXPERIMENTS and any(
         p in cfg.experiment.parts for p in BATCHED_PARTS
     )
