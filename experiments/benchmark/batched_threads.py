@@ -40,8 +40,9 @@ def main() -> None:
         for nthread in args.threads:
             bare, _ = bare_mj_step_us(model, str(cfg.scene.keyframe), 2000)
             timed = batched_closed_loop_us_per_sim_step(stack, size, nthread)
-            print(f"| {size} | {nthread} | {bare:.1f} | {timed['wall_us']:.1f} | "
-                  f"{timed['wall_us'] / bare:.2f}x | {peak_rss_mib():.0f} |", flush=True)  # fmt: skip
+            wall = timed["wall_us"]
+            row = f"| {size} | {nthread} | {bare:.1f} | {wall:.1f} | {wall / bare:.2f}x |"
+            print(f"{row} {peak_rss_mib():.0f} |", flush=True)
 
 
 if __name__ == "__main__":
