@@ -110,9 +110,21 @@ def _check_windows(cfg: DictConfig) -> None:
 
 
 def _check_periods(cfg: DictConfig) -> None:
-    """The outer-loop period must be a whole number of physics steps (dm_control's rule)."""
+    """The outer-loop period must be a whole number of physics steps (dm_control's rule), and
+    the evaluation window of each outer-loop part must hold a sample of it."""
     has_env, period = _lookup(cfg, "env.period_s")
     has_dt, dt = _lookup(cfg, "scene.timestep_s")
+    for part in ("admittance", "full_stack"):
+        present, block = _lookup(cfg, f"experiment.{part}")
+        if has_env and present and "duration_s" in block and "eval_start_s" in block:
+            last = (round(block.duration_s / period) - 1) * period  # time of the last sample
+            if last < block.eval_start_s:
+                raise ConfigError(
+                    f"env.period_s={period!r} is invalid: its last sample of "
+                    f"experiment.{part}.duration_s={block.duration_s!r} (t={last:.6g} s) is "
+                    f"before eval_start_s={block.eval_start_s!r}; allowed is a period that "
+                    "leaves a sample in the evaluation window"
+                )
     if has_env and has_dt:
         steps = period / dt
         if abs(steps - round(steps)) > 1e-9 * max(1.0, steps) or round(steps) < 1:

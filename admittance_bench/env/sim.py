@@ -145,15 +145,17 @@ class Simulation:
         if other_ctrl is not None:
             self.data.ctrl[:] = other_ctrl
         self.data.ctrl[self.actuator] = arm_torque
+        t_next = self.data.time + self.model.opt.timestep  # MuJoCo resets time on bad QACC
         mujoco.mj_step(self.model, self.data)
-        self.check()
+        self.check(t_next)
 
-    def check(self) -> None:
+    def check(self, time: float | None = None) -> None:
         """Raise ``DivergenceError`` on NaN/Inf state, any MuJoCo warning, or a joint speed
-        beyond ``qvel_limit`` [rad/s]."""
+        beyond ``qvel_limit`` [rad/s]; the message gives ``time`` [s] (default: data.time)."""
         d = self.data
+        t = d.time if time is None else time
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
-            raise DivergenceError(f"non-finite state at t={d.time:.4f} s")
+            raise DivergenceError(f"non-finite state at t={t:.4f} s")
         speed = np.abs(d.qvel)
         if speed.max() > self.qvel_limit:
             i = int(speed.argmax())
@@ -162,9 +164,9 @@ class Simulation:
             )
             raise DivergenceError(
                 f"joint {joint} speed {speed[i]:.3g} rad/s beyond the limit {self.qvel_limit:g} "
-                f"rad/s at t={d.time:.4f} s"
+                f"rad/s at t={t:.4f} s"
             )
         counts = d.warning.number  # (mjNWARNING,) array: no Python object per slot
         if counts.any():
             name = mujoco.mjtWarning(int(np.flatnonzero(counts)[0])).name
-            raise DivergenceError(f"MuJoCo warning {name} at t={d.time:.4f} s")
+            raise DivergenceError(f"MuJoCo warning {name} at t={t:.4f} s")

@@ -30,6 +30,10 @@ from admittance_bench.run import status
 from admittance_bench.run.build import instantiate
 from admittance_bench.run.trajectory import Episode
 
+UNDEFINED_WITH_ZERO_LQR_GAIN = (
+    "gain_rel_error_mean", "gain_rel_error_final", "gain_norm_rel_error_mean",
+)  # fmt: skip
+
 
 def normalized_model(env: DictConfig) -> EnvironmentModel:
     """The ``env`` config's environment in the paper's normalized units (force scale 1)."""
@@ -150,11 +154,18 @@ def run_admittance(
             )
             raise
         x_r, _ = modified_reference(traj["force"], traj["x_d"], traj["gain"][:, None, :])
-        reference = None if node.name == "lqr" else gain_lqr
+        # the relative gain errors are undefined where the LQR gain is zero (S = 0): null
+        window = time >= float(part.eval_start_s)
+        defined = bool(np.linalg.norm(gain_lqr[window], axis=1).all())
+        reference = None if node.name == "lqr" or not defined else gain_lqr
         metrics = admittance_block(
             time, traj["x"], traj["x_d"], traj["force"], traj["gain"], S, R,
             gain_lqr=reference, eval_start_s=float(part.eval_start_s),
         )  # fmt: skip
+        if node.name != "lqr" and not defined:
+            metrics |= dict.fromkeys(UNDEFINED_WITH_ZERO_LQR_GAIN) | {
+                "eval_start_s": float(part.eval_start_s)
+            }
         if hasattr(controller, "diagnostics"):
             metrics["diagnostics"] = controller.diagnostics()
         block[str(node.name)] = metrics

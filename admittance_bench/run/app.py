@@ -19,7 +19,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from admittance_bench.config.validate import validate
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
@@ -88,7 +88,7 @@ def run(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         "reason": "",
         "seed": int(cfg.seed),
         "config_hash": digest,
-        "config": OmegaConf.to_container(cfg, resolve=True),
+        "config": status.run_config(cfg),
     }
     episode: Episode = {}
     started = time.perf_counter()

@@ -107,10 +107,14 @@ def rows(out: Mapping[str, np.ndarray], n: int, group: str) -> dict[str, np.ndar
     return {f"{group}/{name}": np.asarray(values)[:n] for name, values in out.items()}
 
 
-def config_hash(cfg: DictConfig) -> str:
-    """sha256 of the resolved config without ``hydra`` and ``rerun`` (sorted-key JSON)."""
+def run_config(cfg: DictConfig) -> dict[str, Any]:
+    """The resolved config without ``hydra`` and ``rerun``: what a run's result depends on."""
     container = OmegaConf.to_container(cfg, resolve=True)
     assert isinstance(container, dict)
-    kept = {str(k): v for k, v in container.items() if k not in NOT_HASHED}
-    text = json.dumps(kept, sort_keys=True, default=str, separators=(",", ":"))
+    return {str(k): v for k, v in container.items() if k not in NOT_HASHED}
+
+
+def config_hash(cfg: DictConfig) -> str:
+    """sha256 of ``run_config(cfg)`` as sorted-key JSON."""
+    text = json.dumps(run_config(cfg), sort_keys=True, default=str, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()

@@ -109,7 +109,8 @@ def run_episode(
             if (i + 1) % report_every == 0:
                 progress(f"tracking: {node.name} {sim.time:.1f}/{part.duration_s:.1f} s")
     except BaseException as err:  # diverged or interrupted at step i: keep rows 0 .. i-1
-        status.attach(err, status.rows(out, i, group) | poses.series(), i, sim.time, group)
+        t_stop = (i + 1) * dt  # the step's end (MuJoCo resets data.time on a bad QACC)
+        status.attach(err, status.rows(out, i, group) | poses.series(), i, t_stop, group)
         raise
     diag = ctrl.diagnostics() if hasattr(ctrl, "diagnostics") else {}
     us = 1e6 * spent / steps if cfg.experiment.record_timings else float("nan")

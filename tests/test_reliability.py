@@ -1,0 +1,476 @@
+"""Reliability as a user meets it: bad input, unstable runs, interruption, resumption, determinism.
+
+Driven through the command line (in a subprocess where the process matters: tracebacks, signals,
+exit codes; in-process through ``cli.main`` or ``run`` where only the outcome does), with the
+files of the run folder inspected afterwards.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hydra.errors import HydraException
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+from omegaconf.errors import OmegaConfBaseException
+from rerun.chunk import RrdReader
+
+from admittance_bench import cli
+from admittance_bench.errors import ConfigError
+from admittance_bench.run.app import run
+from admittance_bench.run.compose import compose_config
+
+REPO = Path(__file__).resolve().parents[1]
+
+# every experiment in about a second
+QUICK = [
+    "recorder=off",
+    "experiment.record_timings=false",
+    "experiment.tracking.duration_s=0.3",
+    "experiment.tracking.eval_start_s=0.1",
+    "experiment.admittance.duration_s=3.0",
+    "experiment.admittance.eval_start_s=1.0",
+]
+# the admittance experiment's critic run against a gain that makes x_{k+1} = 61 x_k
+UNSTABLE_GAIN = "outer.gain=[-1000.0,1000.0]"
+# files a run may leave beside Hydra's .hydra/ (no job log: hydra/job_logging is none)
+RUN_FILES = {"metrics.json", "table.md", "trajectories.npz", "recording.rrd"}
+
+
+def cli_process(*args: str, cwd: Path, **kwargs) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "admittance_bench.cli", *args],
+        cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs,
+    )  # fmt: skip
+
+
+def cli_run(*args: str, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "admittance_bench.cli", *args],
+        cwd=cwd, capture_output=True, text=True, timeout=timeout,
+    )  # fmt: skip
+
+
+@pytest.fixture
+def in_process_cli(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture) -> Iterator:
+    """``admittance-bench ARGS`` in this process: returns (exit code, stderr)."""
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
+
+    def call(*args: str) -> tuple[int, str]:
+        monkeypatch.setattr(sys, "argv", ["admittance-bench", *args])
+        capsys.readouterr()
+        try:
+            cli.main()
+            code = 0
+        except SystemExit as exit_:
+            code = int(exit_.code or 0)
+        finally:
+            os.environ.pop("HYDRA_FULL_ERROR", None)
+        return code, capsys.readouterr().err
+
+    yield call
+    for sig, handler in handlers.items():
+        signal.signal(sig, handler)
+
+
+def leftovers(run_dir: Path) -> set[str]:
+    """What is in a run folder besides Hydra's record."""
+    if not run_dir.exists():
+        return set()
+    return {p.name for p in run_dir.iterdir()} - {".hydra"}
+
+
+def assert_one_line_error(code: int, stderr: str, *needles: str) -> None:
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert code == 2, stderr
+    assert len(lines) == 1, stderr
+    assert lines[0].startswith("admittance-bench: error: "), stderr
+    assert "Traceback" not in stderr and "HYDRA_FULL_ERROR" not in stderr
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+
+
+# --- bad input ---------------------------------------------------------------------------------
+
+BAD_INPUT = [
+    # (overrides, what the line must name)
+    (["outer.forgetting=1.5"], ["outer.forgetting=1.5", "0 < beta <= 1"]),
+    (["outer.forgetting=0"], ["outer.forgetting=0", "0 < beta <= 1"]),
+    (["admittance.R=0"], ["admittance.R=0", "R > 0"]),
+    (["admittance.S=-1"], ["admittance.S=-1", "S >= 0"]),
+    (["inner.gamma=1.0"], ["inner.gamma=1.0", "0 < gamma < 1"]),
+    (["inner.prune_threshold=-0.1"], ["inner.prune_threshold=-0.1", "pi > 0"]),
+    (["env.period_s=0"], ["env.period_s=0", "period > 0"]),
+    (["env.period_s=0.0105"], ["env.period_s=0.0105", "whole multiple of scene.timestep_s"]),
+    (["seed=1.5"], ["seed=1.5", "integer >= 0"]),
+    (["outer.forgetting=abc"], ["outer.forgetting=abc", "float"]),
+    (["inner.nodes_initial=2.5"], ["inner.nodes_initial=2.5", "integer"]),
+    (["outer.forgtting=0.9"], ["outer.forgtting=0.9", "no key 'forgtting' in outer"]),
+    (["outer=nope"], ["outer=nope", "'critic'", "'lqr'"]),
+    (["experiment=nope"], ["experiment=nope", "'tracking'"]),
+    (["rerun=maybe"], ["rerun='maybe'", "true or false"]),
+    (["experiment=full_stack", "scene.file=nope.xml"], ["scene.file='nope.xml'", "scene.xml"]),
+    (["experiment=full_stack", "scene.keyframe=nope"], ["scene.keyframe='nope'", "home"]),
+    (["experiment=full_stack", "scene.file=scene.xml"], ["scene.file='scene.xml'", "plugin"]),
+    (["experiment=full_stack", "env=constant", "env.damping=-1"], ["env.damping=-1", ">= 0"]),
+    (["env=constant", "env.stiffness=-2"], ["env.stiffness=-2", ">= 0"]),
+    (["outer=fixed", "outer.gain=[1.0,2.0,3.0]"], ["outer='fixed'", "FixedController"]),
+    (["seed=0,1"], ["seed=0,1", "--multirun"]),
+    (["outer.forgetting=["], ["outer.forgetting=[", "key=value"]),
+    (["experiment.tracking.joint=left_s1"], ["experiment.tracking.joint='left_s1'", "right_s1"]),
+    (["-m", "seed=0,1", "outer.forgetting=0.9,1.5"], ["outer.forgetting=1.5", "beta"]),
+]
+
+
+@pytest.mark.parametrize(
+    ("overrides", "needles"), BAD_INPUT, ids=[" ".join(o) for o, _ in BAD_INPUT]
+)
+def test_bad_input_is_one_line_and_leaves_no_run_folder(
+    overrides: list[str], needles: list[str], tmp_path: Path, in_process_cli
+) -> None:
+    code, err = in_process_cli(
+        *overrides, f"hydra.run.dir={tmp_path / 'run'}", f"hydra.sweep.dir={tmp_path / 'sweep'}"
+    )
+    assert_one_line_error(code, err, *needles)
+    assert not (tmp_path / "run").exists() and not (tmp_path / "sweep").exists()
+
+
+def test_malformed_scene_file_is_one_line(tmp_path: Path, in_process_cli) -> None:
+    scene = tmp_path / "broken.xml"
+    scene.write_text("<mujoco><worldbody><body name='a'></worldbody></mujoco>")
+    code, err = in_process_cli(
+        "experiment=full_stack", f"scene.file={scene}", f"hydra.run.dir={tmp_path / 'run'}"
+    )
+    assert_one_line_error(code, err, f"scene.file='{scene}'", "XML")
+    assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize(
+    ("overrides", "needles"),
+    [
+        (["outer.forgtting=0.9"], ["outer.forgtting=0.9"]),  # Hydra's composition error
+        (["admittance.R=-1"], ["admittance.R=-1", "R > 0"]),  # our range check
+        (["experiment=full_stack", "env=constant", "env.damping=-1"], ["env.damping=-1"]),
+    ],
+)
+def test_bad_input_in_a_process_has_no_traceback(
+    overrides: list[str], needles: list[str], tmp_path: Path
+) -> None:
+    done = cli_run(*overrides, f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
+    assert_one_line_error(done.returncode, done.stderr, *needles)
+    assert not (tmp_path / "run").exists()
+    assert {p.name for p in tmp_path.iterdir()} == set()  # no outputs/, no log anywhere
+
+
+def test_a_range_error_found_in_the_job_leaves_only_hydras_record(tmp_path: Path) -> None:
+    """Past the pre-flight (``--config-name`` is left to Hydra), the job still says one line and
+    writes nothing but .hydra/."""
+    done = cli_run(
+        "--config-name", "config", "admittance.R=0", f"hydra.run.dir={tmp_path / 'run'}",
+        cwd=tmp_path,
+    )  # fmt: skip
+    assert_one_line_error(done.returncode, done.stderr, "admittance.R=0")
+    assert leftovers(tmp_path / "run") == set()
+
+
+def _value(draw_float: float) -> str:
+    return repr(draw_float) if math.isfinite(draw_float) else str(draw_float)
+
+
+ANY = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True, width=32),
+    st.sampled_from([0.0, 1.0, -1.0, 1e-12, 1e12]),
+)
+
+
+def mostly(valid: st.SearchStrategy) -> st.SearchStrategy:
+    """Values of ``valid`` four times in five, any float (NaN, Inf, edges) otherwise."""
+    return st.one_of(valid, valid, valid, valid, ANY)
+
+
+def _runs_or_rejects(overrides: list[str], tmp_path: Path) -> str:
+    """The property: compose + run either writes a finished run or fails in one named line."""
+    try:
+        cfg = compose_config(overrides)
+    except (HydraException, OmegaConfBaseException):
+        return "rejected by Hydra"
+    try:
+        metrics = run(cfg, tmp_path)
+    except ConfigError as err:
+        message = str(err)
+        assert "\n" not in message and "allowed" in message, message
+        keys = [o.split("=", 1)[0] for o in overrides]
+        assert any(message.startswith(k) or k in message for k in keys), message
+        assert leftovers(tmp_path) == set()
+        return "rejected"
+    on_disk = json.loads((tmp_path / "metrics.json").read_text())
+    assert on_disk["status"] in ("ok", "diverged"), on_disk["reason"]
+    assert metrics["status"] == on_disk["status"]
+    for name in list(tmp_path.iterdir()):
+        name.unlink()
+    return on_disk["status"]
+
+
+@settings(
+    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    beta=mostly(st.floats(1e-3, 1.0)), R=mostly(st.floats(1e-3, 1e3)),
+    S=mostly(st.floats(0.0, 1e3)), G=mostly(st.floats(-1.5, 1.5)),
+    period_steps=st.one_of(st.integers(5, 500), st.integers(5, 500), st.integers(-2, 800),
+                           st.floats(0.0, 30.0)),
+)  # fmt: skip
+def test_admittance_inputs_run_or_are_rejected(beta, R, S, G, period_steps, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("adm")
+    overrides = [
+        "experiment=admittance", *QUICK, "experiment.admittance.duration_s=1.0",
+        "experiment.admittance.eval_start_s=0.5", f"outer.forgetting={_value(beta)}",
+        f"admittance.R={_value(R)}", f"admittance.S={_value(S)}", f"admittance.G={_value(G)}",
+        f"env.period_s={_value(period_steps * 0.001)}",
+    ]  # fmt: skip
+    event(_runs_or_rejects(overrides, tmp))
+
+
+@settings(
+    max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    gamma=mostly(st.floats(1e-3, 0.999)), prune=mostly(st.floats(1e-4, 10.0)),
+    nodes=st.one_of(st.integers(1, 300), st.integers(1, 300), st.integers(-3, 0),
+                    st.floats(0.5, 3.0)),
+)  # fmt: skip
+def test_tracking_inputs_run_or_are_rejected(gamma, prune, nodes, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("trk")
+    overrides = [
+        "experiment=tracking", *QUICK, f"inner.gamma={_value(gamma)}",
+        f"inner.prune_threshold={_value(prune)}", f"inner.nodes_initial={nodes}",
+    ]  # fmt: skip
+    event(_runs_or_rejects(overrides, tmp))
+
+
+# --- unstable runs -----------------------------------------------------------------------------
+
+
+def _recorded_until(path: Path, entity_prefix: str) -> float:
+    """The last sim_time [s] logged under ``entity_prefix`` in a recording (it must be readable)."""
+    last = -1.0
+    for chunk in RrdReader(path).stream().to_chunks():
+        if not chunk.entity_path.startswith(entity_prefix) or chunk.is_static:
+            continue
+        batch = chunk.to_record_batch()
+        if "sim_time" in batch.schema.names:
+            times = batch.column("sim_time").to_pylist()
+            last = max(last, max(t / datetime.timedelta(seconds=1) for t in times))
+    return last
+
+
+def test_unstable_admittance_run_stops_at_once_with_step_time_and_partial_recording(
+    tmp_path: Path,
+) -> None:
+    cfg = compose_config(["experiment=admittance", *QUICK, "recorder=rerun", "outer=fixed",
+                          UNSTABLE_GAIN])  # fmt: skip
+    metrics = run(cfg, tmp_path)
+    on_disk = json.loads((tmp_path / "metrics.json").read_text())
+    assert on_disk["status"] == metrics["status"] == "diverged"
+    at = on_disk["stopped_at"]
+    assert at["part"] == "admittance" and at["episode"] == "admittance/fixed"
+    # ground truth: x_{k+1} = (A_e + B_e iota_x) x_k + B_e iota_d x_d grows by ~61 per sample
+    # from x_1 = O(60): a float64 overflows (1.8e308) after about 308 / log10(61) = 172 samples
+    assert 150 < at["step"] < 200
+    assert at["time_s"] == pytest.approx(at["step"] * 0.01)
+    assert "non-finite" in on_disk["reason"] and f"sample {at['step']}" in on_disk["reason"]
+    episode = np.load(tmp_path / "trajectories.npz")
+    assert episode["admittance/fixed/x"].shape == (at["step"],)  # every sample before the stop
+    assert np.isfinite(episode["admittance/fixed/x"]).all()
+    assert episode["admittance/lqr/x"].shape == (300,)  # the baseline finished before it
+    assert on_disk["admittance"]["lqr"]["force_rms_N"] >= 0  # and its metrics are kept
+    last = _recorded_until(tmp_path / "recording.rrd", "/admittance/fixed")
+    assert last == pytest.approx((at["step"] - 1) * 0.01)
+
+
+def test_joint_speed_beyond_the_limit_is_a_divergence(tmp_path: Path) -> None:
+    """Ground truth from a free run: with a bound of half its peak speed, the run stops at the
+    first step whose speed exceeds it, and records the free run's samples until then."""
+    free_cfg = compose_config(["experiment=tracking", *QUICK])
+    run(free_cfg, tmp_path / "free")
+    q_free = np.load(tmp_path / "free" / "trajectories.npz")["tracking/rbfnn/q"]  # (T, 7)
+    dt = float(free_cfg.scene.timestep_s)
+    # implicitfast integrates q with the new velocity: |q(i+1) - q(i)| / dt is v after step i
+    speed = np.abs(np.diff(q_free, axis=0)).max(axis=1) / dt  # (T-1,)
+    limit = 0.5 * float(speed.max())
+    first = int(np.flatnonzero(speed > limit)[0])
+    run(compose_config(["experiment=tracking", *QUICK, f"scene.max_joint_speed_rad_s={limit!r}"]),
+        tmp_path / "limited")  # fmt: skip
+    on_disk = json.loads((tmp_path / "limited" / "metrics.json").read_text())
+    assert on_disk["status"] == "diverged"
+    assert "speed" in on_disk["reason"] and f"limit {limit:g} rad/s" in on_disk["reason"]
+    at = on_disk["stopped_at"]
+    assert at["episode"] == "tracking/rbfnn"
+    assert 0 < at["step"] <= first  # the left arm (not recorded) may trip it first
+    assert at["time_s"] == pytest.approx((at["step"] + 1) * dt)
+    q = np.load(tmp_path / "limited" / "trajectories.npz")["tracking/rbfnn/q"]
+    np.testing.assert_array_equal(q, q_free[: at["step"]])  # the check does not alter the run
+    assert (speed[: at["step"] - 1] <= limit).all()
+
+
+@pytest.mark.parametrize(
+    ("limit", "reason"),
+    [("1e300", "MuJoCo warning mjWARN_BADQACC"), ("20.0", "beyond the limit 20 rad/s")],
+)
+def test_a_too_coarse_physics_step_diverges(limit: str, reason: str, tmp_path: Path) -> None:
+    """dt = 50 ms makes the arm's stiff loops unstable: the joint speed bound (default 20 rad/s)
+    stops it first; without it, MuJoCo's bad-acceleration warning does."""
+    cfg = compose_config([
+        "experiment=tracking", *QUICK, "experiment.tracking.duration_s=2.0",
+        "scene.timestep_s=0.05", "env.period_s=0.1", f"scene.max_joint_speed_rad_s={limit}",
+    ])  # fmt: skip
+    run(cfg, tmp_path)
+    on_disk = json.loads((tmp_path / "metrics.json").read_text())
+    assert on_disk["status"] == "diverged" and reason in on_disk["reason"], on_disk["reason"]
+    at = on_disk["stopped_at"]
+    assert at["time_s"] == pytest.approx((at["step"] + 1) * 0.05)
+    time = np.load(tmp_path / "trajectories.npz")[f"{at['episode']}/time"]
+    np.testing.assert_allclose(time, np.arange(at["step"]) * 0.05, atol=1e-12)
+
+
+def test_multirun_continues_past_a_diverged_run_and_the_report_lists_it_apart(
+    tmp_path: Path,
+) -> None:
+    from admittance_bench.report.cli import main as report_main
+
+    sweep = tmp_path / "sweep"
+    done = cli_run(
+        "-m", "experiment=admittance", *QUICK, "outer=fixed",
+        f"outer.gain=[0.35,-0.53],{UNSTABLE_GAIN.split('=', 1)[1]}", f"hydra.sweep.dir={sweep}",
+        cwd=tmp_path,
+    )  # fmt: skip
+    assert done.returncode == 1, done.stderr  # a run not ok: told, but every run ran
+    assert "1 of 2 runs not ok (diverged)" in done.stderr
+    first, second = (json.loads((sweep / d / "metrics.json").read_text()) for d in "01")
+    assert first["status"] == "ok" and second["status"] == "diverged"
+    assert leftovers(sweep / "1") == {"metrics.json", "table.md", "trajectories.npz"}
+    assert (
+        report_main([str(sweep), "--out", str(tmp_path / "report"), "--no-plots", "--quiet"]) == 0
+    )
+    failed = (tmp_path / "report" / "failed_runs.csv").read_text()
+    assert "diverged" in failed and str(sweep / "1") in failed and str(sweep / "0") not in failed
+    assert "## Failed runs" in (tmp_path / "report" / "report.md").read_text()
+
+
+# --- interruption ------------------------------------------------------------------------------
+
+
+def _wait_for(proc: subprocess.Popen, needle: str, timeout: float = 60.0) -> list[str]:
+    """Read stderr lines until one contains ``needle`` (the process is killed after timeout)."""
+    timer = threading.Timer(timeout, proc.kill)
+    timer.start()
+    seen = []
+    try:
+        assert proc.stderr is not None
+        for line in proc.stderr:
+            seen.append(line)
+            if needle in line:
+                return seen
+    finally:
+        timer.cancel()
+    raise AssertionError(f"{needle!r} never printed: {''.join(seen)}")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_interrupted_run_leaves_a_readable_recording_and_says_interrupted(
+    sig: signal.Signals, tmp_path: Path
+) -> None:
+    run_dir = tmp_path / "run"
+    proc = cli_process(
+        "experiment=tracking", "experiment.tracking.duration_s=120",
+        "experiment.record_timings=false", f"hydra.run.dir={run_dir}", cwd=tmp_path,
+    )  # fmt: skip
+    _wait_for(proc, "tracking: rbfnn 5.0/120.0 s")  # it is stepping
+    proc.send_signal(sig)
+    _, rest = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + sig, rest
+    assert "Traceback" not in rest and f"interrupted ({sig.name})" in rest
+    assert leftovers(run_dir) == RUN_FILES  # no temp file left beside them
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    assert metrics["status"] == "interrupted" and sig.name in metrics["reason"]
+    at = metrics["stopped_at"]
+    assert at["episode"] == "tracking/rbfnn" and 4999 <= at["step"] < 120_000  # after 5 s
+    rows = np.load(run_dir / "trajectories.npz")["tracking/rbfnn/time"]
+    assert rows.shape == (at["step"],)  # every step before the signal
+    assert rows[-1] == pytest.approx((at["step"] - 1) * 0.001)
+    assert rows[-1] < at["time_s"] <= rows[-1] + 0.0025
+    assert _recorded_until(run_dir / "recording.rrd", "/tracking/rbfnn") == pytest.approx(
+        rows[-1], abs=1e-6
+    )
+
+
+# --- resumption --------------------------------------------------------------------------------
+
+
+def test_rerunning_a_multirun_skips_the_runs_that_ended_ok(tmp_path: Path) -> None:
+    sweep = tmp_path / "sweep"
+    args = ["-m", "experiment=admittance", *QUICK, "seed=0,1", f"hydra.sweep.dir={sweep}"]
+    first = cli_run(*args, cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    files = {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in sweep.glob("*/metrics.json")}
+    assert len(files) == 2
+    hashes = {json.loads(b)["config_hash"] for _, b in files.values()}
+    assert len(hashes) == 2  # the seed is part of the config
+    second = cli_run(*args, cwd=tmp_path)
+    assert second.returncode == 0, second.stderr
+    assert second.stderr.count("skipped") == 2, second.stderr
+    assert {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in files} == files
+
+
+def test_resume_reruns_interrupted_failed_and_changed_runs_and_rerun_true(tmp_path: Path) -> None:
+    overrides = ["experiment=admittance", *QUICK]
+    first = run(compose_config(overrides), tmp_path)
+    stamp = (tmp_path / "metrics.json").stat().st_mtime_ns
+    assert run(compose_config(overrides), tmp_path) == first  # skipped: the file is untouched
+    assert (tmp_path / "metrics.json").stat().st_mtime_ns == stamp
+    rerun = run(compose_config([*overrides, "rerun=true"]), tmp_path)
+    assert (tmp_path / "metrics.json").stat().st_mtime_ns != stamp
+    assert rerun == first  # rerun is not part of the config's hash, and the run is deterministic
+    for status in ("interrupted", "failed", "diverged"):
+        metrics = json.loads((tmp_path / "metrics.json").read_text())
+        (tmp_path / "metrics.json").write_text(json.dumps({**metrics, "status": status}))
+        assert run(compose_config(overrides), tmp_path)["status"] == "ok"
+    stamp = (tmp_path / "metrics.json").stat().st_mtime_ns
+    changed = run(compose_config([*overrides, "admittance.R=2.0"]), tmp_path)
+    assert (tmp_path / "metrics.json").stat().st_mtime_ns != stamp
+    assert changed["config_hash"] != first["config_hash"]
+
+
+# --- determinism -------------------------------------------------------------------------------
+
+
+def test_same_config_and_seed_give_identical_metrics_in_one_process_and_in_two(
+    tmp_path: Path,
+) -> None:
+    overrides = [
+        "experiment=paper", *QUICK, "experiment.full_stack.duration_s=0.3",
+        "experiment.full_stack.eval_start_s=0.1", "experiment.full_stack.settle_s=0.1",
+    ]  # fmt: skip
+    run(compose_config(overrides), tmp_path / "a")
+    run(compose_config(overrides), tmp_path / "b")
+    procs = [cli_process(*overrides, f"hydra.run.dir={tmp_path / d}", cwd=tmp_path) for d in "cd"]
+    for proc in procs:
+        _, err = proc.communicate(timeout=180)
+        assert proc.returncode == 0, err
+    texts = [(tmp_path / d / "metrics.json").read_bytes() for d in "abcd"]
+    assert texts[0] == texts[1] == texts[2] == texts[3]
+    metrics = json.loads(texts[0])
+    assert metrics["status"] == "ok"
+    assert metrics["tracking"]["prbfnn"]["controller_us_per_step"] is None  # no timing
