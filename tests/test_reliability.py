@@ -345,6 +345,45 @@ def test_a_too_coarse_physics_step_diverges(limit: str, reason: str, tmp_path: P
     np.testing.assert_allclose(time, np.arange(at["step"]) * 0.05, atol=1e-12)
 
 
+class BrokenAdmittance:
+    """A user's outer controller with a bug that shows at sample ``fail_at``."""
+
+    def __init__(self, fail_at: int = 50):
+        self.fail_at = fail_at
+
+    def reset(self, n_runs: int, seed: object) -> None:
+        self.n = n_runs
+
+    def admittance_gain(self, k: int) -> np.ndarray:
+        return np.full((self.n, 1, 2), [0.3, -0.3])
+
+    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
+        if k == self.fail_at:
+            raise RuntimeError("bug in the user's controller")
+        return np.einsum("bmn,bn->bm", self.admittance_gain(k), chi)
+
+    def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
+        pass
+
+
+def test_a_bug_in_a_run_is_status_failed_with_its_partial_episode_and_is_raised(
+    tmp_path: Path,
+) -> None:
+    cfg = compose_config(["experiment=admittance", *QUICK, "outer=custom",
+                          "outer._target_=test_reliability.BrokenAdmittance"])  # fmt: skip
+    with pytest.raises(RuntimeError, match="bug in the user's controller"):
+        run(cfg, tmp_path)
+    on_disk = json.loads((tmp_path / "metrics.json").read_text())
+    assert on_disk["status"] == "failed"
+    assert on_disk["reason"] == "admittance: RuntimeError: bug in the user's controller"
+    assert on_disk["stopped_at"] == {
+        "part": "admittance", "episode": "admittance/custom", "step": 50, "time_s": 0.5,
+    }  # fmt: skip
+    episode = np.load(tmp_path / "trajectories.npz")
+    assert episode["admittance/custom/x"].shape == (50,)
+    assert "lqr" in on_disk["admittance"]  # the episode before it is kept
+
+
 def test_multirun_continues_past_a_diverged_run_and_the_report_lists_it_apart(
     tmp_path: Path,
 ) -> None:
@@ -399,7 +438,10 @@ def test_interrupted_run_leaves_a_readable_recording_and_says_interrupted(
     )  # fmt: skip
     _wait_for(proc, "tracking: rbfnn 5.0/120.0 s")  # it is stepping
     proc.send_signal(sig)
+    _wait_for(proc, "tracking: interrupted")  # it writes its files now (about a second)
+    proc.send_signal(sig)  # impatient: a second signal waits until the files are complete
     _, rest = proc.communicate(timeout=120)
+    assert f"{sig.name} received: stopping once the files are written" in rest
     assert proc.returncode == 128 + sig, rest
     assert "Traceback" not in rest and f"interrupted ({sig.name})" in rest
     assert leftovers(run_dir) == RUN_FILES  # no temp file left beside them

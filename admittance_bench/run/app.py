@@ -153,17 +153,26 @@ def _stopped(metrics: dict[str, Any], episode: Episode, part: str, err: BaseExce
 
 @contextmanager
 def _signals_deferred() -> Iterator[None]:
-    """Block SIGINT and SIGTERM (main thread, POSIX) while the run's files are written."""
-    main = threading.current_thread() is threading.main_thread()
-    if not main or not hasattr(signal, "pthread_sigmask"):
+    """SIGINT and SIGTERM only noted while the run's files are written (main thread), then
+    raised as ``RunInterrupted`` once they are complete. (Blocking the signals would not do:
+    the recorder's threads would take them.)"""
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    blocked = {signal.SIGINT, signal.SIGTERM}
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+    received: list[str] = []
+
+    def note(signum: int, _frame: object) -> None:
+        received.append(signal.Signals(signum).name)
+        progress(f"{received[-1]} received: stopping once the files are written")
+
+    previous = {sig: signal.signal(sig, note) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if received:
+        raise status.RunInterrupted(received[0])
 
 
 def _recorded_model(cfg: DictConfig, pose_part: str | None) -> Any:
