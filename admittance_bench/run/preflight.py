@@ -144,8 +144,8 @@ def one_line(err: BaseException, overrides: Sequence[str] = ()) -> str:
         first = str(cause.msg).splitlines()[0]
         return f"{item} is invalid: {first}; allowed is {allowed}"
     if "Ambiguous value for argument" in message:
-        item = re.search(r"argument '([^']*)'", message)
-        name = item.group(1) if item else "the override"
+        found = re.search(r"argument '([^']*)'", message)
+        name = found.group(1) if found else "the override"
         return (
             f"{name} is invalid: a comma-separated value is a sweep; allowed is one value, "
             "key=[a,b] for a list, or -m (--multirun) to sweep"

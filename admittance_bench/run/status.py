@@ -79,12 +79,12 @@ def attach(
     """Give ``err`` the series recorded before it and where it happened (the first, innermost
     attach gives the location; outer callers add the series and metrics blocks they finished)."""
     previous: dict[str, np.ndarray] = getattr(err, "partial_series", {})
-    err.partial_series = {**series, **previous}
+    err.partial_series = {**series, **previous}  # type: ignore[attr-defined]
     done: dict[str, Any] = getattr(err, "partial_metrics", {})
-    err.partial_metrics = {**(metrics or {}), **done}
+    err.partial_metrics = {**(metrics or {}), **done}  # type: ignore[attr-defined]
     if getattr(err, "stopped_at", None) is None:
         at = {"episode": episode, "step": step, "time_s": time_s}
-        err.stopped_at = {k: v for k, v in at.items() if v is not None}
+        err.stopped_at = {k: v for k, v in at.items() if v is not None}  # type: ignore[attr-defined]
 
 
 def partial(err: BaseException) -> dict[str, np.ndarray]:
