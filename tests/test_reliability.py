@@ -127,6 +127,7 @@ BAD_INPUT = [
     (["experiment=full_stack", "env=constant", "env.damping=-1"], ["env.damping=-1", ">= 0"]),
     (["env=constant", "env.stiffness=-2"], ["env.stiffness=-2", ">= 0"]),
     (["outer=fixed", "outer.gain=[1.0,2.0,3.0]"], ["outer='fixed'", "FixedController"]),
+    (["inner.kp=abc"], ["inner='prbfnn'", "PrbfnnController"]),
     (["seed=0,1"], ["seed=0,1", "--multirun"]),
     (["outer.forgetting=["], ["outer.forgetting=[", "key=value"]),
     (["experiment.tracking.joint=left_s1"], ["experiment.tracking.joint='left_s1'", "right_s1"]),
