@@ -174,7 +174,8 @@ def run_batched(
     metrics: list[dict[str, Any]] = [{} for _ in cfgs]
     for group in plan(cfgs):
         members = [cfgs[i] for i in group]
-        results = compute_parts(members, say, nthread) if batchable(members[0]) else [{}]
+        alone = len(members) == 1 or not batchable(members[0])
+        results = [{}] * len(members) if alone else compute_parts(members, say, nthread)
         with precomputed_parts(members, results):
             for i in group:
                 metrics[i] = app.run(cfgs[i], run_dirs[i])
