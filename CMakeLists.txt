@@ -40,3 +40,5 @@ target_link_options(compliant_env PRIVATE "-Wl,--enable-new-dtags")
 install(TARGETS compliant_env LIBRARY DESTINATION admittance_bench/plugin)
 install(DIRECTORY baxter_assets/ DESTINATION admittance_bench/baxter_assets
         PATTERN "__pycache__" EXCLUDE PATTERN "*.pyc" EXCLUDE)
+# The Hydra config folder, so that an installed wheel runs `admittance-bench` without the sources.
+install(DIRECTORY configs/ DESTINATION admittance_bench/configs)
