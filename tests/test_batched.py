@@ -97,6 +97,18 @@ def test_full_stack_runs_in_a_batch_equal_their_single_runs() -> None:
     assert len(critic) == 3 and not same_json(critic[0], critic[1])
 
 
+def test_full_stack_branches_solve_reading_and_dls_clik_equal_single_runs() -> None:
+    extra = ["experiment.full_stack.reference=solve", "clik=dls",
+             "experiment.full_stack.reference_lowpass_s=0.02",
+             "experiment.full_stack.rate_limit_m_s=0.5"]  # fmt: skip
+    cfgs = [compose_config(SHORT_STACK + extra + [f"seed={s}"]) for s in (3, 4)]
+    for cfg, result in zip(cfgs, full_stack_blocks(cfgs, quiet), strict=True):
+        block, episode = run_full_stack(cfg, quiet)
+        assert not isinstance(result, str), result
+        assert same_json(block, result[0])
+        assert_same_series(episode, result[1])
+
+
 def test_tracking_runs_in_a_batch_equal_their_single_runs() -> None:
     cfgs = [
         compose_config(SHORT_TRACKING + extra)
