@@ -129,7 +129,13 @@ def test_tracking_runs_in_a_batch_equal_their_single_runs() -> None:
 
 @pytest.mark.parametrize(
     ("cls", "params", "mode"),
-    [(CriticController, {"warmup": 4}, "critic"), (IdentifiedController, {}, "per_run")],
+    [
+        (CriticController, {"warmup": 4}, "critic"),
+        # covariance resets (41) in some rows (16-21 of 60 samples here)
+        (CriticController, {"warmup": 4, "max_covariance": 200.0, "forgetting": 0.7}, "critic"),
+        (CriticController, {"warmup": 4, "target_window": 3, "backups": 2}, "critic"),
+        (IdentifiedController, {}, "per_run"),
+    ],
 )
 def test_outer_group_learns_only_in_masked_rows_as_single_runs_do(
     cls: type, params: dict, mode: str
@@ -159,6 +165,8 @@ def test_outer_group_learns_only_in_masked_rows_as_single_runs_do(
         chi = chi_next
     for i, ctrl in enumerate(singles):
         assert same_json(ctrl.diagnostics(), group.diagnostics(i))
+    if "max_covariance" in params:
+        assert all(group.diagnostics(i)["covariance_resets"][0] > 0 for i in range(n))
     assert len({json.dumps(group.diagnostics(i)["gain_final"]) for i in range(n)}) == n
 
 
