@@ -257,3 +257,26 @@ def test_batched_launcher_writes_each_job_what_the_basic_launcher_writes(tmp_pat
         batched = (tmp_path / "batched" / job / "metrics.json").read_text()
         assert batched == (tmp_path / "basic" / job / "metrics.json").read_text()
         assert json.loads(batched)["status"] == "ok"
+
+
+def test_a_run_that_diverges_in_a_batch_writes_what_it_writes_alone(tmp_path: Path) -> None:
+    from admittance_bench.run.app import run
+
+    base = [*SHORT_TRACKING, "scene.max_joint_speed_rad_s=3"]
+    cfgs = [compose_config([*base, "seed=0"]),
+            compose_config([*base, "seed=1", "inner.kv=[200,300,200,200,180,150,80]"])]  # fmt: skip
+    batched = run_batched(cfgs, [tmp_path / "b0", tmp_path / "b1"], progress=quiet)
+    assert [m["status"] for m in batched] == ["ok", "diverged"]
+    assert "beyond the limit 3 rad/s" in batched[1]["reason"]
+    for i, cfg in enumerate(cfgs):
+        run(cfg, tmp_path / f"s{i}")
+        for name in ("metrics.json", "table.md"):  # stopped_at, the finished baseline episode
+            assert (tmp_path / f"s{i}" / name).read_text() == (
+                tmp_path / f"b{i}" / name
+            ).read_text()
+        with (
+            np.load(tmp_path / f"s{i}" / "trajectories.npz") as a,
+            np.load(tmp_path / f"b{i}" / "trajectories.npz") as b,
+        ):  # the series until the divergence
+            assert sorted(a.files) == sorted(b.files)
+            assert all(np.array_equal(a[k], b[k], equal_nan=True) for k in a.files)

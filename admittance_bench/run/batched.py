@@ -32,6 +32,7 @@ BATCHED_PARTS = ("tracking", "full_stack")
 NOT_BATCHED_EXPERIMENTS = ("benchmark", "admittance")
 
 PartResult = tuple[dict[str, Any], dict[str, Any]]
+Outcome = PartResult | str | BaseException  # a part's result, or how it stopped
 
 
 def batch_key(cfg: DictConfig) -> str:
@@ -79,13 +80,13 @@ def plan(cfgs: Sequence[DictConfig]) -> list[list[int]]:
 
 def compute_parts(
     cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
-) -> list[dict[str, PartResult | str]]:
+) -> list[dict[str, Outcome]]:
     """The batched parts of runs that share a batch: per run, part -> result or divergence."""
     from admittance_bench.run.batched_stack import full_stack_blocks
     from admittance_bench.run.batched_tracking import tracking_blocks
 
     parts = [p for p in BATCHED_PARTS if p in cfgs[0].experiment.parts]
-    out: list[dict[str, PartResult | str]] = [{} for _ in cfgs]
+    out: list[dict[str, Outcome]] = [{} for _ in cfgs]
     for part in parts:
         fn = tracking_blocks if part == "tracking" else full_stack_blocks
         progress(f"batched {part}: {len(cfgs)} runs in one batch")
@@ -95,11 +96,13 @@ def compute_parts(
 
 
 # run_key -> part -> result, read by the part functions below while ``precomputed_parts`` is on
-_CACHE: dict[str, dict[str, PartResult | str]] = {}
+_CACHE: dict[str, dict[str, Outcome]] = {}
 
 
 def _cached(part: str, cfg: DictConfig) -> PartResult:
     result = _CACHE[run_key(cfg)][part]
+    if isinstance(result, BaseException):
+        raise result
     if isinstance(result, str):
         raise DivergenceError(result)
     return result
@@ -107,7 +110,7 @@ def _cached(part: str, cfg: DictConfig) -> PartResult:
 
 @contextmanager
 def precomputed_parts(
-    cfgs: Sequence[DictConfig], results: Sequence[dict[str, PartResult | str]]
+    cfgs: Sequence[DictConfig], results: Sequence[dict[str, Outcome]]
 ) -> Iterator[None]:
     """Within the block, ``app.run`` takes these runs' batched parts from ``results``.
 

@@ -76,8 +76,9 @@ class BatchPoseLog:
             self.time[:, i], self.xpos[:, i], self.xquat[:, i] = sim.time_rows, sim.xpos, sim.xquat
             self.count += 1
 
-    def series(self, b: int) -> dict[str, np.ndarray]:
-        n = self.count
+    def series(self, b: int, count: int | None = None) -> dict[str, np.ndarray]:
+        """Row b's poses (the first ``count`` only, if given)."""
+        n = self.count if count is None else min(count, self.count)
         if n == 0:
             return {}
         return {
@@ -179,6 +180,7 @@ class BatchedSimulation:
             self.ctrl[:] = other_ctrl
         self.ctrl[:, self.actuator] = arm_torque
         self.shadow_qpos[:] = self.qpos  # the state the step's derived fields come from
+        t_next = self.time_rows + self.model.opt.timestep  # MuJoCo resets time on bad QACC
         ids = None if self.alive.all() else np.flatnonzero(self.alive)
         try:
             self.batch.step(ids)
@@ -186,21 +188,22 @@ class BatchedSimulation:
             for i in err.ids:
                 self._kill(int(i), f"MuJoCo error: {self.batch.error(int(i))}")
         self._jac = None
-        self.check()
+        self.check(t_next)
 
     def _kill(self, i: int, reason: str) -> None:
         if self.alive[i]:
             self.alive[i] = False
             self.reasons[i] = reason
 
-    def check(self) -> None:
-        """Mark the live runs that ``Simulation.check`` would raise for, with its message."""
+    def check(self, time: np.ndarray | None = None) -> None:
+        """Mark the live runs that ``Simulation.check`` would raise for, with its message (at
+        ``time`` [s] (B,), by default each run's data time)."""
         finite = np.isfinite(self.qpos).all(axis=1) & np.isfinite(self.qvel).all(axis=1)
         warned = self.batch.warning[:, :, 1].any(axis=1)  # mjWarningStat (lastinfo, number)
         speed = np.abs(self.qvel)
         fast = speed.max(axis=1) > self.qvel_limit
         for i in np.flatnonzero(self.alive & (~finite | warned | fast)):
-            t = float(self.time_rows[i])
+            t = float(self.time_rows[i] if time is None else time[i])
             if not finite[i]:
                 self._kill(int(i), f"non-finite state at t={t:.4f} s")
             elif fast[i]:

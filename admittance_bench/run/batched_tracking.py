@@ -21,8 +21,9 @@ from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
 from admittance_bench.env.sim import load_model
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import ConfigError, DivergenceError
 from admittance_bench.metrics.tracking import tracking_block
+from admittance_bench.run import status
 from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics
 from admittance_bench.run.batched_groups import group_rows, row_exact, row_of
 from admittance_bench.run.batched_sim import BatchedSimulation, BatchPoseLog, key_of
@@ -30,7 +31,7 @@ from admittance_bench.run.build import instantiate
 from admittance_bench.run.tracking import desired
 
 KEYS = ("baseline_inner", "inner")
-EpisodeResult = tuple[dict[str, Any], dict[str, np.ndarray]] | str
+EpisodeResult = tuple[dict[str, Any], dict[str, np.ndarray]] | DivergenceError
 
 
 def _diag_int(diag: dict[str, Any], key: str) -> int:
@@ -88,6 +89,8 @@ def run_episodes_batched(
     rate = cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0
     poses = BatchPoseLog(model, n, part.duration_s, rate)
     spent = np.zeros(n)
+    died_at = np.full(n, -1)  # the step in which a row diverged
+    died_poses = np.zeros(n, dtype=int)  # its poses recorded until then
     report_every = max(1, min(steps // 4, int(round(5.0 / dt))))
     with np.errstate(all="ignore"):  # dead rows may hold NaN; they are not stepped any more
         for i in range(steps):
@@ -125,16 +128,26 @@ def run_episodes_batched(
                 hold.kp * e - hold.kd * sim.qvel[:, hold.dof_adr] + sim.qfrc_bias[:, hold.dof_adr]
             )
             sim.step(tau, ctrl_full)
+            new = (~sim.alive) & (died_at < 0)
+            died_at[new], died_poses[new] = i, poses.count
             if (i + 1) % report_every == 0:
                 progress(f"tracking (batched, {n} rows): {t + dt:.1f}/{part.duration_s:.1f} s")
 
-    results: list[list[EpisodeResult]] = [[""] * len(keys) for _ in range(n_runs)]
+    unset = DivergenceError("not run")  # every slot is filled below
+    results: list[list[EpisodeResult]] = [[unset] * len(keys) for _ in range(n_runs)]
     for rows, ctrl, node in groups:
         diag_all = ctrl.diagnostics() if hasattr(ctrl, "diagnostics") else {}
         for i_row, b in enumerate(rows.tolist()):
             e, r = divmod(b, n_runs)
-            if not sim.alive[b]:
-                results[r][e] = sim.reasons[b]
+            group = f"tracking/{node.name}"
+            if not sim.alive[b]:  # as run_episode raises: rows 0 .. i-1, where it stopped
+                err = DivergenceError(sim.reasons[b])
+                i = int(died_at[b])
+                kept = status.rows({name: values[b] for name, values in out.items()}, i, group)
+                status.attach(
+                    err, kept | poses.series(b, int(died_poses[b])), i, (i + 1) * dt, group
+                )
+                results[r][e] = err
                 continue
             diag = row_of(diag_all, i_row, rows.size)
             series = {name: values[b] for name, values in out.items()}
@@ -150,7 +163,6 @@ def run_episodes_batched(
             )  # fmt: skip
             if not record:
                 block["controller_us_per_step"] = None
-            group = f"tracking/{node.name}"
             results[r][e] = (
                 block,
                 {f"{group}/{name}": values for name, values in series.items()} | poses.series(b),
@@ -160,19 +172,22 @@ def run_episodes_batched(
 
 def tracking_blocks(
     cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
-) -> list[tuple[dict[str, Any], dict[str, Any]] | str]:
-    """``run_tracking`` for each run: ({"tracking": ...}, episode), or the divergence message."""
-    out: list[tuple[dict[str, Any], dict[str, Any]] | str] = []
+) -> list[tuple[dict[str, Any], dict[str, Any]] | DivergenceError]:
+    """``run_tracking`` for each run: ({"tracking": ...}, episode), or the ``DivergenceError`` it
+    raises, with the same partial series, metrics and location attached (``status.attach``)."""
+    out: list[tuple[dict[str, Any], dict[str, Any]] | DivergenceError] = []
     for c, per_key in zip(cfgs, run_episodes_batched(cfgs, progress, KEYS, nthread), strict=True):
-        reason = next((res for res in per_key if isinstance(res, str)), None)
-        if reason is not None:
-            out.append(reason)
-            continue
         block: dict[str, Any] = {}
         episode: dict[str, Any] = {}
         for key, res in zip(KEYS, per_key, strict=True):
-            assert not isinstance(res, str)
+            if isinstance(res, DivergenceError):  # the episodes after it never ran
+                status.attach(
+                    res, episode, None, None, metrics={"tracking": block} if block else None
+                )
+                out.append(res)
+                break
             block[str(c[key].name)] = res[0]
             episode.update(res[1])
-        out.append(({"tracking": block}, episode))
+        else:
+            out.append(({"tracking": block}, episode))
     return out
