@@ -195,6 +195,9 @@ def record_episode(
             _log_scene(rec, episode, model, pose_rate_hz, contact or ContactView())
         rec.flush()
         rec.disconnect()  # closes the file sink and writes the footer, synchronously
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # mkstemp's 0o600 -> what open() would have given
         os.replace(tmp, target)
     except BaseException:
         rec.disconnect()
