@@ -385,6 +385,45 @@ def test_a_bug_in_a_run_is_status_failed_with_its_partial_episode_and_is_raised(
     assert "lqr" in on_disk["admittance"]  # the episode before it is kept
 
 
+FULL_STACK_QUICK = [
+    "experiment=full_stack", *QUICK, "experiment.full_stack.duration_s=0.6",
+    "experiment.full_stack.eval_start_s=0.3", "experiment.full_stack.settle_s=0.2",
+]  # fmt: skip
+
+
+def test_full_stack_stopped_by_a_bug_keeps_both_stacks_records(tmp_path: Path) -> None:
+    broken = ["outer=custom", "outer._target_=test_reliability.BrokenAdmittance"]
+    cfg = compose_config([*FULL_STACK_QUICK, *broken, "+outer.fail_at=20"])
+    with pytest.raises(RuntimeError):
+        run(cfg, tmp_path)
+    on_disk = json.loads((tmp_path / "metrics.json").read_text())
+    assert on_disk["status"] == "failed"
+    assert on_disk["stopped_at"] == {
+        "part": "full_stack", "episode": "full_stack/custom+prbfnn", "step": 20, "time_s": 0.21,
+    }  # fmt: skip
+    episode = np.load(tmp_path / "trajectories.npz")
+    assert episode["full_stack/custom+prbfnn/x"].shape == (20,)
+    assert episode["full_stack/lqr+rbfnn/x"].shape == (60,)  # the baseline stack finished
+    assert set(on_disk["full_stack"]["admittance"]) == {"lqr"}  # and its metrics are kept
+
+
+def test_full_stack_joint_speed_bound(tmp_path: Path) -> None:
+    """Default 20 rad/s: the quick full stack runs ok; at 6.9 rad/s the wrist's kick as the
+    interaction starts (7.0 rad/s measured) stops it in its second outer sample."""
+    run(compose_config(FULL_STACK_QUICK), tmp_path / "default")
+    assert json.loads((tmp_path / "default" / "metrics.json").read_text())["status"] == "ok"
+    run(compose_config([*FULL_STACK_QUICK, "scene.max_joint_speed_rad_s=6.9"]), tmp_path / "low")
+    on_disk = json.loads((tmp_path / "low" / "metrics.json").read_text())
+    assert on_disk["status"] == "diverged" and "beyond the limit 6.9 rad/s" in on_disk["reason"]
+    at = on_disk["stopped_at"]
+    assert at["episode"] == "full_stack/lqr+rbfnn" and at["time_s"] == pytest.approx(
+        (at["step"] + 1) * 0.01
+    )
+    default = np.load(tmp_path / "default" / "trajectories.npz")["full_stack/lqr+rbfnn/q"]
+    low = np.load(tmp_path / "low" / "trajectories.npz")["full_stack/lqr+rbfnn/q"]
+    np.testing.assert_array_equal(low, default[: at["step"]])  # the same run until the stop
+
+
 def test_multirun_continues_past_a_diverged_run_and_the_report_lists_it_apart(
     tmp_path: Path,
 ) -> None:

@@ -14,8 +14,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -93,6 +92,7 @@ def run(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     episode: Episode = {}
     started = time.perf_counter()
     stop: BaseException | None = None
+    deferred = _SignalsDeferred()
     pose_part: str | None = None  # the last part that logged body poses (robot/*)
     for part in parts:
         progress(f"{name}: {part} ...")
@@ -102,6 +102,7 @@ def run(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         except (ConfigError, ModelError):
             raise  # a user error found late: nothing but Hydra's record is written
         except BaseException as err:  # diverged, interrupted (KeyboardInterrupt) or a bug
+            deferred.start()  # first: a second Ctrl-C now waits until the files are complete
             stop = err
             _stopped(metrics, episode, part, err)
             pose_part = part if "robot/xpos" in status.partial(err) else pose_part
@@ -111,8 +112,11 @@ def run(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         pose_part = part if "robot/xpos" in part_episode else pose_part
         progress(f"{name}: {part} done in {time.perf_counter() - t0:.1f} s")
     metrics["wall_time_s"] = time.perf_counter() - started
-    with _signals_deferred():  # a second Ctrl-C waits until the files are complete
+    deferred.start()
+    try:
         _write_outputs(cfg, run_dir, metrics, episode, pose_part)
+    finally:
+        deferred.finish()
     if stop is not None and not isinstance(stop, DivergenceError):
         raise stop
     return metrics
@@ -159,28 +163,31 @@ def _stopped(metrics: dict[str, Any], episode: Episode, part: str, err: BaseExce
     progress(f"{metrics['experiment']}: {kind} ({reason}){' at ' + where if where else ''}")
 
 
-@contextmanager
-def _signals_deferred() -> Iterator[None]:
-    """SIGINT and SIGTERM only noted while the run's files are written (main thread), then
-    raised as ``RunInterrupted`` once they are complete. (Blocking the signals would not do:
-    the recorder's threads would take them.)"""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    received: list[str] = []
+class _SignalsDeferred:
+    """From ``start`` on, SIGINT and SIGTERM are only noted (main thread); ``finish`` restores
+    the handlers and raises ``RunInterrupted`` if one came. Blocking the signals would not do:
+    the recorder's threads would take them."""
 
-    def note(signum: int, _frame: object) -> None:
-        received.append(signal.Signals(signum).name)
-        progress(f"{received[-1]} received: stopping once the files are written")
+    def __init__(self) -> None:
+        self.received: list[str] = []
+        self.previous: dict[int, Any] = {}
 
-    previous = {sig: signal.signal(sig, note) for sig in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for sig, handler in previous.items():
+    def _note(self, signum: int, _frame: object) -> None:
+        self.received.append(signal.Signals(signum).name)
+        progress(f"{self.received[-1]} received: stopping once the files are written")
+
+    def start(self) -> None:
+        if not self.previous and threading.current_thread() is threading.main_thread():
+            self.previous = {
+                s: signal.signal(s, self._note) for s in (signal.SIGINT, signal.SIGTERM)
+            }
+
+    def finish(self) -> None:
+        for sig, handler in self.previous.items():
             signal.signal(sig, handler)
-    if received:
-        raise status.RunInterrupted(received[0])
+        self.previous = {}
+        if self.received:
+            raise status.RunInterrupted(self.received[0])
 
 
 def _recorded_model(cfg: DictConfig, pose_part: str | None) -> Any:

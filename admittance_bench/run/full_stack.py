@@ -57,6 +57,7 @@ from admittance_bench.env.sim import Simulation, load_model
 from admittance_bench.errors import ConfigError, DivergenceError
 from admittance_bench.metrics.admittance import admittance_block
 from admittance_bench.metrics.tracking import tracking_block
+from admittance_bench.run import status
 from admittance_bench.run.admittance import discrete_sequence, lqr_reference_gains
 from admittance_bench.run.arm import RIGHT_ARM, PoseLog
 from admittance_bench.run.build import instantiate
@@ -67,9 +68,13 @@ REFERENCES = ("solve", "integral")
 
 
 def run_stack(
-    cfg: DictConfig, outer_key: str, inner_key: str, progress: Callable[[str], None]
-) -> tuple[dict[str, Any], dict[str, Any], Episode]:
-    """One full-stack episode; returns (admittance block, tracking block, series)."""
+    cfg: DictConfig, outer_key: str, inner_key: str, progress: Callable[[str], None],
+    stop: status.Stop | None = None,
+) -> tuple[dict[str, Any], dict[str, Any], Episode]:  # fmt: skip
+    """One full-stack episode; returns (admittance block, tracking block, series).
+
+    ``stop.partial`` is set to what the episode has recorded, for a run that stops inside it.
+    """
     part = cfg.experiment.full_stack
     if part.reference not in REFERENCES:
         raise ConfigError(
@@ -90,6 +95,7 @@ def run_stack(
         scene_path(cfg.scene.file), plugin_config=plugin_config(env), timestep=cfg.scene.timestep_s
     )
     sim = Simulation(model, RIGHT_ARM)
+    sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)  # divergence beyond it
     if not sim.has_contact:
         raise ConfigError(
             f"scene.file={cfg.scene.file!r} is invalid for full_stack: allowed is a scene with the contact plugin"
@@ -141,6 +147,9 @@ def run_stack(
     # the inner loop learns to hold the arm at its start before the interaction begins; the
     # surface is then placed surface_gap_m ahead of where the hand has settled
     p_home = sim.hand_position()
+    group = f"full_stack/{cfg[outer_key].name}+{cfg[inner_key].name}"
+    if stop is not None:  # stopped while settling: nothing of the interaction recorded yet
+        stop.partial = lambda: ({}, None, None, f"{group} (settling)")
     for _ in range(settle):
         loop.advance(0.0)
     t_start = sim.time
@@ -177,6 +186,11 @@ def run_stack(
     out = {name: np.zeros((samples, *shape)) for name, shape in names.items()}
     chi_prev = f_prev = None
     touched = False
+    k = 0
+    if stop is not None:  # a stop in sample k keeps rows 0 .. k-1 (k is the loop's, read live)
+        stop.partial = lambda: (
+            status.rows(out, k, group) | poses.series(), k, (k + 1) * period, group,
+        )  # fmt: skip
     for k in range(samples):
         reading = sim.contact()  # [f, delta, K, C, ddelta]
         f_norm = reading[0] / scale
@@ -249,7 +263,15 @@ def run_full_stack(
     trk: dict[str, Any] = {}
     episode: Episode = {}
     for outer_key, inner_key in (("baseline_outer", "baseline_inner"), ("outer", "inner")):
-        a, t, series = run_stack(cfg, outer_key, inner_key, progress)
+        stop = status.Stop()
+        try:
+            a, t, series = run_stack(cfg, outer_key, inner_key, progress, stop)
+        except BaseException as err:  # diverged, interrupted, a bug: keep what was recorded
+            done = {"full_stack": {"admittance": adm, "tracking": trk}}
+            if cfg.experiment.name == "full_stack":
+                done |= {"admittance": adm, "tracking": trk}
+            stop.attach(err, episode, done)
+            raise
         adm[str(cfg[outer_key].name)] = a
         trk[str(cfg[inner_key].name)] = t
         episode.update(series)
