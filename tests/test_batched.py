@@ -280,3 +280,27 @@ def test_a_run_that_diverges_in_a_batch_writes_what_it_writes_alone(tmp_path: Pa
         ):  # the series until the divergence
             assert sorted(a.files) == sorted(b.files)
             assert all(np.array_equal(a[k], b[k], equal_nan=True) for k in a.files)
+
+
+def test_full_stack_runs_that_diverge_in_a_batch_write_what_they_write_alone(
+    tmp_path: Path,
+) -> None:
+    from admittance_bench.run.app import run
+
+    # the wrist outruns the limit just after the surface is placed (sample 0 of the interaction)
+    base = [*SHORT_STACK, "recorder=rerun", "scene.max_joint_speed_rad_s=4.5"]
+    stiff = "inner.kv=[2000,3000,2000,2000,1800,1500,800]"
+    cfgs = [compose_config([*base, "seed=0"]), compose_config([*base, "seed=1", stiff])]
+    batched = run_batched(cfgs, [tmp_path / "b0", tmp_path / "b1"], progress=quiet)
+    assert [m["status"] for m in batched] == ["diverged", "diverged"]
+    for i, cfg in enumerate(cfgs):
+        run(cfg, tmp_path / f"s{i}")
+        single = (tmp_path / f"s{i}" / "metrics.json").read_text()
+        assert single == (tmp_path / f"b{i}" / "metrics.json").read_text()
+        assert json.loads(single)["stopped_at"]["part"] == "full_stack"
+        with (
+            np.load(tmp_path / f"s{i}" / "trajectories.npz") as a,
+            np.load(tmp_path / f"b{i}" / "trajectories.npz") as b,
+        ):  # the body poses until the divergence
+            assert sorted(a.files) == sorted(b.files) and "robot/xpos" in a.files
+            assert all(np.array_equal(a[k], b[k], equal_nan=True) for k in a.files)

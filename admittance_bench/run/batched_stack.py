@@ -23,9 +23,10 @@ from omegaconf import DictConfig, OmegaConf
 from admittance_bench.assets import scene_path
 from admittance_bench.config.environment import plugin_config
 from admittance_bench.env.sim import load_model
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import ConfigError, DivergenceError
 from admittance_bench.metrics.admittance import admittance_block
 from admittance_bench.metrics.tracking import tracking_block
+from admittance_bench.run import status
 from admittance_bench.run.admittance import discrete_sequence, lqr_reference_gains
 from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics
 from admittance_bench.run.batched_groups import OuterGroup, group_rows, row_exact, row_of
@@ -34,7 +35,7 @@ from admittance_bench.run.build import instantiate
 from admittance_bench.run.stack_plant import ReferenceSmoother
 
 STACKS = (("baseline_outer", "baseline_inner"), ("outer", "inner"))
-StackResult = tuple[dict[str, Any], dict[str, Any], dict[str, np.ndarray]] | str
+StackResult = tuple[dict[str, Any], dict[str, Any], dict[str, np.ndarray]] | DivergenceError
 
 
 def _smoother_step(omega: float, x: np.ndarray, v: np.ndarray, x_r: np.ndarray, dt: float):
@@ -88,7 +89,7 @@ def run_stacks_batched(
             f"scene.file={cfg.scene.file!r} is invalid for full_stack: "
             "allowed is a scene with the contact plugin"
         )
-    # (run_stack sets no joint speed limit: Simulation's default, none)
+    sim.qvel_limit = float(getattr(cfg.scene, "max_joint_speed_rad_s", np.inf))
     sim.reset(cfg.scene.keyframe)
     one = sim.one.data  # the start state every row shares
 
@@ -165,6 +166,14 @@ def run_stacks_batched(
     q0 = np.tile(q_start, (n, 1))
     rec_rows: dict[str, np.ndarray] | None = None
 
+    settling = -2  # died_at of a row that diverged while settling
+    died_at = np.full(n, -1)  # the outer sample in which a row diverged
+    died_poses = np.zeros(n, dtype=int)  # its poses recorded until then
+
+    def mark_dead(k: int) -> None:
+        new = (~sim.alive) & (died_at == -1)
+        died_at[new], died_poses[new] = k, poses.count
+
     def advance(x_r: np.ndarray, k: int, record: bool, log_poses: bool) -> None:
         for sub in range(substeps):
             x_f, v_f = _smoother_step(omega, xs, vs, x_r, dt)
@@ -203,6 +212,7 @@ def run_stacks_batched(
             ctrl = np.zeros((n, model.nu))
             ctrl[:, hold.actuator] = arm_hold_torque(hold)
             sim.step(tau, ctrl)
+            mark_dead(k if record else settling)
 
     def arm_hold_torque(h: ArmHold) -> np.ndarray:
         """``ArmHold.torque`` on the batch's (B, ...) fields."""
@@ -297,6 +307,7 @@ def run_stacks_batched(
                 sim.kill(
                     np.array([b]), [f"hand left the workspace (x = {x[b]:.3f} m) at t={t:.3f} s"]
                 )
+            mark_dead(k)
             chi_prev, f_prev, touched = chi, f_now, touching
             x_d = float(part.depth_m) if restart and (k + 1) % restart == 0 else G * x_d
             if k and k % max(1, samples // 4) == 0:
@@ -305,14 +316,23 @@ def run_stacks_batched(
                     f"{float(sim.time_rows.max() - t_start[0]):.1f}/{part.duration_s:.1f} s"
                 )
 
-    results: list[list[StackResult]] = [[""] * n_stacks for _ in range(n_runs)]
+    unset = DivergenceError("not run")  # every slot is filled below
+    results: list[list[StackResult]] = [[unset] * n_stacks for _ in range(n_runs)]
     for s, (outer_key, inner_key) in enumerate(stacks):
         for r, c in enumerate(cfgs):
             b = int(s * n_runs + r)
-            if not sim.alive[b]:
-                results[r][s] = sim.reasons[b]
-                continue
+            label = f"full_stack/{c[outer_key].name}+{c[inner_key].name}"
             rows_out = {name: values[b] for name, values in out.items()}
+            if not sim.alive[b]:  # as run_stack stops: rows 0 .. k-1 of sample k, or settling
+                err = DivergenceError(sim.reasons[b])
+                k = int(died_at[b])
+                if k == settling:
+                    status.attach(err, {}, None, None, f"{label} (settling)")
+                else:
+                    kept = status.rows(rows_out, k, label) | poses.series(b, int(died_poses[b]))
+                    status.attach(err, kept, k, (k + 1) * period, label)
+                results[r][s] = err
+                continue
             adm = admittance_block(
                 rows_out["time"], rows_out["x"], rows_out["x_d"], rows_out["force"],
                 rows_out["gain"], S, R, gain_lqr=None if c[outer_key].name == "lqr" else gain_lqr,
@@ -339,7 +359,6 @@ def run_stacks_batched(
             )  # fmt: skip
             if us is None:
                 trk["controller_us_per_step"] = None
-            label = f"full_stack/{c[outer_key].name}+{c[inner_key].name}"
             series = {f"{label}/{name}": values for name, values in rows_out.items()}
             series[f"{label}/gain_lqr"] = gain_lqr
             results[r][s] = (adm, trk, series | poses.series(b))
@@ -348,26 +367,27 @@ def run_stacks_batched(
 
 def full_stack_blocks(
     cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
-) -> list[tuple[dict[str, Any], dict[str, Any]] | str]:
-    """``run_full_stack`` for each run: (metrics block, episode), or the divergence message."""
+) -> list[tuple[dict[str, Any], dict[str, Any]] | DivergenceError]:
+    """``run_full_stack`` for each run: (metrics block, episode), or the ``DivergenceError`` it
+    raises, with the same partial series, finished blocks and location attached."""
     results = run_stacks_batched(cfgs, progress, STACKS, nthread)
-    out: list[tuple[dict[str, Any], dict[str, Any]] | str] = []
+    out: list[tuple[dict[str, Any], dict[str, Any]] | DivergenceError] = []
     for c, per_stack in zip(cfgs, results, strict=True):
         adm: dict[str, Any] = {}
         trk: dict[str, Any] = {}
         episode: dict[str, Any] = {}
-        reason = next((res for res in per_stack if isinstance(res, str)), None)
-        if reason is not None:
-            out.append(reason)
-            continue
-        for (outer_key, inner_key), res in zip(STACKS, per_stack, strict=True):
-            assert not isinstance(res, str)
-            adm[str(c[outer_key].name)], trk[str(c[inner_key].name)] = res[0], res[1]
-            episode.update(res[2])
         block: dict[str, Any] = {"full_stack": {"admittance": adm, "tracking": trk}}
         if c.experiment.name == "full_stack":
             block |= {"admittance": adm, "tracking": trk}
-        out.append((block, episode))
+        for (outer_key, inner_key), res in zip(STACKS, per_stack, strict=True):
+            if isinstance(res, DivergenceError):  # the stacks after it never ran
+                status.attach(res, episode, None, None, metrics=block if episode else None)
+                out.append(res)
+                break
+            adm[str(c[outer_key].name)], trk[str(c[inner_key].name)] = res[0], res[1]
+            episode.update(res[2])
+        else:
+            out.append((block, episode))
     return out
 
 
