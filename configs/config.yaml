@@ -15,6 +15,9 @@ defaults:
   - _self_
   # no job log file: a run folder holds .hydra/ and the run's own files only (progress is stderr)
   - override hydra/job_logging: none
+  # a multirun's runs that differ only in seed and controller parameters share a mujoco.batch;
+  # the others run one by one (hydra/launcher=basic, joblib or submitit_* override it)
+  - override hydra/launcher: batched
 
 seed: 0
 # a run folder whose metrics.json says ok for the same config is skipped; rerun=true runs it again

@@ -87,3 +87,6 @@ class ExperimentSchema:
     full_stack: FullStackPart = field(default_factory=FullStackPart)
     benchmark: BenchmarkPart = field(default_factory=BenchmarkPart)
     record_timings: bool = True  # false: timing keys are null, so metrics.json is bit-identical
+    # hydra/launcher=batched steps this run in a mujoco.batch with the sweep's other runs that
+    # differ from it only in seed and controller parameters; false runs it alone
+    batched: bool = True

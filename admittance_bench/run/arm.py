@@ -26,9 +26,9 @@ class ArmHold:
     def __init__(self, model: mujoco.MjModel, joints: tuple[str, ...], omega: float = 20.0):
         ids = [model.joint(name).id for name in joints]
         self.model = model
-        self.qpos_adr = np.array([model.jnt_qposadr[i] for i in ids])
-        self.dof_adr = np.array([model.jnt_dofadr[i] for i in ids])
-        self.actuator = np.array([model.actuator(name).id for name in joints])
+        self.qpos_adr = np.array([model.jnt_qposadr[i] for i in ids], dtype=int)
+        self.dof_adr = np.array([model.jnt_dofadr[i] for i in ids], dtype=int)
+        self.actuator = np.array([model.actuator(name).id for name in joints], dtype=int)
         self.omega = float(omega)
         self.q_hold = np.zeros(len(joints))
         self.kp = self.kd = np.zeros(len(joints))
