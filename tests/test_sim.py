@@ -16,7 +16,9 @@ from admittance_bench.run.compose import compose_config
 
 def test_env_config_replaces_the_plugin_attributes_and_timestep() -> None:
     env = compose_config(["env=constant"]).env
-    model = load_model(scene_path("scene_contact.xml"), plugin_config=plugin_config(env), timestep=0.001)
+    model = load_model(
+        scene_path("scene_contact.xml"), plugin_config=plugin_config(env), timestep=0.001
+    )
     assert model.opt.timestep == 0.001
     sim = Simulation(model, RIGHT_ARM)
     sim.reset("home")

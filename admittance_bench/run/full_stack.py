@@ -78,7 +78,8 @@ def run_stack(
     part = cfg.experiment.full_stack
     if part.reference not in REFERENCES:
         raise ConfigError(
-            f"experiment.full_stack.reference={part.reference!r} is invalid: allowed is one of {list(REFERENCES)}"
+            f"experiment.full_stack.reference={part.reference!r} is invalid: "
+            f"allowed is one of {list(REFERENCES)}"
         )
     for key in ("length_scale_m", "integral_gain"):
         if not float(part[key]) > 0:
@@ -98,7 +99,8 @@ def run_stack(
     sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)  # divergence beyond it
     if not sim.has_contact:
         raise ConfigError(
-            f"scene.file={cfg.scene.file!r} is invalid for full_stack: allowed is a scene with the contact plugin"
+            f"scene.file={cfg.scene.file!r} is invalid for full_stack: "
+            "allowed is a scene with the contact plugin"
         )
     sim.reset(cfg.scene.keyframe)
 
@@ -126,7 +128,8 @@ def run_stack(
     unknown = [name for name in active if name not in RIGHT_ARM]
     if unknown or not active:
         raise ConfigError(
-            f"experiment.full_stack.active_joints={active!r} is invalid: allowed is a non-empty subset of {list(RIGHT_ARM)}"
+            f"experiment.full_stack.active_joints={active!r} is invalid: "
+            f"allowed is a non-empty subset of {list(RIGHT_ARM)}"
         )
     cols = np.array([RIGHT_ARM.index(name) for name in active])  # active joints among the arm's
     clik = instantiate(cfg.clik, "clik", model=model, joints=active, site="right_hand")
@@ -157,7 +160,8 @@ def run_stack(
     if part.direction == "motion":
         if len(active) != 1:
             raise ConfigError(
-                f"experiment.full_stack.direction='motion' is invalid with {len(active)} active joints: allowed is one active joint, or direction=scene"
+                f"experiment.full_stack.direction='motion' is invalid with {len(active)} "
+                "active joints: allowed is one active joint, or direction=scene"
             )
         motion = sim.hand_jacobian()[:, cols[0]]
         sim.place_surface(
@@ -165,7 +169,8 @@ def run_stack(
         )
     elif part.direction != "scene":
         raise ConfigError(
-            f"experiment.full_stack.direction={part.direction!r} is invalid: allowed is 'motion' or 'scene'"
+            f"experiment.full_stack.direction={part.direction!r} is invalid: "
+            "allowed is 'motion' or 'scene'"
         )
     surface = model.site("compliant_surface").id
     p_s = sim.data.site_xpos[surface].copy()
@@ -184,7 +189,8 @@ def run_stack(
              "gain": (2,), "stiffness": (), "damping": (), "hand_pos": (3,), "q": (7,), "q_r": (7,),
              "joint_error": (), "F": (), "F_hat": (), "nodes": ()}  # fmt: skip
     out = {name: np.zeros((samples, *shape)) for name, shape in names.items()}
-    chi_prev = f_prev = None
+    chi_prev: np.ndarray | None = None
+    f_prev = np.zeros((1, 1))
     touched = False
     k = 0
     if stop is not None:  # a stop in sample k keeps rows 0 .. k-1 (k is the loop's, read live)
@@ -241,7 +247,8 @@ def run_stack(
     diag = inner.diagnostics() if hasattr(inner, "diagnostics") else {}
     us = 1e6 * spent_inner / (samples * substeps) if cfg.experiment.record_timings else None
     trk = tracking_block(
-        out["time"], out["q_r"][:, j], out["q"][:, j], out["F"], out["F_hat"], float(part.eval_start_s),
+        out["time"], out["q_r"][:, j], out["q"][:, j], out["F"], out["F_hat"],
+        float(part.eval_start_s),
         nodes_initial=int(np.asarray(diag.get("nodes_initial", 0)).reshape(-1)[0]),
         nodes_added=int(np.asarray(diag.get("nodes_added", 0)).reshape(-1)[0]),
         nodes_pruned=int(np.asarray(diag.get("nodes_pruned", 0)).reshape(-1)[0]),
@@ -258,7 +265,7 @@ def run_stack(
 def run_full_stack(
     cfg: DictConfig, progress: Callable[[str], None]
 ) -> tuple[dict[str, Any], Episode]:
-    """The proposed stack (outer + inner) and the baseline stack (baseline_outer + baseline_inner)."""
+    """The proposed stack (outer + inner) and the baseline (baseline_outer + baseline_inner)."""
     adm: dict[str, Any] = {}
     trk: dict[str, Any] = {}
     episode: Episode = {}

@@ -50,8 +50,11 @@ def main() -> None:
             run(cfg, args.out / case / f"seed{seed}")
     write_report([args.out], args.out / "report", plots=True)
 
-    sections = [f"Seeds {', '.join(map(str, args.seeds))}; mean ± std over seeds. Regenerate with "
-                "`python experiments/paper/reproduce.py`.", ""]
+    sections = [
+        f"Seeds {', '.join(map(str, args.seeds))}; mean ± std over seeds. Regenerate with "
+        "`python experiments/paper/reproduce.py`.",
+        "",
+    ]
     titles = {
         "paper": "`admittance-bench` (experiment=paper), env=paper (eq. (76))",
         "admittance_constant": "Sec. IV-B on env=constant (eq. (76) frozen at k = 0)",
@@ -60,14 +63,23 @@ def main() -> None:
     for case in CASES:
         groups = group_runs(read_runs([args.out / case], progress=False))
         for group in groups:
-            nested = unflatten(group.summaries()) | {"experiment": group.experiment, "status": "ok"}
+            nested = unflatten(group.summaries())
+            nested |= {"experiment": group.experiment, "status": "ok"}
             sections += [f"### {titles[case]}", "", body(comparison_tables(nested, 4)), ""]
             if "full_stack" in nested:
                 stack = {"status": "ok", **nested["full_stack"]}
-                sections += ["### Fig. 1, the full loop in MuJoCo", "", body(comparison_tables(stack, 4)), ""]
+                sections += [
+                    "### Fig. 1, the full loop in MuJoCo",
+                    "",
+                    body(comparison_tables(stack, 4)),
+                    "",
+                ]
             failed = [r for r in group.runs if not r.ok]
             if failed:
-                sections += [f"Not ok: {', '.join(f'{r.path} ({r.status}: {r.reason})' for r in failed)}", ""]
+                sections += [
+                    f"Not ok: {', '.join(f'{r.path} ({r.status}: {r.reason})' for r in failed)}",
+                    "",
+                ]
     text = args.readme.read_text(encoding="utf-8")
     block = BEGIN + "\n" + "\n".join(sections).rstrip() + "\n" + END
     text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), lambda _: block, text, flags=re.S)
