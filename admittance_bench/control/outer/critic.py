@@ -38,7 +38,7 @@ import numpy as np
 
 from admittance_bench.control.admittance import augmented_weights, stage_cost
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
-from admittance_bench.control.outer.common import check_positive, gain_array, weights
+from admittance_bench.control.outer.common import check_positive, gain_array, rls_settings, weights
 from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import TransitionStats, psd_part
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
@@ -100,18 +100,8 @@ class CriticController:
             raise ConfigError(f"outer.target_window = {target_window!r}; allowed: integer >= 1")
         self.window = int(target_window)
         self.retarget = bool(retarget)
-        self.noise_std = check_positive("outer.noise_std", noise_std, allow_zero=True)
-        self.K_beta = check_positive("outer.K_beta", K_beta)
-        self.K_beta_min = check_positive("outer.K_beta_min", K_beta_min, allow_zero=True)
-        self.max_cov = (
-            None
-            if max_covariance is None
-            else check_positive("outer.max_covariance", max_covariance)
-        )
-        self.omega0 = (
-            self.K_beta
-            if initial_covariance is None
-            else check_positive("outer.initial_covariance", initial_covariance)
+        self.noise_std, self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
+            noise_std, K_beta, K_beta_min, max_covariance, initial_covariance
         )
         self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
         # Default plausible gain scale from the cost alone: 10 sqrt(lambda_max(Q) / lambda_min(R)).

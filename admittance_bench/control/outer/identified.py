@@ -21,7 +21,7 @@ import numpy as np
 from admittance_bench.control.admittance import augmented_weights
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
 from admittance_bench.control.lqr import riccati_step, solve_dare
-from admittance_bench.control.outer.common import check_positive, gain_array, weights
+from admittance_bench.control.outer.common import check_positive, gain_array, rls_settings, weights
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
 from admittance_bench.errors import ConfigError
 
@@ -55,18 +55,8 @@ class IdentifiedController:
             raise ConfigError(f"outer.mode = {mode!r} is not allowed; allowed: recursion, dare")
         self.mode = mode
         self.beta = check_forgetting(forgetting, "outer.forgetting")
-        self.noise_std = check_positive("outer.noise_std", noise_std, allow_zero=True)
-        self.K_beta = check_positive("outer.K_beta", K_beta)
-        self.K_beta_min = check_positive("outer.K_beta_min", K_beta_min, allow_zero=True)
-        self.max_cov = (
-            None
-            if max_covariance is None
-            else check_positive("outer.max_covariance", max_covariance)
-        )
-        self.omega0 = (
-            self.K_beta
-            if initial_covariance is None
-            else check_positive("outer.initial_covariance", initial_covariance)
+        self.noise_std, self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
+            noise_std, K_beta, K_beta_min, max_covariance, initial_covariance
         )
         self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
         self.gain_max = check_positive("outer.gain_max", gain_max)
