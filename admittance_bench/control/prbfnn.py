@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from admittance_bench.control import rbf_kernels
 from admittance_bench.control.rbfnn import (
     DEFAULT_Z_HIGH,
     DEFAULT_Z_LOW,
@@ -114,73 +115,22 @@ class PrbfnnController(RbfnnController):
         self.nodes_pruned = np.zeros(b, dtype=int)
         self.adds_refused = np.zeros(b, dtype=int)
         self._count_history: list[np.ndarray] = []
-        self._centre_sq = np.einsum("bnl,bnl->bn", self.centres, self.centres)  # (B, N_max)
-
-    def squared_distances(self, u: np.ndarray) -> np.ndarray:
-        """‖u − θ_i‖² (B, N_max) over every slot (per-run centres), via the expansion."""
-        cross = np.matmul(self.centres, u[:, :, None])[:, :, 0]  # (B, N_max)
-        d2 = np.einsum("bl,bl->b", u, u)[:, None] - 2.0 * cross + self._centre_sq
-        return np.maximum(d2, 0.0, out=d2)
+        self._count = self.active.sum(axis=1)  # (B,) int, kept current by the kernels
 
     def _after_update(self, u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float) -> None:
-        self._prune(s, dt)
-        self._add(u, d2)
-        self._count_history.append(self.node_count())
+        """Prune (75), then add (13)–(16) (compiled: ``rbf_kernels.prune`` and ``add``)."""
+        rbf_kernels.adapt(
+            np.ascontiguousarray(u, dtype=float), s, d2, dt, self.centres, self.widths,
+            self.active, self.weights, self.window_max, self.window_age, self.nodes_added,
+            self.nodes_pruned, self.adds_refused, self._count, self.prune_window_s,
+            self.prune_threshold, self.prune_repeat, self.n_closest, self.add_threshold,
+            self.gamma, self.width,
+        )  # fmt: skip
+        self._count_history.append(self._count.copy())
 
-    def _prune(self, s: np.ndarray, dt: float) -> None:
-        """Rule (75) at window ends, over the activations s (B, N_max) of this step (zero in
-        free slots, whose window_max and window_age stay 0)."""
-        np.maximum(self.window_max, s, out=self.window_max)
-        self.window_age += dt * self.active
-        due = self.active & (self.window_age >= self.prune_window_s * (1 - 1e-9))
-        if not due.any():
-            return
-        discard = due & (self.window_max < self.prune_threshold)
-        kept = due & ~discard
-        self.active &= ~discard
-        self.weights[discard] = 0.0
-        self.nodes_pruned += discard.sum(axis=1)
-        self.window_max[due] = 0.0
-        self.window_age[discard] = 0.0
-        self.window_age[kept] = 0.0 if self.prune_repeat else -np.inf
-
-    def _add(self, u: np.ndarray, d2: np.ndarray) -> None:
-        """Rules (13)–(16) for the normalized input u (B, L); d2 (B, N_max) from this step."""
-        d2 = np.where(self.active, d2, np.inf)
-        rows = np.arange(self.n_runs)
-        nearest = np.argmin(d2, axis=1)  # (B,)
-        any_node = np.isfinite(d2[rows, nearest])
-        if self.n_closest == 1:
-            delta = self.centres[rows, nearest]  # (B, L)
-        else:
-            m = min(self.n_closest, d2.shape[1])
-            closest = np.argpartition(d2, m - 1, axis=1)[:, :m]  # (B, m')
-            valid = np.isfinite(d2[rows[:, None], closest])  # fewer active nodes than m'
-            sums = np.einsum(
-                "bk,bkl->bl", valid.astype(float), self.centres[rows[:, None], closest]
-            )
-            delta = sums / np.maximum(valid.sum(axis=1), 1)[:, None]  # (14)
-        delta = np.where(any_node[:, None], delta, u)
-        far = ~any_node | (np.linalg.norm(u - delta, axis=1) > self.add_threshold)  # (15)
-        if not far.any():
-            return
-        free = ~self.active
-        has_free = free.any(axis=1)
-        self.adds_refused += far & ~has_free
-        grow = np.flatnonzero(far & has_free)
-        if grow.size == 0:
-            return
-        slot = np.argmax(free[grow], axis=1)
-        centre = delta[grow] + self.gamma * (u[grow] - delta[grow])  # (13)
-        self.centres[grow, slot] = centre
-        self._centre_sq[grow, slot] = np.einsum("bl,bl->b", centre, centre)
-        width = np.where(any_node[grow], self.widths[grow, nearest[grow]], self.width)
-        self.widths[grow, slot] = width  # σ_e = σ_i
-        self.weights[grow, slot] = 0.0  # W_e = 0, (16)
-        self.active[grow, slot] = True
-        self.window_max[grow, slot] = 0.0
-        self.window_age[grow, slot] = 0.0
-        self.nodes_added[grow] += 1
+    def node_count(self) -> np.ndarray:
+        """Active nodes per run (B,) int."""
+        return self._count.copy()
 
     def node_count_history(self) -> np.ndarray:
         """Active nodes per run after every step since ``reset`` (T, B) int."""

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from admittance_bench.control import rbf
+from admittance_bench.control import rbf, rbf_kernels
 from admittance_bench.errors import ConfigError
 
 PAPER_KP = (40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0)  # diag K_p [1/s], Sec. IV-A
@@ -105,6 +105,11 @@ def tracking_errors(
     return e_p, de_p, alpha, dalpha, e_v
 
 
+def _rows(x: np.ndarray) -> np.ndarray:
+    """(B, n) float64, C-contiguous (what the compiled law takes)."""
+    return np.ascontiguousarray(x, dtype=np.float64)
+
+
 class RbfnnController:
     """Conventional adaptive RBFNN controller (fixed lattice); an ``InnerController``."""
 
@@ -151,7 +156,6 @@ class RbfnnController:
         per_dim = _nodes_per_dim(nodes_initial, self.input_dim)
         self.lattice = rbf.lattice(per_dim, self.input_dim)  # (N0, L)
         self.nodes_initial = self.lattice.shape[0]
-        self._lattice_sq = np.einsum("nl,nl->n", self.lattice, self.lattice)  # (N0,)
         self.spacing = rbf.lattice_spacing(per_dim, self.input_dim)
         self.width = self.spacing if width is None else float(width)
         if not self.width > 0:
@@ -225,27 +229,18 @@ class RbfnnController:
         j = self.nn_joints
         return np.concatenate([q[:, j], dq[:, j], alpha[:, j], dalpha[:, j]], axis=1)
 
-    def squared_distances(self, u: np.ndarray) -> np.ndarray:
-        """‖u − θ_i‖² (B, N_max) for normalized inputs u (B, L), via ‖u‖² − 2 u·θ + ‖θ‖²."""
-        lat = self.lattice
-        d2 = np.zeros((u.shape[0], self.capacity()))
-        d2[:, : lat.shape[0]] = (
-            np.einsum("bl,bl->b", u, u)[:, None] - 2.0 * (u @ lat.T) + self._lattice_sq
-        )
-        return np.maximum(d2, 0.0, out=d2)
-
     def network_step(self, z: np.ndarray, e_v: np.ndarray, dt: float) -> np.ndarray:
         """F̂ = Ŵᵀ S(Z) (B, n) with the current weights, then one Euler step of (63) over dt [s]:
-        Ŵ ← (1 − dt rate ϱ) Ŵ + dt rate S(Z) e_vᵀ."""
+        Ŵ ← (1 − dt rate ϱ) Ŵ + dt rate S(Z) e_vᵀ (compiled: ``rbf_kernels.network_step``)."""
         u = rbf.normalize(z, self.z_low, self.z_high)
-        d2 = self.squared_distances(u)  # (B, N_max)
-        s = np.exp(-d2 / np.square(self.widths))  # eq. (8)
-        s *= self.active
-        f_hat = np.matmul(s[:, None, :], self.weights)[:, 0, :]  # (B, n)
+        b, cap = self.weights.shape[:2]
+        f_hat, s, d2 = np.empty((b, self.n)), np.empty((b, cap)), np.empty((b, cap))
         step = dt * self.rate
-        if self.sigma_modification:
-            self.weights *= 1.0 - step * self.sigma_modification
-        self.weights += np.einsum("bi,bj->bij", s, step * e_v)
+        decay = 1.0 - step * self.sigma_modification if self.sigma_modification else 1.0
+        rbf_kernels.network_step(
+            np.ascontiguousarray(u, dtype=float), self.centres, self.widths, self.active,
+            self.weights, np.ascontiguousarray(e_v, dtype=float), step, decay, f_hat, s, d2,
+        )  # fmt: skip
         self.estimate, self.regressor = f_hat, s
         self.time += dt
         self._after_update(u, s, d2, dt)
@@ -253,7 +248,7 @@ class RbfnnController:
 
     def _after_update(self, u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float) -> None:
         """Structure adaptation hook (PRBFNN), given this step's u (B, L), S (B, N_max) and
-        squared distances (B, N_max); the fixed lattice does nothing."""
+        squared distances (B, N_max) (inf in free slots); the fixed lattice does nothing."""
 
     def torque(
         self,
@@ -265,14 +260,28 @@ class RbfnnController:
         tau_e: np.ndarray,
         dt: float,
     ) -> np.ndarray:
-        """τ = F̂ + K_v e_v − τ_e (62) [N m] (B, n); then the weights learn over dt [s] (63)."""
+        """τ = F̂ + K_v e_v − τ_e (62) [N m] (B, n); then the weights learn over dt [s] (63).
+
+        Compiled (``rbf_kernels.torque_step``): (61), Z, ``network_step`` and (62) in one pass;
+        ``tracking_errors`` and ``network_input`` are the same law in numpy."""
         if not dt > 0:
             raise ConfigError(f"inner dt={dt!r} not allowed; expected > 0 [s]")
         if np.shape(q) != (self.n_runs, self.n):
             raise ConfigError(f"inner q: shape {np.shape(q)}; expected ({self.n_runs}, {self.n})")
-        _, _, alpha, dalpha, e_v = tracking_errors(q, dq, q_r, dq_r, ddq_r, self.kp)
-        f_hat = self.network_step(self.network_input(q, dq, alpha, dalpha), e_v, dt)
-        return f_hat + self.kv * e_v - tau_e
+        b, cap = self.weights.shape[:2]
+        tau, f_hat, e_v = np.empty((b, self.n)), np.empty((b, self.n)), np.empty((b, self.n))
+        s, d2, u = np.empty((b, cap)), np.empty((b, cap)), np.empty((b, self.input_dim))
+        step = dt * self.rate
+        decay = 1.0 - step * self.sigma_modification if self.sigma_modification else 1.0
+        rbf_kernels.torque_step(
+            _rows(q), _rows(dq), _rows(q_r), _rows(dq_r), _rows(ddq_r), _rows(tau_e),
+            self.kp, self.kv, self.nn_joints, self.z_low, self.z_high, self.centres, self.widths,
+            self.active, self.weights, step, decay, tau, f_hat, s, d2, u, e_v,
+        )  # fmt: skip
+        self.estimate, self.regressor = f_hat, s
+        self.time += dt
+        self._after_update(u, s, d2, dt)
+        return tau
 
     def diagnostics(self) -> dict[str, Any]:
         """Per-run values are (B,) arrays."""

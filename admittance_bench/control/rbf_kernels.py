@@ -1,0 +1,210 @@
+"""Compiled per-step kernels of the RBF networks: activations (8), output, weight law (63), and
+PRBFNN's pruning (75) and adding (13)–(16). Batched over runs, one run at a time.
+
+The networks call these at every physics step. In numpy the same step is a few dozen array calls
+of a few µs each on (B, N_max) arrays, most of it per-call overhead at B = 1; compiled, it is one
+pass over the node slots per run. Every run is computed by the same loop whatever B is, so row b
+of a batch gets exactly the bits a batch of one gets.
+
+Arrays (B runs, N node slots, L inputs, n outputs), all float64 unless noted:
+
+- ``u`` (B, L) normalized network input; ``centres`` (B, N, L); ``widths`` (B, N);
+  ``active`` (B, N) bool; ``weights`` (B, N, n); ``e_v`` (B, n);
+- outputs ``f_hat`` (B, n), ``s`` (B, N) (zero in free slots), ``d2`` (B, N) (inf in free slots).
+
+Free slots always hold zero weights (pruning and adding zero them), so skipping them is exact.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def _run_step(
+    b: int, u: np.ndarray, centres: np.ndarray, widths: np.ndarray, active: np.ndarray,
+    weights: np.ndarray, e_v: np.ndarray, step: float, decay: float,
+    f_hat: np.ndarray, s: np.ndarray, d2: np.ndarray,
+) -> None:  # fmt: skip
+    """``network_step`` of run b."""
+    n_slots, dim = centres.shape[1:]
+    n_out = weights.shape[2]
+    for j in range(n_out):
+        f_hat[b, j] = 0.0
+    for i in range(n_slots):
+        if not active[b, i]:
+            s[b, i] = 0.0
+            d2[b, i] = np.inf
+            continue
+        dist = 0.0
+        for axis in range(dim):
+            diff = u[b, axis] - centres[b, i, axis]
+            dist += diff * diff
+        width = widths[b, i]
+        act = np.exp(-dist / (width * width))
+        d2[b, i] = dist
+        s[b, i] = act
+        for j in range(n_out):
+            w = weights[b, i, j]
+            f_hat[b, j] += act * w
+            weights[b, i, j] = w * decay + act * (step * e_v[b, j])
+
+
+@numba.njit(cache=True)
+def network_step(
+    u: np.ndarray, centres: np.ndarray, widths: np.ndarray, active: np.ndarray,
+    weights: np.ndarray, e_v: np.ndarray, step: float, decay: float,
+    f_hat: np.ndarray, s: np.ndarray, d2: np.ndarray,
+) -> None:  # fmt: skip
+    """F̂ = Ŵᵀ S(u) with the weights before the step, then Ŵ ← decay Ŵ + step S(u) e_vᵀ.
+
+    S_i = exp(−‖u − θ_i‖² / σ_i²) (8); ``step`` = dt · rate, ``decay`` = 1 − step ϱ (63).
+    """
+    for b in range(centres.shape[0]):
+        _run_step(b, u, centres, widths, active, weights, e_v, step, decay, f_hat, s, d2)
+
+
+@numba.njit(cache=True)
+def torque_step(
+    q: np.ndarray, dq: np.ndarray, q_r: np.ndarray, dq_r: np.ndarray, ddq_r: np.ndarray,
+    tau_e: np.ndarray, kp: np.ndarray, kv: np.ndarray, nn_joints: np.ndarray,
+    z_low: np.ndarray, z_high: np.ndarray, centres: np.ndarray, widths: np.ndarray,
+    active: np.ndarray, weights: np.ndarray, step: float, decay: float,
+    tau: np.ndarray, f_hat: np.ndarray, s: np.ndarray, d2: np.ndarray, u: np.ndarray,
+    e_v: np.ndarray,
+) -> None:  # fmt: skip
+    """The whole law (61)–(63) for B runs of n joints: e_p = q_r − q, α = q̇_r + K_p e_p,
+    e_v = α − q̇ (as ė_p + K_p e_p), α̇ = q̈_r + K_p ė_p, u = normalized [q, q̇, α, α̇] of the
+    k ``nn_joints`` (B, 4 k), the network step, and τ = F̂ + K_v e_v − τ_e (B, n); ``u`` and
+    ``e_v`` (B, n) are written too."""
+    n_runs, n = q.shape
+    k = nn_joints.size
+    for b in range(n_runs):
+        for i in range(n):
+            e_p = q_r[b, i] - q[b, i]
+            e_v[b, i] = (dq_r[b, i] - dq[b, i]) + kp[i] * e_p
+        for c in range(k):
+            i = nn_joints[c]
+            e_p = q_r[b, i] - q[b, i]
+            z = (q[b, i], dq[b, i], dq_r[b, i] + kp[i] * e_p,
+                 ddq_r[b, i] + kp[i] * (dq_r[b, i] - dq[b, i]))  # fmt: skip
+            for quantity in range(4):
+                axis = quantity * k + c
+                u[b, axis] = (z[quantity] - z_low[axis]) / (z_high[axis] - z_low[axis])
+        _run_step(b, u, centres, widths, active, weights, e_v, step, decay, f_hat, s, d2)
+        for i in range(n):
+            tau[b, i] = f_hat[b, i] + kv[i] * e_v[b, i] - tau_e[b, i]
+
+
+@numba.njit(cache=True)
+def adapt(
+    u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float, centres: np.ndarray,
+    widths: np.ndarray, active: np.ndarray, weights: np.ndarray, window_max: np.ndarray,
+    window_age: np.ndarray, nodes_added: np.ndarray, nodes_pruned: np.ndarray,
+    adds_refused: np.ndarray, count: np.ndarray, window_s: float, prune_threshold: float,
+    repeat: bool, n_closest: int, add_threshold: float, gamma: float, width0: float,
+) -> None:  # fmt: skip
+    """PRBFNN's structure step: ``prune`` (75), then ``add`` (13)–(16)."""
+    prune(s, dt, active, weights, window_max, window_age, nodes_pruned, count, window_s,
+          prune_threshold, repeat)  # fmt: skip
+    add(u, d2, centres, widths, active, weights, window_max, window_age, nodes_added,
+        adds_refused, count, n_closest, add_threshold, gamma, width0)  # fmt: skip
+
+
+@numba.njit(cache=True)
+def prune(
+    s: np.ndarray, dt: float, active: np.ndarray, weights: np.ndarray, window_max: np.ndarray,
+    window_age: np.ndarray, nodes_pruned: np.ndarray, count: np.ndarray,
+    window_s: float, threshold: float, repeat: bool,
+) -> None:  # fmt: skip
+    """Rule (75) after a step of dt [s] with activations s: a node whose window (``window_s``
+    [s] of its age) ends with its maximum activation below ``threshold`` is discarded (slot
+    freed, weights zeroed); one that reached it starts a new window (``repeat``) or is kept for
+    good (age −inf). ``count`` (B,) int: active nodes, kept current."""
+    n_runs, n_slots = active.shape
+    due = window_s * (1.0 - 1e-9)
+    for b in range(n_runs):
+        for i in range(n_slots):
+            if not active[b, i]:
+                continue
+            if s[b, i] > window_max[b, i]:
+                window_max[b, i] = s[b, i]
+            window_age[b, i] += dt
+            if window_age[b, i] < due:
+                continue
+            if window_max[b, i] < threshold:
+                active[b, i] = False
+                weights[b, i, :] = 0.0
+                nodes_pruned[b] += 1
+                count[b] -= 1
+                window_age[b, i] = 0.0
+            else:
+                window_age[b, i] = 0.0 if repeat else -np.inf
+            window_max[b, i] = 0.0
+
+
+@numba.njit(cache=True)
+def add(
+    u: np.ndarray, d2: np.ndarray, centres: np.ndarray, widths: np.ndarray, active: np.ndarray,
+    weights: np.ndarray, window_max: np.ndarray, window_age: np.ndarray,
+    nodes_added: np.ndarray, adds_refused: np.ndarray, count: np.ndarray,
+    n_closest: int, threshold: float, gamma: float, width0: float,
+) -> None:  # fmt: skip
+    """Rules (13)–(16) for the input u, with this step's squared distances d2 (of the nodes
+    active now): Δ̄ = mean of the ``n_closest`` nearest centres (14); if ‖u − Δ̄‖ > ``threshold``
+    (15) (or no node is left), one node at θ_e = Δ̄ + γ (u − Δ̄) (13) with the nearest node's
+    width (``width0`` if none) and zero weights (16) in the first free slot, or ``adds_refused``
+    counts it."""
+    n_runs, n_slots, dim = centres.shape
+    delta = np.empty(dim)
+    taken = np.zeros(n_slots, dtype=np.bool_)
+    for b in range(n_runs):
+        nearest = -1
+        best = np.inf
+        for i in range(n_slots):
+            if active[b, i] and d2[b, i] < best:
+                nearest, best = i, d2[b, i]
+        if nearest < 0:
+            delta[:] = u[b]
+        elif n_closest == 1:
+            delta[:] = centres[b, nearest]
+        else:  # the mean of the m' nearest (fewer if fewer nodes are active)
+            taken[:] = False
+            delta[:] = 0.0
+            found = 0
+            for _ in range(min(n_closest, n_slots)):
+                pick = -1
+                best = np.inf
+                for i in range(n_slots):
+                    if active[b, i] and not taken[i] and d2[b, i] < best:
+                        pick, best = i, d2[b, i]
+                if pick < 0:
+                    break
+                taken[pick] = True
+                delta += centres[b, pick]
+                found += 1
+            delta /= found
+        dist = 0.0
+        for axis in range(dim):
+            diff = u[b, axis] - delta[axis]
+            dist += diff * diff
+        if nearest >= 0 and not np.sqrt(dist) > threshold:
+            continue
+        slot = -1
+        for i in range(n_slots):
+            if not active[b, i]:
+                slot = i
+                break
+        if slot < 0:
+            adds_refused[b] += 1
+            continue
+        for axis in range(dim):
+            centres[b, slot, axis] = delta[axis] + gamma * (u[b, axis] - delta[axis])
+        widths[b, slot] = widths[b, nearest] if nearest >= 0 else width0
+        weights[b, slot, :] = 0.0
+        active[b, slot] = True
+        window_max[b, slot] = 0.0
+        window_age[b, slot] = 0.0
+        nodes_added[b] += 1
+        count[b] += 1
