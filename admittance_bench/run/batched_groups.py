@@ -28,32 +28,6 @@ from admittance_bench.control.outer.critic import CriticController
 from admittance_bench.control.outer.fixed import FixedController
 from admittance_bench.control.outer.lqr_controller import LQRController
 from admittance_bench.control.outer.seeding import run_seeds
-from admittance_bench.control.rbfnn import RbfnnController
-
-
-class RowExactRbfnn(RbfnnController):
-    """``RbfnnController`` whose lattice distances are the same for a row of B as for B = 1.
-
-    The parent's ``u @ lattice.T`` is one BLAS gemm whose kernel (and rounding) depends on the
-    number of rows; a stacked matmul does one (1, L) x (L, N) product per row, which is what a
-    single run computes. The values are those of the parent at B = 1, bit for bit.
-    """
-
-    def squared_distances(self, u: np.ndarray) -> np.ndarray:
-        lat = self.lattice
-        d2 = np.zeros((u.shape[0], self.capacity()))
-        cross = np.matmul(u[:, None, :], lat.T)[:, 0, :]  # (B, N0), per row as at B = 1
-        d2[:, : lat.shape[0]] = (
-            np.einsum("bl,bl->b", u, u)[:, None] - 2.0 * cross + self._lattice_sq
-        )
-        return np.maximum(d2, 0.0, out=d2)
-
-
-def row_exact(inner: Any) -> Any:
-    """The inner controller, made row-exact where its class is known not to be (in place)."""
-    if type(inner) is RbfnnController:
-        inner.__class__ = RowExactRbfnn
-    return inner
 
 
 def group_rows(keys: Sequence[Any]) -> list[tuple[Any, np.ndarray]]:

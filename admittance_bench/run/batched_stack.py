@@ -29,7 +29,7 @@ from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.run import status
 from admittance_bench.run.admittance import discrete_sequence, lqr_reference_gains
 from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics
-from admittance_bench.run.batched_groups import OuterGroup, group_rows, row_exact, row_of
+from admittance_bench.run.batched_groups import OuterGroup, group_rows, row_of
 from admittance_bench.run.batched_sim import BatchedSimulation, BatchPoseLog, batch_clik, key_of
 from admittance_bench.run.build import instantiate
 from admittance_bench.run.stack_plant import ReferenceSmoother
@@ -132,9 +132,7 @@ def run_stacks_batched(
             outers.append((stack_rows(s, rows), group))
         for _, rows in group_rows([key_of(c[inner_key]) for c in cfgs]):
             node = cfgs[int(rows[0])][inner_key]
-            inner = row_exact(
-                instantiate(node, inner_key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
-            )
+            inner = instantiate(node, inner_key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
             inner.reset(rows.size, int(cfgs[int(rows[0])].seed) if rows.size == 1 else 0)
             inners.append((stack_rows(s, rows), inner))
     clik = batch_clik(cfg.clik, model, active, nthread)

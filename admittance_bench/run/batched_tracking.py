@@ -25,7 +25,7 @@ from admittance_bench.errors import ConfigError, DivergenceError
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.run import status
 from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics
-from admittance_bench.run.batched_groups import group_rows, row_exact, row_of
+from admittance_bench.run.batched_groups import group_rows, row_of
 from admittance_bench.run.batched_sim import BatchedSimulation, BatchPoseLog, key_of
 from admittance_bench.run.build import instantiate
 from admittance_bench.run.tracking import desired
@@ -71,7 +71,6 @@ def run_episodes_batched(
         for _, rows in group_rows([key_of(c[key]) for c in cfgs]):
             node = cfgs[int(rows[0])][key]
             ctrl = instantiate(node, key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
-            ctrl = row_exact(ctrl)
             ctrl.reset(rows.size, int(cfgs[int(rows[0])].seed) if rows.size == 1 else 0)
             groups.append((e * n_runs + rows, ctrl, node))
 
