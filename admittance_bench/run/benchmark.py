@@ -177,8 +177,9 @@ def run_benchmark(
     sizes = sorted(batched)
     size = CONTRACT_BATCH_SIZE if CONTRACT_BATCH_SIZE in batched else sizes[-1]
 
-    progress("benchmark: writing the episode's recording")
-    write_s = _time_recording(recorded, series)
+    progress(f"benchmark: writing the episode's recording ({repeats} x)")
+    writes = [_time_recording(recorded, series) for _ in range(repeats)]
+    write_s = statistics.median(writes)
     recorded_run_us = closed + 1e6 * write_s / n_steps
     block = {
         "scene": str(cfg.scene.file),
@@ -196,6 +197,7 @@ def run_benchmark(
         "closed_loop_unrecorded_us_per_step": plain,
         "closed_loop_unrecorded_cpu_us_per_step": med["plain_cpu"],
         "recording_write_s": write_s,
+        "recording_write_s_runs": writes,
         "recording_overhead_fraction": recorded_run_us / plain - 1.0,
         "batch_size": size,
         "batch_sizes_requested": [int(b) for b in part.batch_sizes],
@@ -240,18 +242,27 @@ def _time_batched(
 
 
 def _time_recording(cfg: DictConfig, series: Episode) -> float:
-    """Wall time [s] of writing ``series`` (and the 3D view) to a ``.rrd`` in a temporary folder."""
+    """Wall time [s] of writing ``series`` (and the 3D view) to a ``.rrd`` in a temporary folder,
+    the scene's compilation for the 3D view included (as ``app`` writes a run's recording)."""
     from admittance_bench.record import record_episode
 
-    model = load_model(scene_path(cfg.scene.file), plugin_config=plugin_config(cfg.env))
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()
+        model = load_model(scene_path(cfg.scene.file), plugin_config=plugin_config(cfg.env))
         record_episode(
             Path(folder) / "recording.rrd", series, model,
             pose_rate_hz=float(cfg.recorder.robot_rate_hz),
             tested_joint=str(cfg.experiment.tracking.joint),
         )  # fmt: skip
         return time.perf_counter() - start
+
+
+def _first_write(block: dict[str, Any]) -> str:
+    """The table's note on the repeated .rrd writes (empty if they were not repeated)."""
+    writes = block.get("recording_write_s_runs") or []
+    if not writes:
+        return ""
+    return f", median of {len(writes)}; the first in the process {writes[0]:.3f} s"
 
 
 def benchmark_table(block: dict[str, Any]) -> str:
@@ -295,8 +306,9 @@ def benchmark_table(block: dict[str, Any]) -> str:
         *("| " + " | ".join(row) + " |" for row in rows),
         "",
         f"Recording adds {100 * block['recording_overhead_fraction']:.1f} % to a run (array "
-        f"logging + writing the .rrd, {block['recording_write_s']:.2f} s for "
-        f"{block['closed_loop_physics_steps']} steps). Peak memory {block['peak_rss_MiB']:.0f} MiB "
+        f"logging + writing the .rrd, {block['recording_write_s']:.3f} s for "
+        f"{block['closed_loop_physics_steps']} steps{_first_write(block)}). "
+        f"Peak memory {block['peak_rss_MiB']:.0f} MiB "
         f"(ru_maxrss). Medians of {block['repeats']} interleaved runs; CPU time leaves out the "
         "time other processes of the machine took. Batched rows: ratios against a bare "
         "mj_step run timed just before each batched episode (same load).",
