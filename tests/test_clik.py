@@ -105,9 +105,13 @@ def test_limits_clip_and_other_joints_held():
     assert np.any(unclipped > clik.joints.upper)  # the step does push joints past their ranges
     np.testing.assert_array_equal(q_r, np.clip(unclipped, clik.joints.lower, clik.joints.upper))
     np.testing.assert_allclose(dq_r, (q_r - q0) / 0.01, rtol=1e-12)
-    assert clik._data[0].qpos[0] == 0.7
-    mujoco.mj_kinematics(clik.model, clik._data[0])  # held joint really held in the kinematics
-    assert np.isclose(clik._data[0].xquat[1][3], np.sin(0.35))
+    # the held joint really is held in the kinematics: κ(q_r) is mj_kinematics at head_pan = 0.7
+    data = mujoco.MjData(model)
+    data.qpos[:] = hold
+    data.qpos[clik.joints.qpos_adr] = q_r[0]
+    mujoco.mj_kinematics(model, data)
+    assert data.qpos[0] == 0.7
+    np.testing.assert_array_equal(clik.forward_kinematics(q_r)[0][0], data.site_xpos[clik.site_id])
 
 
 def test_batched_equals_single_runs():

@@ -14,20 +14,24 @@ evaluated at the current q_r,k, then q_r,k+1 = clip(q_r,k + dt q̇_r,k) to the j
 returned q̇_r is the rate actually applied, (q_r,k+1 − q_r,k)/dt, so it is zero into a limit, and
 q̈_r is its backward difference (zero at the first step after ``reset``). ``step`` returns q_r,k+1.
 
-The kinematics come from MuJoCo (mj_kinematics, mj_comPos, mj_jacSite) on a copy of the model and
-one MjData per run, all owned here; the simulation's MjData is never touched. Joints of the model
-that are not active are held at the configuration given to ``reset`` (qpos0 by default).
+The kinematics (κ(q_r) and J(q_r)) come from ``SiteChain`` (control/kinematics.py): the site's
+serial chain compiled with numba from arrays of the model, batched over the B runs, the pose
+bit-identical to MuJoCo's mj_kinematics; the simulation's MjData is never touched. Joints of the
+model that are not active are held at the configuration given to ``reset`` (qpos0 by default). The
+transpose rate and the integration are small numba kernels too (one run per loop iteration, IEEE
+operations in the written order: a run in a batch gives the bits it gives alone).
 """
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Sequence
 
 import mujoco
+import numba
 import numpy as np
 
 from admittance_bench.control.joints import hold_configuration, select_joints
+from admittance_bench.control.kinematics import SiteChain
 from admittance_bench.errors import ConfigError
 
 METHODS = ("transpose", "dls")
@@ -55,9 +59,9 @@ class Clik:
         ``step`` uses when it is not given one."""
         if method not in METHODS:
             raise ConfigError(f"clik.method={method!r} not allowed; allowed: {list(METHODS)}")
-        self.model = copy.deepcopy(model)
-        self.joints = select_joints(self.model, joints)
-        self.site_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, site)
+        self.model = model
+        self.joints = select_joints(model, joints)
+        self.site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
         if self.site_id < 0:
             raise ConfigError(f"clik.site={site!r} is not a site of the model")
         self.orientation = bool(orientation)
@@ -80,7 +84,11 @@ class Clik:
         if dt is not None and not dt > 0:
             raise ConfigError(f"clik.dt={dt!r} not allowed; expected > 0 [s]")
         self.dt = dt
-        self._data: list[mujoco.MjData] = []
+        self.chain = SiteChain(model, self.site_id, self.joints)
+        self._weight = np.ones(self.task_dim)  # (m,) task-row weights
+        self._weight[3:] = self.orientation_weight
+        self._damping_eye = self.damping**2 * np.eye(self.task_dim)  # (m, m) [m²]
+        self.hold = np.zeros((0, model.nq))  # (B, nq): the configuration of the held joints
         self.q_r = np.zeros((0, self.joints.n))
         self.dq_r = np.zeros((0, self.joints.n))
         self._first = True
@@ -96,13 +104,7 @@ class Clik:
             raise ConfigError(
                 f"clik q_r0: shape {q_r0.shape} not allowed; expected (B, {self.joints.n})"
             )
-        n_runs = q_r0.shape[0]
-        qpos = hold_configuration(self.model, hold, n_runs)
-        while len(self._data) < n_runs:
-            self._data.append(mujoco.MjData(self.model))
-        del self._data[n_runs:]
-        for b, data in enumerate(self._data):
-            data.qpos[:] = qpos[b]
+        self.hold = hold_configuration(self.model, hold, q_r0.shape[0])  # (B, nq)
         self.q_r = self._clip(q_r0.copy())
         self.dq_r = np.zeros_like(self.q_r)
         self._first = True
@@ -112,70 +114,56 @@ class Clik:
             return np.clip(q, self.joints.lower, self.joints.upper)
         return q
 
-    def _kinematics(self, b: int, q: np.ndarray) -> mujoco.MjData:
-        data = self._data[b]
-        data.qpos[self.joints.qpos_adr] = q
-        mujoco.mj_kinematics(self.model, data)
-        mujoco.mj_comPos(self.model, data)
-        return data
-
     def _check(self, q: np.ndarray) -> np.ndarray:
         q = np.asarray(q, dtype=float)
         if q.shape != (self.n_runs, self.joints.n):
             raise ConfigError(f"clik q: shape {q.shape}; expected ({self.n_runs}, {self.joints.n})")
         return q
 
+    def _quats(self, xmat: np.ndarray) -> np.ndarray:
+        """Unit quaternions (B, 4) of rotation matrices (B, 3, 3), as mju_mat2Quat gives them."""
+        quat = np.empty((xmat.shape[0], 4))
+        for b in range(xmat.shape[0]):
+            mujoco.mju_mat2Quat(quat[b], xmat[b].ravel())
+        return quat
+
     def forward_kinematics(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Site position κ(q) [m] (B, 3) and orientation quaternion (B, 4) at joint positions q."""
-        q = self._check(q)
-        pos, quat = np.empty((self.n_runs, 3)), np.empty((self.n_runs, 4))
-        for b in range(self.n_runs):
-            data = self._kinematics(b, q[b])
-            pos[b] = data.site_xpos[self.site_id]
-            mujoco.mju_mat2Quat(quat[b], data.site_xmat[self.site_id])
-        return pos, quat
+        pos, xmat, _, _ = self.chain.solve(self.hold, self._check(q))
+        return pos.copy(), self._quats(xmat)
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """Site Jacobian over the active joints (B, 3, n) [m/rad], or (B, 6, n) with orientation
         (rows 3..5 the world-frame angular Jacobian [rad/rad], unweighted)."""
-        return self._task(self._check(q), None, None)[1]
+        return self._task(self._check(q), None, None)[1].copy()
 
     def _task(
         self, q: np.ndarray, x_r: np.ndarray | None, quat_r: np.ndarray | None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Task error e_c (B, m) (zeros when x_r is None) and Jacobian (B, m, n) at q."""
-        nv = self.model.nv
-        jacp, jacr = np.zeros((3, nv)), np.zeros((3, nv))
-        err = np.zeros((self.n_runs, self.task_dim))
-        jac = np.zeros((self.n_runs, self.task_dim, self.joints.n))
-        dofs = self.joints.dof_adr
-        for b in range(self.n_runs):
-            data = self._kinematics(b, q[b])
-            mujoco.mj_jacSite(
-                self.model, data, jacp, jacr if self.orientation else None, self.site_id
-            )
-            jac[b, :3] = jacp[:, dofs]
-            if x_r is not None:
-                err[b, :3] = x_r[b] - data.site_xpos[self.site_id]
-            if self.orientation:
-                jac[b, 3:] = jacr[:, dofs]
-                if quat_r is not None:
-                    quat, local = np.empty(4), np.empty(3)
-                    mujoco.mju_mat2Quat(quat, data.site_xmat[self.site_id])
+        """Task error e_c (B, m) (zeros when x_r is None) and Jacobian (B, m, n) at q; the
+        Jacobian is a view of the chain's buffer, valid until its next solve."""
+        pos, xmat, _, _ = self.chain.solve(self.hold, q)
+        if not self.orientation:
+            err = np.zeros((self.n_runs, 3)) if x_r is None else x_r - pos
+            return err, self.chain.jac[:, :3]
+        err = np.zeros((self.n_runs, 6))
+        if x_r is not None:
+            err[:, :3] = x_r - pos
+            if quat_r is not None:
+                local = np.empty(3)
+                for b, quat in enumerate(self._quats(xmat)):
                     mujoco.mju_subQuat(local, quat_r[b], quat)  # quat * exp(local) = quat_r
-                    err[b, 3:] = data.site_xmat[self.site_id].reshape(3, 3) @ local
-        return err, jac
+                    err[b, 3:] = xmat[b] @ local
+        return err, self.chain.jac
 
     def rate(self, err: np.ndarray, jac: np.ndarray, dx_r: np.ndarray | None) -> np.ndarray:
         """q̇_r (B, n) [rad/s] from the task error (B, m) and Jacobian (B, m, n), eq. (60) or DLS."""
-        w = np.ones(self.task_dim)
         if self.orientation:
-            w[3:] = self.orientation_weight
-        err, jac = err * w, jac * w[:, None]
+            err, jac = err * self._weight, jac * self._weight[:, None]
         if self.method == "transpose":
-            return np.einsum("bmn,bm->bn", jac, self.gain * err)
-        v = self.gain * err if dx_r is None else dx_r * w + self.gain * err
-        jjt = jac @ jac.transpose(0, 2, 1) + self.damping**2 * np.eye(self.task_dim)
+            return transpose_rate(np.asarray(jac, float), self.gain, np.asarray(err, float))
+        v = self.gain * err if dx_r is None else dx_r * self._weight + self.gain * err
+        jjt = jac @ jac.transpose(0, 2, 1) + self._damping_eye
         return np.einsum("bmn,bm->bn", jac, np.linalg.solve(jjt, v[..., None])[..., 0])
 
     def step(
@@ -202,8 +190,43 @@ class Clik:
         if dx_r is not None and self.method != "dls":
             raise ConfigError("clik dx_r: velocity feedforward is only allowed with method='dls'")
         err, jac = self._task(self.q_r, x_r, None if quat_r is None else np.asarray(quat_r, float))
-        q_next = self._clip(self.q_r + dt * self.rate(err, jac, dx_r))
-        dq_r = (q_next - self.q_r) / dt
-        ddq_r = np.zeros_like(dq_r) if self._first else (dq_r - self.dq_r) / dt
+        q_next, dq_r, ddq_r = integrate(
+            self.q_r, self.rate(err, jac, dx_r), float(dt), self.joints.lower,
+            self.joints.upper, self.clip_to_limits, self.dq_r, self._first,
+        )  # fmt: skip
         self.q_r, self.dq_r, self._first = q_next, dq_r, False
-        return self.q_r.copy(), dq_r.copy(), ddq_r
+        return q_next.copy(), dq_r.copy(), ddq_r
+
+
+@numba.njit(cache=True)
+def transpose_rate(jac, gain, err):  # type: ignore[no-untyped-def]
+    """Eq. (60): q̇_r[b, i] = Σ_m jac[b, m, i] K_a[m] e_c[b, m], (B, m, n), (m,), (B, m) → (B, n)."""
+    n_runs, m, n = jac.shape
+    out = np.zeros((n_runs, n))
+    for b in range(n_runs):
+        for r in range(m):
+            ke = gain[r] * err[b, r]
+            for i in range(n):
+                out[b, i] += jac[b, r, i] * ke
+    return out
+
+
+@numba.njit(cache=True)
+def integrate(q, rate, dt, lower, upper, clip, dq_prev, first):  # type: ignore[no-untyped-def]
+    """Explicit Euler of q̇_r over dt [s], clipped to [lower, upper] when ``clip``; returns
+    (q_next, (q_next − q)/dt, its backward difference (zeros when ``first``)), each (B, n)."""
+    n_runs, n = q.shape
+    q_next, dq, ddq = np.empty((n_runs, n)), np.empty((n_runs, n)), np.zeros((n_runs, n))
+    for b in range(n_runs):
+        for i in range(n):
+            v = q[b, i] + dt * rate[b, i]
+            if clip:
+                if v < lower[i]:
+                    v = lower[i]
+                elif v > upper[i]:
+                    v = upper[i]
+            q_next[b, i] = v
+            dq[b, i] = (v - q[b, i]) / dt
+            if not first:
+                ddq[b, i] = (dq[b, i] - dq_prev[b, i]) / dt
+    return q_next, dq, ddq

@@ -14,6 +14,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from admittance_bench.control.kinematics import point_jacobian
 from admittance_bench.errors import DivergenceError, ModelError
 
 PLUGIN_NAME = "admittance_bench.compliant_env"
@@ -59,6 +60,8 @@ class Simulation:
         self.data = mujoco.MjData(model)
         self.arm_joints = tuple(arm_joints)
         ids = [self._id(mujoco.mjtObj.mjOBJ_JOINT, name, "joint") for name in self.arm_joints]
+        self.jnt_ids = np.array(ids, dtype=int)  # (n,)
+        self.slide = model.jnt_type[ids] == mujoco.mjtJoint.mjJNT_SLIDE  # (n,) bool
         self.qpos_adr = np.array([model.jnt_qposadr[j] for j in ids])  # (n,)
         self.dof_adr = np.array([model.jnt_dofadr[j] for j in ids])  # (n,)
         self.actuator = np.array(
@@ -105,10 +108,15 @@ class Simulation:
         return self.data.site_xpos[self.site].copy()
 
     def hand_jacobian(self) -> np.ndarray:
-        """Position Jacobian of the hand site over the arm joints [m/rad] (3, n), at current q."""
-        jacp = np.zeros((3, self.model.nv))
-        mujoco.mj_jacSite(self.model, self.data, jacp, None, self.site)
-        return jacp[:, self.dof_adr]
+        """Position Jacobian of the hand site over the arm joints [m/rad] (3, n), at the state the
+        derived fields were computed from (after ``step``: the state before it, as mj_jacSite).
+
+        From the joints' world axes and anchors and the site position (``point_jacobian``): what
+        mj_jacSite computes, to rounding; ``BatchedSimulation`` evaluates the same expression."""
+        d = self.data
+        return point_jacobian(
+            d.xaxis[self.jnt_ids], d.xanchor[self.jnt_ids], d.site_xpos[self.site], self.slide
+        )
 
     def place_surface(self, site: str, point: np.ndarray, direction: np.ndarray) -> None:
         """Move the (mocap) environment body so that ``site`` sits at ``point`` [m] with its

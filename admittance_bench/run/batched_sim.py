@@ -6,10 +6,9 @@ what ``Simulation`` answers for one: q, q̇ (the state), and the hand position, 
 bias forces and body poses (derived fields, one substep behind the state after a step, exactly as
 on an MjData after ``mj_step``).
 
-The hand Jacobian of a single run (``mj_jacSite`` on its MjData after ``mj_step``) is evaluated
-at the state the derived fields were computed from. A second batch, ``shadow``, holds that state
-(the qpos before the last step) and ``Batch.jac`` recomputes the kinematics there, so the
-Jacobian is bit-identical too.
+The hand Jacobian is ``Simulation.hand_jacobian``'s expression (``point_jacobian``: the joints'
+world axes × (site − anchor)) on the batch's derived fields ``xaxis``, ``xanchor`` and
+``site_xpos``, computed at the same state as a single run's, so it is bit-identical too.
 
 A run diverges as ``Simulation.check`` says (non-finite state, any MuJoCo warning, or an error
 MuJoCo raised): it is marked dead with the message the single run raises, and is not stepped
@@ -27,6 +26,7 @@ import numpy as np
 from mujoco.batch import Batch, SimulationError
 
 from admittance_bench.control.clik_batch import BatchClik
+from admittance_bench.control.kinematics import point_jacobian
 from admittance_bench.env.sim import CONTACT_SENSOR, Simulation
 from admittance_bench.run.build import instantiate
 
@@ -106,9 +106,7 @@ class BatchedSimulation:
             self.one.qpos_adr, self.one.dof_adr, self.one.actuator
         )  # fmt: skip
         self.site = self.one.site
-        self.site_body = int(model.site_bodyid[self.site])
         self.batch = Batch(model, self.nsim, nthread)
-        self.shadow = Batch(model, self.nsim, nthread)  # the state of the derived fields
         b = self.batch
         self.qpos, self.qvel, self.ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
         self.time_rows = b.bind("time")
@@ -116,7 +114,7 @@ class BatchedSimulation:
         self.site_xpos, self.site_xmat = b.bind("site_xpos"), b.bind("site_xmat")
         self.sensordata, self.qfrc_bias = b.bind("sensordata"), b.bind("qfrc_bias")
         self.xpos, self.xquat = b.bind("xpos"), b.bind("xquat")
-        self.shadow_qpos = self.shadow.bind("qpos")
+        self.xaxis, self.xanchor = b.bind("xaxis"), b.bind("xanchor")  # (B, njnt, 3)
         sensor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR)
         self._contact_adr = int(model.sensor_adr[sensor]) if sensor >= 0 else -1
         self.qvel_limit = np.inf  # |qvel| beyond it [rad/s] is a divergence, as Simulation's
@@ -133,7 +131,6 @@ class BatchedSimulation:
         self.one.reset(keyframe)  # validates the name
         key = self.model.key(keyframe).id
         self.batch.reset(keyframe=key)
-        self.shadow.reset(keyframe=key, stage=mujoco.mjtStage.mjSTAGE_NONE)
         self.alive[:] = True
         self.reasons = [""] * self.nsim
         self._jac = None
@@ -158,8 +155,11 @@ class BatchedSimulation:
     def hand_jacobian(self) -> np.ndarray:
         """Position Jacobian of the hand site over the arm joints [m/rad] (B, 3, n)."""
         if self._jac is None:
-            jacp, _ = self.shadow.jac(self.site_body, self.site_xpos[:, self.site])
-            self._jac = jacp[:, :, self.dof_adr]
+            jnt = self.one.jnt_ids
+            self._jac = point_jacobian(
+                self.xaxis[:, jnt], self.xanchor[:, jnt], self.site_xpos[:, self.site],
+                self.one.slide,
+            )  # fmt: skip
         return self._jac
 
     def contact(self) -> np.ndarray:
@@ -171,7 +171,6 @@ class BatchedSimulation:
     def forward(self) -> None:
         """mj_forward at the current state of the live runs (after writing mocap)."""
         self.batch.forward(None if self.alive.all() else np.flatnonzero(self.alive))
-        self.shadow_qpos[:] = self.qpos
         self._jac = None
 
     def step(self, arm_torque: np.ndarray, other_ctrl: np.ndarray | None = None) -> None:
@@ -179,7 +178,6 @@ class BatchedSimulation:
         if other_ctrl is not None:
             self.ctrl[:] = other_ctrl
         self.ctrl[:, self.actuator] = arm_torque
-        self.shadow_qpos[:] = self.qpos  # the state the step's derived fields come from
         t_next = self.time_rows + self.model.opt.timestep  # MuJoCo resets time on bad QACC
         ids = None if self.alive.all() else np.flatnonzero(self.alive)
         try:
@@ -237,6 +235,4 @@ class BatchedSimulation:
             one.data = data
             one.place_surface(site, point, direction)
             self.mocap_pos[b], self.mocap_quat[b] = data.mocap_pos, data.mocap_quat
-        self.shadow.bind("mocap_pos")[:] = self.mocap_pos
-        self.shadow.bind("mocap_quat")[:] = self.mocap_quat
         self.forward()
