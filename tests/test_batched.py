@@ -243,20 +243,28 @@ def test_batched_launcher_writes_each_job_what_the_basic_launcher_writes(tmp_pat
     script = Path(sys.executable).parent / "admittance-bench"
     command = str(script) if script.is_file() else shutil.which("admittance-bench")
     assert command, "the admittance-bench script is installed"
-    sweep = ["-m", *SHORT_STACK, "seed=0,1"]
-    for launcher in ("batched", "basic"):
+    sweep = ["-m", *SHORT_STACK, "seed=0,1,2,3"]
+    launchers = {
+        "batched": ["hydra/launcher=batched"],
+        "two_processes": ["hydra/launcher=batched", "hydra.launcher.n_jobs=2"],
+        "basic": ["hydra/launcher=basic"],
+    }
+    for name, choice in launchers.items():
         done = subprocess.run(
-            [command, *sweep, f"hydra/launcher={launcher}",
-             f"hydra.sweep.dir={tmp_path / launcher}"],
+            [command, *sweep, *choice, f"hydra.sweep.dir={tmp_path / name}"],
             capture_output=True, text=True, check=False,
         )  # fmt: skip
         assert done.returncode == 0, done.stderr[-2000:]
-        if launcher == "batched":
-            assert "batched full_stack: 2 runs in one batch" in done.stderr
-    for job in ("0", "1"):
-        batched = (tmp_path / "batched" / job / "metrics.json").read_text()
-        assert batched == (tmp_path / "basic" / job / "metrics.json").read_text()
-        assert json.loads(batched)["status"] == "ok"
+        if name == "batched":
+            assert "batched full_stack: 4 runs in one batch" in done.stderr
+        if name == "two_processes":  # two batches of two, in two worker processes
+            assert done.stderr.count("batched full_stack: 2 runs in one batch") == 2
+            assert "in 2 batches on 2 processes" in done.stdout + done.stderr
+    for job in ("0", "1", "2", "3"):
+        basic = (tmp_path / "basic" / job / "metrics.json").read_text()
+        assert json.loads(basic)["status"] == "ok"
+        for name in ("batched", "two_processes"):
+            assert (tmp_path / name / job / "metrics.json").read_text() == basic
 
 
 def test_a_run_that_diverges_in_a_batch_writes_what_it_writes_alone(tmp_path: Path) -> None:

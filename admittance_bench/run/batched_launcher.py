@@ -7,6 +7,11 @@ runs per batch, the batch's physics on ``nthread`` threads), and then runs every
 basic launcher does (``run_job``: its folder, ``.hydra/``, the task function, ``app.run``), with
 the batched parts taken from the batch (``batched.precomputed_parts``). Each job's files are
 those it writes alone. Jobs that cannot share a batch run as usual, one after the other.
+
+With ``n_jobs`` > 1 each batch is split into ``n_jobs`` equal chunks that run in worker processes
+(joblib's loky backend, as ``hydra/launcher=joblib``): batching and processes stack. A worker
+computes its chunk's parts in one batch and runs its jobs; the chunks of a batch are independent
+runs, so every job's files are again those it writes alone.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from hydra.core.singleton import Singleton
 from hydra.core.utils import JobReturn, configure_log, filter_overrides, run_job, setup_globals
 from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
@@ -37,12 +43,14 @@ def task_config(sweep_config: DictConfig) -> DictConfig:
 class BatchedLauncher(Launcher):
     """Hydra launcher: batches of jobs that share a model, in this process (see module doc)."""
 
-    def __init__(self, nthread: int = 1, max_batch: int = 256) -> None:
+    def __init__(self, nthread: int = 1, max_batch: int = 256, n_jobs: int = 1) -> None:
         if not (isinstance(nthread, int) and nthread >= 0):
             raise ValueError(f"hydra.launcher.nthread={nthread!r}: allowed is an integer >= 0")
         if not (isinstance(max_batch, int) and max_batch >= 1):
             raise ValueError(f"hydra.launcher.max_batch={max_batch!r}: allowed is an integer >= 1")
-        self.nthread, self.max_batch = nthread, max_batch
+        if not (isinstance(n_jobs, int) and n_jobs >= 1):
+            raise ValueError(f"hydra.launcher.n_jobs={n_jobs!r}: allowed is an integer >= 1")
+        self.nthread, self.max_batch, self.n_jobs = nthread, max_batch, n_jobs
         self.config: DictConfig | None = None
         self.task_function: TaskFunction | None = None
         self.hydra_context: HydraContext | None = None
@@ -55,8 +63,7 @@ class BatchedLauncher(Launcher):
     def launch(
         self, job_overrides: Sequence[Sequence[str]], initial_job_idx: int
     ) -> Sequence[JobReturn]:
-        from admittance_bench.run.app import progress
-        from admittance_bench.run.batched import batchable, compute_parts, plan, precomputed_parts
+        from admittance_bench.run.batched import plan
 
         setup_globals()
         assert self.hydra_context is not None and self.config is not None
@@ -72,28 +79,72 @@ class BatchedLauncher(Launcher):
                 sweep_config.hydra.job.id = sweep_config.hydra.job.num = initial_job_idx + idx
             sweep_configs.append(sweep_config)
         tasks = [task_config(c) for c in sweep_configs]
-        groups: list[list[int]] = []
+        chunks: list[list[int]] = []
         for group in plan(tasks):
-            groups += [group[i : i + self.max_batch] for i in range(0, len(group), self.max_batch)]
-        log.info(f"Launching {len(job_overrides)} jobs in {len(groups)} batches")
+            for start in range(0, len(group), self.max_batch):
+                chunks += split(group[start : start + self.max_batch], self.n_jobs)
+        log.info(
+            f"Launching {len(job_overrides)} jobs in {len(chunks)} batches"
+            + (f" on {self.n_jobs} processes" if self.n_jobs > 1 else "")
+        )
+        for i, overrides in enumerate(job_overrides):
+            log.info(f"\t#{initial_job_idx + i} : {' '.join(filter_overrides(overrides))}")
+        jobs = [[(sweep_configs[i], tasks[i]) for i in chunk] for chunk in chunks]
+        if self.n_jobs == 1:
+            done = [self._run_chunk(chunk) for chunk in jobs]
+        else:
+            from joblib import Parallel, delayed
+
+            state = Singleton.get_state()
+            done = Parallel(n_jobs=self.n_jobs, backend="loky")(
+                delayed(_worker)(self, chunk, state) for chunk in jobs
+            )
+        order = {i: (c, k) for c, chunk in enumerate(chunks) for k, i in enumerate(chunk)}
+        return [done[c][k] for c, k in (order[i] for i in range(len(job_overrides)))]
+
+    def _run_chunk(self, chunk: Sequence[tuple[DictConfig, DictConfig]]) -> list[JobReturn]:
+        """One batch: its parts together, then its jobs one by one (``run_job``)."""
+        from admittance_bench.run.app import progress
+        from admittance_bench.run.batched import batchable, compute_parts, precomputed_parts
+
+        assert self.hydra_context is not None and self.config is not None
+        assert self.task_function is not None
+        members = [task for _, task in chunk]
+        results: list[dict[str, Any]] = [{} for _ in members]
+        if batchable(members[0]) and len(members) > 1:
+            results = compute_parts(members, progress, self.nthread)
         runs: list[JobReturn] = []
-        for group in groups:
-            members = [tasks[i] for i in group]
-            results: list[dict[str, Any]] = [{} for _ in members]
-            if batchable(members[0]) and len(members) > 1:
-                results = compute_parts(members, progress, self.nthread)
-            with precomputed_parts(members, results):
-                for i in group:
-                    lst = " ".join(filter_overrides(job_overrides[i]))
-                    log.info(f"\t#{initial_job_idx + i} : {lst}")
-                    runs.append(
-                        run_job(
-                            hydra_context=self.hydra_context,
-                            task_function=self.task_function,
-                            config=sweep_configs[i],
-                            job_dir_key="hydra.sweep.dir",
-                            job_subdir_key="hydra.sweep.subdir",
-                        )
+        with precomputed_parts(members, results):
+            for sweep_config, _ in chunk:
+                runs.append(
+                    run_job(
+                        hydra_context=self.hydra_context,
+                        task_function=self.task_function,
+                        config=sweep_config,
+                        job_dir_key="hydra.sweep.dir",
+                        job_subdir_key="hydra.sweep.subdir",
                     )
-                    configure_log(self.config.hydra.hydra_logging, self.config.hydra.verbose)
+                )
+                configure_log(self.config.hydra.hydra_logging, self.config.hydra.verbose)
         return runs
+
+
+def split(group: Sequence[int], parts: int) -> list[list[int]]:
+    """``group`` in at most ``parts`` contiguous chunks of sizes differing by at most one."""
+    parts = max(1, min(parts, len(group)))
+    size, extra = divmod(len(group), parts)
+    out, start = [], 0
+    for p in range(parts):
+        stop = start + size + (p < extra)
+        out.append(list(group[start:stop]))
+        start = stop
+    return out
+
+
+def _worker(
+    launcher: BatchedLauncher, chunk: Sequence[tuple[DictConfig, DictConfig]], state: Any
+) -> list[JobReturn]:
+    """A chunk in a worker process, with Hydra's global state of the parent."""
+    setup_globals()
+    Singleton.set_state(state)
+    return launcher._run_chunk(chunk)

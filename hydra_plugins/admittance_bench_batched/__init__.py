@@ -2,7 +2,7 @@
 
 Hydra instantiates launchers only from the ``hydra_plugins`` namespace package and registers the
 classes it finds there, so the launcher is declared here; its ConfigStore node makes
-``hydra/launcher=batched`` (with ``hydra.launcher.nthread``, ``hydra.launcher.max_batch``) work
+``hydra/launcher=batched`` (with ``hydra.launcher.nthread``, ``max_batch``, ``n_jobs``) work
 without a file in ``configs/hydra/launcher/``.
 """
 
@@ -22,6 +22,7 @@ class BatchedLauncherConf:
     _target_: str = "hydra_plugins.admittance_bench_batched.BatchedLauncher"
     nthread: int = 1  # threads of each batch's physics (0: every core)
     max_batch: int = 256  # runs per batch at most (B = 256 full-stack runs: ~0.3 GiB)
+    n_jobs: int = 1  # worker processes; each batch is split into n_jobs chunks (loky)
 
 
 ConfigStore.instance().store(
