@@ -1,4 +1,5 @@
-"""Wall time of one sweep of full-stack runs: 1 process, 2 processes (joblib), batched.
+"""Wall time of one sweep of full-stack runs: 1 process, 2 processes (joblib), batched (1 or 2
+processes).
 
 Runs ``admittance-bench -m experiment=full_stack seed=range(0,N) ...`` with each launcher, in
 turn, into a temporary sweep folder, and times each command (the whole command: start-up, Hydra,
@@ -30,12 +31,14 @@ LAUNCHERS = {
     "joblib": ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"],
     "batched": ["hydra/launcher=batched"],
     "batched_2threads": ["hydra/launcher=batched", "hydra.launcher.nthread=2"],
+    "batched_2processes": ["hydra/launcher=batched", "hydra.launcher.n_jobs=2"],
 }
 LABELS = {
     "basic": "1 process (basic launcher)",
     "joblib": "2 processes (joblib, n_jobs=2)",
     "batched": "batched, 1 process, 1 thread (hydra/launcher=batched)",
     "batched_2threads": "batched, 1 process, 2 physics threads (hydra.launcher.nthread=2)",
+    "batched_2processes": "batched, 2 processes of half the batch (hydra.launcher.n_jobs=2)",
 }
 
 
