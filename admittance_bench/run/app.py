@@ -8,6 +8,7 @@ Hydra wrapper around it; tests call it directly.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import json
 import signal
@@ -194,13 +195,22 @@ def _recorded_model(cfg: DictConfig, pose_part: str | None) -> Any:
     """The MuJoCo model whose body poses the episode holds (``robot/*``), for the 3D view."""
     if pose_part is None:
         return None
-    from admittance_bench.assets import scene_path
     from admittance_bench.config.environment import plugin_config
-    from admittance_bench.env.sim import load_model
 
     if pose_part == "full_stack":
-        return load_model(scene_path(cfg.scene.file), plugin_config=plugin_config(cfg.env))
-    return load_model(scene_path(cfg.experiment.tracking.scene))
+        config = tuple(sorted(plugin_config(cfg.env).items()))
+        return _scene_model(str(cfg.scene.file), config)
+    return _scene_model(str(cfg.experiment.tracking.scene), None)
+
+
+@functools.lru_cache(maxsize=4)
+def _scene_model(scene: str, config: tuple[tuple[str, str], ...] | None) -> Any:
+    """A scene compiled for the recorder, which only reads it: compiled once per process (the
+    runs of a batch share it)."""
+    from admittance_bench.assets import scene_path
+    from admittance_bench.env.sim import load_model
+
+    return load_model(scene_path(scene), plugin_config=None if config is None else dict(config))
 
 
 def _nonempty(episode: Episode) -> Episode:
