@@ -114,6 +114,36 @@ def test_limits_clip_and_other_joints_held():
     np.testing.assert_array_equal(clik.forward_kinematics(q_r)[0][0], data.site_xpos[clik.site_id])
 
 
+def test_kinematics_with_held_chain_joints_are_mujocos():
+    """One active joint of Baxter's right arm; the rest of the chain held at random angles: κ(q)
+    is mj_kinematics (bit for bit) and the Jacobian mj_jacSite's column (to rounding)."""
+    model = baxter_model()
+    clik = Clik(model, ["right_e1"], orientation=True)
+    rng = np.random.default_rng(5)
+    hold = np.tile(model.qpos0, (4, 1))
+    for name in ARM_JOINTS:
+        joint = model.joint(name)
+        hold[:, joint.qposadr[0]] = rng.uniform(*joint.range, 4)
+    q = rng.uniform(*model.joint("right_e1").range, (4, 1))
+    clik.reset(q, hold=hold)
+    pos, quat = clik.forward_kinematics(q)
+    jac = clik.jacobian(q)  # (B, 6, 1)
+    data = mujoco.MjData(model)
+    for b in range(4):
+        data.qpos[:] = hold[b]
+        data.qpos[clik.joints.qpos_adr] = q[b]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+        mujoco.mj_jacSite(model, data, jacp, jacr, clik.site_id)
+        np.testing.assert_array_equal(pos[b], data.site_xpos[clik.site_id])
+        want = np.empty(4)
+        mujoco.mju_mat2Quat(want, data.site_xmat[clik.site_id])
+        np.testing.assert_array_equal(quat[b], want)
+        dof = clik.joints.dof_adr
+        np.testing.assert_allclose(jac[b], np.vstack([jacp[:, dof], jacr[:, dof]]), atol=1e-12)
+
+
 def test_batched_equals_single_runs():
     model = arm7_model()
     rng = np.random.default_rng(4)
@@ -128,7 +158,7 @@ def test_batched_equals_single_runs():
             single.reset(q0[b : b + 1])
             out_s = [single.step(x_r[b : b + 1], 0.005) for _ in range(20)][-1]
             for a, s in zip(out_b, out_s, strict=True):
-                np.testing.assert_allclose(a[b : b + 1], s, rtol=1e-12, atol=1e-14)
+                np.testing.assert_array_equal(a[b : b + 1], s)  # bit for bit
 
 
 @pytest.mark.parametrize(

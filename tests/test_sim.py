@@ -49,6 +49,18 @@ def test_hand_jacobian_matches_finite_differences() -> None:
         np.testing.assert_allclose(jac[:, i], fd, atol=1e-5)
 
 
+def test_hand_jacobian_after_steps_is_mj_jac_site_at_the_derived_fields_state() -> None:
+    sim = Simulation(load_model(scene_path("scene_contact.xml")), RIGHT_ARM)
+    sim.reset("home")
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        for _ in range(20):
+            sim.step(rng.uniform(-20, 20, len(RIGHT_ARM)))
+        jacp = np.zeros((3, sim.model.nv))
+        mujoco.mj_jacSite(sim.model, sim.data, jacp, None, sim.site)  # same data, after mj_step
+        np.testing.assert_allclose(sim.hand_jacobian(), jacp[:, sim.dof_adr], rtol=0, atol=1e-12)
+
+
 def test_place_surface_puts_the_site_at_the_point_with_normal_against_u() -> None:
     sim = Simulation(load_model(scene_path("scene_contact.xml")), RIGHT_ARM)
     sim.reset("home")
