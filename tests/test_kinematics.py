@@ -143,16 +143,21 @@ def test_point_jacobian_from_derived_fields_matches_mj_jac_site() -> None:
     data = mujoco.MjData(model)
     sid = model.site("tool").id
     names = ["slide", "hinge", "wrist"]
-    jnt = [model.joint(n).id for n in names]
+    jnt = np.array([model.joint(n).id for n in names])
     slide = model.jnt_type[jnt] == mujoco.mjtJoint.mjJNT_SLIDE
     for row in random_qpos(model, np.random.default_rng(5), 10):
         data.qpos[:] = row
         mujoco.mj_forward(model, data)
         jacp = np.zeros((3, model.nv))
         mujoco.mj_jacSite(model, data, jacp, None, sid)
-        got = point_jacobian(data.xaxis[jnt], data.xanchor[jnt], data.site_xpos[sid], slide)
+        got = point_jacobian(data.xaxis, data.xanchor, data.site_xpos, sid, jnt, slide)
         want = jacp[:, [model.joint(n).dofadr[0] for n in names]]
         np.testing.assert_allclose(got, want, rtol=0, atol=TOL)
+        batch = point_jacobian(  # a batch of two rows, the second this configuration
+            np.stack([data.xaxis * 0.5, data.xaxis]), np.stack([data.xanchor, data.xanchor]),
+            np.stack([data.site_xpos, data.site_xpos]), sid, jnt, slide,
+        )  # fmt: skip
+        np.testing.assert_array_equal(batch[1], got)
 
 
 @pytest.mark.parametrize(

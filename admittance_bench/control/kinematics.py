@@ -17,8 +17,8 @@ Jacobian columns (world frame, for the joints asked for): hinge jacp = xaxis × 
 xanchor), jacr = xaxis; slide jacp = xaxis, jacr = 0; a joint not on the chain gives zeros. This
 is mathematically ``mj_jacSite`` (which goes through cdof and the subtree centre of mass instead).
 
-``point_jacobian`` is the same hinge formula in numpy on derived fields a simulation already has
-(``xaxis``, ``xanchor``, ``site_xpos``), for τ_e = Jᵀ f_e.
+``point_jacobian`` evaluates the same columns from derived fields a simulation already has
+(``xaxis``, ``xanchor``, ``site_xpos`` of an MjData or a batch), for τ_e = Jᵀ f_e.
 
 The quaternion products, normalization and quaternion-to-matrix conversion group their terms as
 MuJoCo 4.0's library does, so the pose is bit-identical to ``mj_kinematics`` there (tested); the
@@ -131,20 +131,26 @@ class SiteChain:
 
 
 def point_jacobian(
-    xaxis: np.ndarray, xanchor: np.ndarray, point: np.ndarray, slide: np.ndarray | None = None
+    xaxis: np.ndarray,
+    xanchor: np.ndarray,
+    site_xpos: np.ndarray,
+    site: int,
+    joints: np.ndarray,
+    slide: np.ndarray,
 ) -> np.ndarray:
-    """Position Jacobian of a world point from a simulation's derived fields [m/rad]:
-    J[..., :, i] = xaxis_i × (point − xanchor_i) for a hinge, xaxis_i for a slide joint.
+    """Position Jacobian of a site from a simulation's derived fields [m/rad]:
+    J[..., :, i] = xaxis_j × (site_xpos − xanchor_j) for a hinge j = joints[i], xaxis_j for a
+    slide joint (mj_jacSite's value, to rounding).
 
-    ``xaxis``, ``xanchor`` (..., n, 3) [-, m]: the joints' world axes and anchors; ``point``
-    (..., 3) [m] on the body the joints move; ``slide`` (n,) bool: which joints slide (none by
-    default). Returns (..., 3, n). Elementwise in the leading axes, so a row of a batch gives the
-    bits of the same row alone.
+    ``xaxis``, ``xanchor`` (njnt, 3) or (B, njnt, 3) [-, m]: every joint's world axis and anchor
+    (an MjData's or a batch's fields); ``site_xpos`` (nsite, 3) or (B, nsite, 3) [m]; ``site``: the
+    site id; ``joints`` (n,) int: joint ids, on the site's chain; ``slide`` (n,) bool: which of
+    them slide. Returns (3, n) or (B, 3, n). Compiled; one row per loop iteration, so a row of a
+    batch gives the bits of the same row alone.
     """
-    jac = np.cross(xaxis, point[..., None, :] - xanchor)  # (..., n, 3)
-    if slide is not None and slide.any():
-        jac = np.where(slide[:, None], xaxis, jac)
-    return np.swapaxes(jac, -1, -2)
+    if xaxis.ndim == 2:
+        return joint_jacobian(xaxis[None], xanchor[None], site_xpos[None], site, joints, slide)[0]
+    return joint_jacobian(xaxis, xanchor, site_xpos, site, joints, slide)
 
 
 _SITE, _JOINT = mujoco.mjtObj.mjOBJ_SITE, mujoco.mjtObj.mjOBJ_JOINT
@@ -305,3 +311,23 @@ def solve_chain(
                 jac[b, 0, col] = ay * rz - az * ry
                 jac[b, 1, col] = az * rx - ax * rz
                 jac[b, 2, col] = ax * ry - ay * rx
+
+
+@numba.njit(cache=True)
+def joint_jacobian(xaxis, xanchor, site_xpos, site, joints, slide):  # type: ignore[no-untyped-def]
+    """The kernel of ``point_jacobian``: (B, njnt, 3), (B, njnt, 3), (B, nsite, 3) → (B, 3, n)."""
+    n_runs, n = xaxis.shape[0], joints.shape[0]
+    jac = np.empty((n_runs, 3, n))
+    for b in range(n_runs):
+        px, py, pz = site_xpos[b, site, 0], site_xpos[b, site, 1], site_xpos[b, site, 2]
+        for i in range(n):
+            j = joints[i]
+            ax, ay, az = xaxis[b, j, 0], xaxis[b, j, 1], xaxis[b, j, 2]
+            if slide[i]:
+                jac[b, 0, i], jac[b, 1, i], jac[b, 2, i] = ax, ay, az
+                continue
+            rx, ry, rz = px - xanchor[b, j, 0], py - xanchor[b, j, 1], pz - xanchor[b, j, 2]
+            jac[b, 0, i] = ay * rz - az * ry
+            jac[b, 1, i] = az * rx - ax * rz
+            jac[b, 2, i] = ax * ry - ay * rx
+    return jac

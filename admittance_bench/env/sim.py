@@ -60,7 +60,7 @@ class Simulation:
         self.data = mujoco.MjData(model)
         self.arm_joints = tuple(arm_joints)
         ids = [self._id(mujoco.mjtObj.mjOBJ_JOINT, name, "joint") for name in self.arm_joints]
-        self.jnt_ids = np.array(ids, dtype=int)  # (n,)
+        self.jnt_ids = np.array(ids, dtype=np.int64)  # (n,)
         self.slide = model.jnt_type[ids] == mujoco.mjtJoint.mjJNT_SLIDE  # (n,) bool
         self.qpos_adr = np.array([model.jnt_qposadr[j] for j in ids])  # (n,)
         self.dof_adr = np.array([model.jnt_dofadr[j] for j in ids])  # (n,)
@@ -112,11 +112,9 @@ class Simulation:
         derived fields were computed from (after ``step``: the state before it, as mj_jacSite).
 
         From the joints' world axes and anchors and the site position (``point_jacobian``): what
-        mj_jacSite computes, to rounding; ``BatchedSimulation`` evaluates the same expression."""
+        mj_jacSite computes, to rounding; ``BatchedSimulation`` evaluates the same kernel."""
         d = self.data
-        return point_jacobian(
-            d.xaxis[self.jnt_ids], d.xanchor[self.jnt_ids], d.site_xpos[self.site], self.slide
-        )
+        return point_jacobian(d.xaxis, d.xanchor, d.site_xpos, self.site, self.jnt_ids, self.slide)
 
     def place_surface(self, site: str, point: np.ndarray, direction: np.ndarray) -> None:
         """Move the (mocap) environment body so that ``site`` sits at ``point`` [m] with its

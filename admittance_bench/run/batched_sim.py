@@ -6,7 +6,7 @@ what ``Simulation`` answers for one: q, q̇ (the state), and the hand position, 
 bias forces and body poses (derived fields, one substep behind the state after a step, exactly as
 on an MjData after ``mj_step``).
 
-The hand Jacobian is ``Simulation.hand_jacobian``'s expression (``point_jacobian``: the joints'
+The hand Jacobian is ``Simulation.hand_jacobian``'s kernel (``point_jacobian``: the joints'
 world axes × (site − anchor)) on the batch's derived fields ``xaxis``, ``xanchor`` and
 ``site_xpos``, computed at the same state as a single run's, so it is bit-identical too.
 
@@ -155,9 +155,8 @@ class BatchedSimulation:
     def hand_jacobian(self) -> np.ndarray:
         """Position Jacobian of the hand site over the arm joints [m/rad] (B, 3, n)."""
         if self._jac is None:
-            jnt = self.one.jnt_ids
             self._jac = point_jacobian(
-                self.xaxis[:, jnt], self.xanchor[:, jnt], self.site_xpos[:, self.site],
+                self.xaxis, self.xanchor, self.site_xpos, self.site, self.one.jnt_ids,
                 self.one.slide,
             )  # fmt: skip
         return self._jac
