@@ -105,8 +105,9 @@ class Clik:
                 f"clik q_r0: shape {q_r0.shape} not allowed; expected (B, {self.joints.n})"
             )
         self.hold = hold_configuration(self.model, hold, q_r0.shape[0])  # (B, nq)
-        self.q_r = self._clip(q_r0.copy())
-        self.dq_r = np.zeros_like(self.q_r)
+        self.q_r = self._clip(q_r0.copy())  # (B, n) [rad], updated in place by ``step``
+        self.dq_r = np.zeros_like(self.q_r)  # (B, n) [rad/s], likewise
+        self._ddq_r = np.zeros_like(self.q_r)  # (B, n) [rad/s²]
         self._first = True
 
     def _clip(self, q: np.ndarray) -> np.ndarray:
@@ -142,10 +143,12 @@ class Clik:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Task error e_c (B, m) (zeros when x_r is None) and Jacobian (B, m, n) at q; the
         Jacobian is a view of the chain's buffer, valid until its next solve."""
-        pos, xmat, _, _ = self.chain.solve(self.hold, q)
+        chain = self.chain
+        chain.run(self.hold, q)
+        pos, xmat = chain.pos, chain.xmat
         if not self.orientation:
             err = np.zeros((self.n_runs, 3)) if x_r is None else x_r - pos
-            return err, self.chain.jac[:, :3]
+            return err, chain.jacp
         err = np.zeros((self.n_runs, 6))
         if x_r is not None:
             err[:, :3] = x_r - pos
@@ -190,12 +193,12 @@ class Clik:
         if dx_r is not None and self.method != "dls":
             raise ConfigError("clik dx_r: velocity feedforward is only allowed with method='dls'")
         err, jac = self._task(self.q_r, x_r, None if quat_r is None else np.asarray(quat_r, float))
-        q_next, dq_r, ddq_r = integrate(
+        integrate(
             self.q_r, self.rate(err, jac, dx_r), float(dt), self.joints.lower,
-            self.joints.upper, self.clip_to_limits, self.dq_r, self._first,
+            self.joints.upper, self.clip_to_limits, self.dq_r, self._ddq_r, self._first,
         )  # fmt: skip
-        self.q_r, self.dq_r, self._first = q_next, dq_r, False
-        return q_next.copy(), dq_r.copy(), ddq_r
+        self._first = False
+        return self.q_r.copy(), self.dq_r.copy(), self._ddq_r.copy()
 
 
 @numba.njit(cache=True)
@@ -212,11 +215,11 @@ def transpose_rate(jac, gain, err):  # type: ignore[no-untyped-def]
 
 
 @numba.njit(cache=True)
-def integrate(q, rate, dt, lower, upper, clip, dq_prev, first):  # type: ignore[no-untyped-def]
-    """Explicit Euler of q̇_r over dt [s], clipped to [lower, upper] when ``clip``; returns
-    (q_next, (q_next − q)/dt, its backward difference (zeros when ``first``)), each (B, n)."""
+def integrate(q, rate, dt, lower, upper, clip, dq, ddq, first):  # type: ignore[no-untyped-def]
+    """Explicit Euler of q̇_r over dt [s] in place, all (B, n): q ← q + dt q̇_r (clipped to
+    [lower, upper] when ``clip``), dq ← the rate applied, (q_next − q)/dt, and ddq ← its backward
+    difference (dq_next − dq)/dt (zeros when ``first``)."""
     n_runs, n = q.shape
-    q_next, dq, ddq = np.empty((n_runs, n)), np.empty((n_runs, n)), np.zeros((n_runs, n))
     for b in range(n_runs):
         for i in range(n):
             v = q[b, i] + dt * rate[b, i]
@@ -225,8 +228,6 @@ def integrate(q, rate, dt, lower, upper, clip, dq_prev, first):  # type: ignore[
                     v = lower[i]
                 elif v > upper[i]:
                     v = upper[i]
-            q_next[b, i] = v
-            dq[b, i] = (v - q[b, i]) / dt
-            if not first:
-                ddq[b, i] = (dq[b, i] - dq_prev[b, i]) / dt
-    return q_next, dq, ddq
+            applied = (v - q[b, i]) / dt
+            ddq[b, i] = 0.0 if first else (applied - dq[b, i]) / dt
+            q[b, i], dq[b, i] = v, applied

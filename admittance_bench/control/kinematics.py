@@ -102,6 +102,7 @@ class SiteChain:
         self.xmat = np.zeros((n_runs, 3, 3))  # site orientation (rotation matrix)
         self.quat = np.zeros((n_runs, 4))  # site orientation (unit quaternion w, x, y, z)
         self.jac = np.zeros((n_runs, 6, self.n))  # rows 0..2 jacp [m/rad], 3..5 jacr [rad/rad]
+        self.jacp, self.jacr = self.jac[:, :3], self.jac[:, 3:]  # (B, 3, n) views
 
     def solve(
         self, qpos: np.ndarray, active: np.ndarray | None = None
@@ -121,13 +122,18 @@ class SiteChain:
             active = qpos[:, self.active_adr]
         elif active.shape != (n_runs, self.n):
             raise ConfigError(f"active: shape {active.shape}; expected ({n_runs}, {self.n})")
-        if self.pos.shape[0] != n_runs:
-            self._alloc(n_runs)
+        self.run(qpos, active)
+        return self.pos, self.xmat, self.jacp, self.jacr
+
+    def run(self, qpos: np.ndarray, active: np.ndarray) -> None:
+        """``solve`` without its checks (float64 qpos (B, nq) and active (B, n)), for a caller
+        that validated them: fills ``pos``, ``xmat``, ``quat``, ``jac`` (``jacp``, ``jacr``)."""
+        if self.pos.shape[0] != qpos.shape[0]:
+            self._alloc(qpos.shape[0])
         solve_chain(
             qpos, active, self.active_adr, self.body_f, self.body_j, self.jnt_f, self.jnt_i,
             self.site_f, self.pos, self.xmat, self.quat, self.jac,
         )  # fmt: skip
-        return self.pos, self.xmat, self.jac[:, :3], self.jac[:, 3:]
 
 
 def point_jacobian(
