@@ -59,7 +59,7 @@ def random_qpos(model: mujoco.MjModel, rng: np.random.Generator, n: int) -> np.n
     return qpos
 
 
-def mujoco_truth(model, site, joints, qpos):  # type: ignore[no-untyped-def]
+def mujoco_truth(model, site, joints, qpos):
     """mj_kinematics + mj_jacSite per row: pos (B, 3), xmat (B, 3, 3), jacp, jacr (B, 3, n)."""
     sid = model.site(site).id
     dofs = [model.joint(name).dofadr[0] for name in joints]
@@ -78,7 +78,7 @@ def mujoco_truth(model, site, joints, qpos):  # type: ignore[no-untyped-def]
     return [np.stack(parts) for parts in zip(*out, strict=True)]
 
 
-def assert_matches(chain_out, truth) -> None:  # type: ignore[no-untyped-def]
+def assert_matches(chain_out, truth) -> None:
     for got, want, what in zip(chain_out, truth, ("pos", "xmat", "jacp", "jacr"), strict=True):
         np.testing.assert_allclose(got, want, rtol=0, atol=TOL, err_msg=what)
 

@@ -202,7 +202,7 @@ class Clik:
 
 
 @numba.njit(cache=True)
-def transpose_rate(jac, gain, err):  # type: ignore[no-untyped-def]
+def transpose_rate(jac, gain, err):
     """Eq. (60): q̇_r[b, i] = Σ_m jac[b, m, i] K_a[m] e_c[b, m], (B, m, n), (m,), (B, m) → (B, n)."""
     n_runs, m, n = jac.shape
     out = np.zeros((n_runs, n))
@@ -215,7 +215,7 @@ def transpose_rate(jac, gain, err):  # type: ignore[no-untyped-def]
 
 
 @numba.njit(cache=True)
-def integrate(q, rate, dt, lower, upper, clip, dq, ddq, first):  # type: ignore[no-untyped-def]
+def integrate(q, rate, dt, lower, upper, clip, dq, ddq, first):
     """Explicit Euler of q̇_r over dt [s] in place, all (B, n): q ← q + dt q̇_r (clipped to
     [lower, upper] when ``clip``), dq ← the rate applied, (q_next − q)/dt, and ddq ← its backward
     difference (dq_next − dq)/dt (zeros when ``first``)."""

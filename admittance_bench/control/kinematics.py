@@ -182,7 +182,7 @@ def _path(model: mujoco.MjModel, body: int) -> list[int]:
 
 
 @numba.njit(cache=True)
-def _rot(q0, q1, q2, q3, v0, v1, v2):  # type: ignore[no-untyped-def]
+def _rot(q0, q1, q2, q3, v0, v1, v2):
     """mju_rotVecQuat: the vector v rotated by the unit quaternion q."""
     if v0 == 0 and v1 == 0 and v2 == 0:
         return 0.0, 0.0, 0.0
@@ -199,7 +199,7 @@ def _rot(q0, q1, q2, q3, v0, v1, v2):  # type: ignore[no-untyped-def]
 
 
 @numba.njit(cache=True)
-def _mul(a0, a1, a2, a3, b0, b1, b2, b3):  # type: ignore[no-untyped-def]
+def _mul(a0, a1, a2, a3, b0, b1, b2, b3):
     """mju_mulQuat: a ⊗ b (terms summed in pairs, as MuJoCo's library does)."""
     return (
         (a0 * b0 - a1 * b1) - (a2 * b2 + a3 * b3),
@@ -210,7 +210,7 @@ def _mul(a0, a1, a2, a3, b0, b1, b2, b3):  # type: ignore[no-untyped-def]
 
 
 @numba.njit(cache=True)
-def _normalize(q0, q1, q2, q3):  # type: ignore[no-untyped-def]
+def _normalize(q0, q1, q2, q3):
     """mju_normalize4."""
     norm = np.sqrt((q0 * q0 + q1 * q1) + (q2 * q2 + q3 * q3))
     if norm < MINVAL:
@@ -222,7 +222,7 @@ def _normalize(q0, q1, q2, q3):  # type: ignore[no-untyped-def]
 
 
 @numba.njit(cache=True)
-def _mat(q0, q1, q2, q3, out):  # type: ignore[no-untyped-def]
+def _mat(q0, q1, q2, q3, out):
     """mju_quat2Mat into out (3, 3)."""
     if q0 == 1 and q1 == 0 and q2 == 0 and q3 == 0:
         out[:] = 0.0
@@ -245,7 +245,7 @@ def _mat(q0, q1, q2, q3, out):  # type: ignore[no-untyped-def]
 @numba.njit(cache=True)
 def solve_chain(
     qpos, active, active_adr, body_f, body_j, jnt_f, jnt_i, site_f, pos, xmat, quat, jac
-):  # type: ignore[no-untyped-def]  # noqa: E501
+):
     """The kernel of ``SiteChain.solve``: per configuration b, the chain's FK (in MuJoCo's order)
     then the Jacobian columns; writes pos (B, 3), xmat (B, 3, 3), quat (B, 4), jac (B, 6, n)."""
     n_runs, n = qpos.shape[0], jac.shape[2]
@@ -320,7 +320,7 @@ def solve_chain(
 
 
 @numba.njit(cache=True)
-def joint_jacobian(xaxis, xanchor, site_xpos, site, joints, slide):  # type: ignore[no-untyped-def]
+def joint_jacobian(xaxis, xanchor, site_xpos, site, joints, slide):
     """The kernel of ``point_jacobian``: (B, njnt, 3), (B, njnt, 3), (B, nsite, 3) → (B, 3, n)."""
     n_runs, n = xaxis.shape[0], joints.shape[0]
     jac = np.empty((n_runs, 3, n))
