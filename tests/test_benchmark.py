@@ -30,6 +30,11 @@ TINY = [
     "experiment.benchmark.repeats=2",
     "experiment.benchmark.episode_s=0.1",
     "experiment.benchmark.settle_s=0.05",
+    # recording on a "full" episode: once, 0.05 + 0.2 s
+    "experiment.benchmark.full_episode_repeats=1",
+    "experiment.full_stack.settle_s=0.05",
+    "experiment.full_stack.duration_s=0.2",
+    "experiment.full_stack.eval_start_s=0.1",
 ]
 CONTRACT_KEYS = {
     "scene", "bare_mj_step_us", "closed_loop_single_us_per_step", "batch_size",
@@ -107,6 +112,15 @@ def test_figures_are_the_medians_and_the_ratio_of_the_same_runs(metrics: dict) -
     assert _positive(block["peak_rss_MiB"])
     # 0.05 s settling + 0.1 s interaction at T = 10 ms, 10 physics steps of 1 ms per sample
     assert block["closed_loop_physics_steps"] == (5 + 10) * 10
+    # the full_stack episode's own length, not the benchmark's
+    assert block["full_episode_physics_steps"] == (5 + 20) * 10
+    for key in ("full_episode_unrecorded_s", "full_episode_recorded_s",
+                "full_episode_recording_write_s"):  # fmt: skip
+        assert _positive(block[key]), key
+    assert block["full_episode_recording_overhead_fraction"] == pytest.approx(
+        (block["full_episode_recorded_s"] + block["full_episode_recording_write_s"])
+        / block["full_episode_unrecorded_s"] - 1.0, rel=1e-12
+    )  # fmt: skip
     assert block["timestep_s"] == 0.001
 
 
@@ -125,7 +139,9 @@ def test_timed_episodes_are_the_benchmark_lengths_with_logging_switched() -> Non
     assert on.experiment.full_stack.duration_s == 0.1
     assert on.experiment.full_stack.settle_s == 0.05
     assert physics_steps(on) == (150, 10)
-    long = stack_config(compose_config([*TINY[:-2], "scene.timestep_s=0.0005"]), True)
+    episode_keys = ("experiment.benchmark.episode_s", "experiment.benchmark.settle_s")
+    default_episode = [o for o in TINY if not o.startswith(episode_keys)]
+    long = stack_config(compose_config([*default_episode, "scene.timestep_s=0.0005"]), True)
     # default 0.5 s + 2 s at T = 10 ms, 20 physics steps of 0.5 ms per sample
     assert physics_steps(long) == ((50 + 200) * 20, 200)
 
@@ -157,6 +173,10 @@ def test_peak_memory_is_the_kernels_high_water_mark() -> None:
         ("experiment.benchmark.episode_s=0", "experiment.benchmark.episode_s=0"),
         ("experiment.benchmark.settle_s=-1", "experiment.benchmark.settle_s=-1"),
         ("experiment.benchmark.batch_sizes=[]", "experiment.benchmark.batch_sizes=[]"),
+        (
+            "experiment.benchmark.full_episode_repeats=-1",
+            "experiment.benchmark.full_episode_repeats=-1",
+        ),
         ("experiment.benchmark.batch_sizes=[64,0]", "experiment.benchmark.batch_sizes=[64, 0]"),
     ],
 )

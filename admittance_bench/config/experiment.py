@@ -76,6 +76,9 @@ class BenchmarkPart:
     batch_sizes: list[int] = field(default_factory=lambda: [1, 16, 64])  # batched runner (todo)
     episode_s: float = 2.0  # closed loop: the full stack's interaction phase per episode [s]
     settle_s: float = 0.5  # closed loop: its settling phase before it (inner loop only) [s]
+    # recording on an episode of experiment.full_stack's own length (what a run records):
+    # timed episodes with logging + .rrd and without, interleaved; 0: not measured
+    full_episode_repeats: int = 3
 
 
 @dataclass

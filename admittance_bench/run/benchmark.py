@@ -11,6 +11,11 @@ model compiled exactly as the full stack compiles it (``env`` plugin config, ``s
   divided by its physics steps; the median over ``repeats`` episodes;
 - the same closed loop with the recorder's logging off, and the time to write the episode's
   ``.rrd`` from the arrays: what recording adds to a run;
+- what recording adds to a run of the experiment's own length: the same closed loop for an
+  episode of ``experiment.full_stack``'s ``settle_s`` + ``duration_s`` (18 s by default, what
+  ``experiment=full_stack`` runs per stack), with logging and the ``.rrd`` written and without,
+  ``full_episode_repeats`` times (0: skipped); the short episode above is dominated by the fixed
+  cost of a recording (the Rerun stream, the 3D scene, the blueprint: tens of ms);
 - peak memory of the process (``ru_maxrss``).
 
 The runs are interleaved (bare, closed loop, closed loop without logging; ``repeats`` times) and
@@ -64,6 +69,11 @@ def _check(part: DictConfig) -> None:
         value = part[key]
         if not (isinstance(value, int) and value >= 1):
             raise ConfigError(f"{PREFIX}.{key}={value!r} is invalid: allowed is an integer >= 1")
+    value = part.full_episode_repeats
+    if not (isinstance(value, int) and value >= 0):
+        raise ConfigError(
+            f"{PREFIX}.full_episode_repeats={value!r} is invalid: allowed is an integer >= 0"
+        )
     for key, positive in (("episode_s", True), ("settle_s", False)):
         value = float(part[key])
         if not math.isfinite(value) or value < 0 or (positive and value == 0):
@@ -181,6 +191,7 @@ def run_benchmark(
     writes = [_time_recording(recorded, series) for _ in range(repeats)]
     write_s = statistics.median(writes)
     recorded_run_us = closed + 1e6 * write_s / n_steps
+    full = _time_full_episode(cfg, int(part.full_episode_repeats), progress)
     block = {
         "scene": str(cfg.scene.file),
         "mujoco_version": mujoco.__version__,
@@ -199,6 +210,7 @@ def run_benchmark(
         "recording_write_s": write_s,
         "recording_write_s_runs": writes,
         "recording_overhead_fraction": recorded_run_us / plain - 1.0,
+        **full,
         "batch_size": size,
         "batch_sizes_requested": [int(b) for b in part.batch_sizes],
         "closed_loop_batched_us_per_sim_step": batched[size]["wall_us"],
@@ -241,6 +253,40 @@ def _time_batched(
     return out
 
 
+def _time_full_episode(
+    cfg: DictConfig, repeats: int, progress: Callable[[str], None]
+) -> dict[str, Any]:
+    """Recording on an episode of ``experiment.full_stack``'s own length: ``full_episode_*``
+    keys (logged episode + .rrd write against the episode without logging, medians)."""
+    if repeats == 0:
+        return {}
+    on, off = _recorder(cfg, True), _recorder(cfg, False)
+    steps, _ = physics_steps(on)
+    progress(f"benchmark: recording on a full_stack episode ({steps} physics steps, {repeats} x)")
+    logged, plain, writes = [], [], []
+    for _ in range(repeats):
+        wall, _, series = time_stack(on, _quiet)
+        logged.append(wall)
+        writes.append(_time_recording(on, series))
+        plain.append(time_stack(off, _quiet)[0])
+    run_s, write_s, plain_s = (statistics.median(v) for v in (logged, writes, plain))
+    return {
+        "full_episode_physics_steps": steps,
+        "full_episode_unrecorded_s": plain_s,
+        "full_episode_recorded_s": run_s,
+        "full_episode_recording_write_s": write_s,
+        "full_episode_recording_overhead_fraction": (run_s + write_s) / plain_s - 1.0,
+    }
+
+
+def _recorder(cfg: DictConfig, logging: bool) -> DictConfig:
+    """``cfg`` with the recorder's array logging on or off, durations untouched."""
+    out = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+    assert isinstance(out, DictConfig)
+    out.recorder.enabled = bool(logging)
+    return out
+
+
 def _time_recording(cfg: DictConfig, series: Episode) -> float:
     """Wall time [s] of writing ``series`` (and the 3D view) to a ``.rrd`` in a temporary folder,
     the scene's compilation for the 3D view included (as ``app`` writes a run's recording)."""
@@ -255,6 +301,18 @@ def _time_recording(cfg: DictConfig, series: Episode) -> float:
             tested_joint=str(cfg.experiment.tracking.joint),
         )  # fmt: skip
         return time.perf_counter() - start
+
+
+def _full_episode(block: dict[str, Any]) -> str:
+    """The table's sentence on recording a full-length episode (empty if not measured)."""
+    if "full_episode_recording_overhead_fraction" not in block:
+        return ""
+    return (
+        f"On a full_stack episode of the experiment's own length "
+        f"({block['full_episode_physics_steps']} steps, {block['full_episode_unrecorded_s']:.2f} s "
+        f"unrecorded) recording adds {100 * block['full_episode_recording_overhead_fraction']:.1f}"
+        f" % (the .rrd {block['full_episode_recording_write_s']:.3f} s). "
+    )
 
 
 def _first_write(block: dict[str, Any]) -> str:
@@ -308,7 +366,7 @@ def benchmark_table(block: dict[str, Any]) -> str:
         f"Recording adds {100 * block['recording_overhead_fraction']:.1f} % to a run (array "
         f"logging + writing the .rrd, {block['recording_write_s']:.3f} s for "
         f"{block['closed_loop_physics_steps']} steps{_first_write(block)}). "
-        f"Peak memory {block['peak_rss_MiB']:.0f} MiB "
+        f"{_full_episode(block)}Peak memory {block['peak_rss_MiB']:.0f} MiB "
         f"(ru_maxrss). Medians of {block['repeats']} interleaved runs; CPU time leaves out the "
         "time other processes of the machine took. Batched rows: ratios against a bare "
         "mj_step run timed just before each batched episode (same load).",
