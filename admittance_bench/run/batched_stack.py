@@ -3,9 +3,11 @@
 Rows are (stack, run): with the stacks ((baseline_outer, baseline_inner), (outer, inner)) and R
 runs, row s R + r is stack s of run r. All rows share one model (the env profile lives in the
 plugin's config) and the experiment's settings; runs differ in seed and in the parameters of their
-controllers (``batched_groups``). Per physics step the hot path is a fixed number of array calls:
-two ``Batch`` calls for CLIK (``BatchClik``: forward + jac), one ``Batch.jac`` for tau_e = Jᵀ f_e,
-one call per inner-controller group, and ``Batch.step``. The true F(q, q̇, α, α̇) of the metrics
+controllers (``batched_groups``). Per physics step the hot path is a fixed number of calls: one
+``Batch.step`` (physics, plugin, sensors), CLIK's compiled kinematics and law (``Clik`` on a
+``SiteChain``), the compiled hand Jacobian for tau_e = Jᵀ f_e (``point_jacobian`` on the batch's
+derived fields), one compiled network step per inner-controller group, and a few array operations
+on (B, ...) arrays. The true F(q, q̇, α, α̇) of the metrics
 (``InverseDynamics``, mj_inverse) is evaluated per row at the outer rate only, where the single
 run records it. Every line mirrors ``run_stack`` / ``PositionLoop.advance`` with (B, ...) arrays
 in place of scalars, in the same operation order, so that each row is bit-identical to its run.
