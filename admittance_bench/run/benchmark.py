@@ -183,15 +183,16 @@ def run_benchmark(
         raise RuntimeError(f"benchmark: run_stack gave {found} outer samples, expected {samples}")
     med = {name: statistics.median(values) for name, values in runs.items()}
     bare, closed, plain = med["bare_wall"], med["closed_wall"], med["plain_wall"]
-    batched = _time_batched(recorded, model, keyframe, steps, repeats, part.batch_sizes, progress)
-    sizes = sorted(batched)
-    size = CONTRACT_BATCH_SIZE if CONTRACT_BATCH_SIZE in batched else sizes[-1]
-
     progress(f"benchmark: writing the episode's recording ({repeats} x)")
     writes = [_time_recording(recorded, series) for _ in range(repeats)]
     write_s = statistics.median(writes)
     recorded_run_us = closed + 1e6 * write_s / n_steps
     full = _time_full_episode(cfg, int(part.full_episode_repeats), progress)
+    # the batches last: what they leave in memory slows what comes after (the writes, measured)
+    batched = _time_batched(recorded, model, keyframe, steps, repeats, part.batch_sizes, progress)
+    sizes = sorted(batched)
+    size = CONTRACT_BATCH_SIZE if CONTRACT_BATCH_SIZE in batched else sizes[-1]
+
     block = {
         "scene": str(cfg.scene.file),
         "mujoco_version": mujoco.__version__,
