@@ -44,14 +44,18 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=2000)
     parser.add_argument("--repeats", type=int, default=31)
     args = parser.parse_args()
-    cases = [_Case("scene.xml", False), _Case("scene_contact.xml", False),
-             _Case("scene_contact.xml", True)]
+    cases = [
+        _Case("scene.xml", False),
+        _Case("scene_contact.xml", False),
+        _Case("scene_contact.xml", True),
+    ]
     for _ in range(args.repeats):  # interleaved, so load changes on the machine hit every case
         for case in cases:
             case.run(args.steps)
     bare = statistics.median(cases[0].runs)
-    print(f"mj_step, median of {args.repeats} runs x {args.steps} steps, "
-          f"MuJoCo {mujoco.__version__}")
+    print(
+        f"mj_step, median of {args.repeats} runs x {args.steps} steps, MuJoCo {mujoco.__version__}"
+    )
     for case in cases:
         us = statistics.median(case.runs)
         print(f"  {case.label:<32} {us:8.2f} us/step   ({us / bare:5.2f} x scene.xml)")

@@ -14,13 +14,29 @@ WALL_POS = np.array([0.1, 0.0, 0.0])  # wall body origin at qpos = 0 [m]
 
 PROFILE_CONFIGS: dict[str, dict[str, str]] = {
     "constant": {"profile": "constant", "stiffness": "800", "damping": "15"},
-    "constant_unclamped": {"profile": "constant", "stiffness": "800", "damping": "15",
-                           "clamp": "false"},
-    "sinusoid": {"profile": "sinusoid", "stiffness": "900", "stiffness_amplitude": "300",
-                 "stiffness_frequency": "0.7", "stiffness_phase": "0.3", "damping": "40",
-                 "damping_amplitude": "-25", "damping_frequency": "1.3", "damping_phase": "-1"},
-    "piecewise": {"profile": "piecewise", "times": "0 0.5 1.25 3",
-                  "stiffness_values": "500 1500 0 800", "damping_values": "10 30 5 0"},
+    "constant_unclamped": {
+        "profile": "constant",
+        "stiffness": "800",
+        "damping": "15",
+        "clamp": "false",
+    },
+    "sinusoid": {
+        "profile": "sinusoid",
+        "stiffness": "900",
+        "stiffness_amplitude": "300",
+        "stiffness_frequency": "0.7",
+        "stiffness_phase": "0.3",
+        "damping": "40",
+        "damping_amplitude": "-25",
+        "damping_frequency": "1.3",
+        "damping_phase": "-1",
+    },
+    "piecewise": {
+        "profile": "piecewise",
+        "times": "0 0.5 1.25 3",
+        "stiffness_values": "500 1500 0 800",
+        "damping_values": "10 30 5 0",
+    },
     "paper": {"profile": "paper", "scale": "1000", "period": "0.01", "rate": "1"},
     "paper_defaults": {"profile": "paper"},
     "paper_fast": {"profile": "paper", "scale": "250", "period": "0.02", "rate": "20"},
@@ -33,52 +49,124 @@ GOOD = {"profile": "constant", "stiffness": "800", "damping": "15"}
 BAD_CONFIGS: list[tuple[dict[str, str | None], str, str]] = [
     ({"stiffness": "-1"}, "config 'stiffness' = '-1", "is out of range; allowed: a number >= 0"),
     ({"damping": "-0.5"}, "config 'damping' = '-0.5", "is out of range; allowed: a number >= 0"),
-    ({"profile": "wobbly"}, "config 'profile' = 'wobbly'",
-     "is unknown; allowed: constant, sinusoid, piecewise, paper"),
-    ({"profile": None, "stiffness": None, "damping": None}, "config 'profile' is missing",
-     "allowed: constant, sinusoid, piecewise, paper"),
+    (
+        {"profile": "wobbly"},
+        "config 'profile' = 'wobbly'",
+        "is unknown; allowed: constant, sinusoid, piecewise, paper",
+    ),
+    (
+        {"profile": None, "stiffness": None, "damping": None},
+        "config 'profile' is missing",
+        "allowed: constant, sinusoid, piecewise, paper",
+    ),
     ({"site": None}, "config 'site' is missing", "allowed: the name of a site"),
     ({"surface": None}, "config 'surface' is missing", "allowed: the name of a site"),
-    ({"stiffness": "stiff"}, "config 'stiffness' = 'stiff'",
-     "is not a number; allowed: a finite number"),
+    (
+        {"stiffness": "stiff"},
+        "config 'stiffness' = 'stiff'",
+        "is not a number; allowed: a finite number",
+    ),
     ({"damping": "inf"}, "config 'damping' = 'inf'", "is not a number; allowed: a finite number"),
     ({"stiffness": None}, "config 'stiffness' is missing", "allowed: a number >= 0"),
     ({"clamp": "maybe"}, "config 'clamp' = 'maybe'", "is not a boolean; allowed: true, false"),
-    ({"rate": "2"}, "config 'rate' is not used by profile 'constant'",
-     "remove it or change the profile"),
-    ({"profile": "piecewise", "stiffness": None, "damping": None, "times": "0 1 2",
-      "stiffness_values": "1 2", "damping_values": "1 2 3"},
-     "config 'times', 'stiffness_values', 'damping_values' have 3 times, 2 stiffness_values, "
-     "3 damping_values", "allowed: lists of equal length"),
-    ({"profile": "piecewise", "stiffness": None, "damping": None, "times": "0 2 1",
-      "stiffness_values": "1 2 3", "damping_values": "1 2 3"},
-     "config 'times' = '", "is not strictly increasing; allowed: strictly increasing times [s]"),
-    ({"profile": "piecewise", "stiffness": None, "damping": None, "times": "0 1 2",
-      "stiffness_values": "1 x 3", "damping_values": "1 2 3"},
-     "config 'stiffness_values' = '1 x 3'", "is not a list of numbers; allowed: a space-separated"),
-    ({"profile": "piecewise", "stiffness": None, "damping": None, "times": "0 1 2",
-      "stiffness_values": "1 2 3", "damping_values": "1 -2 3"},
-     "config 'damping_values' = '", "has a negative value; allowed: values >= 0 [N s/m]"),
-    ({"profile": "sinusoid", "stiffness_amplitude": "900"}, "config 'stiffness_amplitude' = '900",
-     "makes the coefficient negative; allowed: |amplitude| <= the offset"),
-    ({"profile": "sinusoid", "damping_frequency": "-1"}, "config 'damping_frequency' = '-1",
-     "is out of range; allowed: a number >= 0 [Hz]"),
-    ({"profile": "paper", "stiffness": None, "damping": None, "period": "0"},
-     "config 'period' = '0", "is out of range; allowed: a number > 0 [s]"),
-    ({"profile": "paper", "stiffness": None, "damping": None, "scale": "-3"},
-     "config 'scale' = '-3", "is out of range; allowed: a number >= 0 [N/m]"),
-    ({"profile": "paper", "stiffness": None, "damping": None, "rate": "-1"},
-     "config 'rate' = '-1", "is out of range; allowed: a number >= 0"),
+    (
+        {"rate": "2"},
+        "config 'rate' is not used by profile 'constant'",
+        "remove it or change the profile",
+    ),
+    (
+        {
+            "profile": "piecewise",
+            "stiffness": None,
+            "damping": None,
+            "times": "0 1 2",
+            "stiffness_values": "1 2",
+            "damping_values": "1 2 3",
+        },
+        "config 'times', 'stiffness_values', 'damping_values' have 3 times, 2 stiffness_values, "
+        "3 damping_values",
+        "allowed: lists of equal length",
+    ),
+    (
+        {
+            "profile": "piecewise",
+            "stiffness": None,
+            "damping": None,
+            "times": "0 2 1",
+            "stiffness_values": "1 2 3",
+            "damping_values": "1 2 3",
+        },
+        "config 'times' = '",
+        "is not strictly increasing; allowed: strictly increasing times [s]",
+    ),
+    (
+        {
+            "profile": "piecewise",
+            "stiffness": None,
+            "damping": None,
+            "times": "0 1 2",
+            "stiffness_values": "1 x 3",
+            "damping_values": "1 2 3",
+        },
+        "config 'stiffness_values' = '1 x 3'",
+        "is not a list of numbers; allowed: a space-separated",
+    ),
+    (
+        {
+            "profile": "piecewise",
+            "stiffness": None,
+            "damping": None,
+            "times": "0 1 2",
+            "stiffness_values": "1 2 3",
+            "damping_values": "1 -2 3",
+        },
+        "config 'damping_values' = '",
+        "has a negative value; allowed: values >= 0 [N s/m]",
+    ),
+    (
+        {"profile": "sinusoid", "stiffness_amplitude": "900"},
+        "config 'stiffness_amplitude' = '900",
+        "makes the coefficient negative; allowed: |amplitude| <= the offset",
+    ),
+    (
+        {"profile": "sinusoid", "damping_frequency": "-1"},
+        "config 'damping_frequency' = '-1",
+        "is out of range; allowed: a number >= 0 [Hz]",
+    ),
+    (
+        {"profile": "paper", "stiffness": None, "damping": None, "period": "0"},
+        "config 'period' = '0",
+        "is out of range; allowed: a number > 0 [s]",
+    ),
+    (
+        {"profile": "paper", "stiffness": None, "damping": None, "scale": "-3"},
+        "config 'scale' = '-3",
+        "is out of range; allowed: a number >= 0 [N/m]",
+    ),
+    (
+        {"profile": "paper", "stiffness": None, "damping": None, "rate": "-1"},
+        "config 'rate' = '-1",
+        "is out of range; allowed: a number >= 0",
+    ),
 ]
 
 # errors only the compiled model can detect (site names)
 BAD_SITES: list[tuple[dict[str, str | None], str, str]] = [
-    ({"site": "nope"}, "config 'site' = 'nope'",
-     "names no site in the model; allowed: the name of a site"),
-    ({"surface": "nowhere"}, "config 'surface' = 'nowhere'",
-     "names no site in the model; allowed: the name of a site"),
-    ({"surface": "tip"}, "config 'surface' = 'tip'", "is the robot site; allowed: a site on the "
-     "environment body"),
+    (
+        {"site": "nope"},
+        "config 'site' = 'nope'",
+        "names no site in the model; allowed: the name of a site",
+    ),
+    (
+        {"surface": "nowhere"},
+        "config 'surface' = 'nowhere'",
+        "names no site in the model; allowed: the name of a site",
+    ),
+    (
+        {"surface": "tip"},
+        "config 'surface' = 'tip'",
+        "is the robot site; allowed: a site on the environment body",
+    ),
 ]
 
 
@@ -98,8 +186,10 @@ def slider_xml(config: dict[str, str], timestep: float = 0.002) -> str:
     """The test scene with the plugin configured by ``config`` (key -> value)."""
     items = "\n".join(f'        <config key="{k}" value="{v}"/>' for k, v in config.items())
     n = " ".join(repr(float(x)) for x in NORMAL)
-    slides = "".join(f'<joint name="{{0}}{a}" type="slide" axis="{v}"/>'
-                     for a, v in (("x", "1 0 0"), ("y", "0 1 0"), ("z", "0 0 1")))
+    slides = "".join(
+        f'<joint name="{{0}}{a}" type="slide" axis="{v}"/>'
+        for a, v in (("x", "1 0 0"), ("y", "0 1 0"), ("z", "0 0 1"))
+    )
     wall = " ".join(repr(float(x)) for x in WALL_POS)
     return f"""
 <mujoco>

@@ -51,9 +51,13 @@ def test_import_mujoco_registers_the_plugin_through_the_entry_point() -> None:
         "assert m.nplugin == 1 and 'admittance_bench.plugin' in sys.modules\n"
         "print('ok')\n"
     )
-    result = subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-c", code],
-                            capture_output=True, text=True, cwd=__file__.rsplit("/", 1)[0],
-                            check=False)
+    result = subprocess.run(
+        [sys.executable, "-W", "error::RuntimeWarning", "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=__file__.rsplit("/", 1)[0],
+        check=False,
+    )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "ok"
 
@@ -68,11 +72,24 @@ def test_config_keys_mirror_the_c_attribute_order() -> None:
     # every key set to a distinct value, one profile at a time; model_config reads plugin_attr by
     # the Python order, so a mismatch with kAttributes in compliant_env.c shows up as swapped values
     sets = [
-        {"profile": "sinusoid", "stiffness": "11", "damping": "12", "stiffness_amplitude": "1",
-         "stiffness_frequency": "2", "stiffness_phase": "3", "damping_amplitude": "4",
-         "damping_frequency": "5", "damping_phase": "6", "clamp": "false"},
-        {"profile": "piecewise", "times": "0 1", "stiffness_values": "7 8",
-         "damping_values": "9 10"},
+        {
+            "profile": "sinusoid",
+            "stiffness": "11",
+            "damping": "12",
+            "stiffness_amplitude": "1",
+            "stiffness_frequency": "2",
+            "stiffness_phase": "3",
+            "damping_amplitude": "4",
+            "damping_frequency": "5",
+            "damping_phase": "6",
+            "clamp": "false",
+        },
+        {
+            "profile": "piecewise",
+            "times": "0 1",
+            "stiffness_values": "7 8",
+            "damping_values": "9 10",
+        },
         {"profile": "paper", "scale": "13", "period": "0.5", "rate": "14"},
     ]
     seen = set()
@@ -112,8 +129,9 @@ def test_force_and_sensor_equal_the_numpy_reference(name: str) -> None:
         f = float(env.force(delta, delta_dot, t))
         f_out, delta_out, K_out, C_out, rate_out = d.sensordata
         np.testing.assert_allclose([delta_out, rate_out], [delta, delta_dot], rtol=0, atol=1e-14)
-        np.testing.assert_allclose([K_out, C_out], [env.stiffness(t), env.damping(t)],
-                                   rtol=1e-13, atol=0)
+        np.testing.assert_allclose(
+            [K_out, C_out], [env.stiffness(t), env.damping(t)], rtol=1e-13, atol=0
+        )
         np.testing.assert_allclose(f_out, f, rtol=1e-12, atol=1e-11)
         # the force on the hand is f along u = -n; the wall gets the reaction
         np.testing.assert_allclose(d.qfrc_passive[0:3], -f * NORMAL, rtol=1e-12, atol=1e-11)
@@ -124,8 +142,11 @@ def test_force_and_sensor_equal_the_numpy_reference(name: str) -> None:
 
 
 def test_clamp_never_pulls_and_unclamped_does() -> None:
-    state = (0.0, np.concatenate([WALL_POS - 0.01 * NORMAL, np.zeros(3)]),
-             np.concatenate([1.0 * NORMAL, np.zeros(3)]))  # 1 cm inside, withdrawing at 1 m/s
+    state = (
+        0.0,
+        np.concatenate([WALL_POS - 0.01 * NORMAL, np.zeros(3)]),
+        np.concatenate([1.0 * NORMAL, np.zeros(3)]),
+    )  # 1 cm inside, withdrawing at 1 m/s
     forces = {}
     for name in ("constant", "constant_unclamped"):
         model, d = make(PROFILE_CONFIGS[name])
@@ -151,8 +172,10 @@ def test_no_force_outside_the_surface() -> None:
 @pytest.mark.parametrize("scale", [1.0, 1000.0])
 def test_paper_profile_sampled_by_stepping_gives_eq76(scale: float) -> None:
     period, steps_per_sample = 0.01, 5
-    model, d = make({"profile": "paper", "scale": repr(scale), "period": repr(period)},
-                    timestep=period / steps_per_sample)
+    model, d = make(
+        {"profile": "paper", "scale": repr(scale), "period": repr(period)},
+        timestep=period / steps_per_sample,
+    )
     ks, A, B, late = [], [], [], 0
     for n in range(2000 * steps_per_sample + 1):
         if n % steps_per_sample == 0:
@@ -209,8 +232,9 @@ def test_rollout_and_batch_are_bit_identical_to_a_step_loop(name: str) -> None:
     loops = [_loop(model, init[i], nstep) for i in range(nsim)]
     assert any(np.any(s[:, 0] < 0) for _, s in loops)  # the runs touch the surface
 
-    states, sensors = mujoco.rollout.rollout(model, [mujoco.MjData(model) for _ in range(2)],
-                                             init, nstep=nstep)
+    states, sensors = mujoco.rollout.rollout(
+        model, [mujoco.MjData(model) for _ in range(2)], init, nstep=nstep
+    )
     for i, (s_loop, y_loop) in enumerate(loops):
         assert np.array_equal(states[i], s_loop)
         assert np.array_equal(sensors[i], y_loop)
@@ -234,8 +258,11 @@ def test_rollout_and_batch_are_bit_identical_to_a_step_loop(name: str) -> None:
 # ---------------------------------------------------------------------------- bad configs
 
 
-@pytest.mark.parametrize(("config", "start", "rest"), BAD_CONFIGS + BAD_SITES,
-                         ids=[c[1] for c in BAD_CONFIGS + BAD_SITES])
+@pytest.mark.parametrize(
+    ("config", "start", "rest"),
+    BAD_CONFIGS + BAD_SITES,
+    ids=[c[1] for c in BAD_CONFIGS + BAD_SITES],
+)
 def test_bad_config_fails_compilation_with_its_message(config, start, rest, tmp_path) -> None:
     xml = slider_xml(with_sites(config))
     with pytest.raises(ValueError) as err:

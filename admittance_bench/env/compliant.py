@@ -49,8 +49,16 @@ CONFIG_KEYS = (
 
 _USED_BY = {
     "constant": {"stiffness", "damping"},
-    "sinusoid": {"stiffness", "damping", "stiffness_amplitude", "stiffness_frequency",
-                 "stiffness_phase", "damping_amplitude", "damping_frequency", "damping_phase"},
+    "sinusoid": {
+        "stiffness",
+        "damping",
+        "stiffness_amplitude",
+        "stiffness_frequency",
+        "stiffness_phase",
+        "damping_amplitude",
+        "damping_frequency",
+        "damping_phase",
+    },
     "piecewise": {"times", "stiffness_values", "damping_values"},
     "paper": {"scale", "period", "rate"},
 }
@@ -114,8 +122,10 @@ class EnvironmentModel:
             raise ConfigError(f"period = {period!r} is out of range; allowed: > 0 [s]")
         K, C = self.profile.coefficients(k * T)
         if np.any(C <= 0):
-            raise ConfigError("damping C(kT) = 0 at some sample: the first-order model of eq. (4) "
-                              "needs C > 0; allowed: a profile with positive damping")
+            raise ConfigError(
+                "damping C(kT) = 0 at some sample: the first-order model of eq. (4) "
+                "needs C > 0; allowed: a profile with positive damping"
+            )
         return 1.0 - T * K / C, -T / C
 
     @classmethod
@@ -139,15 +149,16 @@ class EnvironmentModel:
             raise ConfigError(f"config 'profile' = '{name}' is unknown; allowed: {allowed}")
         for key in config:
             if key not in _COMMON and key not in _USED_BY[name]:
-                raise ConfigError(f"config '{key}' is not used by profile '{name}'; remove it or "
-                                  "change the profile")
+                raise ConfigError(
+                    f"config '{key}' is not used by profile '{name}'; remove it or "
+                    "change the profile"
+                )
         clamp = str(config.get("clamp", "true"))
         if clamp not in ("true", "false"):
             raise ConfigError(f"config 'clamp' = '{clamp}' is not a boolean; allowed: true, false")
         for key in _REQUIRED[name]:
             if key not in config:
-                allowed = ("a space-separated list of numbers" if key in _LISTS
-                           else "a number >= 0")
+                allowed = "a space-separated list of numbers" if key in _LISTS else "a number >= 0"
                 raise ConfigError(f"config '{key}' is missing; allowed: {allowed}")
         params = {k: _parse_value(k, v) for k, v in config.items() if k in _USED_BY[name]}
         profile = PROFILES[name](**params)
@@ -163,8 +174,9 @@ def model_config(model: object, instance: int = 0) -> dict[str, str]:
     """The config attributes of a plugin instance of a compiled MjModel (unset ones omitted)."""
     nplugin = int(model.nplugin)  # type: ignore[attr-defined]
     if not 0 <= instance < nplugin:
-        raise ConfigError(f"plugin instance = {instance} is out of range; "
-                          f"allowed: 0..{nplugin - 1}")
+        raise ConfigError(
+            f"plugin instance = {instance} is out of range; allowed: 0..{nplugin - 1}"
+        )
     raw = bytes(model.plugin_attr)  # type: ignore[attr-defined]
     start = int(model.plugin_attradr[instance])  # type: ignore[attr-defined]
     values = raw[start:].split(b"\x00")[: len(CONFIG_KEYS)]
@@ -176,15 +188,20 @@ _LISTS = {"times", "stiffness_values", "damping_values"}
 
 def _parse_value(key: str, value: object) -> float | tuple[float, ...]:
     if key in _LISTS:
-        items = value if isinstance(value, list | tuple | np.ndarray) else (
-            str(value).replace(",", " ").split())
+        items = (
+            value
+            if isinstance(value, list | tuple | np.ndarray)
+            else (str(value).replace(",", " ").split())
+        )
         try:
             out = tuple(float(x) for x in items)
         except ValueError:
             out = ()
         if not out or not all(np.isfinite(out)):
-            raise ConfigError(f"config '{key}' = '{value}' is not a list of numbers; allowed: a "
-                              "space-separated list of finite numbers")
+            raise ConfigError(
+                f"config '{key}' = '{value}' is not a list of numbers; allowed: a "
+                "space-separated list of finite numbers"
+            )
         return out
     try:
         number = float(value)  # type: ignore[arg-type]

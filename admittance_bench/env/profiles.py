@@ -77,19 +77,30 @@ class SinusoidProfile(CompliantProfile):
             _check_nonneg(coeff, offset, "a number >= 0")
             amplitude = getattr(self, coeff + "_amplitude")
             if np.any(np.abs(np.asarray(amplitude, dtype=float)) > offset):
-                raise ConfigError(f"config '{coeff}_amplitude' = '{amplitude}' makes the "
-                                  "coefficient negative; allowed: |amplitude| <= the offset")
-            _check_nonneg(coeff + "_frequency", getattr(self, coeff + "_frequency"),
-                          "a number >= 0 [Hz]")
+                raise ConfigError(
+                    f"config '{coeff}_amplitude' = '{amplitude}' makes the "
+                    "coefficient negative; allowed: |amplitude| <= the offset"
+                )
+            _check_nonneg(
+                coeff + "_frequency", getattr(self, coeff + "_frequency"), "a number >= 0 [Hz]"
+            )
 
     def coefficients(self, t: ArrayLike) -> tuple[F, F]:
         t = np.asarray(t, dtype=float)
-        K = self.stiffness + np.multiply(self.stiffness_amplitude, np.sin(
-            2.0 * np.pi * np.asarray(self.stiffness_frequency, dtype=float) * t
-            + self.stiffness_phase))
-        C = self.damping + np.multiply(self.damping_amplitude, np.sin(
-            2.0 * np.pi * np.asarray(self.damping_frequency, dtype=float) * t
-            + self.damping_phase))
+        K = self.stiffness + np.multiply(
+            self.stiffness_amplitude,
+            np.sin(
+                2.0 * np.pi * np.asarray(self.stiffness_frequency, dtype=float) * t
+                + self.stiffness_phase
+            ),
+        )
+        C = self.damping + np.multiply(
+            self.damping_amplitude,
+            np.sin(
+                2.0 * np.pi * np.asarray(self.damping_frequency, dtype=float) * t
+                + self.damping_phase
+            ),
+        )
         return np.asarray(K, dtype=float), np.asarray(C, dtype=float)
 
 
@@ -107,8 +118,10 @@ class ConstantProfile(CompliantProfile):
 
     def coefficients(self, t: ArrayLike) -> tuple[F, F]:
         zero = np.zeros(np.shape(t))
-        return (np.asarray(self.stiffness, dtype=float) + zero,
-                np.asarray(self.damping, dtype=float) + zero)
+        return (
+            np.asarray(self.stiffness, dtype=float) + zero,
+            np.asarray(self.damping, dtype=float) + zero,
+        )
 
 
 @dataclass(frozen=True)
@@ -125,24 +138,34 @@ class PiecewiseProfile(CompliantProfile):
     def __post_init__(self) -> None:
         nt, nk, nc = len(self.times), len(self.stiffness_values), len(self.damping_values)
         if not nt == nk == nc or nt == 0:
-            raise ConfigError(f"config 'times', 'stiffness_values', 'damping_values' have {nt} "
-                              f"times, {nk} stiffness_values, {nc} damping_values; allowed: lists "
-                              "of equal length")
+            raise ConfigError(
+                f"config 'times', 'stiffness_values', 'damping_values' have {nt} "
+                f"times, {nk} stiffness_values, {nc} damping_values; allowed: lists "
+                "of equal length"
+            )
         if np.any(np.diff(self.times) <= 0):
-            raise ConfigError(f"config 'times' = '{self.times}' is not strictly increasing; "
-                              "allowed: strictly increasing times [s]")
+            raise ConfigError(
+                f"config 'times' = '{self.times}' is not strictly increasing; "
+                "allowed: strictly increasing times [s]"
+            )
         if min(self.stiffness_values) < 0:
-            raise ConfigError(f"config 'stiffness_values' = '{self.stiffness_values}' has a "
-                              "negative value; allowed: values >= 0 [N/m]")
+            raise ConfigError(
+                f"config 'stiffness_values' = '{self.stiffness_values}' has a "
+                "negative value; allowed: values >= 0 [N/m]"
+            )
         if min(self.damping_values) < 0:
-            raise ConfigError(f"config 'damping_values' = '{self.damping_values}' has a negative "
-                              "value; allowed: values >= 0 [N s/m]")
+            raise ConfigError(
+                f"config 'damping_values' = '{self.damping_values}' has a negative "
+                "value; allowed: values >= 0 [N s/m]"
+            )
 
     def coefficients(self, t: ArrayLike) -> tuple[F, F]:
         i = np.searchsorted(np.asarray(self.times), np.asarray(t, dtype=float), side="right") - 1
         i = np.clip(i, 0, None)
-        return (np.asarray(self.stiffness_values, dtype=float)[i],
-                np.asarray(self.damping_values, dtype=float)[i])
+        return (
+            np.asarray(self.stiffness_values, dtype=float)[i],
+            np.asarray(self.damping_values, dtype=float)[i],
+        )
 
 
 @dataclass(frozen=True)
@@ -159,8 +182,9 @@ class PaperProfile(CompliantProfile):
     def __post_init__(self) -> None:
         _check_nonneg("scale", self.scale, "a number >= 0 [N/m]")
         if np.any(np.asarray(self.period, dtype=float) <= 0):
-            raise ConfigError(f"config 'period' = '{self.period}' is out of range; allowed: a "
-                              "number > 0 [s]")
+            raise ConfigError(
+                f"config 'period' = '{self.period}' is out of range; allowed: a number > 0 [s]"
+            )
         _check_nonneg("rate", self.rate, "a number >= 0")
 
     def coefficients(self, t: ArrayLike) -> tuple[F, F]:

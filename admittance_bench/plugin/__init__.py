@@ -45,8 +45,9 @@ def library_path() -> Path:
     if override:
         path = Path(override)
         if not path.is_file():
-            raise ModelError(f"ADMITTANCE_BENCH_PLUGIN={override!r} is not a file; allowed: a path "
-                             f"to {name}")
+            raise ModelError(
+                f"ADMITTANCE_BENCH_PLUGIN={override!r} is not a file; allowed: a path to {name}"
+            )
         return path.resolve()
     beside = Path(__file__).resolve().parent / name
     if beside.is_file():
@@ -64,7 +65,7 @@ def library_path() -> Path:
         pass
     raise ModelError(
         f"compiled plugin {name} not found (beside {Path(__file__).parent} or in the installed "
-        f"{DISTRIBUTION} distribution); build and install it with: pip install -e \".[dev]\""
+        f'{DISTRIBUTION} distribution); build and install it with: pip install -e ".[dev]"'
     )
 
 
@@ -111,5 +112,11 @@ def plugin_error_message(mujoco_message: str) -> str | None:
     return None
 
 
-__all__ = ["PLUGIN_NAME", "SENSOR_FIELDS", "library_path", "load", "load_model",
-           "plugin_error_message"]
+__all__ = [
+    "PLUGIN_NAME",
+    "SENSOR_FIELDS",
+    "library_path",
+    "load",
+    "load_model",
+    "plugin_error_message",
+]
