@@ -59,6 +59,12 @@ class BatchedLauncher(Launcher):
         self, *, hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig
     ) -> None:
         self.config, self.hydra_context, self.task_function = config, hydra_context, task_function
+        self.kept = KeptConfigs(hydra_context.config_loader)
+
+    def _sweep_config(self, overrides: Sequence[str]) -> DictConfig:
+        """The job's config: the one the sweeper composed to validate the batch, if kept."""
+        assert self.config is not None and self.hydra_context is not None
+        return self.kept.pop(overrides) or self.kept.compose(self.config, overrides)
 
     def launch(
         self, job_overrides: Sequence[Sequence[str]], initial_job_idx: int
@@ -72,9 +78,7 @@ class BatchedLauncher(Launcher):
         Path(str(self.config.hydra.sweep.dir)).mkdir(parents=True, exist_ok=True)
         sweep_configs = []
         for idx, overrides in enumerate(job_overrides):
-            sweep_config = self.hydra_context.config_loader.load_sweep_config(
-                self.config, list(overrides)
-            )
+            sweep_config = self._sweep_config(overrides)
             with open_dict(sweep_config):
                 sweep_config.hydra.job.id = sweep_config.hydra.job.num = initial_job_idx + idx
             sweep_configs.append(sweep_config)
@@ -89,6 +93,7 @@ class BatchedLauncher(Launcher):
         )
         for i, overrides in enumerate(job_overrides):
             log.info(f"\t#{initial_job_idx + i} : {' '.join(filter_overrides(overrides))}")
+        self.kept.clear()  # nothing of it goes to the workers
         jobs = [[(sweep_configs[i], tasks[i]) for i in chunk] for chunk in chunks]
         if self.n_jobs == 1:
             done = [self._run_chunk(chunk) for chunk in jobs]
@@ -127,6 +132,45 @@ class BatchedLauncher(Launcher):
                 )
                 configure_log(self.config.hydra.hydra_logging, self.config.hydra.verbose)
         return runs
+
+
+class KeptConfigs:
+    """The sweep configs Hydra's sweeper composes to validate a batch, kept for the launcher.
+
+    The basic sweeper composes every job's config (``load_sweep_config``) before it calls
+    ``launch``, which composes each again (≈ 0.1 s a job, a quarter of a batched run's cost).
+    This wraps the loader's ``load_sweep_config`` to keep the configs by their overrides (at most
+    ``limit``), so that ``launch`` takes them instead. The same function of the same arguments
+    gives the same config; a job not kept is composed as usual.
+    """
+
+    def __init__(self, loader: Any, limit: int = 4096) -> None:
+        self.loader, self.limit = loader, limit
+        self.configs: dict[tuple[str, ...], DictConfig] = {}
+        self.original = loader.load_sweep_config
+
+        def load_and_keep(master_config: DictConfig, sweep_overrides: list[str]) -> DictConfig:
+            cfg = self.original(master_config=master_config, sweep_overrides=sweep_overrides)
+            if len(self.configs) < self.limit:
+                self.configs[tuple(sweep_overrides)] = cfg
+            return cfg
+
+        loader.load_sweep_config = load_and_keep
+
+    def pop(self, overrides: Sequence[str]) -> DictConfig | None:
+        return self.configs.pop(tuple(overrides), None)
+
+    def compose(self, master_config: DictConfig, overrides: Sequence[str]) -> DictConfig:
+        cfg: DictConfig = self.original(
+            master_config=master_config, sweep_overrides=list(overrides)
+        )
+        return cfg
+
+    def clear(self) -> None:
+        self.configs.clear()
+
+    def __getstate__(self) -> dict[str, Any]:  # a worker process needs none of them
+        return {"loader": None, "limit": self.limit, "configs": {}, "original": None}
 
 
 def split(group: Sequence[int], parts: int) -> list[list[int]]:
