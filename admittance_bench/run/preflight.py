@@ -14,7 +14,9 @@ import contextlib
 import io
 import re
 from collections.abc import Sequence
+from typing import Any
 
+from omegaconf import DictConfig
 from omegaconf.errors import ConfigAttributeError, ConfigKeyError, ValidationError
 
 from admittance_bench.errors import ConfigError
@@ -50,9 +52,14 @@ def job_overrides(argv: Sequence[str]) -> list[list[str]] | None:
 def check_command_line(argv: Sequence[str]) -> int:
     """Compose and validate every job of the command line; returns how many were checked.
 
-    Raises Hydra's or OmegaConf's composition errors, or ``ConfigError``.
+    Raises Hydra's or OmegaConf's composition errors, or ``ConfigError``. A job that differs from
+    one composed before only in values (``key=value`` of keys that are not config groups) is
+    that job's config with the values set as Hydra sets them (``OmegaConf.update``, merge), a
+    copy in milliseconds instead of a composition of ~0.1 s; anything else, or a value that does
+    not apply, is composed (and fails) as Hydra composes it.
     """
     from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
 
     from admittance_bench.cli import config_dir
     from admittance_bench.config.validate import validate
@@ -61,14 +68,60 @@ def check_command_line(argv: Sequence[str]) -> int:
     if not jobs:
         return 0
     with initialize_config_dir(str(config_dir()), version_base="1.3"):
+        repository = GlobalHydra.instance().config_loader().repository  # type: ignore[attr-defined]
+        composed: list[tuple[list[str], DictConfig]] = []  # jobs composed in full, newest first
         for overrides in jobs:
-            try:
-                cfg = compose("config", overrides=overrides)
-            except Exception as err:
-                err.add_note("\n".join(overrides))  # one_line finds the faulty override in it
-                raise
+            cfg = next(
+                (c for base in composed if (c := _with_values(*base, overrides, repository))),
+                None,
+            )
+            if cfg is None:
+                try:
+                    cfg = compose("config", overrides=overrides)
+                except Exception as err:
+                    err.add_note("\n".join(overrides))  # one_line finds the faulty override in it
+                    raise
+                composed = [(list(overrides), cfg), *composed[: _BASES - 1]]
             validate(cfg)
     return len(jobs)
+
+
+_BASES = 8  # fully composed jobs kept as bases for the jobs that differ only in values
+
+
+def _with_values(
+    base_overrides: list[str], base: DictConfig, overrides: Sequence[str], repository: Any
+) -> DictConfig | None:
+    """``base`` (composed from ``base_overrides``) with the values of ``overrides`` where the two
+    lists differ only in plain ``key=value`` overrides of the same keys; None otherwise."""
+    import copy
+
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.core.override_parser.types import OverrideType
+    from omegaconf import OmegaConf
+
+    if len(base_overrides) != len(overrides):
+        return None
+    changed = [(a, b) for a, b in zip(base_overrides, overrides, strict=True) if a != b]
+    parser = OverridesParser.create()
+    try:
+        pairs = [(parser.parse_override(a), parser.parse_override(b)) for a, b in changed]
+    except Exception:
+        return None
+    for a, b in pairs:
+        key = b.key_or_group
+        plain = b.type == OverrideType.CHANGE and b.package is None and not b.is_sweep_override()
+        if not plain or a.key_or_group != key or key.startswith("hydra"):
+            return None
+        if repository.group_exists(key.replace(".", "/")):
+            return None
+    cfg = copy.deepcopy(base)
+    try:
+        for _, b in pairs:
+            OmegaConf.update(cfg, b.key_or_group, b.value(), merge=True)
+    except Exception:
+        return None
+    return cfg
 
 
 def _override_of(key: str, overrides: Sequence[str]) -> str | None:
