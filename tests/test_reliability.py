@@ -114,6 +114,7 @@ BAD_INPUT = [
     (["inner.prune_threshold=-0.1"], ["inner.prune_threshold=-0.1", "pi > 0"]),
     (["env.period_s=0"], ["env.period_s=0", "period > 0"]),
     (["env.period_s=0.0105"], ["env.period_s=0.0105", "whole multiple of scene.timestep_s"]),
+    (["env.period_s=1e-300"], ["env.period_s=1e-300", "whole multiple of scene.timestep_s"]),
     (["seed=1.5"], ["seed=1.5", "integer >= 0"]),
     (["outer.forgetting=abc"], ["outer.forgetting=abc", "float"]),
     (["inner.nodes_initial=2.5"], ["inner.nodes_initial=2.5", "integer"]),

@@ -114,6 +114,13 @@ def _check_periods(cfg: DictConfig) -> None:
     the evaluation window of each outer-loop part must hold a sample of it."""
     has_env, period = _lookup(cfg, "env.period_s")
     has_dt, dt = _lookup(cfg, "scene.timestep_s")
+    if has_env and has_dt:  # first: it also rejects periods far below a step (1e-300 s)
+        steps = period / dt
+        if abs(steps - round(steps)) > 1e-9 * max(1.0, steps) or round(steps) < 1:
+            raise ConfigError(
+                f"env.period_s={period!r} is invalid: allowed is a whole multiple of "
+                f"scene.timestep_s={dt!r}"
+            )
     for part in ("admittance", "full_stack"):
         present, block = _lookup(cfg, f"experiment.{part}")
         if has_env and present and "duration_s" in block and "eval_start_s" in block:
@@ -125,13 +132,6 @@ def _check_periods(cfg: DictConfig) -> None:
                     f"before eval_start_s={block.eval_start_s!r}; allowed is a period that "
                     "leaves a sample in the evaluation window"
                 )
-    if has_env and has_dt:
-        steps = period / dt
-        if abs(steps - round(steps)) > 1e-9 * max(1.0, steps) or round(steps) < 1:
-            raise ConfigError(
-                f"env.period_s={period!r} is invalid: allowed is a whole multiple of "
-                f"scene.timestep_s={dt!r}"
-            )
 
 
 def _check_parts(cfg: DictConfig) -> None:
