@@ -23,7 +23,7 @@ from omegaconf import DictConfig
 
 from admittance_bench.config.validate import validate
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
-from admittance_bench.run import io, status, trajectory
+from admittance_bench.run import io, precomputed, status, trajectory
 from admittance_bench.run.trajectory import Episode
 
 # name -> the parts it runs, in order
@@ -99,7 +99,9 @@ def run(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         progress(f"{name}: {part} ...")
         t0 = time.perf_counter()
         try:
-            block, part_episode = _part(part)(cfg, progress)
+            # a part computed beforehand for this very run (a batch) is taken, not recomputed
+            done = precomputed.take(part, cfg)
+            block, part_episode = done if done is not None else _part(part)(cfg, progress)
         except (ConfigError, ModelError):
             raise  # a user error found late: nothing but Hydra's record is written
         except BaseException as err:  # diverged, interrupted (KeyboardInterrupt) or a bug

@@ -5,7 +5,7 @@
 share a batch (``batch_key``) are grouped; for each group the batched parts (``tracking``:
 ``batched_tracking``, ``full_stack``: ``batched_stack``) are computed together, and then each run
 goes through ``app.run`` with those parts taken from the batch instead of recomputed
-(``precomputed_parts``), so status, divergence, skipping and writing stay ``app.run``'s own. The
+(``precomputed.provide``), so status, divergence, skipping and writing stay ``app.run``'s own. The
 other parts (``admittance`` on the exact discrete model, in milliseconds) run per run as usual.
 
 Runs may share a batch when their configs differ only in ``seed`` and in the controllers'
@@ -17,22 +17,18 @@ parameters (``outer``, ``inner``, ``baseline_outer``, ``baseline_inner``): every
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from admittance_bench.errors import DivergenceError
+from admittance_bench.run.precomputed import Outcome, provide
 
 # keys whose values may differ between the runs of one batch
 PER_RUN_KEYS = ("seed", "outer", "inner", "baseline_outer", "baseline_inner", "rerun", "hydra")
 BATCHED_PARTS = ("tracking", "full_stack")
 NOT_BATCHED_EXPERIMENTS = ("benchmark", "admittance")
-
-PartResult = tuple[dict[str, Any], dict[str, Any]]
-Outcome = PartResult | str | BaseException  # a part's result, or how it stopped
 
 
 def batch_key(cfg: DictConfig) -> str:
@@ -41,14 +37,6 @@ def batch_key(cfg: DictConfig) -> str:
     assert isinstance(container, dict)
     shared = {str(k): v for k, v in container.items() if k not in PER_RUN_KEYS}
     return json.dumps(shared, sort_keys=True, default=str)
-
-
-def run_key(cfg: DictConfig) -> str:
-    """The whole config (less Hydra's node and ``rerun``): which run a precomputed part is for."""
-    container = OmegaConf.to_container(cfg, resolve=True)
-    assert isinstance(container, dict)
-    kept = {str(k): v for k, v in container.items() if k not in ("hydra", "rerun")}
-    return json.dumps(kept, sort_keys=True, default=str)
 
 
 def batchable(cfg: DictConfig) -> bool:
@@ -95,72 +83,6 @@ def compute_parts(
     return out
 
 
-# run_key -> part -> result, read by the part functions below while ``precomputed_parts`` is on
-_CACHE: dict[str, dict[str, Outcome]] = {}
-
-
-def _cached(part: str, cfg: DictConfig) -> PartResult:
-    result = _CACHE[run_key(cfg)][part]
-    if isinstance(result, BaseException):
-        raise result
-    if isinstance(result, str):
-        raise DivergenceError(result)
-    return result
-
-
-@contextmanager
-def precomputed_parts(
-    cfgs: Sequence[DictConfig], results: Sequence[dict[str, Outcome]]
-) -> Iterator[None]:
-    """Within the block, ``app.run`` takes these runs' batched parts from ``results``.
-
-    It points ``app.PARTS`` (part -> (module, function)) at ``cached_*`` for the runs' parts and
-    puts the table back afterwards; a run not in ``results`` is computed as usual.
-    """
-    from admittance_bench.run import app
-
-    saved = dict(app.PARTS)
-    for cfg, result in zip(cfgs, results, strict=True):
-        _CACHE[run_key(cfg)] = result
-    uncached = {part: saved[part] for part in BATCHED_PARTS}
-
-    def lookup(part: str) -> Callable[[DictConfig, Callable[[str], None]], PartResult]:
-        def fn(cfg: DictConfig, progress: Callable[[str], None]) -> PartResult:
-            if part in _CACHE.get(run_key(cfg), {}):
-                return _cached(part, cfg)
-            module, function = uncached[part]
-            import importlib
-
-            single: Callable[[DictConfig, Callable[[str], None]], PartResult]
-            single = getattr(importlib.import_module(module), function)
-            return single(cfg, progress)
-
-        return fn
-
-    global _LOOKUP
-    _LOOKUP = {part: lookup(part) for part in BATCHED_PARTS}
-    for part in BATCHED_PARTS:
-        app.PARTS[part] = (__name__, f"_dispatch_{part}")
-    try:
-        yield
-    finally:
-        app.PARTS.clear()
-        app.PARTS.update(saved)
-        for cfg in cfgs:
-            _CACHE.pop(run_key(cfg), None)
-
-
-_LOOKUP: dict[str, Callable[[DictConfig, Callable[[str], None]], PartResult]] = {}
-
-
-def _dispatch_tracking(cfg: DictConfig, progress: Callable[[str], None]) -> PartResult:
-    return _LOOKUP["tracking"](cfg, progress)
-
-
-def _dispatch_full_stack(cfg: DictConfig, progress: Callable[[str], None]) -> PartResult:
-    return _LOOKUP["full_stack"](cfg, progress)
-
-
 def run_batched(
     cfgs: Sequence[DictConfig],
     run_dirs: Sequence[str | Path],
@@ -179,7 +101,7 @@ def run_batched(
         members = [cfgs[i] for i in group]
         alone = len(members) == 1 or not batchable(members[0])
         results = [{}] * len(members) if alone else compute_parts(members, say, nthread)
-        with precomputed_parts(members, results):
+        with provide(members, results):
             for i in group:
                 metrics[i] = app.run(cfgs[i], run_dirs[i])
     return metrics

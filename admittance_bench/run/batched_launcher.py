@@ -5,7 +5,7 @@ The launcher composes every job's config first, groups the jobs that may share a
 group's MuJoCo parts together (``batched.compute_parts``: ``mujoco.batch``, at most ``max_batch``
 runs per batch, the batch's physics on ``nthread`` threads), and then runs every job as Hydra's
 basic launcher does (``run_job``: its folder, ``.hydra/``, the task function, ``app.run``), with
-the batched parts taken from the batch (``batched.precomputed_parts``). Each job's files are
+the batched parts taken from the batch (``precomputed.provide``). Each job's files are
 those it writes alone. Jobs that cannot share a batch run as usual, one after the other.
 
 With ``n_jobs`` > 1 each batch is split into ``n_jobs`` equal chunks that run in worker processes
@@ -110,7 +110,8 @@ class BatchedLauncher(Launcher):
     def _run_chunk(self, chunk: Sequence[tuple[DictConfig, DictConfig]]) -> list[JobReturn]:
         """One batch: its parts together, then its jobs one by one (``run_job``)."""
         from admittance_bench.run.app import progress
-        from admittance_bench.run.batched import batchable, compute_parts, precomputed_parts
+        from admittance_bench.run.batched import batchable, compute_parts
+        from admittance_bench.run.precomputed import provide
 
         assert self.hydra_context is not None and self.config is not None
         assert self.task_function is not None
@@ -119,7 +120,7 @@ class BatchedLauncher(Launcher):
         if batchable(members[0]) and len(members) > 1:
             results = compute_parts(members, progress, self.nthread)
         runs: list[JobReturn] = []
-        with precomputed_parts(members, results):
+        with provide(members, results):
             for sweep_config, _ in chunk:
                 runs.append(
                     run_job(
