@@ -499,6 +499,34 @@ def test_interrupted_run_leaves_a_readable_recording_and_says_interrupted(
     )
 
 
+def test_a_hard_killed_run_is_reported_missing_and_finished_by_the_same_command(
+    tmp_path: Path,
+) -> None:
+    from admittance_bench.report.cli import main as report_main
+
+    sweep = tmp_path / "sweep"
+    args = ("-m", "hydra/launcher=basic", "experiment=tracking", "seed=0,1",
+            "experiment.tracking.duration_s=30", "experiment.record_timings=false",
+            f"hydra.sweep.dir={sweep}")  # fmt: skip
+    proc = cli_process(*args, cwd=tmp_path)
+    _wait_for(proc, "wrote")  # job 0 is complete
+    _wait_for(proc, "tracking: rbfnn 5.0/30.0 s")  # job 1 is stepping
+    proc.kill()  # SIGKILL: no handler runs, nothing more is written
+    proc.communicate(timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    assert leftovers(sweep / "0") == RUN_FILES
+    assert leftovers(sweep / "1") == set()  # no metrics.json, no half-written file (.hydra aside)
+    out = tmp_path / "report"
+    assert report_main([str(sweep), "--out", str(out), "--no-plots", "--quiet"]) == 0
+    failed = (out / "failed_runs.csv").read_text()
+    assert str(sweep / "1") in failed and "missing" in failed and str(sweep / "0") not in failed
+    done = cli_run(*args, cwd=tmp_path)  # the same command: job 0 is skipped, job 1 runs
+    assert done.returncode == 0, done.stderr
+    assert f"skipped {sweep / '0'}" in done.stderr
+    assert json.loads((sweep / "1" / "metrics.json").read_text())["status"] == "ok"
+    assert leftovers(sweep / "1") == RUN_FILES
+
+
 # --- resumption --------------------------------------------------------------------------------
 
 
