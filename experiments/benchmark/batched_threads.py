@@ -2,8 +2,8 @@
 
 The benchmark (``experiment=benchmark``) times the batched closed loop on one thread, the footing
 of bare ``mj_step``. ``mujoco.batch`` releases the GIL and runs its simulations on ``nthread``
-threads, so on a 2-core machine the physics, CLIK's kinematics and the Jacobian of tau_e can run
-on both cores while numpy's controllers stay on one. This prints both, per simulated step, each
+threads, so on a 2-core machine the physics can run on both cores while the controllers (compiled
+kernels and numpy, called from Python) stay on one. This prints both, per simulated step, each
 after a bare ``mj_step`` run of its own (same load):
 
     python experiments/benchmark/batched_threads.py --sizes 16 64 256 --threads 1 2
