@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import mujoco
+import numba
 import numpy as np
 
 from admittance_bench.control.kinematics import point_jacobian
@@ -159,6 +160,8 @@ class Simulation:
         """Raise ``DivergenceError`` on NaN/Inf state, any MuJoCo warning, or a joint speed
         beyond ``qvel_limit`` [rad/s]; the message gives ``time`` [s] (default: data.time)."""
         d = self.data
+        if _state_ok(d.qpos, d.qvel, d.warning.number, self.qvel_limit):
+            return  # the common case, one compiled pass; the messages below name what is wrong
         t = d.time if time is None else time
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             raise DivergenceError(f"non-finite state at t={t:.4f} s")
@@ -176,3 +179,18 @@ class Simulation:
         if counts.any():
             name = mujoco.mjtWarning(int(np.flatnonzero(counts)[0])).name
             raise DivergenceError(f"MuJoCo warning {name} at t={t:.4f} s")
+
+
+@numba.njit(cache=True)
+def _state_ok(qpos: np.ndarray, qvel: np.ndarray, warnings: np.ndarray, limit: float) -> bool:
+    """Finite qpos and qvel, every abs(qvel) <= ``limit`` [rad/s], and no MuJoCo warning."""
+    for i in range(qpos.size):
+        if not np.isfinite(qpos[i]):
+            return False
+    for i in range(qvel.size):
+        if not (np.isfinite(qvel[i]) and abs(qvel[i]) <= limit):
+            return False
+    for i in range(warnings.size):
+        if warnings[i] != 0:
+            return False
+    return True

@@ -83,15 +83,17 @@ class PositionLoop:
 
     def advance(self, x_r: float, rec: dict[str, np.ndarray] | None = None, k: int = 0) -> None:
         """One outer period toward x_r [m]; ``rec`` gets the inner loop's series at sample k."""
-        sim, model, dt = self.sim, self.model, float(self.model.opt.timestep)
+        sim, dt = self.sim, float(self.model.opt.timestep)
         substeps = self.substeps
         dls = getattr(self.clik, "method", "") == "dls"
+        # the joint reference: q0 (dq, ddq 0) on the inactive joints, CLIK's on the active ones
+        q_r, dq_r, ddq_r = self.q0[None].copy(), np.zeros((1, 7)), np.zeros((1, 7))
+        ctrl = np.zeros(self.model.nu)  # the left arm's hold torques (the rest: sim.step's)
         for sub in range(substeps):
             x_f, v_f = self.smoother.step(x_r, dt)
             p_f = (self.p0 + (x_f - self.x0) * self.u)[None]
             dx = (v_f * self.u)[None] if dls else None
             qa, dqa, ddqa = self.clik.step(p_f, dt, dx_r=dx)
-            q_r, dq_r, ddq_r = self.q0[None].copy(), np.zeros((1, 7)), np.zeros((1, 7))
             q_r[:, self.cols], dq_r[:, self.cols], ddq_r[:, self.cols] = qa, dqa, ddqa
             q, dq = sim.q(), sim.dq()
             F_e = sim.contact()[0] * self.u  # measured force on the hand [N] (3,)
@@ -99,8 +101,7 @@ class PositionLoop:
             t0 = wallclock.perf_counter()
             tau = self.inner.torque(q[None], dq[None], q_r, dq_r, ddq_r, tau_e, dt)[0]
             self.spent += wallclock.perf_counter() - t0
-            if self.held.size:
-                tau = tau.copy()
+            if self.held.size:  # tau is the controller's fresh array: changed in place
                 tau[self.held] = self.hold_right.torque(sim.data) - tau_e[0, self.held]
             if rec is not None and sub == 0:
                 j = self.j
@@ -115,7 +116,6 @@ class PositionLoop:
                     rec["nodes"][k] = self.inner.node_count()[0]
             if rec is not None and self.poses is not None:
                 self.poses(k * substeps + sub, sim.data)
-            ctrl = np.zeros(model.nu)
             ctrl[self.hold.actuator] = self.hold.torque(sim.data)
             sim.step(tau, ctrl)
 
