@@ -315,20 +315,23 @@ def test_full_stack_runs_that_diverge_in_a_batch_write_what_they_write_alone(
             assert all(np.array_equal(a[k], b[k], equal_nan=True) for k in a.files)
 
 
+class _Loader:
+    """What KeptConfigs wraps of Hydra's config loader: ``load_sweep_config``, counted."""
+
+    def __init__(self) -> None:
+        self.calls: list[list[str]] = []
+
+    def load_sweep_config(self, master_config: Any, sweep_overrides: list[str]) -> Any:
+        self.calls.append(list(sweep_overrides))
+        return {"composed": list(sweep_overrides), "master": master_config}
+
+
 def test_the_launcher_takes_the_configs_the_sweeper_composed() -> None:
     import pickle
 
     from admittance_bench.run.batched_launcher import KeptConfigs
 
-    class Loader:
-        def __init__(self) -> None:
-            self.calls: list[list[str]] = []
-
-        def load_sweep_config(self, master_config: Any, sweep_overrides: list[str]) -> Any:
-            self.calls.append(list(sweep_overrides))
-            return {"composed": list(sweep_overrides), "master": master_config}
-
-    loader = Loader()
+    loader = _Loader()
     kept = KeptConfigs(loader, limit=2)
     for seed in range(3):  # what the basic sweeper does to validate a batch
         loader.load_sweep_config(master_config="m", sweep_overrides=[f"seed={seed}"])
@@ -338,4 +341,6 @@ def test_the_launcher_takes_the_configs_the_sweeper_composed() -> None:
     assert kept.pop(["seed=2"]) is None  # beyond the limit: composed again when launched
     assert kept.compose("m", ["seed=2"]) == {"composed": ["seed=2"], "master": "m"}
     assert len(loader.calls) == 4
-    assert pickle.loads(pickle.dumps(kept)).configs == {}  # workers get none of them
+    copy = pickle.loads(pickle.dumps(kept))  # what a worker process gets
+    assert copy.configs == {} and kept.pop(["seed=1"]) is not None
+    assert copy.compose("m", ["seed=9"]) == {"composed": ["seed=9"], "master": "m"}

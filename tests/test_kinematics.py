@@ -190,3 +190,17 @@ def test_bad_site_and_shapes_raise() -> None:
         chain.solve(np.zeros((2, model.nq + 1)))
     with pytest.raises(ConfigError, match="active: shape"):
         chain.solve(np.zeros((2, model.nq)), np.zeros((2, 2)))
+
+
+def test_a_site_on_the_world_body_is_where_mujoco_puts_it() -> None:
+    model = mujoco.MjModel.from_xml_string(
+        """<mujoco><worldbody><site name="w" pos="0.1 0.2 0.3" euler="0.3 0.2 0.1"/>
+             <body name="b"><joint name="h" axis="0 0 1"/><geom size="0.1" mass="1"/></body>
+           </worldbody></mujoco>"""
+    )
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    pos, xmat, jacp, _ = SiteChain(model, "w", ["h"]).solve(np.zeros((2, model.nq)))
+    np.testing.assert_allclose(pos, np.tile(data.site_xpos[0], (2, 1)), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(xmat[1].ravel(), data.site_xmat[0], rtol=0, atol=1e-15)
+    assert np.all(jacp == 0.0)  # the hinge is not on the world site's chain

@@ -56,6 +56,21 @@ def test_anything_else_is_left_to_hydra(hydra_repo, job: list[str]) -> None:
     assert _with_values(BASE, base, job, hydra_repo) is None
 
 
+@pytest.mark.parametrize(
+    ("base_overrides", "job"),
+    [
+        (["admittance={S:2.0}"], ["admittance={R:3.0}"]),  # a dict merges: S=2 would stay
+        (["seed=1", "seed=5"], ["seed=2", "seed=5"]),  # the later override wins
+        (["admittance.S=2.0", "admittance={S:4.0}"], ["admittance.S=3.0", "admittance={S:4.0}"]),
+    ],
+)
+def test_overrides_whose_order_or_merge_matters_are_composed(
+    hydra_repo, base_overrides: list[str], job: list[str]
+) -> None:
+    base = compose("config", overrides=base_overrides)
+    assert _with_values(base_overrides, base, job, hydra_repo) is None
+
+
 def test_a_bad_value_in_a_late_job_still_fails_with_its_one_line_check() -> None:
     register_schemas()
     argv = ["-m", "experiment=admittance", "seed=0,1,2", "outer.forgetting=0.9,1.5"]

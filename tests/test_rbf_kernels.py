@@ -34,38 +34,27 @@ def test_network_step_equals_numpy_law_8_63():
 
 def test_each_run_gets_the_bits_of_a_batch_of_one():
     u, centres, widths, active, weights, e_v = _random_network(1, runs=6)
+    rng = np.random.default_rng(2)
+    age = np.where(active, rng.uniform(0.0, 1.2, widths.shape), 0.0)  # some windows end now
+    peak = np.where(active, rng.uniform(0.0, 0.2, widths.shape), 0.0)  # some stayed below 0.1
 
     def run(rows):
-        c, w, a, wt = (
-            centres[rows].copy(),
-            widths[rows].copy(),
-            active[rows].copy(),
-            weights[rows].copy(),
-        )
+        state = [x[rows].copy() for x in (centres, widths, active, weights, peak, age)]
+        c, w, a, wt, wmax, wage = state
         f, s, d2 = np.empty((len(rows), 7)), np.empty(w.shape), np.empty(w.shape)
         rbf_kernels.network_step(u[rows], c, w, a, wt, e_v[rows], 1e-3, 0.999, f, s, d2)
+        counters = [np.zeros(len(rows), dtype=np.int64) for _ in range(3)]
         count = a.sum(axis=1)
-        zeros = np.zeros(len(rows), dtype=np.int64)
-        rbf_kernels.add(
-            u[rows],
-            d2,
-            c,
-            w,
-            a,
-            wt,
-            np.zeros(w.shape),
-            np.zeros(w.shape),
-            zeros.copy(),
-            zeros.copy(),
-            count,
-            2,
-            0.1,
-            0.5,
-            0.3,
-        )
-        return f, wt, c, a
+        rbf_kernels.adapt(
+            u[rows], s, d2, 1e-3, c, w, a, wt, wmax, wage, *counters, count,
+            1.0, 0.1, True, 2, 0.1, 0.5, 0.3,
+        )  # fmt: skip
+        np.testing.assert_array_equal(count, a.sum(axis=1))  # the count follows the mask
+        return [f, s, d2, *state, *counters, count]
 
     together = run(list(range(6)))
+    added, pruned = together[-4], together[-3]
+    assert added.sum() > 0 and pruned.sum() > 0  # both rules acted somewhere
     for b in range(6):
         alone = run([b])
         for x, y in zip(together, alone, strict=True):

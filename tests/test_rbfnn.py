@@ -135,3 +135,18 @@ def test_bad_configuration_raises(kwargs, match):
     args = {"kp": [1.0], "kv": [1.0], "z_low": BOUNDS[0], "z_high": BOUNDS[1], **kwargs}
     with pytest.raises(ConfigError, match=match):
         RbfnnController(**args)
+
+
+def test_inputs_of_another_shape_are_refused_not_read_past() -> None:
+    ctrl = RbfnnController(nn_joints=[1])
+    ctrl.reset(3)
+    full, short = np.zeros((3, 7)), np.zeros((1, 7))
+    args = {"q": full, "dq": full, "q_r": full, "dq_r": full, "ddq_r": full, "tau_e": full}
+    for name in args:
+        bad = dict(args, **{name: short})
+        with pytest.raises(
+            ConfigError, match=rf"^inner {name}: shape \(1, 7\); expected \(3, 7\)$"
+        ):
+            ctrl.torque(**bad, dt=1e-3)
+    with pytest.raises(ConfigError, match=r"^inner z: shape"):
+        ctrl.network_step(np.zeros((3, 3)), full, 1e-3)

@@ -115,6 +115,7 @@ BAD_INPUT = [
     (["env.period_s=0"], ["env.period_s=0", "period > 0"]),
     (["env.period_s=0.0105"], ["env.period_s=0.0105", "whole multiple of scene.timestep_s"]),
     (["env.period_s=1e-300"], ["env.period_s=1e-300", "whole multiple of scene.timestep_s"]),
+    (["scene.timestep_s=1e-320"], ["env.period_s=0.01", "scene.timestep_s=1e-320"]),
     (["seed=1.5"], ["seed=1.5", "integer >= 0"]),
     (["outer.forgetting=abc"], ["outer.forgetting=abc", "float"]),
     (["inner.nodes_initial=2.5"], ["inner.nodes_initial=2.5", "integer"]),

@@ -116,7 +116,11 @@ def _check_periods(cfg: DictConfig) -> None:
     has_dt, dt = _lookup(cfg, "scene.timestep_s")
     if has_env and has_dt:  # first: it also rejects periods far below a step (1e-300 s)
         steps = period / dt
-        if abs(steps - round(steps)) > 1e-9 * max(1.0, steps) or round(steps) < 1:
+        if (
+            not math.isfinite(steps)
+            or abs(steps - round(steps)) > 1e-9 * max(1.0, steps)
+            or round(steps) < 1
+        ):
             raise ConfigError(
                 f"env.period_s={period!r} is invalid: allowed is a whole multiple of "
                 f"scene.timestep_s={dt!r}"

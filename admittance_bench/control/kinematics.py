@@ -252,6 +252,8 @@ def solve_chain(
     nb = body_f.shape[0]
     m = np.empty((3, 3))  # the current body's xmat
     for b in range(n_runs):
+        m[:] = 0.0  # the world's frame (a site on the world body has no chain)
+        m[0, 0] = m[1, 1] = m[2, 2] = 1.0
         jac[b] = 0.0
         px, py, pz = 0.0, 0.0, 0.0
         q0, q1, q2, q3 = 1.0, 0.0, 0.0, 0.0

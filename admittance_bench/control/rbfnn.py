@@ -105,6 +105,14 @@ def tracking_errors(
     return e_p, de_p, alpha, dalpha, e_v
 
 
+def _check_shapes(arrays: dict[str, np.ndarray], shape: tuple[int, int]) -> None:
+    """ConfigError naming the first array whose shape is not ``shape`` (no broadcasting: the
+    compiled kernels index every row)."""
+    for name, value in arrays.items():
+        if np.shape(value) != shape:
+            raise ConfigError(f"inner {name}: shape {np.shape(value)}; expected {shape}")
+
+
 def _rows(x: np.ndarray) -> np.ndarray:
     """(B, n) float64, C-contiguous (what the compiled law takes)."""
     return np.ascontiguousarray(x, dtype=np.float64)
@@ -232,6 +240,8 @@ class RbfnnController:
     def network_step(self, z: np.ndarray, e_v: np.ndarray, dt: float) -> np.ndarray:
         """F̂ = Ŵᵀ S(Z) (B, n) with the current weights, then one Euler step of (63) over dt [s]:
         Ŵ ← (1 − dt rate ϱ) Ŵ + dt rate S(Z) e_vᵀ (compiled: ``rbf_kernels.network_step``)."""
+        _check_shapes({"z": z}, (self.n_runs, self.input_dim))
+        _check_shapes({"e_v": e_v}, (self.n_runs, self.n))
         u = rbf.normalize(z, self.z_low, self.z_high)
         b, cap = self.weights.shape[:2]
         f_hat, s, d2 = np.empty((b, self.n)), np.empty((b, cap)), np.empty((b, cap))
@@ -266,8 +276,8 @@ class RbfnnController:
         ``tracking_errors`` and ``network_input`` are the same law in numpy."""
         if not dt > 0:
             raise ConfigError(f"inner dt={dt!r} not allowed; expected > 0 [s]")
-        if np.shape(q) != (self.n_runs, self.n):
-            raise ConfigError(f"inner q: shape {np.shape(q)}; expected ({self.n_runs}, {self.n})")
+        arrays = {"q": q, "dq": dq, "q_r": q_r, "dq_r": dq_r, "ddq_r": ddq_r, "tau_e": tau_e}
+        _check_shapes(arrays, (self.n_runs, self.n))  # the compiled law reads them unchecked
         b, cap = self.weights.shape[:2]
         tau, f_hat, e_v = np.empty((b, self.n)), np.empty((b, self.n)), np.empty((b, self.n))
         s, d2, u = np.empty((b, cap)), np.empty((b, cap)), np.empty((b, self.input_dim))

@@ -142,36 +142,43 @@ class KeptConfigs:
     ``launch``, which composes each again (≈ 0.1 s a job, a quarter of a batched run's cost).
     This wraps the loader's ``load_sweep_config`` to keep the configs by their overrides (at most
     ``limit``), so that ``launch`` takes them instead. The same function of the same arguments
-    gives the same config; a job not kept is composed as usual.
+    gives the same config; a job not kept is composed as usual. Pickled (to a worker process),
+    it keeps none of the configs.
     """
 
     def __init__(self, loader: Any, limit: int = 4096) -> None:
         self.loader, self.limit = loader, limit
         self.configs: dict[tuple[str, ...], DictConfig] = {}
-        self.original = loader.load_sweep_config
+        loader.load_sweep_config = _LoadAndKeep(self)
 
-        def load_and_keep(master_config: DictConfig, sweep_overrides: list[str]) -> DictConfig:
-            cfg = self.original(master_config=master_config, sweep_overrides=sweep_overrides)
-            if len(self.configs) < self.limit:
-                self.configs[tuple(sweep_overrides)] = cfg
-            return cfg
-
-        loader.load_sweep_config = load_and_keep
+    def compose(self, master_config: DictConfig, overrides: Sequence[str]) -> DictConfig:
+        """The loader's own ``load_sweep_config`` (its class's, not the wrapper)."""
+        cfg: DictConfig = type(self.loader).load_sweep_config(
+            self.loader, master_config=master_config, sweep_overrides=list(overrides)
+        )
+        return cfg
 
     def pop(self, overrides: Sequence[str]) -> DictConfig | None:
         return self.configs.pop(tuple(overrides), None)
 
-    def compose(self, master_config: DictConfig, overrides: Sequence[str]) -> DictConfig:
-        cfg: DictConfig = self.original(
-            master_config=master_config, sweep_overrides=list(overrides)
-        )
-        return cfg
-
     def clear(self) -> None:
         self.configs.clear()
 
-    def __getstate__(self) -> dict[str, Any]:  # a worker process needs none of them
-        return {"loader": None, "limit": self.limit, "configs": {}, "original": None}
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "configs": {}}
+
+
+class _LoadAndKeep:
+    """The loader's ``load_sweep_config`` while ``KeptConfigs`` is on: compose, then keep."""
+
+    def __init__(self, kept: KeptConfigs) -> None:
+        self.kept = kept
+
+    def __call__(self, master_config: DictConfig, sweep_overrides: list[str]) -> DictConfig:
+        cfg = self.kept.compose(master_config, sweep_overrides)
+        if len(self.kept.configs) < self.kept.limit:
+            self.kept.configs[tuple(sweep_overrides)] = cfg
+        return cfg
 
 
 def split(group: Sequence[int], parts: int) -> list[list[int]]:

@@ -93,7 +93,8 @@ def _with_values(
     base_overrides: list[str], base: DictConfig, overrides: Sequence[str], repository: Any
 ) -> DictConfig | None:
     """``base`` (composed from ``base_overrides``) with the values of ``overrides`` where the two
-    lists differ only in plain ``key=value`` overrides of the same keys; None otherwise."""
+    lists differ only in plain ``key=scalar`` overrides of the same keys, each the only override
+    of its node; None otherwise (the job is then composed)."""
     import copy
 
     from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -102,18 +103,25 @@ def _with_values(
 
     if len(base_overrides) != len(overrides):
         return None
-    changed = [(a, b) for a, b in zip(base_overrides, overrides, strict=True) if a != b]
+    changed = [i for i, (a, b) in enumerate(zip(base_overrides, overrides, strict=True)) if a != b]
     parser = OverridesParser.create()
     try:
-        pairs = [(parser.parse_override(a), parser.parse_override(b)) for a, b in changed]
+        parsed = [parser.parse_override(o) for o in overrides]
+        pairs = [(parser.parse_override(base_overrides[i]), parsed[i]) for i in changed]
     except Exception:
         return None
-    for a, b in pairs:
+    keys = [o.key_or_group for o in parsed]
+    for i, (a, b) in zip(changed, pairs, strict=True):
         key = b.key_or_group
         plain = b.type == OverrideType.CHANGE and b.package is None and not b.is_sweep_override()
         if not plain or a.key_or_group != key or key.startswith("hydra"):
             return None
         if repository.group_exists(key.replace(".", "/")):
+            return None
+        if isinstance(b.value(), dict | list):  # merged into the node: the base's keys would stay
+            return None
+        others = keys[:i] + keys[i + 1 :]  # another override of the same node: order matters
+        if any(k == key or k.startswith(key + ".") or key.startswith(k + ".") for k in others):
             return None
     cfg = copy.deepcopy(base)
     try:

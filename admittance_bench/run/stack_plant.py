@@ -101,7 +101,8 @@ class PositionLoop:
             t0 = wallclock.perf_counter()
             tau = self.inner.torque(q[None], dq[None], q_r, dq_r, ddq_r, tau_e, dt)[0]
             self.spent += wallclock.perf_counter() - t0
-            if self.held.size:  # tau is the controller's fresh array: changed in place
+            if self.held.size:  # a copy: a user's controller may return an array it keeps
+                tau = tau.copy()
                 tau[self.held] = self.hold_right.torque(sim.data) - tau_e[0, self.held]
             if rec is not None and sub == 0:
                 j = self.j
