@@ -233,3 +233,10 @@ def test_rms_never_exceeds_max_abs(error):
     got = joint_error_metrics(np.arange(len(error), dtype=float), error, 0.0)
     assert 0.0 <= got["rms_error_rad"] <= got["max_abs_error_rad"] * (1 + 1e-12)
     assert got["max_abs_error_rad"] == np.max(np.abs(error))
+
+
+@pytest.mark.parametrize("scale", [1e-200, 6.1e-158, 1.0, 1e200])
+def test_rms_keeps_its_precision_for_tiny_and_huge_values(scale):
+    error = scale * np.array([3.0, -4.0])
+    got = joint_error_metrics(np.arange(2, dtype=float), error, 0.0)["rms_error_rad"]
+    assert got == pytest.approx(scale * np.sqrt(12.5), rel=1e-15)  # sqrt((9 + 16) / 2)

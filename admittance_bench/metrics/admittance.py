@@ -18,6 +18,7 @@ from admittance_bench.metrics._checks import (
     as_time,
     window_mask,
 )
+from admittance_bench.metrics._stats import rms
 
 
 def gain_errors(
@@ -80,7 +81,7 @@ def force_metrics(
     if eval_start_s is not None:
         f = f[window_mask(t, eval_start_s)]
     return {
-        "force_rms_N": float(np.sqrt(np.mean(f**2))),
+        "force_rms_N": rms(f),
         "force_peak_abs_N": float(np.max(np.abs(f))),
         "force_final_abs_N": float(abs(f[-1])),
     }

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from admittance_bench.metrics._checks import MetricsInputError, as_series, as_time, window_mask
+from admittance_bench.metrics._stats import rms
 
 
 def tracking_error(
@@ -43,7 +44,7 @@ def joint_error_metrics(
     e = as_series("joint_error", joint_error, len(t))[window_mask(t, eval_start_s)]
     return {
         "max_abs_error_rad": float(np.max(np.abs(e))),
-        "rms_error_rad": float(np.sqrt(np.mean(e**2))),
+        "rms_error_rad": rms(e),
         "eval_start_s": float(eval_start_s),
     }
 
@@ -88,7 +89,7 @@ def approximation_error(
         "approx_error_at_max_abs": at_max,
         "approx_error_time_at_max_abs_s": t_max,
         "approx_error_mean_abs": float(np.mean(np.abs(e))),
-        "approx_error_rms": float(np.sqrt(np.mean(e**2))),
+        "approx_error_rms": rms(e),
     }
 
 
