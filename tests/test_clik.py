@@ -183,3 +183,20 @@ def test_bad_step_input_raises():
         clik.step(np.zeros((1, 3)), 0.01)
     with pytest.raises(ConfigError, match="only allowed with method='dls'"):
         clik.step(np.zeros((2, 3)), 0.01, dx_r=np.zeros((2, 3)))
+
+
+def test_dls_rate_equals_the_numpy_solve_and_flags_a_singular_matrix() -> None:
+    from admittance_bench.control.clik import dls_rate
+
+    rng = np.random.default_rng(4)
+    for m, n in ((3, 1), (3, 7), (6, 7)):
+        jac, v = rng.normal(size=(5, m, n)), rng.normal(size=(5, m))
+        for damping2 in (0.05**2, 1.0):
+            a = jac @ jac.transpose(0, 2, 1) + damping2 * np.eye(m)
+            want = np.einsum("bmn,bm->bn", jac, np.linalg.solve(a, v[..., None])[..., 0])
+            got, singular = dls_rate(jac, v, damping2)
+            assert singular == -1
+            np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-12)
+    jac = np.zeros((2, 3, 7))
+    jac[0] = rng.normal(size=(3, 7))  # run 1: J = 0, no damping: J Jᵀ + λ² I = 0
+    assert dls_rate(jac, np.ones((2, 3)), 0.0)[1] == 1

@@ -87,7 +87,6 @@ class Clik:
         self.chain = SiteChain(model, self.site_id, self.joints)
         self._weight = np.ones(self.task_dim)  # (m,) task-row weights
         self._weight[3:] = self.orientation_weight
-        self._damping_eye = self.damping**2 * np.eye(self.task_dim)  # (m, m) [m²]
         self.hold = np.zeros((0, model.nq))  # (B, nq): the configuration of the held joints
         self.q_r = np.zeros((0, self.joints.n))
         self.dq_r = np.zeros((0, self.joints.n))
@@ -166,8 +165,13 @@ class Clik:
         if self.method == "transpose":
             return transpose_rate(np.asarray(jac, float), self.gain, np.asarray(err, float))
         v = self.gain * err if dx_r is None else dx_r * self._weight + self.gain * err
-        jjt = jac @ jac.transpose(0, 2, 1) + self._damping_eye
-        return np.einsum("bmn,bm->bn", jac, np.linalg.solve(jjt, v[..., None])[..., 0])
+        rate, singular = dls_rate(np.asarray(jac, float), np.asarray(v, float), self.damping**2)
+        if singular >= 0:
+            raise np.linalg.LinAlgError(
+                f"clik: J Jᵀ + λ² I is singular in run {singular} (clik.damping={self.damping:g}: "
+                "a damping > 0 keeps it invertible)"
+            )
+        return rate
 
     def step(
         self,
@@ -231,3 +235,47 @@ def integrate(q, rate, dt, lower, upper, clip, dq, ddq, first):
             applied = (v - q[b, i]) / dt
             ddq[b, i] = 0.0 if first else (applied - dq[b, i]) / dt
             q[b, i], dq[b, i] = v, applied
+
+
+@numba.njit(cache=True)
+def dls_rate(jac, v, damping2):
+    """Damped least squares: q̇_r[b] = J_bᵀ (J_b J_bᵀ + λ² I)⁻¹ v_b for jac (B, m, n), v (B, m),
+    λ² = ``damping2`` [m²], by Gaussian elimination with partial pivoting (m <= 6). Returns
+    (q̇_r (B, n), the first run whose matrix is singular, or -1)."""
+    n_runs, m, n = jac.shape
+    out = np.zeros((n_runs, n))
+    a = np.empty((m, m))
+    y = np.empty(m)
+    for b in range(n_runs):
+        for r in range(m):
+            for c in range(m):
+                acc = 0.0
+                for i in range(n):
+                    acc += jac[b, r, i] * jac[b, c, i]
+                a[r, c] = acc + (damping2 if r == c else 0.0)
+            y[r] = v[b, r]
+        for col in range(m):  # forward elimination, the largest pivot of the column first
+            pivot = col
+            for r in range(col + 1, m):
+                if abs(a[r, col]) > abs(a[pivot, col]):
+                    pivot = r
+            if a[pivot, col] == 0.0:
+                return out, b
+            if pivot != col:
+                for c in range(m):
+                    a[col, c], a[pivot, c] = a[pivot, c], a[col, c]
+                y[col], y[pivot] = y[pivot], y[col]
+            for r in range(col + 1, m):
+                f = a[r, col] / a[col, col]
+                for c in range(col, m):
+                    a[r, c] -= f * a[col, c]
+                y[r] -= f * y[col]
+        for r in range(m - 1, -1, -1):  # back substitution
+            acc = y[r]
+            for c in range(r + 1, m):
+                acc -= a[r, c] * y[c]
+            y[r] = acc / a[r, r]
+        for r in range(m):
+            for i in range(n):
+                out[b, i] += jac[b, r, i] * y[r]
+    return out, -1
