@@ -1,6 +1,6 @@
 """Regenerate the results section of experiments/paper/README.md from fresh runs.
 
-    python experiments/paper/reproduce.py                 # seeds 0 1 2, about a minute
+    python experiments/paper/reproduce.py                 # seeds 0 1 2, about 30 s
     python experiments/paper/reproduce.py --seeds 0 --out /tmp/paper
 
 Runs ``experiment=paper`` (Sec. IV-A, Sec. IV-B, Fig. 1) for every seed, and the model-level
