@@ -15,7 +15,7 @@ from admittance_bench.cli import config_dir
 from admittance_bench.env.sim import load_model
 from admittance_bench.errors import ConfigError
 from admittance_bench.run.app import run
-from admittance_bench.run.arm import RIGHT_ARM
+from admittance_bench.env.arm import RIGHT_ARM
 from admittance_bench.run.build import instantiate
 from admittance_bench.run.compose import compose_config
 

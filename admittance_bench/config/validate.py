@@ -139,7 +139,7 @@ def _check_periods(cfg: DictConfig) -> None:
 
 
 def _check_parts(cfg: DictConfig) -> None:
-    from admittance_bench.run.arm import RIGHT_ARM
+    from admittance_bench.env.arm import RIGHT_ARM
 
     known = ("tracking", "admittance", "full_stack", "benchmark")
     present, parts = _lookup(cfg, "experiment.parts")

@@ -17,6 +17,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from admittance_bench.control.interfaces import InnerTelemetry
 from admittance_bench.control.joints import hold_configuration, select_joints
 from admittance_bench.control.rbfnn import PAPER_KP, PAPER_KV, positive_vector, tracking_errors
 from admittance_bench.errors import ConfigError
@@ -122,6 +123,8 @@ def _per_joint(value: Sequence[float] | float, n: int) -> np.ndarray:
 class _ModelBased:
     """Shared set-up of the model-based baselines."""
 
+    kp: np.ndarray  # (n,) set by each law
+
     def __init__(
         self, model: mujoco.MjModel, joints: Sequence[str], discrete: bool = False
     ) -> None:
@@ -146,6 +149,10 @@ class _ModelBased:
 
     def diagnostics(self) -> dict[str, Any]:
         return {}
+
+    def telemetry(self) -> InnerTelemetry:
+        """K_p only: a model-based law has no estimate, weights or nodes."""
+        return InnerTelemetry(self.kp)
 
 
 class PdGravityController(_ModelBased):

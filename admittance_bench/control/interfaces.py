@@ -13,6 +13,7 @@ Inner loop (paper Sec. III-D). Joint-space arrays are (B, n) for the n active jo
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -54,6 +55,20 @@ class OuterController(Protocol):
         """Counters and summaries for metrics.json (e.g. how often a safeguard acted)."""
 
 
+@dataclass(frozen=True)
+class InnerTelemetry:
+    """What the experiment loops read from an inner controller after a ``torque`` call.
+
+    ``kp`` forms the paper's alpha-dot = q_r'' + K_p (q_r' - q') for the true F of the metrics;
+    the others are None for a controller without them.
+    """
+
+    kp: np.ndarray  # K_p [1/s] (n,) or (B, n)
+    estimate: np.ndarray | None = None  # the last estimate F-hat [N m] (B, n)
+    weights: np.ndarray | None = None  # network weights (B, N, n)
+    nodes: np.ndarray | None = None  # active nodes (B,) int
+
+
 @runtime_checkable
 class InnerController(Protocol):
     """Joint torque loop: tracks q_r(t) from CLIK."""
@@ -75,6 +90,9 @@ class InnerController(Protocol):
 
         ``tau_e`` = J^T f_e is the measured interaction torque that the law compensates (eq. (61)).
         """
+
+    def telemetry(self) -> InnerTelemetry:
+        """Gains, the last estimate, weights and node counts (after the last ``torque``)."""
 
     def diagnostics(self) -> dict[str, Any]:
         """Node counts, weight norms, ... for metrics.json and the recording."""

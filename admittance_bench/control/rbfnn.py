@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from admittance_bench.control import rbf, rbf_kernels
+from admittance_bench.control.interfaces import InnerTelemetry
 from admittance_bench.errors import ConfigError
 
 PAPER_KP = (40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0)  # diag K_p [1/s], Sec. IV-A
@@ -224,6 +225,10 @@ class RbfnnController:
     def node_count(self) -> np.ndarray:
         """Active nodes per run (B,) int."""
         return self.active.sum(axis=1)
+
+    def telemetry(self) -> InnerTelemetry:
+        """K_p, the last F-hat, the weights and the active nodes (``InnerController``)."""
+        return InnerTelemetry(self.kp, self.estimate, self.weights, self.node_count())
 
     def centres_z(self) -> np.ndarray:
         """Node centres in Z units (B, N_max, L); meaningful where ``active``."""

@@ -160,7 +160,7 @@ class Simulation:
         """Raise ``DivergenceError`` on NaN/Inf state, any MuJoCo warning, or a joint speed
         beyond ``qvel_limit`` [rad/s]; the message gives ``time`` [s] (default: data.time)."""
         d = self.data
-        if _state_ok(d.qpos, d.qvel, d.warning.number, self.qvel_limit):
+        if state_ok(d.qpos, d.qvel, d.warning.number, self.qvel_limit):
             return  # the common case, one compiled pass; the messages below name what is wrong
         t = d.time if time is None else time
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
@@ -182,7 +182,7 @@ class Simulation:
 
 
 @numba.njit(cache=True)
-def _state_ok(qpos: np.ndarray, qvel: np.ndarray, warnings: np.ndarray, limit: float) -> bool:
+def state_ok(qpos: np.ndarray, qvel: np.ndarray, warnings: np.ndarray, limit: float) -> bool:
     """Finite qpos and qvel, every abs(qvel) <= ``limit`` [rad/s], and no MuJoCo warning."""
     for i in range(qpos.size):
         if not np.isfinite(qpos[i]):

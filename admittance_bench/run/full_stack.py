@@ -1,51 +1,35 @@
-"""Fig. 1 in MuJoCo: contact plugin, outer admittance loop, CLIK, inner NN torque loop.
+"""Fig. 1 in MuJoCo over B runs: contact plugin, outer admittance loop, CLIK, inner torque loop.
 
-The contact plugin is the environment (``env`` config, forces in N). After ``settle_s`` in which
-the inner loop holds the start pose (and learns gravity there), the surface is placed
-``surface_gap_m`` ahead of the hand along u (the hand's motion direction for the active joint;
-gap 0: x(0) = 0 as in the paper). At every outer sample k (period ``env.period_s``) the outer
-controller reads the measured force and the penetration x_k = u · (p_hand − p_s) and forms
-chi_k = [x_k; x_d,k]. It works in scaled units, chi / ell and f / (force_scale ell) with
-ell = ``length_scale_m`` (x_d(0) = depth_m = ell is 1, as in the model-level experiment; the LQR
-gain is invariant to the scaling); only the LQR baseline reads the environment's true (A_e, B_e).
-It learns from (chi_{k−1}, f_{k−1}) → chi_k only while the hand pushes at both samples (f < 0,
-``learn_in_contact_only``): the linear model (4) does not hold out of contact or clamped; nor
-across a restart of x_d, where x_d(k) = G x_d(k−1) (54) does not hold.
+``full_stack(cfgs, progress, nthread)`` runs, for every run of ``cfgs`` (configs that may share a
+model, ``run.groups``), the baseline stack (``baseline_outer`` + ``baseline_inner``) and then the
+proposed one (``outer`` + ``inner``), each as one pass of ``stack_pass`` over the runs' rows (one
+row per run; B = 1 is a single run on an MjData, B > 1 a ``mujoco.batch``). A run whose baseline
+diverged does not run the proposed stack.
 
-The admittance model (58), f* = iota chi (+ the controller's exploration), bounded to
-abs(f*) <= ``force_limit_N`` (a learned gain far off the LQR's must not demand a large force; the
-critic learns from the measured force, so the bound does not bias its data), gives the modified
-reference x_r (``reference``):
+One pass (one outer period ``env.period_s`` per sample k, ``substeps`` physics steps per period):
+the inner loop first holds the start pose for ``settle_s`` (and learns gravity there); the surface
+is then placed ``surface_gap_m`` ahead of the hand along u (direction ``motion``: the hand's
+motion for the active joint). At every sample the outer controller reads the measured force and
+the penetration x_k = u · (p_hand − p_s), forms chi_k = [x_k; x_d,k] in scaled units (chi / ell,
+f / (force_scale ell), ell = ``length_scale_m``), learns from (chi_{k−1}, f_{k−1}) → chi_k on the
+rows of its mask (contact at both samples when ``learn_in_contact_only``, not across a restart of
+x_d, live rows), and gives f* = iota chi (+ exploration), bounded to ``force_limit_N``. The modified
+reference x_r follows from f* (``reference``: ``integral`` x_r += k_f (f_e − f*), or ``solve``
+f_e = iota_x x_r + iota_d x_d for x_r, low-passed by ``reference_lowpass_s``), kept within
+[min(x_r(0), min_depth_m), max_depth_m] and rate limited (``rate_limit_m_s``). Per physics step a
+critically damped filter (``smoothing_rad_s``) smooths x_r, CLIK turns p_r = p_home + (x_r −
+x_r(0)) u into q_r, the inner loop gives the torques with tau_e = Jᵀ f_e, and with
+``hold_others`` the right arm's inactive joints are held by PD + true bias (``ArmHold``) instead.
 
-- ``integral`` (default): x_r(k+1) = x_r(k) + k_f (f_e(k) − f*(k)), f* = act(chi_k), k_f =
-  ``integral_gain`` [m per normalized force unit and sample], i.e. a damper admittance
-  D_a ẋ_r = f_e − f* with D_a = force_scale T / k_f (k_f = 0.01: 1000 N s/m). Its fixed point is
-  f_e = iota chi, (58) with x = x (eq. (6)). With perfect tracking the loop gain is
-  (K + iota_x + C s) / (D_a s): stable for any D_a > 0, and through a lagging position loop
-  as long as D_a is well above the environment damping C (15–315 N s/m) times the position
-  loop's resonance peak. The paper's gains leave s1 lightly damped (ζ ≈ 0.15 at 7 rad/s with the
-  true gravity, ``inner=pd``; the NN loops ring likewise), which caps k_f near 0.01–0.02.
-- ``solve``: f_e = iota_x x_r + iota_d x_d solved for x_r with the measured f_e (the reading of
-  the reproduction notes), x_r = x + (f_e − f*)/iota_x, optionally through a first-order filter
-  (``reference_lowpass_s``). Unfiltered it is an algebraic loop x_r = −((K + C s)/iota_x) x + …
-  whose gain is ≥ K/iota_x ≈ 2.6–8 at every frequency: exact with zero lag, unstable through any
-  real position loop (measured: the hand bangs between the clip limits). Filtered it is an
-  integral reading with k_f = α/iota_x plus a pull of x_r toward x.
-
-x_r is kept within [min(x_r(0), min_depth_m), max_depth_m] (safety; retracting behind the surface
-lets the integral undo the inner loop's steady offset, which otherwise presses the hand in by a
-few N; out of contact f* = iota chi brings it back to the surface) and optionally rate limited
-(``rate_limit_m_s``). ``PositionLoop`` smooths it at the physics rate (``smoothing_rad_s``), CLIK
-turns p_r = p_home + (x_r − x_r(0)) u into q_r, and the inner loop produces the torques with
-tau_e = Jᵀ F_e from the measured contact force. With ``hold_others`` (default) the right arm's
-inactive joints are fixed by PD + true bias (the paper: "joint s1 tested, others fixed"): held by
-the inner loop instead, whose adaptive term sees only s1's Z, s0 and e0 ring and diverge at the
-home pose once the adaptation gain grows (PRBFNN's added nodes, or RBFNN with Γ = 2; measured).
+Rows are independent: every controller is vectorized over its rows (one instance per group of
+equal configs), so each row computes what its run computes alone, to the bit. A row that diverges
+(``Physics``, or the hand beyond 0.5 m) is masked and reported with what it recorded until then.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import time as wallclock
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -53,65 +37,90 @@ from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
 from admittance_bench.config.environment import plugin_config
-from admittance_bench.env.sim import Simulation, load_model
-from admittance_bench.errors import ConfigError, DivergenceError
+from admittance_bench.env.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics, PoseLog
+from admittance_bench.env.physics import physics
+from admittance_bench.env.sim import load_model
+from admittance_bench.errors import ConfigError, DivergenceError, ModelError
 from admittance_bench.metrics.admittance import admittance_block
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.run import status
 from admittance_bench.run.admittance import discrete_sequence, lqr_reference_gains
-from admittance_bench.run.arm import RIGHT_ARM, PoseLog
 from admittance_bench.run.build import instantiate
-from admittance_bench.run.stack_plant import PositionLoop
+from admittance_bench.run.rows import OuterGroup, group_rows, key_of, row_of
 from admittance_bench.run.trajectory import Episode
 
-REFERENCES = ("solve", "integral")
+STACKS = (("baseline_outer", "baseline_inner"), ("outer", "inner"))
+SERIES = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": (), "force_N": (),
+          "gain": (2,), "stiffness": (), "damping": (), "hand_pos": (3,), "q": (7,), "q_r": (7,),
+          "joint_error": (), "F": (), "F_hat": (), "nodes": ()}  # fmt: skip
+StackResult = tuple[dict[str, Any], dict[str, Any], Episode]
+Outcome = Any  # a part's result for one run, or the BaseException that stopped it
+
+SETTLING = -2  # the sample a row diverged in while settling
 
 
-def run_stack(
-    cfg: DictConfig, outer_key: str, inner_key: str, progress: Callable[[str], None],
-    stop: status.Stop | None = None,
-) -> tuple[dict[str, Any], dict[str, Any], Episode]:  # fmt: skip
-    """One full-stack episode; returns (admittance block, tracking block, series).
+class Smoother:
+    """x_f'' = ω² (x_r − x_f) − 2 ω x_f' (critically damped) over (B,) rows, semi-implicit Euler
+    over dt [s]; ω = 0 passes the held x_r through."""
 
-    ``stop.partial`` is set to what the episode has recorded, for a run that stops inside it.
+    def __init__(self, omega: float, n: int):
+        self.omega, self.x, self.v = float(omega), np.zeros(n), np.zeros(n)
+        self._zero = np.zeros(n)
+
+    def step(self, x_r: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """Advance toward x_r [m] (B,); returns (x_f [m], x_f' [m/s]) (B,), copies."""
+        if self.omega == 0.0:
+            self.v[:] = (x_r - self.x) / dt
+            self.x[:] = x_r
+            return self.x.copy(), self._zero.copy()
+        w = self.omega
+        self.v += dt * (w * w * (x_r - self.x) - 2.0 * w * self.v)
+        self.x += dt * self.v
+        return self.x.copy(), self.v.copy()
+
+
+class _Rows:
+    """A controller over some rows of B: ``take(a)`` is a's part for it (a itself if all)."""
+
+    def __init__(self, rows: np.ndarray, n: int, ctrl: Any):
+        self.rows, self.ctrl = rows, ctrl
+        self.whole = rows.size == n and bool((rows == np.arange(n)).all())
+
+    def take(self, a: np.ndarray) -> np.ndarray:
+        return a if self.whole else a[self.rows]
+
+
+def stack_pass(
+    cfgs: Sequence[DictConfig], outer_key: str, inner_key: str, progress: Callable[[str], None],
+    nthread: int = 1,
+) -> list[StackResult | BaseException]:  # fmt: skip
+    """One stack (``cfgs[r][outer_key]`` + ``cfgs[r][inner_key]``) for every run r, one row each.
+
+    Returns per run (admittance block, tracking block, series), or the ``DivergenceError`` (or
+    the interruption, or the error) that stopped it, with its partial series attached
+    (``status.attach``). A config or model error is raised.
     """
-    part = cfg.experiment.full_stack
-    if part.reference not in REFERENCES:
-        raise ConfigError(
-            f"experiment.full_stack.reference={part.reference!r} is invalid: "
-            f"allowed is one of {list(REFERENCES)}"
-        )
-    for key in ("length_scale_m", "integral_gain"):
-        if not float(part[key]) > 0:
-            raise ConfigError(
-                f"experiment.full_stack.{key}={part[key]!r} is invalid: allowed is > 0"
-            )
-    for key in ("settle_s", "surface_gap_m", "reference_lowpass_s", "rate_limit_m_s"):
-        if not float(part[key]) >= 0:
-            raise ConfigError(
-                f"experiment.full_stack.{key}={part[key]!r} is invalid: allowed is >= 0"
-            )
-    env = cfg.env
+    cfg, n = cfgs[0], len(cfgs)
+    part, env = cfg.experiment.full_stack, cfg.env
     model = load_model(
         scene_path(cfg.scene.file), plugin_config=plugin_config(env), timestep=cfg.scene.timestep_s
     )
-    sim = Simulation(model, RIGHT_ARM)
-    sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)  # divergence beyond it
+    sim = physics(model, n, RIGHT_ARM, nthread)
     if not sim.has_contact:
         raise ConfigError(
             f"scene.file={cfg.scene.file!r} is invalid for full_stack: "
             "allowed is a scene with the contact plugin"
         )
+    sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)
     sim.reset(cfg.scene.keyframe)
+    start = sim.one.data  # the start state every row shares
 
-    dt = float(model.opt.timestep)
-    period = float(env.period_s)
+    dt, period = float(model.opt.timestep), float(env.period_s)
     substeps = int(round(period / dt))
     samples = int(round(part.duration_s / period))
-    settle = int(round(part.settle_s / period))  # samples before the outer loop starts
+    settle = int(round(part.settle_s / period))
     restart = int(round(part.xd_restart_s / period))
-    scale = float(env.force_scale)
-    ell = float(part.length_scale_m)  # the outer loop sees x / ell and f / (force_scale ell)
+    scale, ell = float(env.force_scale), float(part.length_scale_m)
     S, R, G = float(cfg.admittance.S), float(cfg.admittance.R), float(cfg.admittance.G)
     A_all, B_all = discrete_sequence(env, settle + samples)
     A_e, B_e = A_all[settle:], B_all[settle:]  # what the outer loop sees from its first sample
@@ -120,169 +129,291 @@ def run_stack(
     def env_model(k: int) -> tuple[np.ndarray, np.ndarray]:
         return np.asarray(A_e[k]), np.asarray(B_e[k])
 
-    outer = instantiate(
-        cfg[outer_key], outer_key, env_model=env_model, S=S, R=R, G=G, period=period
-    )
-    outer.reset(1, int(cfg.seed))
     active = [str(name) for name in part.active_joints]
-    unknown = [name for name in active if name not in RIGHT_ARM]
-    if unknown or not active:
-        raise ConfigError(
-            f"experiment.full_stack.active_joints={active!r} is invalid: "
-            f"allowed is a non-empty subset of {list(RIGHT_ARM)}"
-        )
     cols = np.array([RIGHT_ARM.index(name) for name in active])  # active joints among the arm's
-    clik = instantiate(cfg.clik, "clik", model=model, joints=active, site="right_hand")
-    clik.reset(sim.q()[cols][None], hold=sim.data.qpos.copy())
     j = RIGHT_ARM.index(cfg.experiment.tracking.joint)
-    inner = instantiate(
-        cfg[inner_key], inner_key, nn_joints=[j], joints=list(RIGHT_ARM), model=model
-    )
-    inner.reset(1, int(cfg.seed))
-    loop = PositionLoop(
-        sim, clik, inner, cols, j, float(part.smoothing_rad_s), bool(part.hold_others)
-    )
-    loop.substeps = substeps
-    poses = PoseLog(
-        model, part.duration_s, cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0
-    )
+    outers: list[_Rows] = []
+    inners: list[_Rows] = []
+    for _, rows in group_rows([key_of(c[outer_key]) for c in cfgs]):
+        node = cfgs[int(rows[0])][outer_key]
 
-    # the inner loop learns to hold the arm at its start before the interaction begins; the
-    # surface is then placed surface_gap_m ahead of where the hand has settled
-    p_home = sim.hand_position()
-    group = f"full_stack/{cfg[outer_key].name}+{cfg[inner_key].name}"
-    if stop is not None:  # stopped while settling: nothing of the interaction recorded yet
-        stop.partial = lambda: ({}, None, None, f"{group} (settling)")
-    for _ in range(settle):
-        loop.advance(0.0)
-    t_start = sim.time
+        def make(node: DictConfig = node) -> Any:
+            return instantiate(node, outer_key, env_model=env_model, S=S, R=R, G=G, period=period)
+
+        group = OuterGroup(make, rows.size)
+        group.reset([int(cfgs[int(r)].seed) for r in rows])
+        outers.append(_Rows(rows, n, group))
+    for _, rows in group_rows([key_of(c[inner_key]) for c in cfgs]):
+        node = cfgs[int(rows[0])][inner_key]
+        inner = instantiate(node, inner_key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
+        inner.reset(rows.size, int(cfgs[int(rows[0])].seed) if rows.size == 1 else 0)
+        inners.append(_Rows(rows, n, inner))
+    clik = instantiate(cfg.clik, "clik", model=model, joints=active, site="right_hand")
+    q_start = start.qpos[sim.qpos_adr].copy()
+    clik.reset(np.tile(q_start[cols], (n, 1)), hold=np.tile(start.qpos, (n, 1)))
+    dls = clik.method == "dls"
+
+    hold = ArmHold(model, LEFT_ARM)
+    hold.reset(start)
+    held = [i for i in range(len(RIGHT_ARM)) if i not in set(cols.tolist())]
+    held = held if bool(part.hold_others) else []
+    hold_right = ArmHold(model, tuple(RIGHT_ARM[i] for i in held))
+    hold_right.reset(start)
+    held_idx = np.array(held, dtype=int)
+    oracle = InverseDynamics(model, sim.qpos_adr, sim.dof_adr)
+    kp = np.zeros((n, 7))
+    for g in inners:
+        kp[g.rows] = g.ctrl.telemetry().kp
+    spent = np.zeros(n)  # inner-loop wall time per row [s] (a group's time shared by its rows)
+    rate = cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0
+    poses = PoseLog(model, n, part.duration_s, rate)
+
+    u = np.zeros((n, 3))  # interaction direction per row
     p0 = sim.hand_position()
-    if part.direction == "motion":
-        if len(active) != 1:
-            raise ConfigError(
-                f"experiment.full_stack.direction='motion' is invalid with {len(active)} "
-                "active joints: allowed is one active joint, or direction=scene"
-            )
-        motion = sim.hand_jacobian()[:, cols[0]]
-        sim.place_surface(
-            "compliant_surface", p0 + part.surface_gap_m * motion / np.linalg.norm(motion), motion
-        )
-    elif part.direction != "scene":
-        raise ConfigError(
-            f"experiment.full_stack.direction={part.direction!r} is invalid: "
-            "allowed is 'motion' or 'scene'"
-        )
-    surface = model.site("compliant_surface").id
-    p_s = sim.data.site_xpos[surface].copy()
-    u = -sim.data.site_xmat[surface].reshape(3, 3)[:, 2]  # into the environment
-    x_home = float(u @ (p_home - p_s))  # the reference CLIK holds: x_r starts there, no jump
-    loop.aim(u, p_home, x_home)
-    loop.poses = poses
-    loop.spent = 0.0  # time the inner loop takes during the episode only
-    x_r = x_home
-    x_lo = min(x_home, float(part.min_depth_m))  # x_r may retract behind the surface
-    x_d = float(part.depth_m)
-    step_max = float(part.rate_limit_m_s) * period if part.rate_limit_m_s > 0 else np.inf
-    lowpass = period / (period + float(part.reference_lowpass_s))  # first-order filter of x_r
+    x0 = np.zeros(n)
+    smoother = Smoother(float(part.smoothing_rad_s), n)
+    q0 = np.tile(q_start, (n, 1))
+    out = {name: np.zeros((n, samples, *shape)) for name, shape in SERIES.items()}
+    died_at = np.full(n, -1)  # the outer sample in which a row diverged
+    died_poses = np.zeros(n, dtype=int)  # its poses recorded until then
+    ctrl = np.zeros((n, model.nu))  # the left arm's hold torques (the rest: the arm's)
+    tau = np.empty((n, 7))
 
-    names = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": (), "force_N": (),
-             "gain": (2,), "stiffness": (), "damping": (), "hand_pos": (3,), "q": (7,), "q_r": (7,),
-             "joint_error": (), "F": (), "F_hat": (), "nodes": ()}  # fmt: skip
-    out = {name: np.zeros((samples, *shape)) for name, shape in names.items()}
-    chi_prev: np.ndarray | None = None
-    f_prev = np.zeros((1, 1))
-    touched = False
-    k = 0
-    if stop is not None:  # a stop in sample k keeps rows 0 .. k-1 (k is the loop's, read live)
-        stop.partial = lambda: (
-            status.rows(out, k, group) | poses.series(), k, (k + 1) * period, group,
+    def mark_dead(k: int) -> None:
+        new = (~sim.alive) & (died_at == -1)
+        died_at[new], died_poses[new] = k, poses.count
+
+    def advance(x_r: np.ndarray, k: int, record: bool) -> None:
+        """One outer period toward x_r [m] (B,); at sample k when ``record``."""
+        for sub in range(substeps):
+            x_f, v_f = smoother.step(x_r, dt)
+            p_f = p0 + (x_f - x0)[:, None] * u
+            dx = v_f[:, None] * u if dls else None
+            qa, dqa, ddqa = clik.step(p_f, dt, dx_r=dx)
+            q_r, dq_r, ddq_r = q0.copy(), np.zeros((n, 7)), np.zeros((n, 7))
+            q_r[:, cols], dq_r[:, cols], ddq_r[:, cols] = qa, dqa, ddqa
+            q, dq = sim.q(), sim.dq()
+            F_e = sim.contact()[:, 0:1] * u  # measured force on the hand [N] (B, 3)
+            J = sim.hand_jacobian()  # (B, 3, 7)
+            tau_e = np.matmul(np.swapaxes(J, 1, 2), F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
+            for g in inners:
+                t0 = wallclock.perf_counter()
+                t = g.take
+                tau[g.rows] = g.ctrl.torque(t(q), t(dq), t(q_r), t(dq_r), t(ddq_r), t(tau_e), dt)
+                spent[g.rows] += (wallclock.perf_counter() - t0) / g.rows.size
+            if held_idx.size:
+                tau[:, held_idx] = (
+                    hold_right.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias) - tau_e[:, held_idx]
+                )
+            if record and sub == 0:
+                dalpha = ddq_r + kp * (dq_r - dq)
+                for b in np.flatnonzero(sim.alive).tolist():
+                    out["F"][b, k] = oracle(sim.qpos[b], sim.qvel[b], dalpha[b])[j]
+                for g in inners:
+                    tel = g.ctrl.telemetry()
+                    out["F_hat"][g.rows, k] = 0.0 if tel.estimate is None else tel.estimate[:, j]
+                    if tel.nodes is not None:
+                        out["nodes"][g.rows, k] = tel.nodes
+                out["joint_error"][:, k] = q_r[:, j] - q[:, j]
+                out["q_r"][:, k] = q_r
+                out["x_f"][:, k] = x_f
+            if record:
+                poses(k * substeps + sub, sim)
+            ctrl[:, hold.actuator] = hold.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias)
+            sim.step(tau, ctrl)
+            mark_dead(k if record else SETTLING)
+            if not sim.alive.any():
+                return
+
+    labels = [f"full_stack/{c[outer_key].name}+{c[inner_key].name}" for c in cfgs]
+    k, phase = 0, SETTLING
+    p_home = sim.hand_position()
+    try:
+        with np.errstate(all="ignore"):  # dead rows may hold NaN; they are not stepped any more
+            for _ in range(settle):
+                advance(np.zeros(n), 0, False)
+                if not sim.alive.any():
+                    break
+            t_start = sim.time
+            p_now = sim.hand_position()
+            surface = model.site("compliant_surface").id
+            if part.direction == "motion":
+                motion = sim.hand_jacobian()[:, :, cols[0]]  # (B, 3)
+                norm = np.array([np.linalg.norm(m) for m in motion])
+                points = p_now + part.surface_gap_m * motion / norm[:, None]
+                live = np.flatnonzero(sim.alive)
+                sim.place_surface(live, "compliant_surface", points[live], motion[live])
+            p_s = sim.site_xpos[:, surface].copy()
+            u[:] = -sim.site_xmat[:, surface].reshape(n, 3, 3)[:, :, 2]  # into the environment
+            x_home = np.matmul((p_home - p_s)[:, None, :], u[:, :, None])[:, 0, 0]
+            p0[:] = p_home
+            x0[:] = x_home
+            smoother.x[:], smoother.v[:] = x_home, 0.0  # at rest where CLIK holds: no jump
+            spent[:] = 0.0  # time the inner loop takes during the episode only
+            x_r = x_home.copy()
+            x_lo = np.minimum(x_home, float(part.min_depth_m))  # x_r may retract behind
+            x_d = float(part.depth_m)
+            step_max = float(part.rate_limit_m_s) * period if part.rate_limit_m_s > 0 else np.inf
+            lowpass = period / (period + float(part.reference_lowpass_s))
+            chi_prev = f_prev = None
+            touched = np.zeros(n, dtype=bool)
+            iota = np.zeros((n, 1, 2))
+            f_star = np.zeros(n)
+            phase = 0
+            for k in range(samples if sim.alive.any() else 0):
+                reading = sim.contact()  # (B, 5)
+                f_norm = reading[:, 0] / scale
+                x = np.matmul((sim.hand_position() - p_s)[:, None, :], u[:, :, None])[:, 0, 0]
+                alive = sim.alive.copy()
+                chi = np.stack([x, np.full(n, x_d)], axis=1)
+                chi = np.where(alive[:, None], chi, 0.0)  # dead rows: harmless zeros
+                f_now = np.where(alive, f_norm, 0.0)[:, None]
+                touching = reading[:, 0] < 0.0
+                restarted = bool(restart) and k % restart == 0  # x_d jumped
+                in_model = (touching & touched) | (not part.learn_in_contact_only)
+                learn = in_model & alive & (chi_prev is not None) & (not restarted)
+                for g in outers:
+                    t = g.take
+                    if chi_prev is not None and f_prev is not None:
+                        g.ctrl.update(t(chi_prev) / ell, t(f_prev) / ell, t(chi) / ell, k - 1,
+                                      t(learn))  # fmt: skip
+                    iota[g.rows] = g.ctrl.admittance_gain(k)
+                    f_star[g.rows] = ell * g.ctrl.act(t(chi) / ell, k)[:, 0]  # (58) + e
+                lim = part.force_limit_N / scale
+                f_clip = np.clip(f_star, -lim, lim)
+                if part.reference == "solve":
+                    i_x = iota[:, 0, 0]
+                    ok = np.abs(i_x) > part.iota_x_min
+                    target = np.where(ok, x + (f_norm - f_clip) / np.where(ok, i_x, 1.0), x_d)
+                    target = x_r + lowpass * (target - x_r)
+                else:
+                    target = x_r + part.integral_gain * (f_norm - f_clip)
+                x_r = np.clip(
+                    x_r + np.clip(target - x_r, -step_max, step_max), x_lo, part.max_depth_m
+                )
+                out["time"][:, k], out["x"][:, k] = sim.time - t_start, x
+                out["x_d"][:, k], out["x_r"][:, k] = x_d, x_r
+                out["force"][:, k], out["force_N"][:, k] = f_norm, reading[:, 0]
+                out["gain"][:, k] = iota[:, 0]
+                out["stiffness"][:, k], out["damping"][:, k] = reading[:, 2], reading[:, 3]
+                out["hand_pos"][:, k], out["q"][:, k] = sim.hand_position(), sim.q()
+                advance(np.where(sim.alive, x_r, x_home), k, True)
+                far = sim.alive & (np.abs(x) > 0.5)
+                for b in np.flatnonzero(far).tolist():
+                    t_b = float(sim.time[b])
+                    sim.kill(b, f"hand left the workspace (x = {x[b]:.3f} m) at t={t_b:.3f} s")
+                mark_dead(k)
+                if not sim.alive.any():
+                    break
+                chi_prev, f_prev, touched = chi, f_now, touching
+                x_d = float(part.depth_m) if restart and (k + 1) % restart == 0 else G * x_d
+                if k and k % max(1, samples // 4) == 0:
+                    rows = f" ({n} rows)" if n > 1 else ""
+                    progress(
+                        f"full_stack: {labels[0].split('/', 1)[1]}{rows} "
+                        f"{float(sim.time.max() - t_start.max()):.1f}/{part.duration_s:.1f} s"
+                    )
+    except (ConfigError, ModelError):
+        raise
+    except BaseException as err:  # interrupted, or a bug: every live row stops here
+        stopped: list[StackResult | BaseException] = []
+        for b in range(n):
+            e = err if b == 0 else _copy(err)
+            if phase == SETTLING:
+                status.attach(e, {}, None, None, f"{labels[b]} (settling)")
+            else:
+                kept = status.rows({name: v[b] for name, v in out.items()}, k, labels[b])
+                status.attach(e, kept | poses.series(b), k, (k + 1) * period, labels[b])
+            stopped.append(e)
+        return stopped
+
+    results: list[StackResult | BaseException] = []
+    for b, c in enumerate(cfgs):
+        label = labels[b]
+        rows_out = {name: values[b] for name, values in out.items()}
+        if not sim.alive[b]:  # rows 0 .. k-1 of the sample k it stopped in, or settling
+            err = DivergenceError(sim.reasons[b])
+            k_b = int(died_at[b])
+            if k_b == SETTLING:
+                status.attach(err, {}, None, None, f"{label} (settling)")
+            else:
+                kept = status.rows(rows_out, k_b, label) | poses.series(b, int(died_poses[b]))
+                status.attach(err, kept, k_b, (k_b + 1) * period, label)
+            results.append(err)
+            continue
+        adm = admittance_block(
+            rows_out["time"], rows_out["x"], rows_out["x_d"], rows_out["force"],
+            rows_out["gain"], S, R, gain_lqr=None if c[outer_key].name == "lqr" else gain_lqr,
+            eval_start_s=float(part.eval_start_s),
         )  # fmt: skip
-    for k in range(samples):
-        reading = sim.contact()  # [f, delta, K, C, ddelta]
-        f_norm = reading[0] / scale
-        x = float(u @ (sim.hand_position() - p_s))
-        chi = np.array([[x, x_d]])
-        f_now = np.array([[f_norm]])
-        touching = reading[0] < 0.0  # pushing, unclamped: (4) holds
-        restarted = bool(restart) and k % restart == 0  # x_d jumped: not x_d(k) = G x_d(k-1)
-        in_model = touching and touched or not part.learn_in_contact_only
-        if chi_prev is not None and in_model and not restarted:
-            outer.update(chi_prev / ell, f_prev / ell, chi / ell, k - 1)
-        iota = outer.admittance_gain(k)  # (1, 1, 2)
-        f_star = ell * float(outer.act(chi / ell, k)[0, 0])  # the admittance model (58) + e
-        f_star = float(np.clip(f_star, -part.force_limit_N / scale, part.force_limit_N / scale))
-        if part.reference == "solve":
-            i_x = float(iota[0, 0, 0])
-            target = x + (f_norm - f_star) / i_x if abs(i_x) > part.iota_x_min else x_d
-            target = x_r + lowpass * (target - x_r)
-        else:
-            target = x_r + part.integral_gain * (f_norm - f_star)
-        x_r = float(
-            np.clip(x_r + np.clip(target - x_r, -step_max, step_max), x_lo, part.max_depth_m)
-        )
-        rec = out
-        rec["time"][k], rec["x"][k], rec["x_d"][k], rec["x_r"][k] = sim.time - t_start, x, x_d, x_r
-        rec["force"][k], rec["force_N"][k], rec["gain"][k] = f_norm, reading[0], iota[0, 0]
-        rec["stiffness"][k], rec["damping"][k] = reading[2], reading[3]
-        rec["hand_pos"][k], rec["q"][k] = sim.hand_position(), sim.q()
-        loop.advance(x_r, rec, k)
-        if abs(x) > 0.5:
-            raise DivergenceError(f"hand left the workspace (x = {x:.3f} m) at t={sim.time:.3f} s")
-        chi_prev, f_prev, touched = chi, f_now, touching
-        x_d = float(part.depth_m) if restart and (k + 1) % restart == 0 else G * x_d
-        if k and k % max(1, samples // 4) == 0:
-            name = f"{cfg[outer_key].name}+{cfg[inner_key].name}"
-            progress(f"full_stack: {name} {sim.time - t_start:.1f}/{part.duration_s:.1f} s")
-    spent_inner = loop.spent
-
-    adm = admittance_block(
-        out["time"], out["x"], out["x_d"], out["force"], out["gain"], S, R,
-        gain_lqr=None if cfg[outer_key].name == "lqr" else gain_lqr,
-        eval_start_s=float(part.eval_start_s),
-    )  # fmt: skip
-    for key in ("force_rms_N", "force_peak_abs_N", "force_final_abs_N"):
-        adm[key] = adm[key] * scale
-    if hasattr(outer, "diagnostics"):
-        adm["diagnostics"] = outer.diagnostics()
-    diag = inner.diagnostics() if hasattr(inner, "diagnostics") else {}
-    us = 1e6 * spent_inner / (samples * substeps) if cfg.experiment.record_timings else None
-    trk = tracking_block(
-        out["time"], out["q_r"][:, j], out["q"][:, j], out["F"], out["F_hat"],
-        float(part.eval_start_s),
-        nodes_initial=int(np.asarray(diag.get("nodes_initial", 0)).reshape(-1)[0]),
-        nodes_added=int(np.asarray(diag.get("nodes_added", 0)).reshape(-1)[0]),
-        nodes_pruned=int(np.asarray(diag.get("nodes_pruned", 0)).reshape(-1)[0]),
-        controller_us_per_step=us if us is not None else float("nan"),
-    )  # fmt: skip
-    if us is None:
-        trk["controller_us_per_step"] = None
-    group = f"full_stack/{cfg[outer_key].name}+{cfg[inner_key].name}"
-    series = {f"{group}/{name}": values for name, values in out.items()}
-    series[f"{group}/gain_lqr"] = gain_lqr
-    return adm, trk, series | poses.series()
+        for key in ("force_rms_N", "force_peak_abs_N", "force_final_abs_N"):
+            adm[key] = adm[key] * scale
+        go = next(g for g in outers if b in g.rows)
+        adm["diagnostics"] = go.ctrl.diagnostics(int(np.flatnonzero(go.rows == b)[0]))
+        gi = next(g for g in inners if b in g.rows)
+        diag = row_of(gi.ctrl.diagnostics(), int(np.flatnonzero(gi.rows == b)[0]), gi.rows.size)
+        us = 1e6 * spent[b] / (samples * substeps) if cfg.experiment.record_timings else None
+        trk = tracking_block(
+            rows_out["time"], rows_out["q_r"][:, j], rows_out["q"][:, j], rows_out["F"],
+            rows_out["F_hat"], float(part.eval_start_s),
+            nodes_initial=_diag_int(diag, "nodes_initial"),
+            nodes_added=_diag_int(diag, "nodes_added"),
+            nodes_pruned=_diag_int(diag, "nodes_pruned"),
+            controller_us_per_step=us if us is not None else float("nan"),
+        )  # fmt: skip
+        if us is None:
+            trk["controller_us_per_step"] = None
+        series = {f"{label}/{name}": values for name, values in rows_out.items()}
+        series[f"{label}/gain_lqr"] = gain_lqr
+        results.append((adm, trk, series | poses.series(b)))
+    return results
 
 
-def run_full_stack(
-    cfg: DictConfig, progress: Callable[[str], None]
-) -> tuple[dict[str, Any], Episode]:
-    """The proposed stack (outer + inner) and the baseline (baseline_outer + baseline_inner)."""
-    adm: dict[str, Any] = {}
-    trk: dict[str, Any] = {}
-    episode: Episode = {}
-    for outer_key, inner_key in (("baseline_outer", "baseline_inner"), ("outer", "inner")):
-        stop = status.Stop()
-        try:
-            a, t, series = run_stack(cfg, outer_key, inner_key, progress, stop)
-        except BaseException as err:  # diverged, interrupted, a bug: keep what was recorded
-            done = {"full_stack": {"admittance": adm, "tracking": trk}}
-            if cfg.experiment.name == "full_stack":
-                done |= {"admittance": adm, "tracking": trk}
-            stop.attach(err, episode, done)
-            raise
-        adm[str(cfg[outer_key].name)] = a
-        trk[str(cfg[inner_key].name)] = t
-        episode.update(series)
-    block: dict[str, Any] = {"full_stack": {"admittance": adm, "tracking": trk}}
-    if cfg.experiment.name == "full_stack":
-        block |= {"admittance": adm, "tracking": trk}
-    return block, episode
+def _diag_int(diag: dict[str, Any], key: str) -> int:
+    return int(np.asarray(diag.get(key, 0)).reshape(-1)[0])
+
+
+def _copy(err: BaseException) -> BaseException:
+    """A copy of ``err`` for another run (each run's error carries its own partial record)."""
+    twin = type(err).__new__(type(err))
+    twin.__dict__.update({k: v for k, v in vars(err).items() if k not in status.ATTACHED})
+    twin.args = err.args
+    return twin
+
+
+def full_stack(
+    cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
+) -> list[Outcome]:
+    """Both stacks for every run: per run ({"full_stack": ...} metrics block, episode), or the
+    exception that stopped it, with the finished stack's blocks and series attached."""
+    n = len(cfgs)
+    adm: list[dict[str, Any]] = [{} for _ in range(n)]
+    trk: list[dict[str, Any]] = [{} for _ in range(n)]
+    episodes: list[Episode] = [{} for _ in range(n)]
+    blocks: list[dict[str, Any]] = []
+    for c, a, t in zip(cfgs, adm, trk, strict=True):
+        block: dict[str, Any] = {"full_stack": {"admittance": a, "tracking": t}}
+        if c.experiment.name == "full_stack":
+            block |= {"admittance": a, "tracking": t}
+        blocks.append(block)
+    outcomes: list[Outcome] = [None] * n
+    going = list(range(n))
+    for outer_key, inner_key in STACKS:
+        if not going:
+            break
+        done = stack_pass([cfgs[r] for r in going], outer_key, inner_key, progress, nthread)
+        still = []
+        for r, res in zip(going, done, strict=True):
+            if isinstance(res, BaseException):  # the stacks after it never run
+                status.attach(
+                    res, episodes[r], None, None, metrics=blocks[r] if episodes[r] else None
+                )
+                outcomes[r] = res
+                continue
+            adm[r][str(cfgs[r][outer_key].name)], trk[r][str(cfgs[r][inner_key].name)] = res[:2]
+            episodes[r].update(res[2])
+            still.append(r)
+        going = still
+    for r in going:
+        outcomes[r] = (blocks[r], episodes[r])
+    return outcomes

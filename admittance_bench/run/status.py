@@ -68,6 +68,10 @@ def status_of(err: BaseException) -> str:
     return "failed"
 
 
+# the attributes ``attach`` sets on an exception
+ATTACHED = ("partial_series", "partial_metrics", "stopped_at")
+
+
 def attach(
     err: BaseException,
     series: Mapping[str, np.ndarray],

@@ -1,28 +1,37 @@
-"""Sec. IV-A: PRBFNN vs conventional RBFNN torque control of the Baxter right arm in MuJoCo.
+"""Sec. IV-A over B runs: PRBFNN vs conventional RBFNN torque control of the Baxter right arm.
 
 Joint ``experiment.tracking.joint`` (right_s1) tracks q_d = A sin(t / T_s) from the ``zero`` pose
 (the paper's x(0) = 0) while the other right-arm joints are held at their start by the same
 controller (q_r constant); the left arm is held by ``ArmHold``. Control at every physics step.
-Each inner controller (``baseline_inner``, then ``inner``) gets an episode of its own.
+``tracking(cfgs, progress, nthread)`` runs each inner controller (``baseline_inner``, then
+``inner``) as one pass of ``episode_pass`` over the runs' rows (one row per run: an MjData for
+one, a ``mujoco.batch`` for more); a run whose baseline diverged does not run the second. Every
+row computes what its run computes alone, to the bit; a diverging row is masked and reported.
 """
 
 from __future__ import annotations
 
 import time as wallclock
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
-from admittance_bench.env.sim import Simulation, load_model
-from admittance_bench.errors import ConfigError
+from admittance_bench.env.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics, PoseLog
+from admittance_bench.env.physics import physics
+from admittance_bench.env.sim import load_model
+from admittance_bench.errors import ConfigError, DivergenceError, ModelError
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.run import status
-from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics, PoseLog
 from admittance_bench.run.build import instantiate
+from admittance_bench.run.full_stack import Outcome, _copy, _diag_int, _Rows
+from admittance_bench.run.rows import group_rows, key_of, row_of
 from admittance_bench.run.trajectory import Episode
+
+KEYS = ("baseline_inner", "inner")
+EpisodeResult = tuple[dict[str, Any], Episode]
 
 
 def desired(t: float, amplitude: float, time_scale: float) -> tuple[float, float, float]:
@@ -35,107 +44,162 @@ def desired(t: float, amplitude: float, time_scale: float) -> tuple[float, float
     )
 
 
-def _diag_int(diag: dict[str, Any], key: str) -> int:
-    return int(np.asarray(diag.get(key, 0)).reshape(-1)[0])
-
-
-def run_episode(
-    cfg: DictConfig, key: str, progress: Callable[[str], None]
-) -> tuple[dict[str, Any], Episode]:
+def episode_pass(
+    cfgs: Sequence[DictConfig], key: str, progress: Callable[[str], None], nthread: int = 1
+) -> list[EpisodeResult | BaseException]:
+    """The episode of ``cfgs[r][key]`` for every run r, one row each: per run (metrics block,
+    series), or the exception that stopped it with its partial series attached."""
+    cfg, n = cfgs[0], len(cfgs)
     part = cfg.experiment.tracking
-    if part.joint not in RIGHT_ARM:
-        raise ConfigError(
-            f"experiment.tracking.joint={part.joint!r} is invalid: "
-            f"allowed is one of {list(RIGHT_ARM)}"
-        )
     model = load_model(scene_path(part.scene), timestep=cfg.scene.timestep_s)
-    sim = Simulation(model, RIGHT_ARM)
-    sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)  # divergence beyond it
+    sim = physics(model, n, RIGHT_ARM, nthread)
+    sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)
     sim.reset(part.keyframe)
+    start = sim.one.data
     hold = ArmHold(model, LEFT_ARM)
-    hold.reset(sim.data)
+    hold.reset(start)
     oracle = InverseDynamics(model, sim.qpos_adr, sim.dof_adr)
     j = RIGHT_ARM.index(part.joint)
-    node = cfg[key]
-    ctrl = instantiate(node, key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
-    ctrl.reset(1, int(cfg.seed))
+    groups: list[_Rows] = []
+    for _, rows in group_rows([key_of(c[key]) for c in cfgs]):
+        node = cfgs[int(rows[0])][key]
+        ctrl = instantiate_inner(node, key, j, model)
+        ctrl.reset(rows.size, int(cfgs[int(rows[0])].seed) if rows.size == 1 else 0)
+        groups.append(_Rows(rows, n, ctrl))
 
     dt = float(model.opt.timestep)
     steps = int(round(part.duration_s / dt))
-    q_hold = sim.q()
+    q_hold = np.tile(start.qpos[sim.qpos_adr], (n, 1))
     n_w = int(part.weights_logged)
-    out = {
-        name: np.zeros(shape)
-        for name, shape in {
-            "time": (steps,), "q": (steps, 7), "q_d": (steps, 7), "joint_error": (steps,),
-            "F": (steps,), "F_hat": (steps,), "nodes": (steps,), "weights": (steps, n_w),
-        }.items()
-    }  # fmt: skip
-    kp = np.asarray(getattr(ctrl, "kp", np.zeros(7)))
-    tau_e = np.zeros((1, 7))
-    poses = PoseLog(
-        model, part.duration_s, cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0
-    )
-    spent = 0.0
+    shapes = {"time": (), "q": (7,), "q_d": (7,), "joint_error": (), "F": (), "F_hat": (),
+              "nodes": (), "weights": (n_w,)}  # fmt: skip
+    out = {name: np.zeros((n, steps, *shape)) for name, shape in shapes.items()}
+    kp = np.zeros((n, 7))
+    for g in groups:
+        kp[g.rows] = g.ctrl.telemetry().kp
+    tau_e = np.zeros((n, 7))
+    tau = np.empty((n, 7))
+    ctrl_full = np.zeros((n, model.nu))
+    rate = cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0
+    poses = PoseLog(model, n, part.duration_s, rate)
+    spent = np.zeros(n)
+    died_at = np.full(n, -1)  # the step in which a row diverged
+    died_poses = np.zeros(n, dtype=int)  # its poses recorded until then
     report_every = max(1, min(steps // 4, int(round(5.0 / dt))))  # a line per 5 s at least
-    group = f"tracking/{node.name}"
+    labels = [f"tracking/{c[key].name}" for c in cfgs]
     i = 0
     try:
-        for i in range(steps):
-            t = sim.time
-            q, dq = sim.q(), sim.dq()
-            q_r, dq_r, ddq_r = q_hold.copy(), np.zeros(7), np.zeros(7)
-            q_r[j], dq_r[j], ddq_r[j] = desired(t, part.amplitude_rad, part.time_scale_s)
-            t0 = wallclock.perf_counter()
-            tau = ctrl.torque(q[None], dq[None], q_r[None], dq_r[None], ddq_r[None], tau_e, dt)[0]
-            spent += wallclock.perf_counter() - t0
-            dalpha = ddq_r + kp * (dq_r - dq)
-            F = oracle(sim.data.qpos, sim.data.qvel, dalpha)
-            out["time"][i], out["q"][i], out["q_d"][i] = t, q, q_r
-            out["joint_error"][i] = q_r[j] - q[j]
-            out["F"][i] = F[j]
-            estimate = getattr(ctrl, "estimate", None)
-            out["F_hat"][i] = np.nan if estimate is None else estimate[0, j]
-            if hasattr(ctrl, "node_count"):
-                out["nodes"][i] = ctrl.node_count()[0]
-            weights = getattr(ctrl, "weights", None)
-            if weights is not None:
-                w = weights[0, :, j]
-                out["weights"][i, : min(n_w, w.size)] = w[:n_w]
-            poses(i, sim.data)
-            ctrl_full = np.zeros(model.nu)
-            ctrl_full[hold.actuator] = hold.torque(sim.data)
-            sim.step(tau, ctrl_full)
-            if (i + 1) % report_every == 0:
-                progress(f"tracking: {node.name} {sim.time:.1f}/{part.duration_s:.1f} s")
-    except BaseException as err:  # diverged or interrupted at step i: keep rows 0 .. i-1
-        t_stop = (i + 1) * dt  # the step's end (MuJoCo resets data.time on a bad QACC)
-        status.attach(err, status.rows(out, i, group) | poses.series(), i, t_stop, group)
+        with np.errstate(all="ignore"):  # dead rows may hold NaN; they are not stepped any more
+            for i in range(steps):
+                alive = np.flatnonzero(sim.alive)
+                if alive.size == 0:
+                    break
+                t = float(sim.time[alive[0]])  # every live row is at the same time
+                q, dq = sim.q(), sim.dq()
+                q_r, dq_r, ddq_r = q_hold.copy(), np.zeros((n, 7)), np.zeros((n, 7))
+                q_r[:, j], dq_r[:, j], ddq_r[:, j] = desired(
+                    t, part.amplitude_rad, part.time_scale_s
+                )
+                for g in groups:
+                    t0 = wallclock.perf_counter()
+                    r = g.take
+                    tau[g.rows] = g.ctrl.torque(r(q), r(dq), r(q_r), r(dq_r), r(ddq_r),
+                                                r(tau_e), dt)  # fmt: skip
+                    spent[g.rows] += (wallclock.perf_counter() - t0) / g.rows.size
+                dalpha = ddq_r + kp * (dq_r - dq)
+                for b in alive.tolist():
+                    out["F"][b, i] = oracle(sim.qpos[b], sim.qvel[b], dalpha[b])[j]
+                out["time"][:, i], out["q"][:, i], out["q_d"][:, i] = t, q, q_r
+                out["joint_error"][:, i] = q_r[:, j] - q[:, j]
+                for g in groups:
+                    tel = g.ctrl.telemetry()
+                    out["F_hat"][g.rows, i] = np.nan if tel.estimate is None else tel.estimate[:, j]
+                    if tel.nodes is not None:
+                        out["nodes"][g.rows, i] = tel.nodes
+                    if tel.weights is not None:
+                        w = tel.weights[:, :, j]
+                        out["weights"][g.rows, i, : min(n_w, w.shape[1])] = w[:, :n_w]
+                poses(i, sim)
+                ctrl_full[:, hold.actuator] = hold.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias)
+                sim.step(tau, ctrl_full)
+                new = (~sim.alive) & (died_at < 0)
+                died_at[new], died_poses[new] = i, poses.count
+                if (i + 1) % report_every == 0:
+                    rows = f" ({n} rows)" if n > 1 else ""
+                    progress(
+                        f"tracking: {cfgs[0][key].name}{rows} {t + dt:.1f}/{part.duration_s:.1f} s"
+                    )
+    except (ConfigError, ModelError):
         raise
-    diag = ctrl.diagnostics() if hasattr(ctrl, "diagnostics") else {}
-    us = 1e6 * spent / steps if cfg.experiment.record_timings else float("nan")
-    F_hat = out["F_hat"] if np.isfinite(out["F_hat"]).all() else np.zeros(steps)
-    block = tracking_block(
-        out["time"], out["q_d"][:, j], out["q"][:, j], out["F"], F_hat, float(part.eval_start_s),
-        nodes_initial=_diag_int(diag, "nodes_initial"), nodes_added=_diag_int(diag, "nodes_added"),
-        nodes_pruned=_diag_int(diag, "nodes_pruned"), controller_us_per_step=us,
-    )  # fmt: skip
-    if not cfg.experiment.record_timings:
-        block["controller_us_per_step"] = None
-    return block, {f"{group}/{name}": values for name, values in out.items()} | poses.series()
+    except BaseException as err:  # interrupted or a bug at step i: keep rows 0 .. i-1
+        stopped: list[EpisodeResult | BaseException] = []
+        for b in range(n):
+            e = err if b == 0 else _copy(err)
+            kept = status.rows({name: v[b] for name, v in out.items()}, i, labels[b])
+            status.attach(e, kept | poses.series(b), i, (i + 1) * dt, labels[b])
+            stopped.append(e)
+        return stopped
+
+    results: list[EpisodeResult | BaseException] = []
+    record = bool(cfg.experiment.record_timings)
+    for b in range(n):
+        group = labels[b]
+        series = {name: values[b] for name, values in out.items()}
+        if not sim.alive[b]:  # rows 0 .. i-1 of the step i it stopped in
+            err = DivergenceError(sim.reasons[b])
+            i_b = int(died_at[b])
+            kept = status.rows(series, i_b, group) | poses.series(b, int(died_poses[b]))
+            status.attach(err, kept, i_b, (i_b + 1) * dt, group)
+            results.append(err)
+            continue
+        g = next(g for g in groups if b in g.rows)
+        diag = row_of(g.ctrl.diagnostics(), int(np.flatnonzero(g.rows == b)[0]), g.rows.size)
+        us = 1e6 * spent[b] / steps if record else float("nan")
+        F_hat = series["F_hat"] if np.isfinite(series["F_hat"]).all() else np.zeros(steps)
+        block = tracking_block(
+            series["time"], series["q_d"][:, j], series["q"][:, j], series["F"], F_hat,
+            float(part.eval_start_s),
+            nodes_initial=_diag_int(diag, "nodes_initial"),
+            nodes_added=_diag_int(diag, "nodes_added"),
+            nodes_pruned=_diag_int(diag, "nodes_pruned"), controller_us_per_step=us,
+        )  # fmt: skip
+        if not record:
+            block["controller_us_per_step"] = None
+        named = {f"{group}/{name}": values for name, values in series.items()}
+        results.append((block, named | poses.series(b)))
+    return results
 
 
-def run_tracking(
-    cfg: DictConfig, progress: Callable[[str], None]
-) -> tuple[dict[str, Any], Episode]:
-    block: dict[str, Any] = {}
-    episode: Episode = {}
-    for key in ("baseline_inner", "inner"):
-        try:
-            metrics, series = run_episode(cfg, key, progress)
-        except BaseException as err:  # keep the episodes that finished
-            status.attach(err, episode, None, None, metrics={"tracking": block} if block else None)
-            raise
-        block[str(cfg[key].name)] = metrics
-        episode.update(series)
-    return {"tracking": block}, episode
+def instantiate_inner(node: DictConfig, key: str, j: int, model: Any) -> Any:
+    """The inner controller of config ``node`` for the tracked joint j (index among the arm's)."""
+    return instantiate(node, key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
+
+
+def tracking(
+    cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
+) -> list[Outcome]:
+    """Both episodes for every run: per run ({"tracking": ...}, episode), or the exception that
+    stopped it, with the finished episode's block and series attached."""
+    n = len(cfgs)
+    blocks: list[dict[str, Any]] = [{} for _ in range(n)]
+    episodes: list[Episode] = [{} for _ in range(n)]
+    outcomes: list[Outcome] = [None] * n
+    going = list(range(n))
+    for key in KEYS:
+        if not going:
+            break
+        done = episode_pass([cfgs[r] for r in going], key, progress, nthread)
+        still = []
+        for r, res in zip(going, done, strict=True):
+            if isinstance(res, BaseException):  # the episodes after it never run
+                block = {"tracking": blocks[r]} if blocks[r] else None
+                status.attach(res, episodes[r], None, None, metrics=block)
+                outcomes[r] = res
+                continue
+            blocks[r][str(cfgs[r][key].name)] = res[0]
+            episodes[r].update(res[1])
+            still.append(r)
+        going = still
+    for r in going:
+        outcomes[r] = ({"tracking": blocks[r]}, episodes[r])
+    return outcomes

@@ -1,4 +1,4 @@
-"""What the MuJoCo experiments share: the right arm's joints, holding the left arm, and the true F.
+"""What the MuJoCo experiments share: the arm's joints, holding an arm, the true F, body poses.
 
 The left arm is not part of any experiment; it is held at its start pose by PD plus the true
 gravity and Coriolis terms (``hold_torque``), so that it neither falls nor disturbs the right arm.
@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+
+from admittance_bench.env.physics import Physics
 
 RIGHT_ARM = ("right_s0", "right_s1", "right_e0", "right_e1", "right_w0", "right_w1", "right_w2")
 LEFT_ARM = tuple(name.replace("right_", "left_") for name in RIGHT_ARM)
@@ -43,8 +45,13 @@ class ArmHold:
 
     def torque(self, data: mujoco.MjData) -> np.ndarray:
         """[N m] (n,): uses qfrc_bias of the last forward pass (the true model)."""
-        e = self.q_hold - data.qpos[self.qpos_adr]
-        return self.kp * e - self.kd * data.qvel[self.dof_adr] + data.qfrc_bias[self.dof_adr]
+        return self.torque_of(data.qpos, data.qvel, data.qfrc_bias)
+
+    def torque_of(self, qpos: np.ndarray, qvel: np.ndarray, qfrc_bias: np.ndarray) -> np.ndarray:
+        """``torque`` from (..., nq), (..., nv), (..., nv) arrays, e.g. a ``Physics``'s (B, ...)
+        fields: (..., n) [N m]."""
+        e = self.q_hold - qpos[..., self.qpos_adr]
+        return self.kp * e - self.kd * qvel[..., self.dof_adr] + qfrc_bias[..., self.dof_adr]
 
 
 class InverseDynamics:
@@ -67,28 +74,31 @@ class InverseDynamics:
 
 
 class PoseLog:
-    """Body poses at ``rate_hz`` for the 3D view of the recording: ``robot/{time,xpos,xquat}``."""
+    """Body poses at ``rate_hz`` for the 3D view of the recording, per row of a ``Physics``:
+    ``robot/{time,xpos,xquat}``."""
 
-    def __init__(self, model: mujoco.MjModel, duration_s: float, rate_hz: float):
-        self.every = max(1, int(round(1.0 / (rate_hz * model.opt.timestep)))) if rate_hz > 0 else 0
-        n = int(duration_s / model.opt.timestep) // self.every + 1 if self.every else 0
-        self.time = np.zeros(n)
-        self.xpos = np.zeros((n, model.nbody, 3))
-        self.xquat = np.zeros((n, model.nbody, 4))
+    def __init__(self, model: mujoco.MjModel, n: int, duration_s: float, rate_hz: float):
+        dt = model.opt.timestep
+        self.every = max(1, int(round(1.0 / (rate_hz * dt)))) if rate_hz > 0 else 0
+        size = int(duration_s / dt) // self.every + 1 if self.every else 0
+        self.time = np.zeros((n, size))
+        self.xpos = np.zeros((n, size, model.nbody, 3))
+        self.xquat = np.zeros((n, size, model.nbody, 4))
         self.count = 0
 
-    def __call__(self, step: int, data: mujoco.MjData) -> None:
-        if self.every and step % self.every == 0 and self.count < self.time.size:
+    def __call__(self, step: int, sim: Physics) -> None:
+        if self.every and step % self.every == 0 and self.count < self.time.shape[1]:
             i = self.count
-            self.time[i], self.xpos[i], self.xquat[i] = data.time, data.xpos, data.xquat
+            self.time[:, i], self.xpos[:, i], self.xquat[:, i] = sim.time, sim.xpos, sim.xquat
             self.count += 1
 
-    def series(self) -> dict[str, np.ndarray]:
-        n = self.count
+    def series(self, b: int, count: int | None = None) -> dict[str, np.ndarray]:
+        """Row b's poses (the first ``count`` only, if given)."""
+        n = self.count if count is None else min(count, self.count)
         if n == 0:
             return {}
         return {
-            "robot/time": self.time[:n],
-            "robot/xpos": self.xpos[:n],
-            "robot/xquat": self.xquat[:n],
+            "robot/time": self.time[b, :n],
+            "robot/xpos": self.xpos[b, :n],
+            "robot/xquat": self.xquat[b, :n],
         }

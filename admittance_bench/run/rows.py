@@ -1,4 +1,4 @@
-"""Controllers of a batch: one vectorized instance per group of runs with the same parameters.
+"""Controllers over rows: one vectorized instance per group of runs with the same parameters.
 
 A batch holds runs whose controller configs may differ in numeric parameters. Runs with the same
 config share one instance over their rows (its state is (rows, ...) arrays); a group is a few
@@ -19,15 +19,23 @@ differ per run, so ``OuterGroup.update`` takes a mask of the rows that learn:
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
+from omegaconf import OmegaConf
 
 from admittance_bench.control.outer.critic import CriticController
 from admittance_bench.control.outer.fixed import FixedController
 from admittance_bench.control.outer.lqr_controller import LQRController
 from admittance_bench.control.outer.seeding import run_seeds
+
+
+def key_of(node: Any) -> str:
+    """A config node as a canonical string: runs with equal keys share a controller instance."""
+    value = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else node
+    return json.dumps(value, sort_keys=True, default=str)
 
 
 def group_rows(keys: Sequence[Any]) -> list[tuple[Any, np.ndarray]]:
