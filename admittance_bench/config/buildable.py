@@ -108,8 +108,8 @@ def _construct(cfg: DictConfig, key: str, **runtime: Any) -> None:
 def check_parts(cfg: DictConfig) -> None:
     """Raise ``ConfigError`` if a part of ``cfg.experiment.parts`` could not start."""
     from admittance_bench.config.environment import plugin_config
-    from admittance_bench.env.compliant import EnvironmentModel
     from admittance_bench.env.arm import RIGHT_ARM
+    from admittance_bench.env.compliant import EnvironmentModel
 
     parts = [str(p) for p in cfg.experiment.get("parts", [])]
     keys = {k for p in parts for k in PART_CONTROLLERS[p]}

@@ -1,4 +1,5 @@
-"""``run(cfg, run_dir)``: one run of an experiment, from a composed config to the run folder.
+"""``run(cfg, run_dir)``: one run of an experiment, from a composed config to the run folder;
+``run_all(cfgs, run_dirs)``: many, those that may share a batch over the rows of one physics.
 
 It validates the config, runs the experiment's parts (``tracking``, ``admittance``,
 ``full_stack``, ``benchmark``), and writes ``metrics.json``, ``trajectories.npz``, ``table.md``
@@ -15,7 +16,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +24,8 @@ from omegaconf import DictConfig
 
 from admittance_bench.config.validate import validate
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
-from admittance_bench.run import io, precomputed, status, trajectory
+from admittance_bench.run import io, status, trajectory
+from admittance_bench.run.plan import plan
 from admittance_bench.run.trajectory import Episode
 
 # name -> the parts it runs, in order
@@ -36,22 +38,39 @@ EXPERIMENTS: dict[str, tuple[str, ...]] = {
 }
 
 PartResult = tuple[dict[str, Any], Episode]
+Outcome = Any  # a part's PartResult for one run, or the BaseException that stopped it
+Progress = Callable[[str], None]
 
-
-# part -> (module, function); imported lazily, so a tracking run need not import the benchmark
-PARTS: dict[str, tuple[str, str]] = {
-    "tracking": ("admittance_bench.run.tracking", "run_tracking"),
-    "admittance": ("admittance_bench.run.admittance", "run_admittance"),
-    "full_stack": ("admittance_bench.run.full_stack", "run_full_stack"),
-    "benchmark": ("admittance_bench.run.benchmark", "run_benchmark"),
+# part -> (module, function, over rows); imported lazily, so a tracking run need not import the
+# benchmark. A part over rows takes (cfgs, progress, nthread) and returns one Outcome per run; the
+# others take (cfg, progress) and return a PartResult or raise.
+PARTS: dict[str, tuple[str, str, bool]] = {
+    "tracking": ("admittance_bench.run.tracking", "tracking", True),
+    "admittance": ("admittance_bench.run.admittance", "run_admittance", False),
+    "full_stack": ("admittance_bench.run.full_stack", "full_stack", True),
+    "benchmark": ("admittance_bench.run.benchmark", "run_benchmark", False),
 }
 
 
-def _part(name: str) -> Callable[[DictConfig, Callable[[str], None]], PartResult]:
-    module, function = PARTS[name]
-    fn: Callable[[DictConfig, Callable[[str], None]], PartResult]
+def _part(name: str, cfgs: Sequence[DictConfig], say: Progress, nthread: int) -> list[Outcome]:
+    """Part ``name`` of every run of ``cfgs`` (runs that may share a batch): one Outcome each."""
+    module, function, over_rows = PARTS[name]
     fn = getattr(importlib.import_module(module), function)
-    return fn
+    if over_rows:
+        outcomes: list[Outcome] = fn(cfgs, say, nthread)
+        return outcomes
+    out: list[Outcome] = []
+    for cfg in cfgs:
+        if out and isinstance(out[-1], KeyboardInterrupt):  # the runs after it never start
+            out.append(out[-1])
+            continue
+        try:
+            out.append(fn(cfg, say))
+        except (ConfigError, ModelError):
+            raise
+        except BaseException as err:
+            out.append(err)
+    return out
 
 
 def progress(message: str) -> None:
@@ -69,59 +88,103 @@ def run(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     re-raised after the files are written. Either way the episode recorded until the stop is
     kept, and ``stopped_at`` holds the part, episode, step and time.
     """
-    validate(cfg)
-    run_dir = Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    digest = status.config_hash(cfg)
-    if not cfg.get("rerun", False):
-        previous = _finished_ok(run_dir, digest)
+    return run_all([cfg], [run_dir])[0]
+
+
+def run_all(
+    cfgs: Sequence[DictConfig], run_dirs: Sequence[str | Path], nthread: int = 1,
+    max_batch: int = 256, say: Progress = progress,
+) -> list[dict[str, Any]]:  # fmt: skip
+    """``run(cfgs[i], run_dirs[i])`` for every i: runs that may share a batch (``plan``, at most
+    ``max_batch``) run each part over their rows together (the physics on ``nthread`` threads).
+
+    Every run writes exactly the files it writes alone. Every config is validated first; a stop
+    that is not a divergence is re-raised once its group's files are written.
+    """
+    if len(cfgs) != len(run_dirs):
+        raise ValueError(f"run_all: {len(cfgs)} configs for {len(run_dirs)} run folders")
+    for cfg in cfgs:
+        validate(cfg)
+    metrics: list[dict[str, Any]] = [{} for _ in cfgs]
+    for group in plan(cfgs, max_batch):
+        done = _run_group(
+            [cfgs[i] for i in group], [Path(run_dirs[i]) for i in group], nthread, say
+        )
+        for i, m in zip(group, done, strict=True):
+            metrics[i] = m
+    return metrics
+
+
+def _run_group(
+    cfgs: Sequence[DictConfig], run_dirs: Sequence[Path], nthread: int, say: Progress
+) -> list[dict[str, Any]]:
+    """The runs of one batch: skip the finished ones, run the parts, write every run's files."""
+    n = len(cfgs)
+    metrics: list[dict[str, Any]] = [{} for _ in range(n)]
+    going: list[int] = []
+    for r, (cfg, run_dir) in enumerate(zip(cfgs, run_dirs, strict=True)):
+        run_dir.mkdir(parents=True, exist_ok=True)
+        digest = status.config_hash(cfg)
+        previous = None if cfg.get("rerun", False) else _finished_ok(run_dir, digest)
         if previous is not None:
-            progress(f"skipped {run_dir}: ok with the same config (rerun=true runs it again)")
-            return previous
-    for name in OUTPUTS:  # a rerun replaces everything; a hard kill leaves no stale metrics
-        (run_dir / name).unlink(missing_ok=True)
-    name = cfg.experiment.name
-    parts = [p for p in EXPERIMENTS[name] if p in cfg.experiment.parts]
-    metrics: dict[str, Any] = {
-        "experiment": name,
-        "status": "ok",
-        "reason": "",
-        "seed": int(cfg.seed),
-        "config_hash": digest,
-        "config": status.run_config(cfg),
-    }
-    episode: Episode = {}
+            say(f"skipped {run_dir}: ok with the same config (rerun=true runs it again)")
+            metrics[r] = previous
+            continue
+        for name in OUTPUTS:  # a rerun replaces everything; a hard kill leaves no stale metrics
+            (run_dir / name).unlink(missing_ok=True)
+        metrics[r] = {
+            "experiment": cfg.experiment.name,
+            "status": "ok",
+            "reason": "",
+            "seed": int(cfg.seed),
+            "config_hash": digest,
+            "config": status.run_config(cfg),
+        }
+        going.append(r)
+    if not going:
+        return metrics
+    written = list(going)
+    name = cfgs[going[0]].experiment.name
+    parts = [p for p in EXPERIMENTS[name] if p in cfgs[going[0]].experiment.parts]
+    episodes: list[Episode] = [{} for _ in range(n)]
+    stops: list[BaseException | None] = [None] * n
+    pose_parts: list[str | None] = [None] * n  # the last part that logged body poses (robot/*)
     started = time.perf_counter()
-    stop: BaseException | None = None
     deferred = _SignalsDeferred()
-    pose_part: str | None = None  # the last part that logged body poses (robot/*)
     for part in parts:
-        progress(f"{name}: {part} ...")
-        t0 = time.perf_counter()
-        try:
-            # a part computed beforehand for this very run (a batch) is taken, not recomputed
-            done = precomputed.take(part, cfg)
-            block, part_episode = done if done is not None else _part(part)(cfg, progress)
-        except (ConfigError, ModelError):
-            raise  # a user error found late: nothing but Hydra's record is written
-        except BaseException as err:  # diverged, interrupted (KeyboardInterrupt) or a bug
-            deferred.start()  # first: a second Ctrl-C now waits until the files are complete
-            stop = err
-            _stopped(metrics, episode, part, err)
-            pose_part = part if "robot/xpos" in status.partial(err) else pose_part
+        if not going:
             break
-        metrics.update(block)
-        episode.update(part_episode)
-        pose_part = part if "robot/xpos" in part_episode else pose_part
-        progress(f"{name}: {part} done in {time.perf_counter() - t0:.1f} s")
-    metrics["wall_time_s"] = time.perf_counter() - started
+        rows = f" ({len(going)} runs)" if len(going) > 1 else ""
+        say(f"{name}: {part}{rows} ...")
+        t0 = time.perf_counter()
+        outcomes = _part(part, [cfgs[r] for r in going], say, nthread)
+        still = []
+        for r, outcome in zip(going, outcomes, strict=True):
+            if isinstance(outcome, BaseException):  # diverged, interrupted, or a bug
+                deferred.start()  # first: a second Ctrl-C now waits until the files are complete
+                stops[r] = outcome
+                _stopped(metrics[r], episodes[r], part, outcome, say)
+                if "robot/xpos" in status.partial(outcome):
+                    pose_parts[r] = part
+                continue
+            block, part_episode = outcome
+            metrics[r].update(block)
+            episodes[r].update(part_episode)
+            pose_parts[r] = part if "robot/xpos" in part_episode else pose_parts[r]
+            still.append(r)
+        going = still
+        say(f"{name}: {part} done in {time.perf_counter() - t0:.1f} s")
+    wall = time.perf_counter() - started
     deferred.start()
     try:
-        _write_outputs(cfg, run_dir, metrics, episode, pose_part)
+        for r in written:
+            metrics[r]["wall_time_s"] = wall
+            _write_outputs(cfgs[r], run_dirs[r], metrics[r], episodes[r], pose_parts[r], say)
     finally:
         deferred.finish()
-    if stop is not None and not isinstance(stop, DivergenceError):
-        raise stop
+    for stop in stops:
+        if stop is not None and not isinstance(stop, DivergenceError):
+            raise stop
     return metrics
 
 
@@ -149,7 +212,9 @@ def _finished_ok(run_dir: Path, digest: str) -> dict[str, Any] | None:
     return None
 
 
-def _stopped(metrics: dict[str, Any], episode: Episode, part: str, err: BaseException) -> None:
+def _stopped(
+    metrics: dict[str, Any], episode: Episode, part: str, err: BaseException, say: Progress
+) -> None:
     """Status, reason, location and the partial episode of a part stopped by ``err``."""
     kind = status.status_of(err)
     if kind == "diverged":
@@ -163,7 +228,7 @@ def _stopped(metrics: dict[str, Any], episode: Episode, part: str, err: BaseExce
     episode.update(status.partial(err))
     at = metrics["stopped_at"]
     where = ", ".join(f"{k} {at[k]}" for k in ("episode", "step", "time_s") if k in at)
-    progress(f"{metrics['experiment']}: {kind} ({reason}){' at ' + where if where else ''}")
+    say(f"{metrics['experiment']}: {kind} ({reason}){' at ' + where if where else ''}")
 
 
 class _SignalsDeferred:
@@ -223,7 +288,7 @@ def _nonempty(episode: Episode) -> Episode:
 
 def _write_outputs(
     cfg: DictConfig, run_dir: Path, metrics: dict[str, Any], episode: Episode,
-    pose_part: str | None = None,
+    pose_part: str | None, say: Progress,
 ) -> None:  # fmt: skip
     from admittance_bench.report.tables import comparison_tables
 
@@ -247,7 +312,7 @@ def _write_outputs(
             _record(cfg, run_dir, metrics, episode, pose_part if "robot/xpos" in episode else None)
     io.write_json_atomic(run_dir / "metrics.json", metrics)
     print(table)
-    progress(f"wrote {run_dir} in {wall:.1f} s")
+    say(f"wrote {run_dir} in {wall:.1f} s")
 
 
 def _record(

@@ -5,8 +5,9 @@ model compiled exactly as the full stack compiles it (``env`` plugin config, ``s
 
 - bare ``mj_step`` [µs/step]: from the ``scene.keyframe`` (home) pose, ``steps`` consecutive
   ``mj_step`` calls with zero control; the median over ``repeats`` runs;
-- the closed loop, single: ``run_stack`` (the proposed stack: ``outer`` + ``inner``, e.g. critic +
-  CLIK + PRBFNN + contact plugin + sensors + the recorder's array logging) for an episode of
+- the closed loop, single: ``full_stack.stack_pass`` at B = 1 (an MjData), the proposed stack
+  (``outer`` + ``inner``, e.g. critic + CLIK + PRBFNN + contact plugin + sensors + the
+  recorder's array logging) for an episode of
   ``settle_s`` + ``episode_s``; its whole wall time (set-up included: nothing is subtracted)
   divided by its physics steps; the median over ``repeats`` episodes;
 - the same closed loop with the recorder's logging off, and the time to write the episode's
@@ -22,7 +23,7 @@ The runs are interleaved (bare, closed loop, closed loop without logging; ``repe
 each is timed by the wall clock (the CONTRACT keys) and by the process's CPU time (``*_cpu_*``
 keys), which leaves out the time the process waited while others ran on a shared machine.
 
-- the closed loop, batched (``batched_bench``): the same episode for B runs at once (seeds
+- the closed loop, batched: the same ``stack_pass`` at B rows, the same episode for B runs (seeds
   ``seed`` … ``seed`` + B − 1) on one ``mujoco.batch.Batch`` (one thread, as bare ``mj_step``), for
   each B of ``batch_sizes`` in increasing order; its whole wall time divided by B × its physics
   steps, after a bare ``mj_step`` run of its own for the ratio at the same load; once per size
@@ -41,7 +42,7 @@ import resource
 import statistics
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +53,7 @@ from admittance_bench.assets import scene_path
 from admittance_bench.config.environment import plugin_config
 from admittance_bench.env.sim import load_model
 from admittance_bench.errors import ConfigError
+from admittance_bench.run.full_stack import stack_pass
 from admittance_bench.run.trajectory import Episode
 
 PREFIX = "experiment.benchmark"
@@ -127,12 +129,46 @@ def physics_steps(cfg: DictConfig) -> tuple[int, int]:
 
 def time_stack(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[float, float, Episode]:
     """One ``run_stack`` episode of ``cfg`` (outer + inner): (wall [s], CPU time [s], series)."""
-    from admittance_bench.run.full_stack import run_stack
-
     wall, cpu = _clock()
-    _, _, series = run_stack(cfg, "outer", "inner", progress)
+    (result,) = stack_pass([cfg], "outer", "inner", progress)
     wall_end, cpu_end = _clock()
-    return wall_end - wall, cpu_end - cpu, series
+    if isinstance(result, BaseException):
+        raise result
+    return wall_end - wall, cpu_end - cpu, result[2]
+
+
+def batched_closed_loop_us_per_sim_step(
+    cfg: DictConfig, batch_size: int, nthread: int = 1
+) -> dict[str, Any]:
+    """One episode of the proposed stack of ``cfg`` (already the benchmark's) for B runs at
+    once (seeds ``seed`` .. ``seed`` + B - 1), its whole wall time (set-up included, as for the
+    single run) per B x its physics steps.
+
+    Returns wall and CPU µs per simulated physics step (``wall_us``, ``cpu_us``), the number of
+    runs that ended with status ok (``runs_ok``) and the physics steps per run.
+    """
+    n_steps, _ = physics_steps(cfg)
+    cfgs = []
+    for b in range(int(batch_size)):
+        run = cfg.copy()
+        run.seed = int(cfg.seed) + b
+        cfgs.append(run)
+    wall, cpu = _clock()
+    results = stack_pass(cfgs, "outer", "inner", _quiet, nthread)
+    wall_end, cpu_end = _clock()
+    sim_steps = int(batch_size) * n_steps
+    return {
+        "wall_us": 1e6 * (wall_end - wall) / sim_steps,
+        "cpu_us": 1e6 * (cpu_end - cpu) / sim_steps,
+        "runs_ok": runs_ok(results),
+        "physics_steps": n_steps,
+        "nthread": nthread,
+    }
+
+
+def runs_ok(results: Sequence[Any]) -> int:
+    """How many of a pass's per-run results ended ok (not stopped by an exception)."""
+    return sum(not isinstance(r, BaseException) for r in results)
 
 
 def _quiet(message: str) -> None:
@@ -231,8 +267,6 @@ def _time_batched(
     sizes: Any, progress: Callable[[str], None],
 ) -> dict[int, dict[str, Any]]:  # fmt: skip
     """Per batch size B (increasing): the batched closed loop and a bare run beside it."""
-    from admittance_bench.run.batched_bench import batched_closed_loop_us_per_sim_step
-
     out: dict[int, dict[str, Any]] = {}
     for size in sorted({int(b) for b in sizes}):
         progress(f"benchmark: closed loop batched, B = {size}")

@@ -308,9 +308,9 @@ def stack_pass(
                 chi_prev, f_prev, touched = chi, f_now, touching
                 x_d = float(part.depth_m) if restart and (k + 1) % restart == 0 else G * x_d
                 if k and k % max(1, samples // 4) == 0:
-                    rows = f" ({n} rows)" if n > 1 else ""
+                    size = f" ({n} rows)" if n > 1 else ""
                     progress(
-                        f"full_stack: {labels[0].split('/', 1)[1]}{rows} "
+                        f"full_stack: {labels[0].split('/', 1)[1]}{size} "
                         f"{float(sim.time.max() - t_start.max()):.1f}/{part.duration_s:.1f} s"
                     )
     except (ConfigError, ModelError):
@@ -332,14 +332,14 @@ def stack_pass(
         label = labels[b]
         rows_out = {name: values[b] for name, values in out.items()}
         if not sim.alive[b]:  # rows 0 .. k-1 of the sample k it stopped in, or settling
-            err = DivergenceError(sim.reasons[b])
+            diverged = DivergenceError(sim.reasons[b])
             k_b = int(died_at[b])
             if k_b == SETTLING:
-                status.attach(err, {}, None, None, f"{label} (settling)")
+                status.attach(diverged, {}, None, None, f"{label} (settling)")
             else:
                 kept = status.rows(rows_out, k_b, label) | poses.series(b, int(died_poses[b]))
-                status.attach(err, kept, k_b, (k_b + 1) * period, label)
-            results.append(err)
+                status.attach(diverged, kept, k_b, (k_b + 1) * period, label)
+            results.append(diverged)
             continue
         adm = admittance_block(
             rows_out["time"], rows_out["x"], rows_out["x_d"], rows_out["force"],

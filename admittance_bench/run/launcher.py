@@ -1,17 +1,13 @@
 """``hydra/launcher=batched``: a multirun whose runs share a model runs as batches in one process.
 
-The launcher composes every job's config first, groups the jobs that may share a batch
-(``batched.plan``: configs that differ only in ``seed`` and controller parameters), computes each
-group's MuJoCo parts together (``batched.compute_parts``: ``mujoco.batch``, at most ``max_batch``
-runs per batch, the batch's physics on ``nthread`` threads), and then runs every job as Hydra's
-basic launcher does (``run_job``: its folder, ``.hydra/``, the task function, ``app.run``), with
-the batched parts taken from the batch (``precomputed.provide``). Each job's files are
-those it writes alone. Jobs that cannot share a batch run as usual, one after the other.
+The launcher composes every job's config, groups the jobs that may share a batch (``plan``:
+configs that differ only in ``seed`` and controller parameters, at most ``max_batch`` per batch),
+makes each job's folder and ``.hydra/`` as Hydra's basic launcher does (``run_job``), and runs each
+batch with ``app.run_all`` (the physics on ``nthread`` threads). Each job's files are those it
+writes alone; a job's return value is its metrics.
 
 With ``n_jobs`` > 1 each batch is split into ``n_jobs`` equal chunks that run in worker processes
-(joblib's loky backend, as ``hydra/launcher=joblib``): batching and processes stack. A worker
-computes its chunk's parts in one batch and runs its jobs; the chunks of a batch are independent
-runs, so every job's files are again those it writes alone.
+(joblib's loky backend, as ``hydra/launcher=joblib``): batching and processes stack.
 """
 
 from __future__ import annotations
@@ -21,11 +17,22 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from hydra.core.hydra_config import HydraConfig
 from hydra.core.singleton import Singleton
-from hydra.core.utils import JobReturn, configure_log, filter_overrides, run_job, setup_globals
+from hydra.core.utils import (
+    JobReturn,
+    JobStatus,
+    configure_log,
+    filter_overrides,
+    run_job,
+    setup_globals,
+)
 from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, OmegaConf, open_dict
+
+from admittance_bench.run.app import run_all
+from admittance_bench.run.plan import plan
 
 log = logging.getLogger(__name__)
 
@@ -69,8 +76,6 @@ class BatchedLauncher(Launcher):
     def launch(
         self, job_overrides: Sequence[Sequence[str]], initial_job_idx: int
     ) -> Sequence[JobReturn]:
-        from admittance_bench.run.batched import plan
-
         setup_globals()
         assert self.hydra_context is not None and self.config is not None
         assert self.task_function is not None
@@ -84,9 +89,8 @@ class BatchedLauncher(Launcher):
             sweep_configs.append(sweep_config)
         tasks = [task_config(c) for c in sweep_configs]
         chunks: list[list[int]] = []
-        for group in plan(tasks):
-            for start in range(0, len(group), self.max_batch):
-                chunks += split(group[start : start + self.max_batch], self.n_jobs)
+        for group in plan(tasks, self.max_batch):
+            chunks += split(group, self.n_jobs)
         log.info(
             f"Launching {len(job_overrides)} jobs in {len(chunks)} batches"
             + (f" on {self.n_jobs} processes" if self.n_jobs > 1 else "")
@@ -108,31 +112,37 @@ class BatchedLauncher(Launcher):
         return [done[c][k] for c, k in (order[i] for i in range(len(job_overrides)))]
 
     def _run_chunk(self, chunk: Sequence[tuple[DictConfig, DictConfig]]) -> list[JobReturn]:
-        """One batch: its parts together, then its jobs one by one (``run_job``)."""
-        from admittance_bench.run.app import progress
-        from admittance_bench.run.batched import batchable, compute_parts
-        from admittance_bench.run.precomputed import provide
-
+        """One batch: each job's folder and ``.hydra/`` as ``run_job`` makes them, then
+        ``run_all`` over the batch; each job's return value is its metrics (a bug: the error)."""
         assert self.hydra_context is not None and self.config is not None
-        assert self.task_function is not None
-        members = [task for _, task in chunk]
-        results: list[dict[str, Any]] = [{} for _ in members]
-        if batchable(members[0]) and len(members) > 1:
-            results = compute_parts(members, progress, self.nthread)
         runs: list[JobReturn] = []
-        with provide(members, results):
-            for sweep_config, _ in chunk:
-                runs.append(
-                    run_job(
-                        hydra_context=self.hydra_context,
-                        task_function=self.task_function,
-                        config=sweep_config,
-                        job_dir_key="hydra.sweep.dir",
-                        job_subdir_key="hydra.sweep.subdir",
-                    )
+        for sweep_config, _ in chunk:
+            runs.append(
+                run_job(
+                    hydra_context=self.hydra_context,
+                    task_function=_job_folder,
+                    config=sweep_config,
+                    job_dir_key="hydra.sweep.dir",
+                    job_subdir_key="hydra.sweep.subdir",
                 )
-                configure_log(self.config.hydra.hydra_logging, self.config.hydra.verbose)
+            )
+            configure_log(self.config.hydra.hydra_logging, self.config.hydra.verbose)
+        cfgs = [task for _, task in chunk]
+        folders = [str(ret.return_value) for ret in runs]
+        try:
+            metrics = run_all(cfgs, folders, nthread=self.nthread, max_batch=len(cfgs))
+        except Exception as err:  # a bug: every file is written; Hydra reports it
+            for ret in runs:
+                ret.return_value, ret.status = err, JobStatus.FAILED
+            return runs
+        for ret, m in zip(runs, metrics, strict=True):
+            ret.return_value, ret.status = m, JobStatus.COMPLETED
         return runs
+
+
+def _job_folder(cfg: DictConfig) -> str:
+    """The task of ``run_job`` while the launcher prepares a job: its output folder."""
+    return str(HydraConfig.get().runtime.output_dir)
 
 
 class KeptConfigs:

@@ -125,9 +125,9 @@ def episode_pass(
                 new = (~sim.alive) & (died_at < 0)
                 died_at[new], died_poses[new] = i, poses.count
                 if (i + 1) % report_every == 0:
-                    rows = f" ({n} rows)" if n > 1 else ""
+                    size = f" ({n} rows)" if n > 1 else ""
                     progress(
-                        f"tracking: {cfgs[0][key].name}{rows} {t + dt:.1f}/{part.duration_s:.1f} s"
+                        f"tracking: {cfgs[0][key].name}{size} {t + dt:.1f}/{part.duration_s:.1f} s"
                     )
     except (ConfigError, ModelError):
         raise
@@ -146,11 +146,11 @@ def episode_pass(
         group = labels[b]
         series = {name: values[b] for name, values in out.items()}
         if not sim.alive[b]:  # rows 0 .. i-1 of the step i it stopped in
-            err = DivergenceError(sim.reasons[b])
+            diverged = DivergenceError(sim.reasons[b])
             i_b = int(died_at[b])
             kept = status.rows(series, i_b, group) | poses.series(b, int(died_poses[b]))
-            status.attach(err, kept, i_b, (i_b + 1) * dt, group)
-            results.append(err)
+            status.attach(diverged, kept, i_b, (i_b + 1) * dt, group)
+            results.append(diverged)
             continue
         g = next(g for g in groups if b in g.rows)
         diag = row_of(g.ctrl.diagnostics(), int(np.flatnonzero(g.rows == b)[0]), g.rows.size)

@@ -25,9 +25,9 @@ import numpy as np
 from dm_control import mujoco as dm_mujoco
 from dm_control.mujoco.wrapper import core
 
+from admittance_bench.env.arm import RIGHT_ARM, ArmHold
 from admittance_bench.env.sim import CONTACT_SENSOR, load_model
 from admittance_bench.errors import ModelError
-from admittance_bench.env.arm import RIGHT_ARM, ArmHold
 
 HAND_SITE = "right_hand"
 SURFACE_SITE = "compliant_surface"

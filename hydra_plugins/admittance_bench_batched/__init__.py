@@ -1,4 +1,4 @@
-"""Hydra plugin ``hydra/launcher=batched`` (``admittance_bench.run.batched_launcher``).
+"""Hydra plugin ``hydra/launcher=batched`` (``admittance_bench.run.launcher``).
 
 Hydra instantiates launchers only from the ``hydra_plugins`` namespace package and registers the
 classes it finds there, so the launcher is declared here; its ConfigStore node makes
@@ -10,11 +10,11 @@ from dataclasses import dataclass
 
 from hydra.core.config_store import ConfigStore
 
-from admittance_bench.run.batched_launcher import BatchedLauncher as _BatchedLauncher
+from admittance_bench.run.launcher import BatchedLauncher as _BatchedLauncher
 
 
 class BatchedLauncher(_BatchedLauncher):
-    """``admittance_bench.run.batched_launcher.BatchedLauncher``, where Hydra looks for it."""
+    """``admittance_bench.run.launcher.BatchedLauncher``, where Hydra looks for it."""
 
 
 @dataclass
