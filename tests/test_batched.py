@@ -1,8 +1,8 @@
-"""Batched runs (mujoco.batch) against the single-run code they mirror: bit-identical results.
+"""One loop body over B rows against B single runs (B = 1, an MjData): bit-identical results.
 
-The ground truth is the single-run implementation itself (``run_tracking``, ``run_full_stack``,
-``Clik``, ``Simulation``, a critic per run): each run of a batch must give exactly what it gives
-alone, metrics and series, with runs that differ in seed and in controller parameters.
+The ground truth is the run alone: each row of a batch (``mujoco.batch``, one vectorized
+controller per group of equal configs) must give exactly what its run gives at B = 1, metrics and
+series, with runs that differ in seed and in controller parameters, and with rows that diverge.
 """
 
 from __future__ import annotations
@@ -11,27 +11,23 @@ import json
 from pathlib import Path
 from typing import Any
 
-import mujoco
 import numpy as np
 import pytest
 
 from admittance_bench.assets import scene_path
-from admittance_bench.control.clik import Clik
-from admittance_bench.control.clik_batch import BatchClik
 from admittance_bench.control.outer.critic import CriticController
 from admittance_bench.control.outer.identified import IdentifiedController
 from admittance_bench.control.outer.seeding import run_seeds
-from admittance_bench.env.sim import Simulation, load_model
 from admittance_bench.env.arm import RIGHT_ARM
-from admittance_bench.run.batched import batch_key, plan, run_batched
-from admittance_bench.run.batched_groups import OuterGroup, group_rows
-from admittance_bench.run.batched_sim import BatchedSimulation
-from admittance_bench.run.batched_stack import full_stack_blocks
-from admittance_bench.run.batched_tracking import tracking_blocks
+from admittance_bench.env.physics import BatchPhysics, DataPhysics
+from admittance_bench.env.sim import load_model
+from admittance_bench.run.app import run, run_all
 from admittance_bench.run.compose import compose_config
-from admittance_bench.run.full_stack import run_full_stack
+from admittance_bench.run.full_stack import full_stack
 from admittance_bench.run.io import _jsonable
-from admittance_bench.run.tracking import run_tracking
+from admittance_bench.run.plan import batch_key, plan
+from admittance_bench.run.rows import OuterGroup, group_rows
+from admittance_bench.run.tracking import tracking
 
 
 def quiet(_: str) -> None:
@@ -48,6 +44,22 @@ def assert_same_series(single: dict, batched: dict) -> None:
         assert np.array_equal(np.asarray(value), np.asarray(batched[key]), equal_nan=True), key
 
 
+def assert_same_outcome(single: Any, batched: Any) -> None:
+    """Two outcomes of a part: equal results, or equal stops (message, location, partial)."""
+    from admittance_bench.run import status
+
+    if isinstance(single, BaseException):
+        assert isinstance(batched, BaseException) and type(single) is type(batched)
+        assert str(single) == str(batched)
+        assert status.stopped_at(single) == status.stopped_at(batched)
+        assert same_json(status.partial_metrics(single), status.partial_metrics(batched))
+        assert_same_series(status.partial(single), status.partial(batched))
+        return
+    assert not isinstance(batched, BaseException), batched
+    assert same_json(single[0], batched[0])
+    assert_same_series(single[1], batched[1])
+
+
 SHORT_STACK = [
     "experiment=full_stack", "recorder=off", "experiment.record_timings=false",
     "experiment.full_stack.settle_s=0.2", "experiment.full_stack.duration_s=0.6",
@@ -59,43 +71,49 @@ SHORT_TRACKING = [
 ]  # fmt: skip
 
 
-def test_batch_clik_equals_clik_bit_for_bit() -> None:
-    model = load_model(scene_path("scene_contact.xml"))
-    joints = ["right_s0", "right_s1", "right_e1"]
-    rng = np.random.default_rng(3)
-    home = model.key("home").qpos
-    adr = [model.joint(name).qposadr[0] for name in joints]
-    for method in ("transpose", "dls"):
-        single, batched = (cls(model, joints, method=method, gain=5.0) for cls in (Clik, BatchClik))
-        q0 = home[adr] + 0.1 * rng.standard_normal((3, 3))
-        single.reset(q0, hold=home)
-        batched.reset(q0, hold=home)
-        target = single.forward_kinematics(q0)[0] + 0.05 * rng.standard_normal((3, 3))
-        for _ in range(20):
-            dx = 0.01 * rng.standard_normal((3, 3)) if method == "dls" else None
-            for a, b in zip(
-                single.step(target, 1e-3, dx), batched.step(target, 1e-3, dx), strict=True
-            ):
-                assert np.array_equal(a, b)
-        assert np.array_equal(single.jacobian(single.q_r), batched.jacobian(batched.q_r))
-        for a, b in zip(single.forward_kinematics(q0), batched.forward_kinematics(q0), strict=True):
-            assert np.array_equal(a, b)
+def test_one_batch_row_equals_the_mjdata_backend_bit_for_bit_and_a_diverged_row_stops() -> None:
+    model = load_model(scene_path("scene.xml"))
+    batch = BatchPhysics(model, 3, RIGHT_ARM)
+    singles = [DataPhysics(model, RIGHT_ARM) for _ in range(3)]
+    for sim in (batch, *singles):
+        sim.qvel_limit = 5.0
+        sim.reset("zero")
+    rng = np.random.default_rng(1)
+    tau = 2.0 * rng.standard_normal((3, 7))
+    tau[1, 1] = 400.0  # row 1's shoulder is kicked beyond the speed limit
+    ctrl = np.zeros((3, model.nu))
+    fields = ("qpos", "qvel", "site_xpos", "sensordata", "qfrc_bias", "xpos", "xquat")
+    for _ in range(60):  # the others stay below the limit (about 2.5 rad/s after 60 ms)
+        batch.step(tau, ctrl)
+        for b, sim in enumerate(singles):
+            sim.step(tau[b : b + 1], ctrl[b : b + 1])
+    assert batch.alive.tolist() == [True, False, True]
+    assert [s.alive[0] for s in singles] == [True, False, True]
+    assert batch.reasons[1] == singles[1].reasons[0] and "speed" in batch.reasons[1]
+    for b in range(3):  # the diverged row too: both stopped at the same step
+        for name in fields:
+            assert np.array_equal(getattr(batch, name)[b], getattr(singles[b], name)[0]), name
+        assert np.array_equal(batch.hand_jacobian()[b], singles[b].hand_jacobian()[0])
+        assert np.array_equal(batch.time[b : b + 1], singles[b].time)
+    assert batch.time[1] < batch.time[0]  # not stepped after it diverged
 
 
-def test_full_stack_runs_in_a_batch_equal_their_single_runs() -> None:
-    cfgs = [
-        compose_config(SHORT_STACK + extra)
-        for extra in (["seed=0"], ["seed=1"], ["seed=2", "inner.gamma=0.3", "outer.noise_std=0.5"])
-    ]
-    batched = full_stack_blocks(cfgs, quiet)
-    for cfg, result in zip(cfgs, batched, strict=True):
-        block, episode = run_full_stack(cfg, quiet)
-        assert not isinstance(result, str), result
-        assert same_json(block, result[0])
-        assert_same_series(episode, result[1])
+def test_full_stack_rows_equal_their_single_runs_including_diverging_rows() -> None:
+    ok = [["seed=0"], ["seed=1"], ["seed=2", "inner.gamma=0.3", "outer.noise_std=0.5"]]
+    # the wrist outruns the limit just after the surface is placed, at different speeds
+    limit, stiff = "scene.max_joint_speed_rad_s=4.5", "inner.kv=[2000,3000,2000,2000,1800,1500,800]"
+    diverging = [["seed=0", limit], ["seed=1", limit, stiff]]
+    for extras in (ok, diverging):
+        cfgs = [compose_config(SHORT_STACK + extra) for extra in extras]
+        batched = full_stack(cfgs, quiet)
+        for cfg, result in zip(cfgs, batched, strict=True):
+            (single,) = full_stack([cfg], quiet)
+            assert_same_outcome(single, result)
+        assert all(isinstance(r, BaseException) for r in batched) == (extras is diverging)
     # the seeds matter: the critic's exploration differs, so do its metrics
-    critic = [r[0]["admittance"]["critic"] for r in batched if not isinstance(r, str)]
-    assert len(critic) == 3 and not same_json(critic[0], critic[1])
+    critic = [r[0]["admittance"]["critic"] for r in full_stack(
+        [compose_config(SHORT_STACK + extra) for extra in ok[:2]], quiet)]  # fmt: skip
+    assert not same_json(critic[0], critic[1])
 
 
 def test_full_stack_branches_solve_reading_and_dls_clik_equal_single_runs() -> None:
@@ -103,28 +121,26 @@ def test_full_stack_branches_solve_reading_and_dls_clik_equal_single_runs() -> N
              "experiment.full_stack.reference_lowpass_s=0.02",
              "experiment.full_stack.rate_limit_m_s=0.5"]  # fmt: skip
     cfgs = [compose_config(SHORT_STACK + extra + [f"seed={s}"]) for s in (3, 4)]
-    for cfg, result in zip(cfgs, full_stack_blocks(cfgs, quiet), strict=True):
-        block, episode = run_full_stack(cfg, quiet)
-        assert not isinstance(result, str), result
-        assert same_json(block, result[0])
-        assert_same_series(episode, result[1])
+    for cfg, result in zip(cfgs, full_stack(cfgs, quiet), strict=True):
+        (single,) = full_stack([cfg], quiet)
+        assert not isinstance(result, BaseException), result
+        assert_same_outcome(single, result)
 
 
-def test_tracking_runs_in_a_batch_equal_their_single_runs() -> None:
+def test_tracking_rows_equal_their_single_runs_including_a_diverging_row() -> None:
     cfgs = [
-        compose_config(SHORT_TRACKING + extra)
+        compose_config(SHORT_TRACKING + ["scene.max_joint_speed_rad_s=3"] + extra)
         for extra in (["seed=0"], ["seed=4", "inner.prune_window_s=0.2"],
-                      ["seed=5", "baseline_inner.learning_rate=0.5"])
+                      ["seed=5", "baseline_inner.learning_rate=0.5"],
+                      ["seed=1", "inner.kv=[200,300,200,200,180,150,80]"])
     ]  # fmt: skip
-    batched = tracking_blocks(cfgs, quiet)
+    batched = tracking(cfgs, quiet)
     for cfg, result in zip(cfgs, batched, strict=True):
-        block, episode = run_tracking(cfg, quiet)
-        assert not isinstance(result, str), result
-        assert same_json(block, result[0])
-        assert_same_series(episode, result[1])
-    pruned = [
-        int(r[0]["tracking"]["prbfnn"]["nodes_pruned"]) for r in batched if not isinstance(r, str)
-    ]
+        (single,) = tracking([cfg], quiet)
+        assert_same_outcome(single, result)
+    assert [isinstance(r, BaseException) for r in batched] == [False, False, False, True]
+    assert "beyond the limit 3 rad/s" in str(batched[3])
+    pruned = [int(r[0]["tracking"]["prbfnn"]["nodes_pruned"]) for r in batched[:2]]
     assert pruned[1] > 0 == pruned[0]  # the short prune window of run 1 did act
 
 
@@ -171,36 +187,6 @@ def test_outer_group_learns_only_in_masked_rows_as_single_runs_do(
     assert len({json.dumps(group.diagnostics(i)["gain_final"]) for i in range(n)}) == n
 
 
-def test_a_diverging_run_stops_with_the_single_runs_message_and_the_others_go_on() -> None:
-    model = load_model(scene_path("scene.xml"))
-    batch = BatchedSimulation(model, 3, RIGHT_ARM)
-    batch.qvel_limit = 5.0
-    batch.reset("zero")
-    singles = [Simulation(model, RIGHT_ARM) for _ in range(3)]
-    for sim in singles:
-        sim.qvel_limit = 5.0
-        sim.reset("zero")
-    tau = np.zeros((3, 7))
-    tau[1, 1] = 400.0  # row 1's shoulder is kicked beyond the speed limit
-    message = ""
-    for _ in range(60):  # the others stay below the limit (≈ 2.5 rad/s after 60 ms)
-        before = batch.alive.copy()
-        batch.step(tau)
-        for b, sim in enumerate(singles):
-            if before[b]:
-                try:
-                    sim.step(tau[b])
-                except Exception as err:  # DivergenceError
-                    message = str(err)
-    assert batch.alive.tolist() == [True, False, True]
-    assert batch.reasons[1] == message and "speed" in message
-    for b in (0, 2):
-        assert np.array_equal(batch.qpos[b], singles[b].data.qpos)
-        assert np.array_equal(batch.hand_position()[b], singles[b].hand_position())
-        assert np.array_equal(batch.hand_jacobian()[b], singles[b].hand_jacobian())
-    assert batch.time_rows[1] < batch.time_rows[0]  # not stepped after it diverged
-
-
 def test_plan_batches_runs_that_differ_in_seed_and_controller_parameters_only() -> None:
     cfgs = [
         compose_config(SHORT_STACK + extra)
@@ -214,26 +200,22 @@ def test_plan_batches_runs_that_differ_in_seed_and_controller_parameters_only() 
     assert [rows.tolist() for _, rows in group_rows(["a", "b", "a"])] == [[0, 2], [1]]
 
 
-def test_run_batched_writes_what_app_run_writes(tmp_path: Path) -> None:
-    from admittance_bench.run.app import run
+def assert_same_files(a: Path, b: Path) -> None:
+    for name in ("metrics.json", "table.md"):
+        assert (a / name).read_text() == (b / name).read_text()
+    with np.load(a / "trajectories.npz") as x, np.load(b / "trajectories.npz") as y:
+        assert sorted(x.files) == sorted(y.files)
+        assert all(np.array_equal(x[k], y[k], equal_nan=True) for k in x.files)
 
+
+def test_run_all_writes_what_run_writes(tmp_path: Path) -> None:
     cfgs = [compose_config(SHORT_STACK + [f"seed={s}"]) for s in (0, 1)]
-    batched = run_batched(cfgs, [tmp_path / "b0", tmp_path / "b1"], progress=quiet)
+    batched = run_all(cfgs, [tmp_path / "b0", tmp_path / "b1"], say=quiet)
     for i, cfg in enumerate(cfgs):
         single = run(cfg, tmp_path / f"s{i}")
         assert batched[i]["status"] == "ok"
         assert same_json(single, batched[i])
-        for name in ("metrics.json", "table.md"):
-            assert (tmp_path / f"s{i}" / name).read_text() == (
-                tmp_path / f"b{i}" / name
-            ).read_text()
-        with (
-            np.load(tmp_path / f"s{i}" / "trajectories.npz") as a,
-            np.load(tmp_path / f"b{i}" / "trajectories.npz") as b,
-        ):
-            assert sorted(a.files) == sorted(b.files)
-            assert all(np.array_equal(a[k], b[k], equal_nan=True) for k in a.files)
-    assert mujoco.__version__  # the batch is mujoco's own (mujoco.batch)
+        assert_same_files(tmp_path / f"s{i}", tmp_path / f"b{i}")
 
 
 def test_batched_launcher_writes_each_job_what_the_basic_launcher_writes(tmp_path: Path) -> None:
@@ -257,9 +239,9 @@ def test_batched_launcher_writes_each_job_what_the_basic_launcher_writes(tmp_pat
         )  # fmt: skip
         assert done.returncode == 0, done.stderr[-2000:]
         if name == "batched":
-            assert "batched full_stack: 4 runs in one batch" in done.stderr
+            assert "full_stack: full_stack (4 runs) ..." in done.stderr
         if name == "two_processes":  # two batches of two, in two worker processes
-            assert done.stderr.count("batched full_stack: 2 runs in one batch") == 2
+            assert done.stderr.count("full_stack: full_stack (2 runs) ...") == 2
             assert "in 2 batches on 2 processes" in done.stdout + done.stderr
     for job in ("0", "1", "2", "3"):
         basic = (tmp_path / "basic" / job / "metrics.json").read_text()
@@ -269,38 +251,25 @@ def test_batched_launcher_writes_each_job_what_the_basic_launcher_writes(tmp_pat
 
 
 def test_a_run_that_diverges_in_a_batch_writes_what_it_writes_alone(tmp_path: Path) -> None:
-    from admittance_bench.run.app import run
-
     base = [*SHORT_TRACKING, "scene.max_joint_speed_rad_s=3"]
     cfgs = [compose_config([*base, "seed=0"]),
             compose_config([*base, "seed=1", "inner.kv=[200,300,200,200,180,150,80]"])]  # fmt: skip
-    batched = run_batched(cfgs, [tmp_path / "b0", tmp_path / "b1"], progress=quiet)
+    batched = run_all(cfgs, [tmp_path / "b0", tmp_path / "b1"], say=quiet)
     assert [m["status"] for m in batched] == ["ok", "diverged"]
     assert "beyond the limit 3 rad/s" in batched[1]["reason"]
     for i, cfg in enumerate(cfgs):
-        run(cfg, tmp_path / f"s{i}")
-        for name in ("metrics.json", "table.md"):  # stopped_at, the finished baseline episode
-            assert (tmp_path / f"s{i}" / name).read_text() == (
-                tmp_path / f"b{i}" / name
-            ).read_text()
-        with (
-            np.load(tmp_path / f"s{i}" / "trajectories.npz") as a,
-            np.load(tmp_path / f"b{i}" / "trajectories.npz") as b,
-        ):  # the series until the divergence
-            assert sorted(a.files) == sorted(b.files)
-            assert all(np.array_equal(a[k], b[k], equal_nan=True) for k in a.files)
+        run(cfg, tmp_path / f"s{i}")  # stopped_at, the finished baseline episode, the series
+        assert_same_files(tmp_path / f"s{i}", tmp_path / f"b{i}")
 
 
 def test_full_stack_runs_that_diverge_in_a_batch_write_what_they_write_alone(
     tmp_path: Path,
 ) -> None:
-    from admittance_bench.run.app import run
-
     # the wrist outruns the limit just after the surface is placed (sample 0 of the interaction)
     base = [*SHORT_STACK, "recorder=rerun", "scene.max_joint_speed_rad_s=4.5"]
     stiff = "inner.kv=[2000,3000,2000,2000,1800,1500,800]"
     cfgs = [compose_config([*base, "seed=0"]), compose_config([*base, "seed=1", stiff])]
-    batched = run_batched(cfgs, [tmp_path / "b0", tmp_path / "b1"], progress=quiet)
+    batched = run_all(cfgs, [tmp_path / "b0", tmp_path / "b1"], say=quiet)
     assert [m["status"] for m in batched] == ["diverged", "diverged"]
     for i, cfg in enumerate(cfgs):
         run(cfg, tmp_path / f"s{i}")
@@ -329,7 +298,7 @@ class _Loader:
 def test_the_launcher_takes_the_configs_the_sweeper_composed() -> None:
     import pickle
 
-    from admittance_bench.run.batched_launcher import KeptConfigs
+    from admittance_bench.run.launcher import KeptConfigs
 
     loader = _Loader()
     kept = KeptConfigs(loader, limit=2)
