@@ -23,8 +23,9 @@ class OuterController(Protocol):
     """Admittance adaptation: chooses the interaction force from chi and learns from transitions.
 
     Per sample k (non-decreasing): ``admittance_gain(k)`` / ``act(chi_k, k)``, then
-    ``update(chi_k, f_k, chi_{k+1}, k)`` with the f_k actually applied. ``chi_next`` is the state
-    the transition reached; the runner may then reset chi (e.g. restart x_d) before the next act.
+    ``update(chi_k, f_k, chi_{k+1}, k, learn)`` with the f_k actually applied. ``chi_next`` is the
+    state the transition reached; the runner may then reset chi (e.g. restart x_d) before the next
+    act.
     The x_r of the admittance model comes from ``admittance.modified_reference``.
     Implementations: ``admittance_bench.control.outer`` (lqr, critic, fixed, identified).
     """
@@ -47,8 +48,22 @@ class OuterController(Protocol):
     def act(self, chi: np.ndarray, k: int) -> np.ndarray:
         """Force f_k [N] to apply at sample k: iota chi_k plus any exploration noise. (B, 1)"""
 
-    def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
-        """Learn from the transition (chi_k, f_k) -> chi_{k+1}; model-based ones ignore it."""
+    def update(
+        self,
+        chi: np.ndarray,
+        f: np.ndarray,
+        chi_next: np.ndarray,
+        k: int,
+        learn: np.ndarray | None = None,
+    ) -> None:
+        """Learn from the transition (chi_k, f_k) -> chi_{k+1} in the rows of ``learn``.
+
+        ``learn`` (B,) bool marks the rows that learn from this transition (e.g. only while in
+        contact, not across a restart of x_d, not in a diverged row); None means every row. A
+        row outside the mask keeps its learning state (estimates, sample counters, gain) bit for
+        bit as if the call had not been made, so B masked rows equal B single runs fed only
+        their own transitions. Model-based controllers ignore the transition.
+        """
 
     def diagnostics(self) -> dict[str, Any]:
         """Counters and summaries for metrics.json (e.g. how often a safeguard acted)."""

@@ -30,6 +30,7 @@ from admittance_bench.run import status
 from admittance_bench.run.build import instantiate
 from admittance_bench.run.trajectory import Episode
 
+LEARN_ALL = np.ones(1, dtype=bool)  # the one run learns from every transition
 UNDEFINED_WITH_ZERO_LQR_GAIN = (
     "gain_rel_error_mean", "gain_rel_error_final", "gain_norm_rel_error_mean",
 )  # fmt: skip
@@ -111,7 +112,7 @@ def simulate(
                 raise DivergenceError(
                     f"non-finite force, gain or state at sample {k} (t={k * period:.4f} s)"
                 )
-            controller.update(chi, f, chi_next, k)
+            controller.update(chi, f, chi_next, k, LEARN_ALL)
             xs[k], xds[k], fs[k] = chi[0, 0], chi[0, 1], f[0, 0]
             chi = chi_next
     except BaseException as err:  # diverged or interrupted at sample k: keep 0 .. k-1

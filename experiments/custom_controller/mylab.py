@@ -22,7 +22,7 @@ class ProportionalAdmittance:
     def act(self, chi, k):
         return np.einsum("bmn,bn->bm", self.gain, chi)  # f = iota chi, (B, 1)
 
-    def update(self, chi, f, chi_next, k):
+    def update(self, chi, f, chi_next, k, learn=None):
         pass  # nothing to learn
 
     def diagnostics(self):

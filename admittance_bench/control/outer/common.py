@@ -75,3 +75,39 @@ def rls_settings(
         max_cov,
         omega0,
     )
+
+
+def learning_rows(learn: np.ndarray | None, n_runs: int) -> np.ndarray | None:
+    """The (B,) bool mask of the rows that learn, or None when every row learns.
+
+    ``learn=None`` and an all-true mask both mean every row; anything else must be a boolean
+    array of shape (n_runs,).
+    """
+    if learn is None:
+        return None
+    mask = np.asarray(learn)
+    if mask.dtype != np.bool_ or mask.shape != (n_runs,):
+        raise ValueError(
+            f"learn = array of dtype {mask.dtype} and shape {mask.shape} is invalid: "
+            f"allowed is a bool array of shape ({n_runs},) or None"
+        )
+    return None if bool(mask.all()) else mask
+
+
+def masked_call(
+    state: list[tuple[object, str]], mask: np.ndarray | None, step: Callable[[], None]
+) -> None:
+    """Run ``step`` on every row; the rows outside ``mask`` get their state back bit for bit.
+
+    ``state`` lists (owner, attribute) of every (B, ...) array that ``step`` may change (in place
+    or by rebinding). With ``mask`` None the step applies to every row, with no copies.
+    """
+    if mask is None:
+        step()
+        return
+    before = [np.array(getattr(owner, name), copy=True) for owner, name in state]
+    step()
+    for (owner, name), old in zip(state, before, strict=True):
+        new = np.asarray(getattr(owner, name))
+        rows = mask.reshape(-1, *([1] * (new.ndim - 1)))
+        setattr(owner, name, np.where(rows, new, old))

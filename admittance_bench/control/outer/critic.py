@@ -38,7 +38,14 @@ import numpy as np
 
 from admittance_bench.control.admittance import augmented_weights, stage_cost
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
-from admittance_bench.control.outer.common import check_positive, gain_array, rls_settings, weights
+from admittance_bench.control.outer.common import (
+    check_positive,
+    gain_array,
+    learning_rows,
+    masked_call,
+    rls_settings,
+    weights,
+)
 from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import TransitionStats, psd_part
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
@@ -142,8 +149,8 @@ class CriticController:
         self.H = np.zeros((Bn, d, d))  # H_j of the held target
         self.P = np.zeros((Bn, self.n, self.n))  # P_j (44); zero like P(0) = 0 of (27)
         self.iota = np.broadcast_to(self.initial_gain, (Bn, self.m, self.n)).copy()
-        self._since = 0
-        self._samples = 0
+        self._since = np.zeros(Bn, dtype=int)  # samples since the last improvement, per run
+        self._samples = np.zeros(Bn, dtype=int)  # samples learned from, per run
         self.safeguard_rejections = np.zeros(Bn, dtype=int)
         self.covariance_resets = np.zeros(Bn, dtype=int)
         self.improvements = np.zeros(Bn, dtype=int)
@@ -156,7 +163,32 @@ class CriticController:
     def act(self, chi: np.ndarray, k: int) -> np.ndarray:
         return np.einsum("bmn,bn->bm", self.iota, chi) + self._noise.draw()
 
-    def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
+    def update(
+        self,
+        chi: np.ndarray,
+        f: np.ndarray,
+        chi_next: np.ndarray,
+        k: int,
+        learn: np.ndarray | None = None,
+    ) -> None:
+        """Learn from (chi, f) -> chi_next in the rows of ``learn`` (B,) bool (None: all).
+
+        The other rows keep their learning state, sample counters included, bit for bit.
+        """
+        rows = learning_rows(learn, self.n_runs)
+        if rows is not None and not rows.any():
+            return
+        masked_call(self._fit_state(), rows, lambda: self._absorb(chi, f, chi_next))
+        counted = np.ones(self.n_runs, dtype=bool) if rows is None else rows
+        self._samples += counted
+        self._since += counted
+        due = counted & (self._since >= self.window) & (self._samples >= self.warmup)
+        if due.any():
+            self._since[due] = 0
+            masked_call(self._policy_state(), None if due.all() else due, self._improve_all)
+
+    def _absorb(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
+        """One transition into the fit of every row (EWRLS, weighted sums, reset (41))."""
         z = np.ascontiguousarray(np.concatenate([chi, f], axis=1))  # (B, d)
         phi = self.basis.features(z)  # (B, p)
         if self.rho_max is not None:
@@ -183,12 +215,6 @@ class CriticController:
                 W_now = self._fit()
                 self._b[was_reset] = W_now[was_reset] / self.K_beta
                 self._C[was_reset] = 0.0
-        self._samples += 1
-        self._since += 1
-        if self._since >= self.window and self._samples >= self.warmup:
-            self._since = 0
-            for _ in range(self.backups):
-                self._improve()
 
     def diagnostics(self) -> dict[str, Any]:
         return {
@@ -206,6 +232,20 @@ class CriticController:
             return self.W[:, :, 0]
         rhs = self._b + np.einsum("bpq,bq->bp", self._C, self.basis_x.from_matrix(self.P))
         return np.einsum("bij,bj->bi", self.omega, rhs)
+
+    def _fit_state(self) -> list[tuple[object, str]]:
+        """The (B, ...) arrays a transition changes."""
+        own = ["W", "omega", "_b", "_C", "covariance_resets"]
+        return [(self, a) for a in own] + [(self._transitions, "M"), (self._transitions, "C")]
+
+    def _policy_state(self) -> list[tuple[object, str]]:
+        """The (B, ...) arrays a policy improvement changes."""
+        own = ["P", "H", "iota", "improvements", "safeguard_rejections", "target_projections"]
+        return [(self, a) for a in own]
+
+    def _improve_all(self) -> None:
+        for _ in range(self.backups):
+            self._improve()
 
     def _improve(self) -> None:
         """Policy improvement (35) and target advance, with the safeguard."""

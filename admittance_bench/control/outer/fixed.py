@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from admittance_bench.control.outer.common import gain_array
+from admittance_bench.control.outer.common import gain_array, learning_rows
 from admittance_bench.control.outer.seeding import Seed, run_seeds
 
 
@@ -30,8 +30,16 @@ class FixedController:
     def act(self, chi: np.ndarray, k: int) -> np.ndarray:
         return np.einsum("bmn,bn->bm", self._iota, chi)
 
-    def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
-        """Nothing to learn."""
+    def update(
+        self,
+        chi: np.ndarray,
+        f: np.ndarray,
+        chi_next: np.ndarray,
+        k: int,
+        learn: np.ndarray | None = None,
+    ) -> None:
+        """Nothing to learn. (``learn`` is checked, then ignored)."""
+        learning_rows(learn, self.n_runs)
 
     def diagnostics(self) -> dict[str, Any]:
         return {"gain_final": self._iota.reshape(self.n_runs, -1).tolist()}

@@ -21,7 +21,14 @@ import numpy as np
 from admittance_bench.control.admittance import augmented_weights
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
 from admittance_bench.control.lqr import riccati_step, solve_dare
-from admittance_bench.control.outer.common import check_positive, gain_array, rls_settings, weights
+from admittance_bench.control.outer.common import (
+    check_positive,
+    gain_array,
+    learning_rows,
+    masked_call,
+    rls_settings,
+    weights,
+)
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
 from admittance_bench.errors import ConfigError
 
@@ -91,7 +98,26 @@ class IdentifiedController:
     def act(self, chi: np.ndarray, k: int) -> np.ndarray:
         return np.einsum("bmn,bn->bm", self.iota, chi) + self._noise.draw()
 
-    def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
+    def update(
+        self,
+        chi: np.ndarray,
+        f: np.ndarray,
+        chi_next: np.ndarray,
+        k: int,
+        learn: np.ndarray | None = None,
+    ) -> None:
+        """Learn from (chi, f) -> chi_next in the rows of ``learn`` (B,) bool (None: all).
+
+        The other rows keep their estimate, recursion state and gain bit for bit.
+        """
+        rows = learning_rows(learn, self.n_runs)
+        if rows is not None and not rows.any():
+            return
+        state = ["W", "omega", "P", "iota", "safeguard_rejections", "covariance_resets"]
+        masked_call([(self, a) for a in state], rows, lambda: self._learn(chi, f, chi_next))
+
+    def _learn(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
+        """One transition into every row's estimate, then the gain of (25) on it."""
         z = np.concatenate([chi, f], axis=1)  # (B, d)
         self.W, self.omega = ewrls_update(self.W, self.omega, z, chi_next, self.beta)
         self.omega, was_reset = covariance_reset(

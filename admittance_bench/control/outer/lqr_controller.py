@@ -15,7 +15,7 @@ import numpy as np
 
 from admittance_bench.control.admittance import EnvModel, augmented_model, augmented_weights
 from admittance_bench.control.lqr import riccati_step, solve_dare_batched
-from admittance_bench.control.outer.common import weights
+from admittance_bench.control.outer.common import learning_rows, weights
 from admittance_bench.control.outer.seeding import Seed, run_seeds
 from admittance_bench.errors import ConfigError
 
@@ -99,8 +99,16 @@ class LQRController:
     def act(self, chi: np.ndarray, k: int) -> np.ndarray:
         return np.einsum("bmn,bn->bm", self.admittance_gain(k), chi)
 
-    def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
-        """Model-based: nothing to learn."""
+    def update(
+        self,
+        chi: np.ndarray,
+        f: np.ndarray,
+        chi_next: np.ndarray,
+        k: int,
+        learn: np.ndarray | None = None,
+    ) -> None:
+        """Model-based: nothing to learn. (``learn`` is checked, then ignored)."""
+        learning_rows(learn, self.n_runs)
 
     def diagnostics(self) -> dict[str, Any]:
         gain = None if self._gain is None else self._gain.reshape(self.n_runs, -1).tolist()
