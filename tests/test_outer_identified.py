@@ -5,7 +5,7 @@ import pytest
 from outer_loop_sim import augmented, eq76, simulate
 
 from admittance_bench.control.interfaces import OuterController
-from admittance_bench.control.lqr import solve_dare
+from admittance_bench.control.lqr import riccati_recursion, solve_dare
 from admittance_bench.control.outer import IdentifiedController
 from admittance_bench.control.outer.seeding import run_seeds
 from admittance_bench.errors import ConfigError
@@ -17,12 +17,19 @@ def constant(A, B):
     return lambda k: (A[None], B[None])
 
 
-@pytest.mark.parametrize("mode", ["recursion", "dare"])
+FULL = {"regressors": "full", "time_order": 0, "forgetting": 0.75}
+
+
 @pytest.mark.parametrize("k_frozen", [0.0, 94.0])
-def test_identified_reaches_true_model_and_dare_gain(mode, k_frozen):
+@pytest.mark.parametrize(
+    ("mode", "params"),
+    [("recursion", {}), ("recursion", {"time_order": 0}), ("recursion", FULL), ("dare", {}),
+     ("dare", FULL)],
+)  # fmt: skip
+def test_identified_reaches_true_model_and_dare_gain(mode, k_frozen, params):
     A, B = augmented(*eq76(k_frozen))
     K, _ = solve_dare(A[0], B[0], S_BAR, 1.0)
-    ctrl = IdentifiedController(mode=mode)
+    ctrl = IdentifiedController(mode=mode, **params)
     assert isinstance(ctrl, OuterController)
     gains, _, _ = simulate(ctrl, constant(A[0], B[0]), 400, 1, seed=2, restart_every=50)
     np.testing.assert_allclose(ctrl.A_hat[0], A[0], atol=1e-8)
@@ -30,12 +37,72 @@ def test_identified_reaches_true_model_and_dare_gain(mode, k_frozen):
     assert np.linalg.norm(gains[-1, 0] - K) / np.linalg.norm(K) < 1e-6
 
 
+def polynomial_env(k):
+    """x' = a(k) x + b(k) f with a, b quadratic in k (exactly an order-2 time model)."""
+    k = np.atleast_1d(np.asarray(k, dtype=float))
+    return 0.9 + 1e-4 * k - 1e-7 * k**2, -0.05 - 2e-4 * k + 1e-7 * k**2
+
+
+@pytest.mark.parametrize("order", [2, 3])
+def test_identified_time_local_fit_follows_the_recursion_27_exactly(order):
+    # a, b quadratic in time: an order >= 2 fit is exact, its one-step extrapolation too, so the
+    # gains equal the Riccati recursion (27) on the true sequence once P(0) is forgotten.
+    T = 600
+    A, B = augmented(*polynomial_env(np.arange(T)))
+    K = riccati_recursion(A, B, S_BAR, np.eye(1))[:, 0]
+    ctrl = IdentifiedController(time_order=order)
+    gains, _, _ = simulate(ctrl, lambda k: augmented(*polynomial_env(k)), T, 1, 4, 50)
+    a, b = polynomial_env(T - 1)
+    np.testing.assert_allclose(ctrl.A_hat[0], augmented(a, b)[0][0], atol=1e-9)
+    np.testing.assert_allclose(ctrl.B_hat[0], augmented(a, b)[1][0], atol=1e-9)
+    err = np.linalg.norm(gains[300:, 0, 0] - K[300:], axis=1) / np.linalg.norm(K[300:], axis=1)
+    assert err.max() < 1e-7
+    assert ctrl.diagnostics()["safeguard_rejections"] == [0]
+
+
+def test_identified_order_0_lags_a_quadratic_environment():
+    # the same environment with a constant-in-time fit: a lag error, far above the exact fit
+    T = 600
+    A, B = augmented(*polynomial_env(np.arange(T)))
+    K = riccati_recursion(A, B, S_BAR, np.eye(1))[:, 0]
+    ctrl = IdentifiedController(time_order=0)
+    gains, _, _ = simulate(ctrl, lambda k: augmented(*polynomial_env(k)), T, 1, 4, 50)
+    err = np.linalg.norm(gains[300:, 0, 0] - K[300:], axis=1) / np.linalg.norm(K[300:], axis=1)
+    assert err.mean() > 1e-5
+
+
+def test_identified_tracks_eq76_at_the_papers_rate():
+    # the recursion (27) on eq. (76), 0.05 rad/sample: within 1 % on average (0.58 % measured)
+    T = 3000
+    A, B = augmented(*eq76(np.arange(T)))
+    K = riccati_recursion(A, B, S_BAR, np.eye(1))[:, 0]
+    gains, _, _ = simulate(IdentifiedController(), lambda k: augmented(*eq76(k)), T, 1, 0, 50)
+    err = np.linalg.norm(gains[1000:, 0, 0] - K[1000:], axis=1) / np.linalg.norm(K[1000:], axis=1)
+    assert err.mean() < 0.01
+
+
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        ({"regressors": "x"}, r"outer.regressors='x' is invalid: allowed is env_row or full"),
+        ({"time_order": -1}, r"outer.time_order=-1 is invalid: allowed is 0 .. 4"),
+        ({"regressors": "full", "time_order": 1}, r"outer.time_order=1 is invalid with"),
+        ({"state_weight": np.eye(3), "R": 1.0}, r"outer.regressors='env_row' is invalid for"),
+    ],
+)
+def test_identified_rejects_bad_regressors_and_orders(kwargs, match):
+    with pytest.raises(ConfigError, match=match):
+        IdentifiedController(**kwargs)
+
+
 def test_identified_generic_two_state_system():
     A = np.array([[0.95, 0.2], [-0.1, 0.9]])
     B = np.array([[0.5], [1.0]])
     Q, R = np.diag([1.0, 0.5]), np.array([[0.3]])
     K, _ = solve_dare(A, B, Q, R)
-    ctrl = IdentifiedController(R=R, state_weight=Q)
+    ctrl = IdentifiedController(
+        R=R, state_weight=Q, regressors="full", time_order=0, forgetting=0.75
+    )
     gains, _, _ = simulate(ctrl, constant(A, B), 400, 1, seed=0)
     np.testing.assert_allclose(ctrl.A_hat[0], A, atol=1e-8)
     assert np.linalg.norm(gains[-1, 0] - K) / np.linalg.norm(K) < 1e-6

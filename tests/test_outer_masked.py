@@ -26,7 +26,7 @@ LEARNERS = [
     (CriticController, {"retarget": False, "target_window": 5, "forgetting": 0.9}),
     (CriticController, {}),  # default warm-up: improvements start at different samples per row
     (IdentifiedController, {}),
-    (IdentifiedController, {"mode": "dare"}),
+    (IdentifiedController, {"regressors": "full", "time_order": 0, "forgetting": 0.75}),
 ]
 
 

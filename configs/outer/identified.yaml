@@ -1,5 +1,8 @@
-# Indirect adaptive baseline: EWRLS identification of (A_e, B_e), then the Riccati recursion on
-# the estimates. No prior knowledge of the environment.
+# Indirect adaptive baseline: least-squares identification of the environment row
+# x' = a x + b f (time-local, order outer.time_order, forgetting outer.forgetting; G by its own
+# scalar fit), then the forward Riccati recursion on the estimates. No prior knowledge of the
+# environment. The EWRLS of the whole augmented model [x, x_d, f] -> chi':
+# outer.regressors=full outer.time_order=0 outer.forgetting=0.75
 defaults:
   - identified_schema
   - _self_

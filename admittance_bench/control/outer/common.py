@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -95,7 +95,7 @@ def learning_rows(learn: np.ndarray | None, n_runs: int) -> np.ndarray | None:
 
 
 def masked_call(
-    state: list[tuple[object, str]], mask: np.ndarray | None, step: Callable[[], None]
+    state: Sequence[tuple[object, str]], mask: np.ndarray | None, step: Callable[[], None]
 ) -> None:
     """Run ``step`` on every row; the rows outside ``mask`` get their state back bit for bit.
 

@@ -1,15 +1,29 @@
-"""Indirect adaptive baseline: identify (A, B) with EWRLS, then LQR on the estimate.
+"""Indirect adaptive baseline: identify the environment by least squares, then LQR on it.
 
-Model-free in the sense of no prior knowledge of the environment. Regression (4)/(55):
-chi_{k+1} = [A B] [chi_k; f_k], fitted with the same EWRLS (38)-(41) as the critic, one output per
-state (W = [A B]^T, shape (B, n + m, n)); exploration (42) keeps the regressor exciting. After every
-transition the gain for the next sample comes from the estimate (A_hat, B_hat):
+Model-free in the sense of no prior knowledge of the environment; exploration (42) keeps the
+regressors exciting. Two regressions (``regressors``):
 
-- ``mode="recursion"`` (default): one step of (25), (27) on the estimate, from P(0) = 0;
-- ``mode="dare"``: the DARE (26) of the estimate (kept from the last success when it has none).
+- ``"env_row"`` (default, the admittance problem chi = [x; x_d], f scalar): only the environment
+  row x_{k+1} = a_k x_k + b_k f_k (4) is identified, with x_d not a regressor, by the time-local
+  exponentially weighted least squares of ``env_row.EnvRowFit`` (a(i), b(i) polynomials of order
+  ``time_order`` in time, forgetting ``forgetting``); G of (54) by its own scalar least squares
+  x_d' = G x_d over all samples. The augmented estimate (55) is A_hat = [[a, 0], [0, G]],
+  B_hat = [[b], [0]].
+- ``"full"``: chi_{k+1} = [A B] [chi_k; f_k] with the EWRLS (38)-(41) of the critic, one output
+  per state (W = [A B]^T, shape (B, n + m, n)), order 0 in time; works for any (n, m) system.
 
-Safeguard: a gain that is not finite, has an entry beyond ``gain_max``, or whose P exceeds
-``p_max`` is rejected (the recursion restarts from P = 0); ``safeguard_rejections`` counts it.
+After every transition (chi_k, f_k) -> chi_{k+1} the gain applied at k + 1 comes from the estimate:
+
+- ``mode="recursion"`` (default): the forward Riccati recursion (25), (27) from P(0) = 0 on the
+  estimates: P_{k+1} from (A_hat_k, B_hat_k, P_k) and the gain K_{k+1} from
+  (A_hat_{k+1}, B_hat_{k+1}, P_{k+1}), where A_hat_k is the fit at the newest sample and
+  A_hat_{k+1} its extrapolation one sample ahead (equal to A_hat_k for ``"full"`` and order 0);
+- ``mode="dare"``: the DARE (26) of the estimate at k + 1 (kept from the last success when it has
+  none).
+
+The recursion starts once the fit has as many samples as coefficients. Safeguard: a gain that is
+not finite, has an entry beyond ``gain_max``, or whose P exceeds ``p_max`` is rejected (the
+recursion restarts from P = 0); ``safeguard_rejections`` counts it.
 """
 
 from __future__ import annotations
@@ -29,6 +43,7 @@ from admittance_bench.control.outer.common import (
     rls_settings,
     weights,
 )
+from admittance_bench.control.outer.env_row import EnvRowFit
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
 from admittance_bench.errors import ConfigError
 
@@ -36,7 +51,10 @@ from admittance_bench.errors import ConfigError
 class IdentifiedController:
     """Args: as ``CriticController`` (S, R, state_weight, forgetting, noise_std, K_beta,
     K_beta_min, max_covariance, initial_covariance, initial_gain, gain_max), plus
-    mode: "recursion" or "dare"; p_max: largest plausible |P| entry.
+    mode: "recursion" or "dare"; p_max: largest plausible |P| entry;
+    regressors: "env_row" or "full" (see module doc); time_order: polynomial order in time of
+    the ``"env_row"`` fit (0 = constant over the forgetting window; ``"full"`` needs 0).
+    ``regressors="full", time_order=0, forgetting=0.75`` is the EWRLS of the whole augmented model.
     """
 
     def __init__(
@@ -45,9 +63,11 @@ class IdentifiedController:
         R: float | np.ndarray = 1.0,
         *,
         state_weight: np.ndarray | None = None,
-        forgetting: float = 0.75,
+        forgetting: float = 0.2,
         noise_std: float = 0.5,
         mode: str = "recursion",
+        regressors: str = "env_row",
+        time_order: int = 2,
         K_beta: float = 100.0,
         K_beta_min: float = 1e-8,
         max_covariance: float | None = 1e8,
@@ -61,6 +81,23 @@ class IdentifiedController:
         if mode not in ("recursion", "dare"):
             raise ConfigError(f"outer.mode = {mode!r} is not allowed; allowed: recursion, dare")
         self.mode = mode
+        if regressors not in ("env_row", "full"):
+            raise ConfigError(
+                f"outer.regressors={regressors!r} is invalid: allowed is env_row or full"
+            )
+        if regressors == "env_row" and (self.n, self.m) != (2, 1):
+            raise ConfigError(
+                f"outer.regressors={regressors!r} is invalid for a state of size {self.n} and "
+                f"{self.m} inputs: allowed is full (env_row needs chi = [x, x_d] and a scalar f)"
+            )
+        if not (isinstance(time_order, int | np.integer) and 0 <= time_order <= 4):
+            raise ConfigError(f"outer.time_order={time_order!r} is invalid: allowed is 0 .. 4")
+        if regressors == "full" and time_order != 0:
+            raise ConfigError(
+                f"outer.time_order={time_order!r} is invalid with outer.regressors=full: "
+                "allowed is 0"
+            )
+        self.regressors, self.time_order = regressors, int(time_order)
         self.beta = check_forgetting(forgetting, "outer.forgetting")
         self.noise_std, self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
             noise_std, K_beta, K_beta_min, max_covariance, initial_covariance
@@ -72,12 +109,16 @@ class IdentifiedController:
 
     @property
     def A_hat(self) -> np.ndarray:
-        """Estimated A (B, n, n)."""
+        """Estimated A (B, n, n) at the newest sample."""
+        if self.regressors == "env_row":
+            return self._A.copy()
         return np.ascontiguousarray(np.swapaxes(self.W[:, : self.n, :], 1, 2))
 
     @property
     def B_hat(self) -> np.ndarray:
-        """Estimated B (B, n, m)."""
+        """Estimated B (B, n, m) at the newest sample."""
+        if self.regressors == "env_row":
+            return self._B.copy()
         return np.ascontiguousarray(np.swapaxes(self.W[:, self.n :, :], 1, 2))
 
     def reset(self, n_runs: int, seed: Seed) -> None:
@@ -91,6 +132,10 @@ class IdentifiedController:
         self.iota = np.broadcast_to(self.initial_gain, (n_runs, self.m, self.n)).copy()
         self.safeguard_rejections = np.zeros(n_runs, dtype=int)
         self.covariance_resets = np.zeros(n_runs, dtype=int)
+        self._fit = EnvRowFit(n_runs, self.time_order, self.beta)
+        self._g_sums = np.zeros((n_runs, 2))  # sum x_d' x_d, sum x_d^2
+        self._A = np.zeros((n_runs, self.n, self.n))
+        self._B = np.zeros((n_runs, self.n, self.m))
 
     def admittance_gain(self, k: int) -> np.ndarray:
         return self.iota.copy()
@@ -113,8 +158,39 @@ class IdentifiedController:
         rows = learning_rows(learn, self.n_runs)
         if rows is not None and not rows.any():
             return
-        state = ["W", "omega", "P", "iota", "safeguard_rejections", "covariance_resets"]
-        masked_call([(self, a) for a in state], rows, lambda: self._learn(chi, f, chi_next))
+        own = ["W", "omega", "P", "iota", "safeguard_rejections", "covariance_resets"]
+        own += ["_g_sums", "_A", "_B"]
+        state = [(self, a) for a in own] + [(self._fit, a) for a in ("M", "c", "samples")]
+        learn_step = self._learn_row if self.regressors == "env_row" else self._learn
+        masked_call(state, rows, lambda: learn_step(chi, f, chi_next))
+
+    def _learn_row(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
+        """One transition into every row's environment-row fit, then the gain of (25) on it."""
+        self._fit.add(chi[:, 0], f[:, 0], chi_next[:, 0])
+        self._g_sums += np.stack([chi_next[:, 1] * chi[:, 1], chi[:, 1] ** 2], axis=1)
+        num, den = self._g_sums[:, 0], self._g_sums[:, 1]
+        G = np.divide(num, den, out=np.zeros_like(num), where=den > 0.0)  # (B,)
+        theta = self._fit.theta()
+        now, ahead = self._fit.at(theta, 0.0), self._fit.at(theta, 1.0)
+        self._A, self._B = self._augmented(now[0], now[1], G)
+        A_next, B_next = self._augmented(ahead[0], ahead[1], G)
+        ready = self._fit.samples >= self._fit.d  # (B,)
+        if self.mode == "recursion":
+            _, P = riccati_step(self._A, self._B, self.Q, self.R, self.P)
+            K, _ = riccati_step(A_next, B_next, self.Q, self.R, P)
+        else:
+            K, P = self._dare(A_next, B_next)
+        self._accept(K, P, ready)
+
+    def _augmented(
+        self, a: np.ndarray, b: np.ndarray, G: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(A_bar (B, 2, 2), B_bar (B, 2, 1)) of (55) from a, b, G, each (B,)."""
+        A = np.zeros((a.shape[0], 2, 2))
+        A[:, 0, 0], A[:, 1, 1] = a, G
+        B = np.zeros((a.shape[0], 2, 1))
+        B[:, 0, 0] = b
+        return A, B
 
     def _learn(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
         """One transition into every row's estimate, then the gain of (25) on it."""
@@ -129,12 +205,16 @@ class IdentifiedController:
             K, P = riccati_step(A, B, self.Q, self.R, self.P)
         else:
             K, P = self._dare(A, B)
+        self._accept(K, P, np.ones(self.n_runs, dtype=bool))
+
+    def _accept(self, K: np.ndarray, P: np.ndarray, ready: np.ndarray) -> None:
+        """Apply the gains that pass the safeguard in the rows that are ``ready`` (B,) bool."""
         ok = np.all(np.isfinite(K), axis=(1, 2)) & np.all(np.isfinite(P), axis=(1, 2))
         ok &= np.all(np.abs(np.nan_to_num(K, nan=np.inf)) <= self.gain_max, axis=(1, 2))
         ok &= np.all(np.abs(np.nan_to_num(P, nan=np.inf)) <= self.p_max, axis=(1, 2))
-        self.iota = np.where(ok[:, None, None], K, self.iota)
-        self.P = np.where(ok[:, None, None], P, 0.0)
-        self.safeguard_rejections += ~ok
+        self.iota = np.where((ok & ready)[:, None, None], K, self.iota)
+        self.P = np.where((ok & ready)[:, None, None], P, 0.0)
+        self.safeguard_rejections += ~ok & ready
 
     def _dare(self, A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         K = np.full((self.n_runs, self.m, self.n), np.nan)
