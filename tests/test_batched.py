@@ -12,12 +12,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pytest
 
 from admittance_bench.assets import scene_path
-from admittance_bench.control.outer.critic import CriticController
-from admittance_bench.control.outer.identified import IdentifiedController
-from admittance_bench.control.outer.seeding import run_seeds
 from admittance_bench.env.arm import RIGHT_ARM
 from admittance_bench.env.physics import BatchPhysics, DataPhysics
 from admittance_bench.env.sim import load_model
@@ -26,7 +22,7 @@ from admittance_bench.run.compose import compose_config
 from admittance_bench.run.full_stack import full_stack
 from admittance_bench.run.io import _jsonable
 from admittance_bench.run.plan import batch_key, plan
-from admittance_bench.run.rows import OuterGroup, group_rows
+from admittance_bench.run.rows import group_rows
 from admittance_bench.run.tracking import tracking
 
 
@@ -142,49 +138,6 @@ def test_tracking_rows_equal_their_single_runs_including_a_diverging_row() -> No
     assert "beyond the limit 3 rad/s" in str(batched[3])
     pruned = [int(r[0]["tracking"]["prbfnn"]["nodes_pruned"]) for r in batched[:2]]
     assert pruned[1] > 0 == pruned[0]  # the short prune window of run 1 did act
-
-
-@pytest.mark.parametrize(
-    ("cls", "params", "mode"),
-    [
-        (CriticController, {"warmup": 4}, "critic"),
-        # covariance resets (41) in some rows (16-21 of 60 samples here)
-        (CriticController, {"warmup": 4, "max_covariance": 200.0, "forgetting": 0.7}, "critic"),
-        (CriticController, {"warmup": 4, "target_window": 3, "backups": 2}, "critic"),
-        (IdentifiedController, {}, "per_run"),
-    ],
-)
-def test_outer_group_learns_only_in_masked_rows_as_single_runs_do(
-    cls: type, params: dict, mode: str
-) -> None:
-    n, steps = 4, 60
-    rng = np.random.default_rng(0)
-    seeds = [7, 8, 9, 10]
-    group = OuterGroup(lambda: cls(**params), n)
-    assert group.mode == mode
-    group.reset(seeds)
-    singles = [cls(**params) for _ in seeds]
-    for ctrl, seed in zip(singles, seeds, strict=True):
-        ctrl.reset(1, [run_seeds(seed, 1)[0]])
-    chi = rng.standard_normal((n, 2))
-    for k in range(steps):
-        f = group.act(chi, k)
-        for i, ctrl in enumerate(singles):
-            assert np.array_equal(ctrl.act(chi[i : i + 1], k), f[i : i + 1])
-        chi_next = 0.9 * chi + 0.1 * f + 0.01 * rng.standard_normal((n, 2))
-        mask = rng.random(n) < 0.6
-        group.update(chi, f, chi_next, k, mask)
-        for i in np.flatnonzero(mask).tolist():
-            singles[i].update(chi[i : i + 1], f[i : i + 1], chi_next[i : i + 1], k)
-        gains = group.admittance_gain(k + 1)
-        for i, ctrl in enumerate(singles):
-            assert np.array_equal(ctrl.admittance_gain(k + 1), gains[i : i + 1])
-        chi = chi_next
-    for i, ctrl in enumerate(singles):
-        assert same_json(ctrl.diagnostics(), group.diagnostics(i))
-    if "max_covariance" in params:
-        assert all(group.diagnostics(i)["covariance_resets"][0] > 0 for i in range(n))
-    assert len({json.dumps(group.diagnostics(i)["gain_final"]) for i in range(n)}) == n
 
 
 def test_plan_batches_runs_that_differ_in_seed_and_controller_parameters_only() -> None:

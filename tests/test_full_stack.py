@@ -5,36 +5,41 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from admittance_bench.config.validate import validate
 from admittance_bench.errors import ConfigError
 from admittance_bench.run.compose import compose_config
-from admittance_bench.run.full_stack import run_stack
-from admittance_bench.run.stack_plant import ReferenceSmoother
+from admittance_bench.run.full_stack import Smoother, stack_pass
 
 
 def test_smoother_step_response_is_the_critically_damped_closed_form() -> None:
     omega, dt = 60.0, 1e-4
-    smoother = ReferenceSmoother(omega, 0.0)
+    smoother = Smoother(omega, 2)
     t = dt * np.arange(1, 2001)
-    x = np.array([smoother.step(1.0, dt)[0] for _ in t])
+    rows = np.array([smoother.step(np.array([1.0, 0.0]), dt)[0] for _ in t])  # (T, 2)
+    assert np.all(rows[:, 1] == 0.0)  # rows are independent: row 1 stays at rest
+    x = rows[:, 0]
     exact = 1.0 - (1.0 + omega * t) * np.exp(-omega * t)  # x'' = w^2 (1 - x) - 2 w x', at rest
     assert np.max(np.abs(x - exact)) < 0.01  # first order in omega dt = 0.006
     assert np.all(x <= 1.0)  # critically damped: no overshoot
 
 
 def test_smoother_off_passes_the_reference_through() -> None:
-    smoother = ReferenceSmoother(0.0, 0.5)
-    assert smoother.step(0.7, 1e-3) == (0.7, 0.0)
+    smoother = Smoother(0.0, 1)
+    smoother.x[:] = 0.5
+    x, v = smoother.step(np.array([0.7]), 1e-3)
+    assert x.tolist() == [0.7] and v.tolist() == [0.0]
 
 
 def test_smoother_rejects_a_negative_bandwidth() -> None:
-    with pytest.raises(ConfigError, match="smoothing_rad_s=-1.0"):
-        ReferenceSmoother(-1.0, 0.0)
+    cfg = compose_config(["experiment=full_stack", "experiment.full_stack.smoothing_rad_s=-1"])
+    with pytest.raises(ConfigError, match="smoothing_rad_s=-1"):
+        validate(cfg)
 
 
 def test_bad_length_scale_is_a_one_line_config_error() -> None:
     cfg = compose_config(["experiment=full_stack", "experiment.full_stack.length_scale_m=0"])
     with pytest.raises(ConfigError, match="experiment.full_stack.length_scale_m=0"):
-        run_stack(cfg, "outer", "inner", lambda _: None)
+        validate(cfg)
 
 
 def test_integral_reading_settles_on_the_admittance_model() -> None:
@@ -50,7 +55,7 @@ def test_integral_reading_settles_on_the_admittance_model() -> None:
         "experiment.full_stack.eval_start_s=1.0", "experiment.full_stack.xd_restart_s=0",
         f"experiment.full_stack.depth_m={depth}", "experiment.full_stack.integral_gain=0.05",
     ])  # fmt: skip
-    _, _, series = run_stack(cfg, "outer", "inner", lambda _: None)
+    ((_, _, series),) = stack_pass([cfg], "outer", "inner", lambda _: None)
     stiffness = float(cfg.env.stiffness)  # normalized [per m]
     x_expected = -iota_d * depth / (stiffness + iota_x)
     x = series["full_stack/fixed+computed_torque/x"]

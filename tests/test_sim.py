@@ -8,9 +8,9 @@ import pytest
 
 from admittance_bench.assets import scene_path
 from admittance_bench.config.environment import plugin_config
+from admittance_bench.env.arm import RIGHT_ARM
 from admittance_bench.env.sim import Simulation, load_model
 from admittance_bench.errors import DivergenceError, ModelError
-from admittance_bench.env.arm import RIGHT_ARM
 from admittance_bench.run.compose import compose_config
 
 

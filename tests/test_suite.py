@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from admittance_bench import suite
-from admittance_bench.errors import ConfigError
 from admittance_bench.env.arm import LEFT_ARM, RIGHT_ARM
+from admittance_bench.errors import ConfigError
 
 # the Baxter URDF's effort limits of the right arm [N m] (s0, s1, e0, e1, w0, w1, w2)
 URDF_EFFORT = np.array([50.0, 100.0, 50.0, 50.0, 15.0, 15.0, 15.0])

@@ -37,6 +37,7 @@ from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
 from admittance_bench.config.environment import plugin_config
+from admittance_bench.control.outer.seeding import run_seeds
 from admittance_bench.env.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics, PoseLog
 from admittance_bench.env.physics import physics
 from admittance_bench.env.sim import load_model
@@ -46,7 +47,7 @@ from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.run import status
 from admittance_bench.run.admittance import discrete_sequence, lqr_reference_gains
 from admittance_bench.run.build import instantiate
-from admittance_bench.run.rows import OuterGroup, group_rows, key_of, row_of
+from admittance_bench.run.rows import group_rows, key_of, row_of
 from admittance_bench.run.trajectory import Episode
 
 STACKS = (("baseline_outer", "baseline_inner"), ("outer", "inner"))
@@ -140,9 +141,9 @@ def stack_pass(
         def make(node: DictConfig = node) -> Any:
             return instantiate(node, outer_key, env_model=env_model, S=S, R=R, G=G, period=period)
 
-        group = OuterGroup(make, rows.size)
-        group.reset([int(cfgs[int(r)].seed) for r in rows])
-        outers.append(_Rows(rows, n, group))
+        outer = make()
+        outer.reset(rows.size, [run_seeds(int(cfgs[int(r)].seed), 1)[0] for r in rows])
+        outers.append(_Rows(rows, n, outer))
     for _, rows in group_rows([key_of(c[inner_key]) for c in cfgs]):
         node = cfgs[int(rows[0])][inner_key]
         inner = instantiate(node, inner_key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
@@ -349,7 +350,8 @@ def stack_pass(
         for key in ("force_rms_N", "force_peak_abs_N", "force_final_abs_N"):
             adm[key] = adm[key] * scale
         go = next(g for g in outers if b in g.rows)
-        adm["diagnostics"] = go.ctrl.diagnostics(int(np.flatnonzero(go.rows == b)[0]))
+        i_o = int(np.flatnonzero(go.rows == b)[0])
+        adm["diagnostics"] = row_of(go.ctrl.diagnostics(), i_o, go.rows.size)
         gi = next(g for g in inners if b in g.rows)
         diag = row_of(gi.ctrl.diagnostics(), int(np.flatnonzero(gi.rows == b)[0]), gi.rows.size)
         us = 1e6 * spent[b] / (samples * substeps) if cfg.experiment.record_timings else None
