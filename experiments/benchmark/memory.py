@@ -1,8 +1,9 @@
 """Peak memory of B full-stack runs in one batch (issue 6: B = 256 runs must fit in 2 GiB).
 
-Runs ``experiment=full_stack`` for B seeds through ``batched.compute_parts`` (both stacks of every
-run, 2 B simulations; the recorder's array logging on, the default durations unless overridden) and
-prints the process's peak resident memory (``ru_maxrss``) before and after, and the wall time:
+Runs ``experiment=full_stack`` for B seeds through ``full_stack.full_stack`` (both stacks of every
+run, one pass of B rows each; the recorder's array logging on, the default durations unless
+overridden) and prints the process's peak resident memory (``ru_maxrss``) before and after, and
+the wall time:
 
     python experiments/benchmark/memory.py --runs 256
     python experiments/benchmark/memory.py --runs 256 experiment.full_stack.duration_s=3
@@ -13,9 +14,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from admittance_bench.run.batched import compute_parts
 from admittance_bench.run.benchmark import peak_rss_mib
 from admittance_bench.run.compose import compose_config
+from admittance_bench.run.full_stack import full_stack
 
 
 def main() -> None:
@@ -30,9 +31,9 @@ def main() -> None:
     ]
     before = peak_rss_mib()
     start = time.perf_counter()
-    results = compute_parts(cfgs, lambda message: print(message, flush=True), args.threads)
+    results = full_stack(cfgs, lambda message: print(message, flush=True), args.threads)
     wall = time.perf_counter() - start
-    ok = sum(not isinstance(r["full_stack"], str) for r in results)
+    ok = sum(not isinstance(r, BaseException) for r in results)
     print(f"{args.runs} full-stack runs ({2 * args.runs} simulations), {ok} ok, {wall:.0f} s; "
           f"peak RSS {before:.0f} MiB before, {peak_rss_mib():.0f} MiB after")  # fmt: skip
 
