@@ -91,6 +91,11 @@ def main() -> None:
     task = hydra.main(config_path=str(config_dir()), config_name="config", version_base="1.3")
     try:
         task(_hydra_task)()
+    except status.RunsNotOk as err:  # hydra/launcher=batched: its runs' statuses
+        print(f"admittance-bench: {err}", file=sys.stderr)
+        raise SystemExit(status.EXIT_NOT_OK) from None
+    except AdmittanceBenchError as err:  # a user error found while a launcher ran the runs
+        _fail(str(err))
     except KeyboardInterrupt as err:
         name = status.signal_name(err)
         print(f"admittance-bench: interrupted ({name}): metrics.json says so", file=sys.stderr)

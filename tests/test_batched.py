@@ -266,3 +266,23 @@ def test_the_launcher_takes_the_configs_the_sweeper_composed() -> None:
     copy = pickle.loads(pickle.dumps(kept))  # what a worker process gets
     assert copy.configs == {} and kept.pop(["seed=1"]) is not None
     assert copy.compose("m", ["seed=9"]) == {"composed": ["seed=9"], "master": "m"}
+
+
+def test_batched_launcher_exits_1_when_runs_diverge_and_writes_them(tmp_path: Path) -> None:
+    import shutil
+    import subprocess
+    import sys
+
+    script = Path(sys.executable).parent / "admittance-bench"
+    command = str(script) if script.is_file() else shutil.which("admittance-bench")
+    assert command, "the admittance-bench script is installed"
+    sweep = ["-m", *SHORT_STACK, "scene.max_joint_speed_rad_s=4.5", "seed=0,1"]
+    done = subprocess.run(
+        [command, *sweep, "hydra/launcher=batched", f"hydra.sweep.dir={tmp_path}"],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert done.returncode == 1, done.stderr[-2000:]
+    assert "2 of 2 runs not ok (diverged)" in done.stderr
+    for job in ("0", "1"):
+        metrics = json.loads((tmp_path / job / "metrics.json").read_text())
+        assert metrics["status"] == "diverged" and (tmp_path / job / ".hydra").is_dir()

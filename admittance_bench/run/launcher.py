@@ -31,6 +31,7 @@ from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, OmegaConf, open_dict
 
+from admittance_bench.run import status
 from admittance_bench.run.app import run_all
 from admittance_bench.run.plan import plan
 
@@ -109,7 +110,9 @@ class BatchedLauncher(Launcher):
                 delayed(_worker)(self, chunk, state) for chunk in jobs
             )
         order = {i: (c, k) for c, chunk in enumerate(chunks) for k, i in enumerate(chunk)}
-        return [done[c][k] for c, k in (order[i] for i in range(len(job_overrides)))]
+        returns = [done[c][k] for c, k in (order[i] for i in range(len(job_overrides)))]
+        report_not_ok(returns)
+        return returns
 
     def _run_chunk(self, chunk: Sequence[tuple[DictConfig, DictConfig]]) -> list[JobReturn]:
         """One batch: each job's folder and ``.hydra/`` as ``run_job`` makes them, then
@@ -138,6 +141,18 @@ class BatchedLauncher(Launcher):
         for ret, m in zip(runs, metrics, strict=True):
             ret.return_value, ret.status = m, JobStatus.COMPLETED
         return runs
+
+
+def report_not_ok(returns: Sequence[JobReturn]) -> None:
+    """When every job completed but some ended diverged or failed, the first of them returns
+    ``RunsNotOk`` (which the sweeper raises once all jobs are done): the command exits 1."""
+    if not all(ret.status == JobStatus.COMPLETED for ret in returns):
+        return  # a bug: the sweeper raises it
+    statuses = [str(ret.return_value.get("status", "failed")) for ret in returns]
+    for ret, state in zip(returns, statuses, strict=True):
+        if state != "ok":
+            ret.return_value, ret.status = status.RunsNotOk(statuses), JobStatus.FAILED
+            return
 
 
 def _job_folder(cfg: DictConfig) -> str:

@@ -16,7 +16,7 @@ import hashlib
 import json
 import signal
 import threading
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from types import FrameType
 from typing import Any
 
@@ -42,6 +42,20 @@ class RunInterrupted(KeyboardInterrupt):
     @property
     def exit_code(self) -> int:
         return 128 + int(getattr(signal, self.signal_name, signal.SIGINT))
+
+
+class RunsNotOk(Exception):
+    """Runs of a launch that ended diverged or failed, their files written (exit ``EXIT_NOT_OK``).
+
+    A launcher that runs the jobs itself (``hydra/launcher=batched``) reports them so, once all
+    its jobs are done."""
+
+    def __init__(self, statuses: Sequence[str]):
+        not_ok = [s for s in statuses if s != "ok"]
+        super().__init__(
+            f"{len(not_ok)} of {len(statuses)} runs not ok ({', '.join(sorted(set(not_ok)))}): "
+            "see their metrics.json"
+        )
 
 
 def _raise_interrupted(signum: int, _frame: FrameType | None) -> None:
