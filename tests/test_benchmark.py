@@ -14,6 +14,7 @@ import pytest
 from admittance_bench.errors import ConfigError
 from admittance_bench.run.app import run
 from admittance_bench.run.benchmark import (
+    batched_closed_loop_us_per_sim_step,
     benchmark_table,
     peak_rss_mib,
     physics_steps,
@@ -185,3 +186,12 @@ def test_bad_settings_raise_one_line_naming_the_key(override: str, key: str) -> 
     with pytest.raises(ConfigError, match="^" + re.escape(key)) as err:
         run_benchmark(cfg, lambda message: None)
     assert "\n" not in str(err.value) and "allowed is" in str(err.value)
+
+
+def test_runs_ok_counts_runs_by_their_status_a_diverged_batch_counts_none() -> None:
+    # the wrist outruns 4.5 rad/s just after the surface is placed (t = 0.2 s): every run diverges
+    cfg = stack_config(compose_config([*TINY, "scene.max_joint_speed_rad_s=4.5"]), False)
+    cfg.experiment.full_stack.settle_s, cfg.experiment.full_stack.duration_s = 0.2, 0.1
+    assert batched_closed_loop_us_per_sim_step(cfg, 2)["runs_ok"] == 0
+    cfg.scene.max_joint_speed_rad_s = 100.0
+    assert batched_closed_loop_us_per_sim_step(cfg, 2)["runs_ok"] == 2
