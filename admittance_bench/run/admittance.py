@@ -167,8 +167,7 @@ def run_admittance(
             metrics |= dict.fromkeys(UNDEFINED_WITH_ZERO_LQR_GAIN) | {
                 "eval_start_s": float(part.eval_start_s)
             }
-        if hasattr(controller, "diagnostics"):
-            metrics["diagnostics"] = controller.diagnostics()
+        metrics["diagnostics"] = controller.diagnostics()
         block[str(node.name)] = metrics
         episode[f"{group}/time"] = time
         episode.update({f"{group}/{k}": v for k, v in traj.items()})
