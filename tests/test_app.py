@@ -180,3 +180,28 @@ def test_a_users_controller_runs_by_target_from_the_command_line(tmp_path: Path)
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["status"] == "ok"
     np.testing.assert_allclose(metrics["admittance"]["custom"]["gain_final"], [-0.3, 0.3])
+
+
+def test_a_users_inner_controller_runs_and_its_telemetry_is_recorded(tmp_path: Path) -> None:
+    """The README's inner example (mylab.JointPD): K_p from telemetry() forms the true F's
+    alpha-dot; without an estimate the F-hat series is NaN, without nodes the node count zero."""
+    import sys
+
+    from admittance_bench.run.tracking import tracking
+
+    sys.path.insert(
+        0, str(Path(__file__).resolve().parents[1] / "experiments" / "custom_controller")
+    )
+    try:
+        cfg = compose_config([
+            "experiment=tracking", "recorder=off", "experiment.record_timings=false",
+            "experiment.tracking.duration_s=0.3", "experiment.tracking.eval_start_s=0.1",
+            "inner=custom", "inner._target_=mylab.JointPD", "+inner.kp=300",
+        ])  # fmt: skip
+        ((block, episode),) = tracking([cfg], lambda _: None)
+    finally:
+        sys.path.pop(0)
+    assert block["tracking"]["custom"]["nodes_initial"] == 0
+    assert np.isnan(episode["tracking/custom/F_hat"]).all()
+    assert not episode["tracking/custom/nodes"].any()
+    assert np.isfinite(episode["tracking/custom/F"]).all() and episode["tracking/custom/F"].any()
