@@ -49,6 +49,7 @@ class Physics:
         self._contact_adr = int(model.sensor_adr[sensor]) if sensor >= 0 else -1
         self.qvel_limit = np.inf  # a joint speed beyond it is a divergence [rad/s]
         self.alive = np.ones(self.n, dtype=bool)
+        self.dead = 0  # rows not alive
         self.reasons: list[str] = [""] * self.n
         self._jac: np.ndarray | None = None
 
@@ -94,6 +95,7 @@ class Physics:
         if self.alive[row]:
             self.alive[row] = False
             self.reasons[row] = reason
+            self.dead += 1
 
     def _reason(self, qpos: np.ndarray, qvel: np.ndarray, warnings: np.ndarray, t: float) -> str:
         """What is wrong with one row's state, as ``Simulation.check`` words it."""
@@ -150,6 +152,7 @@ class DataPhysics(Physics):
         """From the named keyframe, forward-computed."""
         self.one.reset(keyframe)
         self.alive[:] = True
+        self.dead = 0
         self.reasons = [""]
         self._jac = None
 
@@ -160,7 +163,7 @@ class DataPhysics(Physics):
     def step(self, arm_torque: np.ndarray, other_ctrl: np.ndarray) -> None:
         """One physics step with arm torques [N m] (1, n_arm), other actuators ``other_ctrl``
         (1, nu); nothing if the row is dead."""
-        if not self.alive[0]:
+        if self.dead:
             return
         d = self.data
         d.ctrl[:] = other_ctrl[0]
@@ -206,11 +209,12 @@ class BatchPhysics(Physics):
         self.one.reset(keyframe)  # validates the name
         self.batch.reset(keyframe=self.model.key(keyframe).id)
         self.alive[:] = True
+        self.dead = 0
         self.reasons = [""] * self.n
         self._jac = None
 
     def _live(self) -> np.ndarray | None:
-        return None if self.alive.all() else np.flatnonzero(self.alive)
+        return None if not self.dead else np.flatnonzero(self.alive)
 
     def forward(self) -> None:
         """mj_forward at the current state of the live rows (after writing mocap)."""

@@ -32,6 +32,7 @@ import time as wallclock
 from collections.abc import Callable, Sequence
 from typing import Any
 
+import numba
 import numpy as np
 from omegaconf import DictConfig
 
@@ -66,29 +67,47 @@ class Smoother:
 
     def __init__(self, omega: float, n: int):
         self.omega, self.x, self.v = float(omega), np.zeros(n), np.zeros(n)
-        self._zero = np.zeros(n)
 
     def step(self, x_r: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """Advance toward x_r [m] (B,); returns (x_f [m], x_f' [m/s]) (B,), copies."""
-        if self.omega == 0.0:
-            self.v[:] = (x_r - self.x) / dt
-            self.x[:] = x_r
-            return self.x.copy(), self._zero.copy()
-        w = self.omega
-        self.v += dt * (w * w * (x_r - self.x) - 2.0 * w * self.v)
-        self.x += dt * self.v
-        return self.x.copy(), self.v.copy()
+        """Advance toward x_r [m] (B,); returns (x_f [m], x_f' [m/s]) (B,), new arrays."""
+        x_f, v_f = np.empty_like(self.x), np.empty_like(self.v)
+        _smoother_step(self.x, self.v, x_r, self.omega, dt, x_f, v_f)
+        return x_f, v_f
+
+
+@numba.njit(cache=True)
+def _smoother_step(
+    x: np.ndarray, v: np.ndarray, x_r: np.ndarray, omega: float, dt: float,
+    x_f: np.ndarray, v_f: np.ndarray,
+) -> None:  # fmt: skip
+    """``Smoother.step`` in place on x, v (B,); x_f, v_f (B,) get the filter's output."""
+    for b in range(x.size):
+        if omega == 0.0:
+            v[b] = (x_r[b] - x[b]) / dt
+            x[b] = x_r[b]
+            v_f[b] = 0.0
+        else:
+            v[b] += dt * (omega * omega * (x_r[b] - x[b]) - 2.0 * omega * v[b])
+            x[b] += dt * v[b]
+            v_f[b] = v[b]
+        x_f[b] = x[b]
 
 
 class _Rows:
-    """A controller over some rows of B: ``take(a)`` is a's part for it (a itself if all)."""
+    """A controller over some rows of B: ``sel`` indexes them (a slice when they are all rows),
+    ``take(a)`` is a's part for it (a itself if all)."""
 
     def __init__(self, rows: np.ndarray, n: int, ctrl: Any):
         self.rows, self.ctrl = rows, ctrl
         self.whole = rows.size == n and bool((rows == np.arange(n)).all())
+        self.sel: slice | np.ndarray = slice(None) if self.whole else rows
 
     def take(self, a: np.ndarray) -> np.ndarray:
         return a if self.whole else a[self.rows]
+
+    def index(self, b: int) -> int:
+        """Row b's index within the group's rows."""
+        return int(np.flatnonzero(self.rows == b)[0])
 
 
 def stack_pass(
@@ -177,12 +196,15 @@ def stack_pass(
     out = {name: np.zeros((n, samples, *shape)) for name, shape in SERIES.items()}
     died_at = np.full(n, -1)  # the outer sample in which a row diverged
     died_poses = np.zeros(n, dtype=int)  # its poses recorded until then
+    marked = [0]  # rows dead when mark_dead last looked
     ctrl = np.zeros((n, model.nu))  # the left arm's hold torques (the rest: the arm's)
     tau = np.empty((n, 7))
 
     def mark_dead(k: int) -> None:
-        new = (~sim.alive) & (died_at == -1)
-        died_at[new], died_poses[new] = k, poses.count
+        if sim.dead != marked[0]:  # a row died since the last call
+            new = (~sim.alive) & (died_at == -1)
+            died_at[new], died_poses[new] = k, poses.count
+            marked[0] = sim.dead
 
     def advance(x_r: np.ndarray, k: int, record: bool) -> None:
         """One outer period toward x_r [m] (B,); at sample k when ``record``."""
@@ -196,12 +218,12 @@ def stack_pass(
             q, dq = sim.q(), sim.dq()
             F_e = sim.contact()[:, 0:1] * u  # measured force on the hand [N] (B, 3)
             J = sim.hand_jacobian()  # (B, 3, 7)
-            tau_e = np.matmul(np.swapaxes(J, 1, 2), F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
+            tau_e = np.matmul(J.transpose(0, 2, 1), F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
             for g in inners:
                 t0 = wallclock.perf_counter()
                 t = g.take
-                tau[g.rows] = g.ctrl.torque(t(q), t(dq), t(q_r), t(dq_r), t(ddq_r), t(tau_e), dt)
-                spent[g.rows] += (wallclock.perf_counter() - t0) / g.rows.size
+                tau[g.sel] = g.ctrl.torque(t(q), t(dq), t(q_r), t(dq_r), t(ddq_r), t(tau_e), dt)
+                spent[g.sel] += (wallclock.perf_counter() - t0) / g.rows.size
             if held_idx.size:
                 tau[:, held_idx] = (
                     hold_right.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias) - tau_e[:, held_idx]
@@ -223,7 +245,7 @@ def stack_pass(
             ctrl[:, hold.actuator] = hold.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias)
             sim.step(tau, ctrl)
             mark_dead(k if record else SETTLING)
-            if not sim.alive.any():
+            if sim.dead == n:
                 return
 
     labels = [f"full_stack/{c[outer_key].name}+{c[inner_key].name}" for c in cfgs]
@@ -350,10 +372,9 @@ def stack_pass(
         for key in ("force_rms_N", "force_peak_abs_N", "force_final_abs_N"):
             adm[key] = adm[key] * scale
         go = next(g for g in outers if b in g.rows)
-        i_o = int(np.flatnonzero(go.rows == b)[0])
-        adm["diagnostics"] = row_of(go.ctrl.diagnostics(), i_o, go.rows.size)
+        adm["diagnostics"] = row_of(go.ctrl.diagnostics(), go.index(b), go.rows.size)
         gi = next(g for g in inners if b in g.rows)
-        diag = row_of(gi.ctrl.diagnostics(), int(np.flatnonzero(gi.rows == b)[0]), gi.rows.size)
+        diag = row_of(gi.ctrl.diagnostics(), gi.index(b), gi.rows.size)
         us = 1e6 * spent[b] / (samples * substeps) if cfg.experiment.record_timings else None
         trk = tracking_block(
             rows_out["time"], rows_out["q_r"][:, j], rows_out["q"][:, j], rows_out["F"],

@@ -103,9 +103,9 @@ def episode_pass(
                 for g in groups:
                     t0 = wallclock.perf_counter()
                     r = g.take
-                    tau[g.rows] = g.ctrl.torque(r(q), r(dq), r(q_r), r(dq_r), r(ddq_r),
+                    tau[g.sel] = g.ctrl.torque(r(q), r(dq), r(q_r), r(dq_r), r(ddq_r),
                                                 r(tau_e), dt)  # fmt: skip
-                    spent[g.rows] += (wallclock.perf_counter() - t0) / g.rows.size
+                    spent[g.sel] += (wallclock.perf_counter() - t0) / g.rows.size
                 dalpha = ddq_r + kp * (dq_r - dq)
                 for b in alive.tolist():
                     out["F"][b, i] = oracle(sim.qpos[b], sim.qvel[b], dalpha[b])[j]
@@ -153,7 +153,7 @@ def episode_pass(
             results.append(diverged)
             continue
         g = next(g for g in groups if b in g.rows)
-        diag = row_of(g.ctrl.diagnostics(), int(np.flatnonzero(g.rows == b)[0]), g.rows.size)
+        diag = row_of(g.ctrl.diagnostics(), g.index(b), g.rows.size)
         us = 1e6 * spent[b] / steps if record else float("nan")
         F_hat = series["F_hat"] if np.isfinite(series["F_hat"]).all() else np.zeros(steps)
         block = tracking_block(
