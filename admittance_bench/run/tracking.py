@@ -87,19 +87,20 @@ def episode_pass(
     died_poses = np.zeros(n, dtype=int)  # its poses recorded until then
     report_every = max(1, min(steps // 4, int(round(5.0 / dt))))  # a line per 5 s at least
     labels = [f"tracking/{c[key].name}" for c in cfgs]
+    amplitude, time_scale = float(part.amplitude_rad), float(part.time_scale_s)
+    every_row = np.arange(n)
+    marked = 0  # rows dead when last looked
     i = 0
     try:
         with np.errstate(all="ignore"):  # dead rows may hold NaN; they are not stepped any more
             for i in range(steps):
-                alive = np.flatnonzero(sim.alive)
-                if alive.size == 0:
+                if sim.dead == n:
                     break
+                alive = np.flatnonzero(sim.alive) if sim.dead else every_row
                 t = float(sim.time[alive[0]])  # every live row is at the same time
                 q, dq = sim.q(), sim.dq()
                 q_r, dq_r, ddq_r = q_hold.copy(), np.zeros((n, 7)), np.zeros((n, 7))
-                q_r[:, j], dq_r[:, j], ddq_r[:, j] = desired(
-                    t, part.amplitude_rad, part.time_scale_s
-                )
+                q_r[:, j], dq_r[:, j], ddq_r[:, j] = desired(t, amplitude, time_scale)
                 for g in groups:
                     t0 = wallclock.perf_counter()
                     r = g.take
@@ -122,8 +123,10 @@ def episode_pass(
                 poses(i, sim)
                 ctrl_full[:, hold.actuator] = hold.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias)
                 sim.step(tau, ctrl_full)
-                new = (~sim.alive) & (died_at < 0)
-                died_at[new], died_poses[new] = i, poses.count
+                if sim.dead != marked:  # a row died in this step
+                    new = (~sim.alive) & (died_at < 0)
+                    died_at[new], died_poses[new] = i, poses.count
+                    marked = sim.dead
                 if (i + 1) % report_every == 0:
                     size = f" ({n} rows)" if n > 1 else ""
                     progress(
