@@ -115,3 +115,28 @@ def modified_reference(
     safe = np.where(guarded, 1.0, i_x)
     x_r = np.where(guarded, xd, (f - i_d * xd) / safe)
     return x_r, guarded
+
+
+def greedy_rollout(
+    A_e: np.ndarray, B_e: np.ndarray, x_d: np.ndarray, gain: np.ndarray, x0: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Replay a gain sequence without exploration: f_k = iota_k [x_k, x_d,k], x_{k+1} = a x + b f.
+
+    A_e, B_e (K,) or (K, B); x_d (K,) or (K, B), the realized desired trajectory (restarts
+    included); gain iota (K, 2) or (K, B, 2); x0 [m]. Returns (x (K, ...) [m], f (K, ...) [N]).
+    """
+    iota = np.asarray(gain, dtype=float)
+    xd = np.asarray(x_d, dtype=float)
+    extra = (1,) * (xd.ndim - 1)  # a (K,) environment for every run
+    a_e, b_e = np.asarray(A_e, float), np.asarray(B_e, float)
+    a_e = a_e.reshape(a_e.shape + extra) if a_e.ndim == 1 else a_e
+    b_e = b_e.reshape(b_e.shape + extra) if b_e.ndim == 1 else b_e
+    a, b = np.broadcast_arrays(a_e, b_e, xd)[:2]
+    x = np.zeros(xd.shape)
+    f = np.zeros(xd.shape)
+    x_k = np.full(xd.shape[1:], float(x0))
+    for k in range(xd.shape[0]):
+        f[k] = iota[k, ..., 0] * x_k + iota[k, ..., 1] * xd[k]
+        x[k] = x_k
+        x_k = a[k] * x_k + b[k] * f[k]
+    return x, f

@@ -136,3 +136,52 @@ def riccati_recursion(
     for k in range(T):
         K_seq[k], P = riccati_step(A_s[k], B_s[k], Q_, R_, P)
     return K_seq
+
+
+def dare_doubling(
+    A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, tol: float = 1e-13, iters: int = 60
+) -> tuple[np.ndarray, np.ndarray]:
+    """Stabilizing DARE (26) solution by the structure-preserving doubling algorithm, batched.
+
+    A (..., n, n), B (..., n, m), Q (n, n), R (m, m) -> (K (..., m, n), P (..., n, n)); the same
+    P as ``solve_dare`` for stabilizable (A, B) and detectable (A, Q), in a few array operations
+    over all leading axes (quadratic convergence). Iterates, with G = B R^-1 B^T:
+
+        A' = A (I + G H)^-1 A,  G' = G + A (I + G H)^-1 G A^T,  H' = H + A^T H (I + G H)^-1 A
+
+    from H = Q; H converges to P. Rows that have not met ``tol`` (relative change of H) after
+    ``iters`` doublings, or are not finite, give NaN.
+    """
+    A_k = np.array(A, dtype=float)
+    B_ = np.asarray(B, dtype=float)
+    n = A_k.shape[-1]
+    G = B_ @ np.linalg.solve(R, np.swapaxes(B_, -1, -2))  # (..., n, n)
+    H = np.broadcast_to(np.asarray(Q, dtype=float), A_k.shape).copy()
+    eye = np.eye(n)
+    done = np.zeros(A_k.shape[:-2], dtype=bool)
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverging row ends as NaN
+        H, done = _doubling(A_k, G, H, eye, tol, iters)
+    P = np.where((done & np.all(np.isfinite(H), axis=(-1, -2)))[..., None, None], H, np.nan)
+    return lqr_gain(np.asarray(A, dtype=float), B_, np.asarray(R, dtype=float), P), P
+
+
+def _doubling(
+    A_k: np.ndarray, G: np.ndarray, H: np.ndarray, eye: np.ndarray, tol: float, iters: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The doubling iterations of ``dare_doubling``: (H, converged (...,) bool)."""
+    done = np.zeros(A_k.shape[:-2], dtype=bool)
+    for _ in range(iters):
+        W = eye + G @ H
+        WA = np.linalg.solve(W, A_k)  # (I + G H)^-1 A
+        WG = np.linalg.solve(W, G)
+        H_next = H + np.swapaxes(A_k, -1, -2) @ H @ WA
+        G = G + A_k @ WG @ np.swapaxes(A_k, -1, -2)
+        A_k = A_k @ WA
+        change = np.abs(H_next - H).max(axis=(-1, -2)) / (
+            np.abs(H_next).max(axis=(-1, -2)) + 1e-300
+        )
+        H = 0.5 * (H_next + np.swapaxes(H_next, -1, -2))
+        done = change <= tol
+        if np.all(done):
+            break
+    return H, done

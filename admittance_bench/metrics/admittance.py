@@ -116,6 +116,35 @@ def quadratic_cost(x: np.ndarray, x_d: np.ndarray, force: np.ndarray, S: float, 
     return float(np.sum(state_cost) + R * np.sum(f**2))
 
 
+def greedy_metrics(
+    time: np.ndarray,
+    x: np.ndarray,
+    x_d: np.ndarray,
+    force: np.ndarray,
+    S: float,
+    R: float,
+    oracle_cost: float,
+) -> dict[str, float]:
+    """Force and cost of the greedy replay (the learned gains applied without exploration).
+
+    x [m], x_d [m], force [N] (K,): the replay ``control.admittance.greedy_rollout`` of the gains
+    iota_k on the same environment and desired trajectory; ``oracle_cost``: the cost (57) of the
+    same replay with the oracle LQR's gains (the recursion (27)).
+
+    Returns ``greedy_force_rms_N``, ``greedy_force_peak_abs_N``, ``greedy_force_final_abs_N``
+    [N], ``greedy_cost`` (57) and ``cost_ratio`` = greedy_cost / oracle_cost (1: as good as the
+    oracle LQR).
+    """
+    forces = force_metrics(time, force)
+    cost = quadratic_cost(x, x_d, force, S, R)
+    if not (np.isfinite(oracle_cost) and oracle_cost > 0.0):
+        raise MetricsInputError(f"oracle_cost = {oracle_cost!r}: must be a finite number > 0")
+    return {f"greedy_{k}": v for k, v in forces.items()} | {
+        "greedy_cost": cost,
+        "cost_ratio": cost / oracle_cost,
+    }
+
+
 def admittance_block(
     time: np.ndarray,
     x: np.ndarray,
@@ -126,12 +155,19 @@ def admittance_block(
     R: float,
     gain_lqr: np.ndarray | None = None,
     eval_start_s: float | None = None,
+    gain_dare: np.ndarray | None = None,
+    greedy: tuple[np.ndarray, np.ndarray, float] | None = None,
 ) -> dict[str, Any]:
     """The whole ``admittance.<c>`` block of ``metrics.json`` for one outer controller.
 
     ``gain_final`` is iota at the last sample. Gain errors are included when ``gain_lqr`` is given
-    (the critic's block; ``eval_start_s`` then defaults to time[0]). Forces are over the whole
-    episode and the cost (57) over all samples. Shapes and units as in the functions above.
+    (the critic's block; ``eval_start_s`` then defaults to time[0]); the gain scored at sample k
+    is the one applied at k (learned from the transitions up to k - 1), against the recursion's
+    K_k, and with ``gain_dare`` (the frozen-time DARE (26) of sample k) also against it
+    (``gain_rel_error_dare_mean``). ``force_*`` and ``cost`` are those of the episode as run
+    (exploration included), forces over the whole episode and the cost (57) over all samples;
+    with ``greedy`` = (x, f, oracle_cost) of the greedy replay, ``greedy_*`` and ``cost_ratio``
+    (``greedy_metrics``). Shapes and units as in the functions above.
     """
     t = as_time(time)
     g = as_gain_series("gain", gain, len(t))
@@ -139,6 +175,11 @@ def admittance_block(
     if gain_lqr is not None:
         start = float(t[0]) if eval_start_s is None else eval_start_s
         block |= gain_errors(t, g, gain_lqr, start) | {"eval_start_s": float(start)}
+        if gain_dare is not None:
+            dare = gain_errors(t, g, gain_dare, start)["gain_rel_error_mean"]
+            block["gain_rel_error_dare_mean"] = dare
     block |= force_metrics(t, force)
     block["cost"] = quadratic_cost(x, x_d, force, S, R)
+    if greedy is not None:
+        block |= greedy_metrics(t, greedy[0], x_d, greedy[1], S, R, greedy[2])
     return block

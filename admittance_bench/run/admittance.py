@@ -19,13 +19,14 @@ from admittance_bench.config.environment import plugin_config
 from admittance_bench.control.admittance import (
     augmented_system,
     augmented_weights,
+    greedy_rollout,
     modified_reference,
 )
-from admittance_bench.control.lqr import riccati_recursion
+from admittance_bench.control.lqr import dare_doubling, riccati_recursion
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.env.compliant import EnvironmentModel
 from admittance_bench.errors import DivergenceError
-from admittance_bench.metrics.admittance import admittance_block
+from admittance_bench.metrics.admittance import admittance_block, quadratic_cost
 from admittance_bench.run import status
 from admittance_bench.run.build import instantiate
 from admittance_bench.run.trajectory import Episode
@@ -68,6 +69,13 @@ def lqr_reference_gains(
     A_bar, B_bar = augmented_system(A_e, B_e, G)  # (K, 2, 2), (K, 2, 1)
     Q, R_bar = augmented_weights(S, R)
     return riccati_recursion(A_bar, B_bar, Q, R_bar)[:, 0, :]
+
+
+def frozen_dare_gains(A_e: np.ndarray, B_e: np.ndarray, S: float, R: float, G: float) -> np.ndarray:
+    """The frozen-time DARE (26) gain of every sample's model (A_e(k), B_e(k)). (K, 2)"""
+    A_bar, B_bar = augmented_system(A_e, B_e, G)
+    Q, R_bar = augmented_weights(S, R)
+    return dare_doubling(A_bar, B_bar, Q, R_bar)[0][:, 0, :]
 
 
 def simulate(
@@ -131,6 +139,7 @@ def run_admittance(
     S, R, G = float(cfg.admittance.S), float(cfg.admittance.R), float(cfg.admittance.G)
     A_e, B_e = discrete_sequence(cfg.env, samples)
     gain_lqr = lqr_reference_gains(A_e, B_e, S, R, G)
+    gain_dare = frozen_dare_gains(A_e, B_e, S, R, G)
     time = np.arange(samples) * period
 
     def env_model(k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -159,9 +168,13 @@ def run_admittance(
         window = time >= float(part.eval_start_s)
         defined = bool(np.linalg.norm(gain_lqr[window], axis=1).all())
         reference = None if node.name == "lqr" or not defined else gain_lqr
+        x_g, f_g = greedy_rollout(A_e, B_e, traj["x_d"], traj["gain"], part.x0)
+        x_o, f_o = greedy_rollout(A_e, B_e, traj["x_d"], gain_lqr, part.x0)
+        oracle = quadratic_cost(x_o, traj["x_d"], f_o, S, R)
         metrics = admittance_block(
             time, traj["x"], traj["x_d"], traj["force"], traj["gain"], S, R,
             gain_lqr=reference, eval_start_s=float(part.eval_start_s),
+            gain_dare=None if reference is None else gain_dare, greedy=(x_g, f_g, oracle),
         )  # fmt: skip
         if node.name != "lqr" and not defined:
             metrics |= dict.fromkeys(UNDEFINED_WITH_ZERO_LQR_GAIN) | {
