@@ -24,9 +24,10 @@ PART_CONTROLLERS: dict[str, tuple[str, ...]] = {
     "admittance": ("baseline_outer", "outer"),
     "full_stack": ("baseline_outer", "outer", "clik", "baseline_inner", "inner"),
     "benchmark": ("outer", "clik", "inner"),
+    "rate_map": (),  # its learners are built by the part itself
 }
 CONTACT_PARTS = ("full_stack", "benchmark")  # parts in the contact scene with the plugin
-ENV_PARTS = ("admittance", *CONTACT_PARTS)
+ENV_PARTS = ("admittance", "rate_map", *CONTACT_PARTS)
 
 # "config 'damping' = '-1000.0' is out of range; allowed: a number >= 0" (plugin and twin)
 _PLUGIN_MESSAGE = re.compile(r"config '(\w+)' = '([^']*)' (.*?); allowed: (.*?)(?= admittance_|$)")

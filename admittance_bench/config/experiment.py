@@ -81,6 +81,27 @@ class BenchmarkPart:
     full_episode_repeats: int = 3
 
 
+# the learners of the rate map (run.rate_map.LEARNERS, and the non-learner "dare")
+RATE_MAP_LEARNERS = ("critic", "critic_time_local", "critic_bank", "identified", "dare")
+
+
+@dataclass
+class RateMapPart:
+    """Every learner on eq. (76) at several rates of variation (``run.rate_map``), model level."""
+
+    rates: list[float] = field(default_factory=lambda: [1.0, 0.4, 0.2, 0.1, 0.05])  # env.rate
+    learners: list[str] = field(
+        default_factory=lambda: ["critic", "critic_time_local", "identified", "dare"]
+    )
+    seeds: int = 3  # seeds seed, seed + 1, ..., one batch per (learner, rate)
+    duration_s: float = 50.0
+    eval_start_s: float = 10.0
+    x0: float = 0.0
+    xd0: float = 1.0
+    xd_restart_s: float = 0.5
+    xd_restart: str = "random"
+
+
 @dataclass
 class ExperimentSchema:
     name: str = "paper"  # the option's name; selects the parts below
@@ -89,6 +110,7 @@ class ExperimentSchema:
     admittance: AdmittancePart = field(default_factory=AdmittancePart)
     full_stack: FullStackPart = field(default_factory=FullStackPart)
     benchmark: BenchmarkPart = field(default_factory=BenchmarkPart)
+    rate_map: RateMapPart = field(default_factory=RateMapPart)
     record_timings: bool = True  # false: timing keys are null, so metrics.json is bit-identical
     # hydra/launcher=batched steps this run in a mujoco.batch with the sweep's other runs that
     # differ from it only in seed and controller parameters; false runs it alone

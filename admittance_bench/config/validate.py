@@ -15,6 +15,7 @@ from typing import Any
 
 from omegaconf import DictConfig
 
+from admittance_bench.config.experiment import RATE_MAP_LEARNERS
 from admittance_bench.errors import ConfigError
 
 Rule = tuple[str, Callable[[Any], bool], str]
@@ -66,8 +67,22 @@ for _key in ("length_scale_m", "integral_gain", "force_limit_N"):
 for _key in ("depth_m", "max_depth_m", "min_depth_m"):
     RULES.append((f"experiment.full_stack.{_key}", _num, "a finite number [m]"))
 
+# the rate map (run.rate_map)
+RULES += [
+    ("experiment.rate_map.rates",
+     lambda v: len(v) > 0 and all(_num(r) and r > 0 for r in v), "a non-empty list of numbers > 0"),
+    ("experiment.rate_map.learners",
+     lambda v: len(v) > 0 and all(str(x) in RATE_MAP_LEARNERS for x in v),
+     f"a non-empty list of {', '.join(RATE_MAP_LEARNERS)}"),
+    ("experiment.rate_map.seeds", lambda v: isinstance(v, int) and v >= 1, "an integer >= 1"),
+    ("experiment.rate_map.x0", _num, "a finite number"),
+    ("experiment.rate_map.xd0", _num, "a finite number"),
+    ("experiment.rate_map.xd_restart_s", lambda v: _num(v) and v >= 0, "a time >= 0 [s]"),
+    ("experiment.rate_map.xd_restart", lambda v: v in ("random", "fixed"), "random or fixed"),
+]  # fmt: skip
+
 # experiment durations and windows
-for _part in ("tracking", "admittance", "full_stack"):
+for _part in ("tracking", "admittance", "full_stack", "rate_map"):
     RULES.append(
         (f"experiment.{_part}.duration_s", lambda v: _num(v) and v > 0, "a duration > 0 [s]")
     )
@@ -100,7 +115,7 @@ def validate(cfg: DictConfig) -> None:
 
 
 def _check_windows(cfg: DictConfig) -> None:
-    for part in ("tracking", "admittance", "full_stack"):
+    for part in ("tracking", "admittance", "full_stack", "rate_map"):
         present, block = _lookup(cfg, f"experiment.{part}")
         if present and "eval_start_s" in block and block.eval_start_s >= block.duration_s:
             raise ConfigError(
@@ -125,7 +140,7 @@ def _check_periods(cfg: DictConfig) -> None:
                 f"env.period_s={period!r} is invalid: allowed is a whole multiple of "
                 f"scene.timestep_s={dt!r}"
             )
-    for part in ("admittance", "full_stack"):
+    for part in ("admittance", "full_stack", "rate_map"):
         present, block = _lookup(cfg, f"experiment.{part}")
         if has_env and present and "duration_s" in block and "eval_start_s" in block:
             last = (round(block.duration_s / period) - 1) * period  # time of the last sample
@@ -141,7 +156,7 @@ def _check_periods(cfg: DictConfig) -> None:
 def _check_parts(cfg: DictConfig) -> None:
     from admittance_bench.run.arm import RIGHT_ARM
 
-    known = ("tracking", "admittance", "full_stack", "benchmark")
+    known = ("tracking", "admittance", "full_stack", "benchmark", "rate_map")
     present, parts = _lookup(cfg, "experiment.parts")
     if present and not all(str(p) in known for p in parts):
         raise ConfigError(

@@ -33,6 +33,7 @@ EXPERIMENTS: dict[str, tuple[str, ...]] = {
     "full_stack": ("full_stack",),
     "paper": ("tracking", "admittance", "full_stack"),
     "benchmark": ("benchmark",),
+    "rate_map": ("rate_map",),
 }
 
 PartResult = tuple[dict[str, Any], Episode]
@@ -44,6 +45,7 @@ PARTS: dict[str, tuple[str, str]] = {
     "admittance": ("admittance_bench.run.admittance", "run_admittance"),
     "full_stack": ("admittance_bench.run.full_stack", "run_full_stack"),
     "benchmark": ("admittance_bench.run.benchmark", "run_benchmark"),
+    "rate_map": ("admittance_bench.run.rate_map", "run_rate_map"),
 }
 
 
@@ -234,6 +236,10 @@ def _write_outputs(
         from admittance_bench.run.benchmark import benchmark_table
 
         table += "\n" + benchmark_table(metrics["benchmark"])
+    if isinstance(metrics.get("rate_map"), dict):
+        from admittance_bench.run.rate_map import write_rate_map
+
+        table += "\n" + write_rate_map(run_dir, metrics["rate_map"])
     stack = metrics.get("full_stack")
     if metrics["experiment"] == "paper" and isinstance(stack, dict):
         # the same comparisons inside the full loop of Fig. 1 (MuJoCo, contact plugin)

@@ -1,0 +1,269 @@
+"""The error-versus-rate map: every learner on eq. (76) at several rates of variation, model level.
+
+For each rate r of ``experiment.rate_map.rates`` (``env.rate``: 1 = the paper's 0.05 rad/sample)
+and each learner of ``experiment.rate_map.learners``, the seeds run as one batch of B rows on the
+exact discrete model x_{k+1} = A_e(k) x_k + B_e(k) f_k of ``run.admittance`` (restarts of x_d as
+there; row b of a batch draws what ``run.admittance.simulate`` draws with its seed). Each row is
+scored over [eval_start_s, end] by:
+
+- ``gain_rel_error_mean``: mean ||iota_k - K_k|| / ||K_k||, iota_k the gain applied at k (learned
+  from the transitions up to k - 1), K_k the recursion (27) from P(0) = 0;
+- ``gain_rel_error_dare_mean``: the same against the frozen-time DARE (26) of sample k;
+- ``gain_norm_rel_error_mean``: mean | ||iota_k|| - ||K_k|| | / ||K_k||;
+- ``cost_ratio``: cost (57) of the greedy replay of iota (no exploration) over that of the oracle
+  LQR (the recursion's gains), on the same x_d realization.
+
+Learners (``LEARNERS``): ``critic`` (the paper's algorithm), ``critic_time_local`` (time-local
+critic of order 1), ``identified`` (environment row, order 2); ``dare`` is the frozen-time DARE of
+each sample, a model-based non-learner. A row whose state diverges is reported with NaN scores
+and counted in ``diverged``. Files: ``rate_map.csv``, ``rate_map.md``, ``rate_map.png``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+
+from admittance_bench.control.admittance import greedy_rollout
+from admittance_bench.control.outer import CriticController, IdentifiedController
+from admittance_bench.control.outer.seeding import child_seed, run_seeds
+from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
+from admittance_bench.run.admittance import (
+    discrete_sequence,
+    frozen_dare_gains,
+    lqr_reference_gains,
+)
+from admittance_bench.run.io import write_text_atomic
+
+LEARNERS: dict[str, Callable[[float, float], Any]] = {
+    "critic": lambda S, R: CriticController(S, R),
+    "identified": lambda S, R: IdentifiedController(S, R),
+}
+NON_LEARNERS = ("dare",)
+SCORES = (
+    "gain_rel_error_mean", "gain_rel_error_dare_mean", "gain_norm_rel_error_mean", "cost_ratio",
+)  # fmt: skip
+COLUMNS = ("learner", "rate", "seed", *SCORES)
+NOMINAL_RATE = 0.05  # [rad/sample] of eq. (76) at env.rate = 1
+
+
+def simulate_batch(
+    controller: Any,
+    A_e: np.ndarray,
+    B_e: np.ndarray,
+    G: float,
+    x0: float,
+    xd0: float,
+    seeds: Sequence[int],
+    restart_every: int,
+    restart_random: bool,
+) -> dict[str, np.ndarray]:
+    """``run.admittance.simulate`` for B = len(seeds) rows at once.
+
+    A_e, B_e (K,) are shared by the rows. Returns x, x_d, force (K, B), gain (K, B, 2) and
+    alive (B,) bool; a row whose force, gain or state stops being finite is frozen (it learns
+    nothing more, its later samples are NaN) and marked not alive.
+    """
+    samples, n = A_e.shape[0], len(seeds)
+    run_seed = [run_seeds(int(s), 1)[0] for s in seeds]
+    controller.reset(n, [child_seed(r, 0) for r in run_seed])
+    restarts = [np.random.default_rng(child_seed(r, 1)) for r in run_seed]
+    chi = np.tile([x0, xd0], (n, 1)).astype(float)  # (B, 2)
+    xs, xds, fs = (np.full((samples, n), np.nan) for _ in range(3))
+    gains = np.full((samples, n, 2), np.nan)
+    alive = np.ones(n, dtype=bool)
+    for k in range(samples):
+        if restart_every and k and k % restart_every == 0:
+            for b, rng in enumerate(restarts):
+                chi[b, 1] = xd0 * rng.standard_normal() if restart_random else xd0
+        gain = controller.admittance_gain(k)[:, 0, :]  # (B, 2)
+        f = controller.act(chi, k)  # (B, 1)
+        chi_next = np.stack([A_e[k] * chi[:, 0] + B_e[k] * f[:, 0], G * chi[:, 1]], axis=1)
+        finite = np.isfinite(f[:, 0]) & np.isfinite(chi_next).all(1) & np.isfinite(gain).all(1)
+        alive &= finite
+        controller.update(chi, f, chi_next, k, alive.copy())
+        xs[k, alive], xds[k, alive], fs[k, alive] = chi[alive, 0], chi[alive, 1], f[alive, 0]
+        gains[k, alive] = gain[alive]
+        chi = np.where(alive[:, None], chi_next, 0.0)
+    return {"x": xs, "x_d": xds, "force": fs, "gain": gains, "alive": alive}
+
+
+def score_rows(
+    time: np.ndarray,
+    gain: np.ndarray,
+    x_d: np.ndarray,
+    alive: np.ndarray,
+    A_e: np.ndarray,
+    B_e: np.ndarray,
+    refs: tuple[np.ndarray, np.ndarray],
+    S: float,
+    R: float,
+    x0: float,
+    eval_start_s: float,
+) -> list[dict[str, float]]:
+    """The ``SCORES`` of each row; gain (K, B, 2), x_d (K, B); refs = (K_recursion, K_dare)."""
+    gain_lqr, gain_dare = refs
+    out: list[dict[str, float]] = []
+    for b in range(gain.shape[1]):
+        if not alive[b]:
+            out.append(dict.fromkeys(SCORES, float("nan")))
+            continue
+        vs_lqr = gain_errors(time, gain[:, b], gain_lqr, eval_start_s)
+        vs_dare = gain_errors(time, gain[:, b], gain_dare, eval_start_s)
+        x_g, f_g = greedy_rollout(A_e, B_e, x_d[:, b], gain[:, b], x0)
+        x_o, f_o = greedy_rollout(A_e, B_e, x_d[:, b], gain_lqr, x0)
+        ratio = quadratic_cost(x_g, x_d[:, b], f_g, S, R) / quadratic_cost(
+            x_o, x_d[:, b], f_o, S, R
+        )
+        out.append(
+            {
+                "gain_rel_error_mean": vs_lqr["gain_rel_error_mean"],
+                "gain_rel_error_dare_mean": vs_dare["gain_rel_error_mean"],
+                "gain_norm_rel_error_mean": vs_lqr["gain_norm_rel_error_mean"],
+                "cost_ratio": ratio,
+            }
+        )
+    return out
+
+
+def _desired_only(
+    samples: int, G: float, x0: float, xd0: float, seeds: Sequence[int], restart: int, rnd: bool
+) -> np.ndarray:
+    """The x_d realization (K, B) of each seed (what ``simulate_batch`` draws for it)."""
+    xd = np.zeros((samples, len(seeds)))
+    rngs = [np.random.default_rng(child_seed(run_seeds(int(s), 1)[0], 1)) for s in seeds]
+    cur = np.full(len(seeds), float(xd0))
+    for k in range(samples):
+        if restart and k and k % restart == 0:
+            cur = np.array([xd0 * r.standard_normal() if rnd else xd0 for r in rngs])
+        xd[k] = cur
+        cur = G * cur
+    return xd
+
+
+def run_rate_map(
+    cfg: DictConfig, progress: Callable[[str], None]
+) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    part = cfg.experiment.rate_map
+    period = float(cfg.env.period_s)
+    samples = int(round(float(part.duration_s) / period))
+    S, R, G = float(cfg.admittance.S), float(cfg.admittance.R), float(cfg.admittance.G)
+    seeds = [int(cfg.seed) + i for i in range(int(part.seeds))]
+    restart = int(round(float(part.xd_restart_s) / period))
+    rnd = str(part.xd_restart) == "random"
+    time = np.arange(samples) * period
+    rows: list[dict[str, Any]] = []
+    diverged: dict[str, int] = {}
+    for rate in [float(r) for r in part.rates]:
+        env = cfg.env.copy()
+        env.rate = rate
+        A_e, B_e = discrete_sequence(env, samples)
+        refs = (lqr_reference_gains(A_e, B_e, S, R, G), frozen_dare_gains(A_e, B_e, S, R, G))
+        for learner in part.learners:
+            name = str(learner)
+            progress(
+                f"rate_map: {name} at rate {rate:g} over {samples} samples, {len(seeds)} seeds"
+            )
+            if name == "dare":
+                x_d = _desired_only(samples, G, part.x0, part.xd0, seeds, restart, rnd)
+                gain = np.broadcast_to(refs[1][:, None, :], (samples, len(seeds), 2))
+                alive = np.ones(len(seeds), dtype=bool)
+            else:
+                traj = simulate_batch(
+                    LEARNERS[name](S, R), A_e, B_e, G, part.x0, part.xd0, seeds, restart, rnd
+                )
+                x_d, gain, alive = traj["x_d"], traj["gain"], traj["alive"]
+            diverged[name] = diverged.get(name, 0) + int((~alive).sum())
+            scores = score_rows(
+                time, gain, x_d, alive, A_e, B_e, refs, S, R, part.x0, float(part.eval_start_s)
+            )
+            for seed, sc in zip(seeds, scores, strict=True):
+                rows.append({"learner": name, "rate": rate, "seed": seed, **sc})
+    block = {"rows": rows, "summary": summarize(rows), "diverged": diverged}
+    return {"rate_map": block}, {}
+
+
+def summarize(rows: list[dict[str, Any]]) -> dict[str, dict[str, dict[str, list[float]]]]:
+    """learner -> rate (str) -> score -> [mean, std] over seeds (NaN rows left out)."""
+    out: dict[str, dict[str, dict[str, list[float]]]] = {}
+    for row in rows:
+        out.setdefault(row["learner"], {}).setdefault(repr(row["rate"]), {})
+    for learner, by_rate in out.items():
+        for rate in by_rate:
+            mine = [r for r in rows if r["learner"] == learner and repr(r["rate"]) == rate]
+            for score in SCORES:
+                v = np.array([r[score] for r in mine], dtype=float)
+                v = v[np.isfinite(v)]
+                stats = [float(v.mean()), float(v.std())] if v.size else [float("nan")] * 2
+                by_rate[rate][score] = stats
+    return out
+
+
+def rate_map_csv(rows: list[dict[str, Any]]) -> str:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(COLUMNS), lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: row[k] for k in COLUMNS})
+    return buf.getvalue()
+
+
+def rate_map_table(block: dict[str, Any]) -> str:
+    """Markdown: one table per score, learners by rate, mean ± std over seeds."""
+    summary = block["summary"]
+    rates = sorted({float(r) for by in summary.values() for r in by}, reverse=True)
+    n_seeds = len({r["seed"] for r in block["rows"]})
+    lines = [f"## Error versus rate of variation (eq. (76), model level, {n_seeds} seeds)", ""]
+    head = " | ".join(f"{r:g} ({r * NOMINAL_RATE:g} rad/sample)" for r in rates)
+    for score in SCORES:
+        pct = score != "cost_ratio"
+        lines += [f"### {score}" + (" [%]" if pct else ""), "", f"| learner | {head} |"]
+        lines.append("|---" * (len(rates) + 1) + "|")
+        for learner, by_rate in summary.items():
+            cells = []
+            for r in rates:
+                m, s = by_rate.get(repr(r), {}).get(score, [float("nan")] * 2)
+                k = 100.0 if pct else 1.0
+                cells.append(f"{k * m:.3g} ± {k * s:.2g}")
+            lines.append(f"| {learner} | " + " | ".join(cells) + " |")
+        lines.append("")
+    if any(block["diverged"].values()):
+        lines.append(f"diverged rows (left out): {block['diverged']}")
+    return "\n".join(lines) + "\n"
+
+
+def rate_map_plot(block: dict[str, Any], path: Path) -> None:
+    """Log-log: gain_rel_error_mean (mean ± std over seeds) against the rate [rad/sample]."""
+    from admittance_bench.report._plotting import plt
+
+    fig, ax = plt.subplots(figsize=(6.0, 4.2))
+    for learner, by_rate in block["summary"].items():
+        rates = sorted(by_rate, key=float)
+        r = np.array([float(x) * NOMINAL_RATE for x in rates])
+        m = np.array([by_rate[x]["gain_rel_error_mean"][0] for x in rates])
+        s = np.array([by_rate[x]["gain_rel_error_mean"][1] for x in rates])
+        ax.errorbar(r, m, yerr=s, marker="o", capsize=3, label=learner)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("rate of variation of eq. (76) [rad/sample]")
+    ax.set_ylabel("mean relative gain error vs recursion (27) [-]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_rate_map(run_dir: Path, block: dict[str, Any]) -> str:
+    """Write rate_map.csv, rate_map.md and rate_map.png into run_dir; returns the Markdown."""
+    table = rate_map_table(block)
+    write_text_atomic(run_dir / "rate_map.csv", rate_map_csv(block["rows"]))
+    write_text_atomic(run_dir / "rate_map.md", table)
+    rate_map_plot(block, run_dir / "rate_map.png")
+    return table
