@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from outer_loop_sim import augmented, eq76, simulate
 
-from admittance_bench.control.lqr import solve_dare
+from admittance_bench.control.lqr import riccati_recursion, solve_dare
 from admittance_bench.control.outer import CriticController
 from admittance_bench.control.outer.seeding import run_seeds
 from admittance_bench.errors import ConfigError
@@ -192,3 +192,54 @@ def test_critic_stability_veto_refuses_gains_that_destabilize_the_observed_loop(
     gains, _, _ = simulate(ctrl, constant(A[0], B[0]), 200, 1, seed=0, restart_every=50)
     np.testing.assert_array_equal(gains, 0.0)
     assert ctrl.diagnostics()["safeguard_rejections"][0] == 200 - ctrl.warmup + 1
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_time_local_critic_reaches_dare_gain_on_a_constant_environment(order):
+    A, B = augmented(*eq76(30.0))
+    K, _ = solve_dare(A[0], B[0], S_BAR, 1.0)
+    ctrl = CriticController(time_order=order, forgetting=0.95)
+    gains, _, _ = simulate(ctrl, constant(A[0], B[0]), 800, 1, seed=3, restart_every=50)
+    assert rel_err(gains[-1, 0], K) < 1e-8
+    assert ctrl.diagnostics()["contraction_rejections"] == [0]
+
+
+def test_time_local_critic_tracks_a_slow_environment_better_than_the_papers():
+    # eq. (76) at 0.0025 rad/sample, against the recursion (27): order 1 0.34 %, order 0 3.1 %
+    w, T = 0.0025, 3000
+    A, B = augmented(*eq76(np.arange(T), w))
+    K = riccati_recursion(A, B, S_BAR, np.eye(1))[:, 0]
+    errs = {}
+    for order in (0, 1):
+        ctrl = CriticController(time_order=order, forgetting=0.9)
+        g, _, _ = simulate(ctrl, lambda k: augmented(*eq76(k, w)), T, 1, seed=0, restart_every=50)
+        e = np.linalg.norm(g[1000:, 0, 0] - K[1000:], axis=1) / np.linalg.norm(K[1000:], axis=1)
+        errs[order] = e.mean()
+    assert errs[1] < 0.01 < errs[0]
+
+
+def test_contraction_safeguard_refuses_an_expanding_bellman_operator():
+    # with the target held, a fit whose closed-loop Bellman operator expands is refused: forcing
+    # the check to see radius >= 1 (a discount > 1 on the fitted C) stops every advance
+    A, B = augmented(*eq76(30.0))
+    ctrl = CriticController(time_order=1, forgetting=0.95, warmup=30)
+    ctrl.reset(1, 0)
+    rng = np.random.default_rng(0)
+    chi = rng.standard_normal((1, 2))
+    for k in range(60):
+        f = ctrl.act(chi, k)
+        chi_next = np.einsum("bij,bj->bi", A, chi) + np.einsum("bij,bj->bi", B, f)
+        if k == 29:
+            ctrl._local.C *= 1e3  # the fitted target dependence now expands
+        ctrl.update(chi, f, chi_next, k)
+        chi = chi_next + (k % 10 == 0) * rng.standard_normal((1, 2))
+    d = ctrl.diagnostics()
+    assert d["contraction_rejections"][0] > 0
+    assert d["policy_improvements"][0] + d["safeguard_rejections"][0] == 31
+
+
+def test_time_order_needs_retarget_and_a_small_order():
+    with pytest.raises(ConfigError, match=r"outer.time_order=3 is invalid: allowed is 0, 1 or 2"):
+        CriticController(time_order=3)
+    with pytest.raises(ConfigError, match=r"outer.time_order=1 is invalid with outer.retarget"):
+        CriticController(time_order=1, retarget=False)

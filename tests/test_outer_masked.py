@@ -24,6 +24,7 @@ LEARNERS = [
     (CriticController, {"warmup": 4, "max_covariance": 200.0, "forgetting": 0.7}),
     (CriticController, {"warmup": 4, "target_window": 3, "backups": 2}),
     (CriticController, {"retarget": False, "target_window": 5, "forgetting": 0.9}),
+    (CriticController, {"time_order": 1, "forgetting": 0.9, "warmup": 8}),
     (CriticController, {}),  # default warm-up: improvements start at different samples per row
     (IdentifiedController, {}),
     (IdentifiedController, {"regressors": "full", "time_order": 0, "forgetting": 0.75}),

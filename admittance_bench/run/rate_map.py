@@ -14,9 +14,9 @@ scored over [eval_start_s, end] by:
   LQR (the recursion's gains), on the same x_d realization.
 
 Learners (``LEARNERS``): ``critic`` (the paper's algorithm), ``critic_time_local`` (time-local
-critic of order 1), ``identified`` (environment row, order 2); ``dare`` is the frozen-time DARE of
-each sample, a model-based non-learner. A row whose state diverges is reported with NaN scores
-and counted in ``diverged``. Files: ``rate_map.csv``, ``rate_map.md``, ``rate_map.png``.
+critic of order 1, forgetting 0.9), ``identified`` (environment row, order 2); ``dare`` is the
+frozen-time DARE of each sample, a model-based non-learner. A row whose state diverges is
+reported with NaN scores and counted in ``diverged``. Files: ``rate_map.{csv,md,png}``.
 """
 
 from __future__ import annotations
@@ -43,6 +43,7 @@ from admittance_bench.run.io import write_text_atomic
 
 LEARNERS: dict[str, Callable[[float, float], Any]] = {
     "critic": lambda S, R: CriticController(S, R),
+    "critic_time_local": lambda S, R: CriticController(S, R, time_order=1, forgetting=0.9),
     "identified": lambda S, R: IdentifiedController(S, R),
 }
 NON_LEARNERS = ("dare",)

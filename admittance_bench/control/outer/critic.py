@@ -49,6 +49,7 @@ from admittance_bench.control.outer.common import (
 from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import TransitionStats, psd_part
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
+from admittance_bench.control.outer.time_local import TimeLocalSums
 from admittance_bench.errors import ConfigError
 
 
@@ -77,6 +78,11 @@ class CriticController:
             needs ``retarget``). More than one did not track a varying environment better.
         safeguard_forgetting: forgetting factor of the data behind the rho_max check (default
             ``forgetting``).
+        time_order: 0 (the paper's: one Q-function for all weighted data) or 1, 2: the
+            time-local fit of ``time_local`` (H a polynomial of that order in time, valued at the
+            newest sample; needs ``retarget``, no covariance reset). Its contraction safeguard:
+            a target advance whose fitted closed-loop Bellman operator has spectral radius >= 1
+            is refused (``contraction_rejections``).
     """
 
     def __init__(
@@ -99,6 +105,7 @@ class CriticController:
         rho_max: float | None = 1.0,
         backups: int = 1,
         safeguard_forgetting: float | None = None,
+        time_order: int = 0,
     ):
         self.Q, self.R = weights(S, R, state_weight, augmented_weights)
         self.n, self.m = self.Q.shape[0], self.R.shape[0]
@@ -134,6 +141,14 @@ class CriticController:
             if safeguard_forgetting is None
             else check_forgetting(safeguard_forgetting, "outer.safeguard_forgetting")
         )
+        if not (isinstance(time_order, int | np.integer) and 0 <= time_order <= 2):
+            raise ConfigError(f"outer.time_order={time_order!r} is invalid: allowed is 0, 1 or 2")
+        if time_order > 0 and not retarget:
+            raise ConfigError(
+                f"outer.time_order={time_order!r} is invalid with outer.retarget=false: "
+                "allowed is 0"
+            )
+        self.time_order = int(time_order)
         self.n_runs = 0
 
     # -- OuterController -------------------------------------------------------------------
@@ -156,6 +171,8 @@ class CriticController:
         self.improvements = np.zeros(Bn, dtype=int)
         self.target_projections = np.zeros(Bn, dtype=int)
         self._transitions = TransitionStats(Bn, self.n, self.m, self.beta_safeguard)
+        self.contraction_rejections = np.zeros(Bn, dtype=int)
+        self._local = TimeLocalSums(Bn, p, q, self.time_order, self.beta)
 
     def admittance_gain(self, k: int) -> np.ndarray:
         return self.iota.copy()
@@ -194,6 +211,9 @@ class CriticController:
         if self.rho_max is not None:
             self._transitions.add(z, chi_next)
         r = stage_cost(chi, f, self.Q, self.R)  # (B,)
+        if self.time_order:
+            self._local.add(phi, r, self.basis_x.features(chi_next))
+            return
         if self.retarget:
             phi_x = self.basis_x.features(chi_next)  # (B, q)
             w_phi = np.einsum("bij,bj->bi", self.omega, phi)
@@ -217,17 +237,23 @@ class CriticController:
                 self._C[was_reset] = 0.0
 
     def diagnostics(self) -> dict[str, Any]:
-        return {
+        out = {
             "safeguard_rejections": self.safeguard_rejections.tolist(),
             "covariance_resets": self.covariance_resets.tolist(),
             "policy_improvements": self.improvements.tolist(),
             "target_projections": self.target_projections.tolist(),
             "gain_final": self.iota.reshape(self.n_runs, -1).tolist(),
         }
+        if self.time_order:
+            out["contraction_rejections"] = self.contraction_rejections.tolist()
+        return out
 
     # -- internals -------------------------------------------------------------------------
     def _fit(self) -> np.ndarray:
         """Current EW least-squares estimate W (B, p) for the held target."""
+        if self.time_order:
+            w0, L = self._local.solve()
+            return w0 + np.einsum("bpq,bq->bp", L, self.basis_x.from_matrix(self.P))
         if not self.retarget:
             return self.W[:, :, 0]
         rhs = self._b + np.einsum("bpq,bq->bp", self._C, self.basis_x.from_matrix(self.P))
@@ -236,16 +262,35 @@ class CriticController:
     def _fit_state(self) -> list[tuple[object, str]]:
         """The (B, ...) arrays a transition changes."""
         own = ["W", "omega", "_b", "_C", "covariance_resets"]
-        return [(self, a) for a in own] + [(self._transitions, "M"), (self._transitions, "C")]
+        local = [(self._local, a) for a in ("M", "b", "C")]
+        return (
+            [(self, a) for a in own] + [(self._transitions, "M"), (self._transitions, "C")] + local
+        )
 
     def _policy_state(self) -> list[tuple[object, str]]:
         """The (B, ...) arrays a policy improvement changes."""
         own = ["P", "H", "iota", "improvements", "safeguard_rejections", "target_projections"]
+        own.append("contraction_rejections")
         return [(self, a) for a in own]
 
     def _improve_all(self) -> None:
         for _ in range(self.backups):
             self._improve()
+
+    def _contracts(self, iota: np.ndarray) -> np.ndarray:
+        """(B,) bool: the fitted closed-loop Bellman operator u -> phi_x of [I iota^T] H(u)
+        [I iota^T]^T, linear part of the time-local fit, has spectral radius < 1."""
+        _, L = self._local.solve()  # (B, p, nx)
+        nx = L.shape[2]
+        E = np.concatenate([np.eye(self.n)[None].repeat(self.n_runs, 0), iota], axis=1)  # (B, d, n)
+        E_t = np.ascontiguousarray(np.swapaxes(E, 1, 2))
+        cols = [
+            self.basis_x.from_matrix(E_t @ self.basis.to_matrix(L[:, :, j]) @ E) for j in range(nx)
+        ]
+        op = np.stack(cols, axis=2)  # (B, nx, nx)
+        ok = np.all(np.isfinite(op), axis=(1, 2))
+        radius = np.abs(np.linalg.eigvals(np.where(ok[:, None, None], op, 0.0))).max(axis=1)
+        return ok & (radius < 1.0)
 
     def _improve(self) -> None:
         """Policy improvement (35) and target advance, with the safeguard."""
@@ -267,6 +312,10 @@ class CriticController:
         # convex in u); the gain applied to the environment must also pass the plausibility
         # checks, else the last good one is kept.
         valid = finite & uu_pd
+        if self.time_order:
+            contracts = self._contracts(iota) | ~valid
+            self.contraction_rejections += ~contracts
+            valid &= contracts
         P, clipped = psd_part(np.where(valid[:, None, None], P, 0.0))
         self.target_projections += clipped & valid
         self.P = np.where(valid[:, None, None], P, self.P)
