@@ -261,11 +261,10 @@ class CriticController:
 
     def _fit_state(self) -> list[tuple[object, str]]:
         """The (B, ...) arrays a transition changes."""
-        own = ["W", "omega", "_b", "_C", "covariance_resets"]
-        local = [(self._local, a) for a in ("M", "b", "C")]
-        return (
-            [(self, a) for a in own] + [(self._transitions, "M"), (self._transitions, "C")] + local
-        )
+        state: list[tuple[object, str]] = [(self, a) for a in ("W", "omega", "_b", "_C")]
+        state += [(self, "covariance_resets"), (self._transitions, "M"), (self._transitions, "C")]
+        state += [(self._local, a) for a in ("M", "b", "C")]
+        return state
 
     def _policy_state(self) -> list[tuple[object, str]]:
         """The (B, ...) arrays a policy improvement changes."""
