@@ -111,3 +111,22 @@ def masked_call(
         new = np.asarray(getattr(owner, name))
         rows = mask.reshape(-1, *([1] * (new.ndim - 1)))
         setattr(owner, name, np.where(rows, new, old))
+
+
+def check_schedule(halflife: int, floor: float) -> tuple[int, float]:
+    """Validated exploration schedule: half-life [samples] >= 0 (0: constant), floor in [0, 1]."""
+    if not (isinstance(halflife, int | np.integer) and halflife >= 0):
+        raise ConfigError(
+            f"outer.noise_halflife={halflife!r} is invalid: allowed is an integer >= 0"
+        )
+    f = float(floor)
+    if not (0.0 <= f <= 1.0):
+        raise ConfigError(f"outer.noise_floor={floor!r} is invalid: allowed is a number in [0, 1]")
+    return int(halflife), f
+
+
+def exploration_scale(k: int, halflife: int, floor: float) -> float:
+    """Factor on the exploration std at sample k: max(floor, 2^(-k / halflife)); 1 if halflife 0."""
+    if halflife == 0:
+        return 1.0
+    return max(floor, 0.5 ** (k / halflife))

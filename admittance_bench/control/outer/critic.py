@@ -40,6 +40,8 @@ from admittance_bench.control.admittance import augmented_weights, stage_cost
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
 from admittance_bench.control.outer.common import (
     check_positive,
+    check_schedule,
+    exploration_scale,
     gain_array,
     learning_rows,
     masked_call,
@@ -64,6 +66,9 @@ class CriticController:
         target_window: samples per value iteration (target held, then policy improvement).
         retarget: re-fit all weighted data to the current target (see module doc).
         noise_std: std of the exploration noise e_k of (42) [N].
+        noise_halflife, noise_floor: exploration schedule: the std at sample k is noise_std
+            max(noise_floor, 2^(-k / noise_halflife)) (noise_halflife 0: constant, the paper's),
+            so that the force settles (Fig. 15).
         K_beta, K_beta_min: reset (41): omega <- K_beta I when lambda_min(omega) <= K_beta_min.
         max_covariance: optional reset when lambda_max(omega) exceeds it (wind-up guard).
         initial_covariance: omega_0 = initial_covariance I (default K_beta).
@@ -106,6 +111,8 @@ class CriticController:
         backups: int = 1,
         safeguard_forgetting: float | None = None,
         time_order: int = 0,
+        noise_halflife: int = 0,
+        noise_floor: float = 0.0,
     ):
         self.Q, self.R = weights(S, R, state_weight, augmented_weights)
         self.n, self.m = self.Q.shape[0], self.R.shape[0]
@@ -117,6 +124,7 @@ class CriticController:
         self.noise_std, self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
             noise_std, K_beta, K_beta_min, max_covariance, initial_covariance
         )
+        self.schedule = check_schedule(noise_halflife, noise_floor)
         self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
         # Default plausible gain scale from the cost alone: 10 sqrt(lambda_max(Q) / lambda_min(R)).
         scale = np.sqrt(np.linalg.eigvalsh(self.Q)[-1] / np.linalg.eigvalsh(self.R)[0])
@@ -178,7 +186,10 @@ class CriticController:
         return self.iota.copy()
 
     def act(self, chi: np.ndarray, k: int) -> np.ndarray:
-        return np.einsum("bmn,bn->bm", self.iota, chi) + self._noise.draw()
+        noise = self._noise.draw()
+        if self.schedule[0]:
+            noise = exploration_scale(k, *self.schedule) * noise
+        return np.einsum("bmn,bn->bm", self.iota, chi) + noise
 
     def update(
         self,

@@ -37,6 +37,8 @@ from admittance_bench.control.ewrls import check_forgetting, covariance_reset, e
 from admittance_bench.control.lqr import riccati_step, solve_dare
 from admittance_bench.control.outer.common import (
     check_positive,
+    check_schedule,
+    exploration_scale,
     gain_array,
     learning_rows,
     masked_call,
@@ -51,6 +53,7 @@ from admittance_bench.errors import ConfigError
 class IdentifiedController:
     """Args: as ``CriticController`` (S, R, state_weight, forgetting, noise_std, K_beta,
     K_beta_min, max_covariance, initial_covariance, initial_gain, gain_max), plus
+    noise_halflife, noise_floor (the exploration schedule of ``CriticController``),
     mode: "recursion" or "dare"; p_max: largest plausible |P| entry;
     regressors: "env_row" or "full" (see module doc); time_order: polynomial order in time of
     the ``"env_row"`` fit (0 = constant over the forgetting window; ``"full"`` needs 0).
@@ -75,6 +78,8 @@ class IdentifiedController:
         initial_gain: np.ndarray | None = None,
         gain_max: float = 1e3,
         p_max: float = 1e8,
+        noise_halflife: int = 0,
+        noise_floor: float = 0.0,
     ):
         self.Q, self.R = weights(S, R, state_weight, augmented_weights)
         self.n, self.m = self.Q.shape[0], self.R.shape[0]
@@ -102,6 +107,7 @@ class IdentifiedController:
         self.noise_std, self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
             noise_std, K_beta, K_beta_min, max_covariance, initial_covariance
         )
+        self.schedule = check_schedule(noise_halflife, noise_floor)
         self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
         self.gain_max = check_positive("outer.gain_max", gain_max)
         self.p_max = check_positive("outer.p_max", p_max)
@@ -141,7 +147,10 @@ class IdentifiedController:
         return self.iota.copy()
 
     def act(self, chi: np.ndarray, k: int) -> np.ndarray:
-        return np.einsum("bmn,bn->bm", self.iota, chi) + self._noise.draw()
+        noise = self._noise.draw()
+        if self.schedule[0]:
+            noise = exploration_scale(k, *self.schedule) * noise
+        return np.einsum("bmn,bn->bm", self.iota, chi) + noise
 
     def update(
         self,
