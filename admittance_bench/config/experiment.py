@@ -82,7 +82,7 @@ class BenchmarkPart:
 
 
 # the learners of the rate map (run.rate_map.LEARNERS, and the non-learner "dare")
-RATE_MAP_LEARNERS = ("critic", "critic_time_local", "critic_bank", "identified", "dare")
+RATE_MAP_LEARNERS = ("critic", "critic_time_local", "identified", "dare")
 
 
 @dataclass
