@@ -231,7 +231,7 @@ def rate_map_table(block: dict[str, Any]) -> str:
             for r in rates:
                 m, s = by_rate.get(repr(r), {}).get(score, [float("nan")] * 2)
                 k = 100.0 if pct else 1.0
-                cells.append(f"{k * m:.3g} ± {k * s:.2g}")
+                cells.append(f"{k * m:.3g} ± {k * s:.2g}" if pct else f"{m:.4f} ± {s:.4f}")
             lines.append(f"| {learner} | " + " | ".join(cells) + " |")
         lines.append("")
     if any(block["diverged"].values()):
@@ -241,6 +241,8 @@ def rate_map_table(block: dict[str, Any]) -> str:
 
 def rate_map_plot(block: dict[str, Any], path: Path) -> None:
     """Log-log: gain_rel_error_mean (mean ± std over seeds) against the rate [rad/sample]."""
+    from matplotlib.ticker import NullFormatter
+
     from admittance_bench.report._plotting import plt
 
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
@@ -252,6 +254,7 @@ def rate_map_plot(block: dict[str, Any], path: Path) -> None:
         ax.errorbar(r, m, yerr=s, marker="o", capsize=3, label=learner)
     ax.set_xscale("log")
     ax.set_yscale("log")
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("rate of variation of eq. (76) [rad/sample]")
     ax.set_ylabel("mean relative gain error vs recursion (27) [-]")
     ax.grid(True, which="both", alpha=0.3)
