@@ -7,6 +7,7 @@ import pytest
 
 from admittance_bench.control.admittance import augmented_system, greedy_rollout
 from admittance_bench.control.lqr import dare_doubling, solve_dare
+from admittance_bench.metrics._checks import MetricsInputError
 from admittance_bench.metrics.admittance import greedy_metrics, quadratic_cost
 from admittance_bench.run.app import run
 from admittance_bench.run.compose import compose_config
@@ -65,6 +66,16 @@ def test_cost_ratio_is_the_greedy_cost_over_the_oracles():
     assert out["greedy_cost"] == cost == quadratic_cost(x, x_d, f, 2.0, 0.5)
     assert out["cost_ratio"] == cost / 4.0
     assert (out["greedy_force_peak_abs_N"], out["greedy_force_final_abs_N"]) == (2.0, 1.0)
+
+
+def test_cost_ratio_is_null_where_undefined():
+    t = np.arange(3.0)
+    zero = np.zeros(3)
+    assert greedy_metrics(t, zero, zero, zero, 0.0, 1.0, 0.0)["cost_ratio"] is None
+    blown = greedy_metrics(t, np.array([0.0, 1e200, np.inf]), zero, zero, 1.0, 1.0, 2.0)
+    assert blown["cost_ratio"] is None and blown["greedy_cost"] is None
+    with pytest.raises(MetricsInputError, match="oracle_cost"):
+        greedy_metrics(t, zero, zero, zero, 1.0, 1.0, -1.0)
 
 
 def test_the_lqrs_greedy_replay_is_its_own_episode(tmp_path):

@@ -124,7 +124,7 @@ def greedy_metrics(
     S: float,
     R: float,
     oracle_cost: float,
-) -> dict[str, float]:
+) -> dict[str, float | None]:
     """Force and cost of the greedy replay (the learned gains applied without exploration).
 
     x [m], x_d [m], force [N] (K,): the replay ``control.admittance.greedy_rollout`` of the gains
@@ -133,16 +133,17 @@ def greedy_metrics(
 
     Returns ``greedy_force_rms_N``, ``greedy_force_peak_abs_N``, ``greedy_force_final_abs_N``
     [N], ``greedy_cost`` (57) and ``cost_ratio`` = greedy_cost / oracle_cost (1: as good as the
-    oracle LQR).
+    oracle LQR). A value that is not finite (a replay that diverges) is None, and so is
+    ``cost_ratio`` when the oracle's cost is zero (e.g. S = 0 and x = x_d = 0: nothing to do).
     """
     forces = force_metrics(time, force)
     cost = quadratic_cost(x, x_d, force, S, R)
-    if not (np.isfinite(oracle_cost) and oracle_cost > 0.0):
-        raise MetricsInputError(f"oracle_cost = {oracle_cost!r}: must be a finite number > 0")
-    return {f"greedy_{k}": v for k, v in forces.items()} | {
-        "greedy_cost": cost,
-        "cost_ratio": cost / oracle_cost,
-    }
+    if not (np.isfinite(oracle_cost) and oracle_cost >= 0.0):
+        raise MetricsInputError(f"oracle_cost = {oracle_cost!r}: must be a finite number >= 0")
+    out: dict[str, float | None] = {f"greedy_{k}": v for k, v in forces.items()}
+    out["greedy_cost"] = cost
+    out["cost_ratio"] = cost / oracle_cost if oracle_cost > 0.0 else None
+    return {k: v if v is not None and np.isfinite(v) else None for k, v in out.items()}
 
 
 def admittance_block(

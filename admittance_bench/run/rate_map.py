@@ -11,7 +11,8 @@ scored over [eval_start_s, end] by:
 - ``gain_rel_error_dare_mean``: the same against the frozen-time DARE (26) of sample k;
 - ``gain_norm_rel_error_mean``: mean | ||iota_k|| - ||K_k|| | / ||K_k||;
 - ``cost_ratio``: cost (57) of the greedy replay of iota (no exploration) over that of the oracle
-  LQR (the recursion's gains), on the same x_d realization.
+  LQR (the recursion's gains), on the same x_d realization (NaN where the oracle's cost is 0 or
+  the replay diverges).
 
 Learners (``LEARNERS``): ``critic`` (the paper's algorithm), ``critic_time_local`` (time-local
 critic of order 1, forgetting 0.9), ``identified`` (environment row, order 2); ``dare`` is the
@@ -119,9 +120,9 @@ def score_rows(
         vs_dare = gain_errors(time, gain[:, b], gain_dare, eval_start_s)
         x_g, f_g = greedy_rollout(A_e, B_e, x_d[:, b], gain[:, b], x0)
         x_o, f_o = greedy_rollout(A_e, B_e, x_d[:, b], gain_lqr, x0)
-        ratio = quadratic_cost(x_g, x_d[:, b], f_g, S, R) / quadratic_cost(
-            x_o, x_d[:, b], f_o, S, R
-        )
+        oracle = quadratic_cost(x_o, x_d[:, b], f_o, S, R)
+        cost = quadratic_cost(x_g, x_d[:, b], f_g, S, R)
+        ratio = cost / oracle if oracle > 0.0 and np.isfinite(cost) else float("nan")
         out.append(
             {
                 "gain_rel_error_mean": vs_lqr["gain_rel_error_mean"],
