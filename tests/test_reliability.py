@@ -365,7 +365,14 @@ class BrokenAdmittance:
             raise RuntimeError("bug in the user's controller")
         return np.einsum("bmn,bn->bm", self.admittance_gain(k), chi)
 
-    def update(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
+    def update(
+        self,
+        chi: np.ndarray,
+        f: np.ndarray,
+        chi_next: np.ndarray,
+        k: int,
+        learn: np.ndarray | None = None,
+    ) -> None:
         pass
 
 
