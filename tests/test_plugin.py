@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import zlib
 
 import mujoco
 import mujoco.rollout
@@ -120,7 +121,7 @@ def sampled_states(rng: np.random.Generator, n: int) -> list[tuple[float, np.nda
 def test_force_and_sensor_equal_the_numpy_reference(name: str) -> None:
     model, d = make(PROFILE_CONFIGS[name])
     env = EnvironmentModel.from_mujoco(model)
-    rng = np.random.default_rng(abs(hash(name)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(name.encode()))  # the same samples in every process
     contacts = pulls = 0
     for t, qpos, qvel in sampled_states(rng, 60):
         d.time, d.qpos[:], d.qvel[:] = t, qpos, qvel
