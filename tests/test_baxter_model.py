@@ -396,18 +396,9 @@ def robot_self_contacts(
     return out
 
 
-def load_scene(path: Path) -> mujoco.MjModel:
-    try:
-        return mujoco.MjModel.from_xml_path(str(path))
-    except ValueError as err:
-        if "plugin" in str(err).lower():
-            pytest.skip(f"{path.name} needs an engine plugin that is not loaded here: {err}")
-        raise
-
-
 @pytest.mark.parametrize("scene", sorted(p.name for p in ASSETS.glob("scene*.xml")))
 def test_scene_steps_one_second_from_home_without_warnings_or_self_contact(scene):
-    model = load_scene(ASSETS / scene)
+    model = mujoco.MjModel.from_xml_path(str(ASSETS / scene))  # the plugin loads with mujoco
     robot = robot_body_ids(model)
     steps = int(round(1.0 / model.opt.timestep))
     act_dofs = model.jnt_dofadr[model.actuator_trnid[:, 0]]

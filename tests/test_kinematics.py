@@ -93,8 +93,8 @@ def test_baxter_hand_pose_and_jacobian_match_mujoco() -> None:
     assert np.all(out[2][:, :, -1] == 0) and np.all(out[3][:, :, -1] == 0)
 
 
-@pytest.mark.skipif(not mujoco.__version__.startswith("4.0."), reason="op order of MuJoCo 4.0")
 def test_baxter_hand_pose_is_bit_identical_to_mj_kinematics() -> None:
+    # the chain repeats the operation order of mj_kinematics in MuJoCo 4.0.1, the pinned version
     model = baxter()
     chain = SiteChain(model, "right_hand", RIGHT_ARM)
     qpos = random_qpos(model, np.random.default_rng(1), 40)

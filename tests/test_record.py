@@ -14,7 +14,9 @@ import pytest
 from rerun.chunk import RrdReader
 from scipy.spatial.transform import Rotation
 
+from admittance_bench.assets import scene_path
 from admittance_bench.errors import ConfigError
+from admittance_bench.plugin import load_model
 from admittance_bench.record import (
     FILENAME,
     ContactView,
@@ -141,10 +143,7 @@ def nanos(values: list) -> np.ndarray:
 def scalar(rec: dict, entity: str) -> tuple[np.ndarray, np.ndarray]:
     """(sim_time [ns], value) of a scalar entity."""
     cols = rec[(entity, False)]
-    times = cols["sim_time"]
-    if not isinstance(times[0], (int, np.integer)):
-        times = nanos(times)
-    return np.asarray(times), np.array([v[0] for v in cols["Scalars:scalars"]])
+    return nanos(cols["sim_time"]), np.array([v[0] for v in cols["Scalars:scalars"]])
 
 
 @pytest.fixture(scope="module")
@@ -461,15 +460,7 @@ def test_recorder_options_from_a_config_mapping():
 
 @pytest.fixture(scope="module")
 def contact_scene() -> mujoco.MjModel:
-    from admittance_bench.errors import ModelError
-    from admittance_bench.plugin import load_model
-
-    try:
-        from admittance_bench.assets import scene_path
-
-        return load_model(scene_path("scene_contact.xml"))
-    except ModelError as exc:  # the plugin is not built in this checkout
-        pytest.skip(f"scene_contact.xml not loadable: {exc}")
+    return load_model(scene_path("scene_contact.xml"))  # the plugin is part of the install
 
 
 def test_baxter_contact_scene_surface_and_force_direction(tmp_path, contact_scene):
