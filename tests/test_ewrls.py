@@ -6,10 +6,18 @@ import pytest
 from admittance_bench.control.ewrls import (
     check_forgetting,
     covariance_reset,
-    ewrls_init,
     ewrls_update,
 )
 from admittance_bench.errors import ConfigError
+
+
+def ewrls_init(
+    n_runs: int, n_params: int, n_outputs: int, K_beta: float, W0: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Initial (W (B, p, o) = W0 or 0, omega (B, p, p) = K_beta I), as the controllers start."""
+    W = np.zeros((n_runs, n_params, n_outputs)) + (0.0 if W0 is None else W0)
+    omega = np.broadcast_to(K_beta * np.eye(n_params), (n_runs, n_params, n_params)).copy()
+    return W, omega
 
 
 def weighted_fit(Phi, G, beta, W0, K_beta):
@@ -92,8 +100,3 @@ def test_ewrls_batched_equals_single_exactly():
 def test_check_forgetting_rejects_out_of_range(beta):
     with pytest.raises(ConfigError, match="outer.forgetting = .* 0 < beta <= 1"):
         check_forgetting(beta, key="outer.forgetting")
-
-
-def test_ewrls_init_rejects_nonpositive_K_beta():
-    with pytest.raises(ConfigError, match="K_beta"):
-        ewrls_init(1, 2, 1, 0.0)

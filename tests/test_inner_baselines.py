@@ -8,7 +8,6 @@ from arm7_mjcf import ARM_JOINTS, arm7_model
 from admittance_bench.control.baselines import (
     ComputedTorqueController,
     PdGravityController,
-    RigidBodyModel,
 )
 from admittance_bench.control.interfaces import InnerController
 from admittance_bench.errors import ConfigError
@@ -88,39 +87,6 @@ def test_computed_torque_continuous_mode_matches_forward_qacc():
     mujoco.mj_forward(model, data)
     acc = ddq_r + ct.kd * (dq_r - dq) + ct.kp * (q_r - q)
     np.testing.assert_allclose(data.qacc[adr.dof_adr], acc[0], atol=1e-9)
-
-
-def test_nn_target_is_d_alpha_dot_plus_christoffel_c_alpha_plus_g():
-    model = arm7_model()
-    rb = RigidBodyModel(model, ARM_JOINTS)
-    rng = np.random.default_rng(2)
-    q, dq, alpha, dalpha = (rng.uniform(-0.8, 0.8, (1, 7)) for _ in range(4))
-    data = mujoco.MjData(model)
-    adr = rb.joints
-
-    def mass(qq: np.ndarray) -> np.ndarray:
-        data.qpos[adr.qpos_adr] = qq
-        mujoco.mj_forward(model, data)
-        full = np.zeros((model.nv, model.nv))
-        mujoco.mj_fullM(model, data, full)
-        return full[np.ix_(adr.dof_adr, adr.dof_adr)]
-
-    h = 1e-6
-    dm = np.array([(mass(q[0] + h * e) - mass(q[0] - h * e)) / (2 * h) for e in np.eye(7)])
-    # Christoffel symbols c_ijk = (∂M_kj/∂q_i + ∂M_ki/∂q_j − ∂M_ij/∂q_k) / 2, dm[i] = ∂M/∂q_i
-    c = 0.5 * (np.einsum("ikj->ijk", dm) + np.einsum("jki->ijk", dm) - np.einsum("kij->ijk", dm))
-    c_alpha = np.einsum("ijk,i,j->k", c, dq[0], alpha[0])
-    m = mass(q[0])
-    g = rb.gravity(q)[0]
-    np.testing.assert_allclose(
-        rb.nn_target(q, dq, alpha, dalpha)[0], m @ dalpha[0] + c_alpha + g, atol=1e-6
-    )
-    # with α = q̇ it is the familiar M α̇ + qfrc_bias(q, q̇)
-    data.qpos[adr.qpos_adr], data.qvel[adr.dof_adr] = q[0], dq[0]
-    mujoco.mj_forward(model, data)
-    np.testing.assert_allclose(
-        rb.nn_target(q, dq, dq, dalpha)[0], m @ dalpha[0] + data.qfrc_bias[adr.dof_adr], atol=1e-10
-    )
 
 
 @pytest.mark.parametrize("cls", [PdGravityController, ComputedTorqueController])

@@ -67,9 +67,13 @@ def test_add_is_refused_when_capacity_is_full():
     assert ctrl.diagnostics()["adds_refused"].tolist() == [2]
 
 
-def _run(ctrl: PrbfnnController, inputs: list[tuple[float, ...]], dt: float = 0.1) -> None:
+def _run(ctrl: PrbfnnController, inputs: list[tuple[float, ...]], dt: float = 0.1) -> list[int]:
+    """Steps the network through ``inputs``; the active node count of run 0 after each step."""
+    counts = []
     for z in inputs:
         ctrl.network_step(np.array([z]), E_V, dt)
+        counts.append(int(ctrl.node_count()[0]))
+    return counts
 
 
 def test_node_never_above_pi_over_the_window_is_pruned():
@@ -101,18 +105,17 @@ def test_windows_repeat_or_not(repeat, pruned_second_window):
 
 def test_added_node_has_its_own_window():
     ctrl = unit_cube_net(prune_window_s=1.0, add_threshold=0.5)
-    _run(ctrl, [(0.0,) * 4] * 4 + [(3.0, 0.0, 0.0, 0.0)] + [(0.0,) * 4] * 5)  # add at t = 0.5
+    hist = _run(ctrl, [(0.0,) * 4] * 4 + [(3.0, 0.0, 0.0, 0.0)] + [(0.0,) * 4] * 5)  # add at 0.5 s
     assert ctrl.nodes_added.tolist() == [1]
     new = np.flatnonzero(ctrl.active[0, 16:]) + 16
     assert new.size == 1  # the lattice window ended at t = 1.0; the new node was not due
-    _run(ctrl, [(0.0,) * 4] * 4)
+    hist += _run(ctrl, [(0.0,) * 4] * 4)
     assert ctrl.active[0, new[0]]  # age 0.9 s
-    _run(ctrl, [(0.0,) * 4])
+    hist += _run(ctrl, [(0.0,) * 4])
     assert not ctrl.active[0, new[0]]  # its own window ended, never above 0.1 (centre at x=2)
     d = ctrl.diagnostics()
     assert d["nodes_final"] == d["nodes_initial"] - d["nodes_pruned"] + d["nodes_added"]
-    hist = ctrl.node_count_history()[:, 0]
-    assert hist.shape == (15,) and hist[4] == 17 and hist[-1] == d["nodes_final"][0]
+    assert len(hist) == 15 and hist[4] == 17 and hist[-1] == d["nodes_final"][0]
 
 
 def test_batched_equals_single_runs():

@@ -93,11 +93,6 @@ def stage_cost(chi: np.ndarray, f: np.ndarray, Q: np.ndarray, R: np.ndarray) -> 
     return q_chi + np.einsum("bi,bi->b", f, np.einsum("ij,bj->bi", R, f))
 
 
-def desired_step(x_d: np.ndarray, G: float) -> np.ndarray:
-    """Desired trajectory (54): x_d(k+1) = G x_d(k)."""
-    return G * np.asarray(x_d, dtype=float)
-
-
 def modified_reference(
     f_e: np.ndarray, x_d: np.ndarray, iota: np.ndarray, iota_x_min: float = 1e-9
 ) -> tuple[np.ndarray, np.ndarray]:

@@ -2,10 +2,8 @@
 
 Both read the true model (a copy of the simulation's MjModel, with an MjData of their own, never
 the simulation's) and act on the n active joints named in ``joints``; every other joint is
-assumed at rest at ``hold`` (qpos0 by default). ``RigidBodyModel`` also gives the paper's
-F(q, q̇, α, α̇) = D(q) α̇ + C(q, q̇) α + G(q) (Sec. IV-A), the target of the networks' F̂, for the
-approximation-error metric. ``tau_e`` is the interaction torque acting on the robot (J^T f_e);
-every law subtracts it, as (62) does.
+assumed at rest at ``hold`` (qpos0 by default). ``tau_e`` is the interaction torque acting on the
+robot (J^T f_e); every law subtracts it, as (62) does.
 """
 
 from __future__ import annotations
@@ -93,24 +91,6 @@ class RigidBodyModel:
             data.qacc[dofs] = ddq[b]
             mujoco.mj_inverse(self.model, data)
             out[b] = data.qfrc_inverse[dofs]
-        return out
-
-    def nn_target(
-        self, q: np.ndarray, dq: np.ndarray, alpha: np.ndarray, dalpha: np.ndarray
-    ) -> np.ndarray:
-        """F = D(q) α̇ + C(q, q̇) α + G(q) [N m] (B, n), C from the Christoffel symbols.
-
-        C(q, q̇) α is symmetric bilinear in (q̇, α) for the Christoffel C, so it is recovered by
-        polarization of the RNE Coriolis vector h(v) = C(q, v) v:
-        C(q, q̇) α = [h(q̇ + α) − h(q̇ − α)] / 4. Passive forces are not part of F.
-        """
-        out = np.empty_like(q, dtype=float)
-        for b in range(q.shape[0]):
-            self._load(b, q[b])
-            inertial_gravity = self._rne_at(None, dalpha[b])  # D α̇ + G
-            plus = self._rne_at(dq[b] + alpha[b], None)
-            minus = self._rne_at(dq[b] - alpha[b], None)
-            out[b] = inertial_gravity + (plus - minus) / 4.0
         return out
 
 

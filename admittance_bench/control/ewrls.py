@@ -37,19 +37,6 @@ def check_forgetting(beta: float, key: str = "forgetting") -> float:
     return b
 
 
-def ewrls_init(
-    n_runs: int, n_params: int, n_outputs: int, K_beta: float, W0: np.ndarray | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """Initial (W (B, p, o), omega (B, p, p) = K_beta I); W0 broadcastable to (B, p, o)."""
-    if not K_beta > 0.0:
-        raise ConfigError(f"K_beta = {K_beta!r} is out of range; allowed: K_beta > 0")
-    W = np.zeros((n_runs, n_params, n_outputs))
-    if W0 is not None:
-        W = W + np.asarray(W0, dtype=float)
-    omega = np.broadcast_to(K_beta * np.eye(n_params), (n_runs, n_params, n_params)).copy()
-    return W, omega
-
-
 def ewrls_update(
     W: np.ndarray, omega: np.ndarray, phi: np.ndarray, g: np.ndarray, beta: float
 ) -> tuple[np.ndarray, np.ndarray]:

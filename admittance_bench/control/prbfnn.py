@@ -114,7 +114,6 @@ class PrbfnnController(RbfnnController):
         self.nodes_added = np.zeros(b, dtype=int)
         self.nodes_pruned = np.zeros(b, dtype=int)
         self.adds_refused = np.zeros(b, dtype=int)
-        self._count_history: list[np.ndarray] = []
         self._count = self.active.sum(axis=1)  # (B,) int, kept current by the kernels
 
     def _after_update(self, u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float) -> None:
@@ -126,17 +125,10 @@ class PrbfnnController(RbfnnController):
             self.prune_threshold, self.prune_repeat, self.n_closest, self.add_threshold,
             self.gamma, self.width,
         )  # fmt: skip
-        self._count_history.append(self._count.copy())
 
     def node_count(self) -> np.ndarray:
         """Active nodes per run (B,) int."""
         return self._count.copy()
-
-    def node_count_history(self) -> np.ndarray:
-        """Active nodes per run after every step since ``reset`` (T, B) int."""
-        if not self._count_history:
-            return np.zeros((0, self.n_runs), dtype=int)
-        return np.stack(self._count_history)
 
     def diagnostics(self) -> dict[str, Any]:
         """Per-run values are (B,) arrays; ``nodes_final`` = initial − pruned + added."""

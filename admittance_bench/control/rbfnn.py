@@ -225,10 +225,6 @@ class RbfnnController:
         """Active nodes per run (B,) int."""
         return self.active.sum(axis=1)
 
-    def centres_z(self) -> np.ndarray:
-        """Node centres in Z units (B, N_max, L); meaningful where ``active``."""
-        return self.z_low + self.centres * (self.z_high - self.z_low)
-
     # --- the law -----------------------------------------------------------------------------
     def network_input(
         self, q: np.ndarray, dq: np.ndarray, alpha: np.ndarray, dalpha: np.ndarray
