@@ -74,7 +74,7 @@ def test_riccati_recursion_converges_to_dare():
     np.testing.assert_allclose(K_seq[-1], K_dare, rtol=1e-9)
 
 
-def test_riccati_recursion_equals_hand_loop_of_contract_formula():
+def test_riccati_recursion_equals_hand_loop_of_eq27():
     rng = np.random.default_rng(7)
     T, n, m = 30, 3, 2
     A_seq = rng.normal(size=(T, n, n))

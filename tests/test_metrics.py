@@ -25,7 +25,7 @@ from admittance_bench.metrics import (
     tracking_error,
 )
 
-# CONTRACT.md: keys that must exist in metrics.json blocks.
+# Keys that must exist in metrics.json blocks (the README lists them).
 TRACKING_KEYS = {
     "max_abs_error_rad",
     "rms_error_rad",

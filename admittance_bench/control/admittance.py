@@ -10,8 +10,8 @@ and the cost (57) sum_k chi_k^T S_bar chi_k + f_k^T R_bar f_k, i.e. (53) (x - x_
 The LQR "control input" is the force; the optimal gain iota = [iota_x, iota_d] gives the
 admittance model f = iota chi (58).
 
-Modified reference x_r (our reading of "from which x_r will be generated", documented in the
-reproduction notes): the admittance model (58) is imposed on the *reference*,
+Modified reference x_r (our reading of "from which x_r will be generated", documented in
+experiments/paper/README.md): the admittance model (58) is imposed on the *reference*,
 f_e(k) = iota_x x_r(k) + iota_d x_d(k), and solved for x_r with the measured force f_e:
 
     x_r(k) = (f_e(k) - iota_d x_d(k)) / iota_x

@@ -1,4 +1,4 @@
-"""Trajectories to numbers: the ``metrics.json`` values of CONTRACT.md, as pure functions.
+"""Trajectories to numbers: the ``metrics.json`` values (README: the schema), as pure functions.
 
 ``tracking`` holds the inner-loop metrics (Sec. IV-A), ``admittance`` the outer-loop ones
 (Sec. IV-B). Arrays in, numbers out; nothing here touches the simulator or the file system.

@@ -115,7 +115,7 @@ def comparison_tables(metrics: Mapping[str, Any], heading_level: int = 3) -> str
     """Markdown: the Sec. IV-A and Sec. IV-B comparisons of one run beside the paper's numbers.
 
     Args:
-        metrics: a ``metrics.json`` dict (CONTRACT.md); its values may also be :class:`Summary`
+        metrics: a ``metrics.json`` dict (schema in the README); values may also be :class:`Summary`
             (mean ± std over seeds). Blocks that are absent are skipped.
         heading_level: Markdown level of the two section headings (3: ``###``).
 

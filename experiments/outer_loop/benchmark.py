@@ -1,7 +1,7 @@
 """Time per control step (act + update) of each outer-loop controller, single run and batched.
 
 Model-level environment of eq. (76) at the paper's rate; the environment step is not timed.
-Numbers are wall-clock on this machine (no assertions anywhere), median over repeats.
+Numbers are wall-clock on the machine it runs on (no assertions anywhere), median over repeats.
 Run:  PYTHONPATH=. python experiments/outer_loop/benchmark.py
 """
 

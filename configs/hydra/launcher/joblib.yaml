@@ -6,7 +6,7 @@
 # would include this file itself). tests/test_launchers.py checks the keys against the plugin's
 # schema, so a typo fails there.
 _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
-n_jobs: 2                 # this machine has 2 cores; -1: every core
+n_jobs: 2                 # worker processes; -1: one per core
 backend: null             # inferred from prefer/require: loky processes
 prefer: processes         # each run owns its MuJoCo model and numpy state: processes, not threads
 require: null

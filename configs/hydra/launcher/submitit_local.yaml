@@ -1,4 +1,4 @@
-# `hydra/launcher=submitit_local`: the runs of a multirun (-m) as submitit jobs on this machine,
+# `hydra/launcher=submitit_local`: the runs of a multirun (-m) as submitit jobs on the local machine,
 # the same job files and folders as on a SLURM cluster (hydra.sweep.dir/.submitit/<job id>/).
 #
 # The keys are those of hydra-submitit-launcher's LocalQueueConf (ConfigStore
