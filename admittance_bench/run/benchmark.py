@@ -304,24 +304,53 @@ def _time_recording(cfg: DictConfig, series: Episode) -> float:
         return time.perf_counter() - start
 
 
-def _full_episode(block: dict[str, Any]) -> str:
-    """The table's sentence on recording a full-length episode (empty if not measured)."""
-    if "full_episode_recording_overhead_fraction" not in block:
-        return ""
-    return (
-        f"On a full_stack episode of the experiment's own length "
-        f"({block['full_episode_physics_steps']} steps, {block['full_episode_unrecorded_s']:.2f} s "
-        f"unrecorded) recording adds {100 * block['full_episode_recording_overhead_fraction']:.1f}"
-        f" % (the .rrd {block['full_episode_recording_write_s']:.3f} s). "
+def _recording_cost(steps: int, unrecorded_s: float, logged_s: float, write_s: float) -> str:
+    """What recording adds to one episode, its two parts apart: the array logging while the loop
+    runs (logged against unlogged wall time, a difference of two noisy timings) and the ``.rrd``
+    write (a fixed cost per recording, so it weighs most on a short episode)."""
+    logging = logged_s / unrecorded_s - 1.0
+    total = (logged_s + write_s) / unrecorded_s - 1.0
+    text = (
+        f"{steps} physics steps, {unrecorded_s:.2f} s unrecorded: the array logging "
+        f"{100 * logging:+.1f} %, the .rrd write {write_s:.3f} s "
+        f"({100 * write_s / unrecorded_s:.1f} %); in all {100 * total:+.1f} %"
     )
+    if logging < 0:
+        text += (
+            " (the logged episode ran faster than the unlogged one: the logging costs less than "
+            "the run-to-run noise of these timings)"
+        )
+    return text
 
 
-def _first_write(block: dict[str, Any]) -> str:
-    """The table's note on the repeated .rrd writes (empty if they were not repeated)."""
+def _recording_sentences(block: dict[str, Any]) -> str:
+    """The table's sentences on recording: this benchmark's episode, then (if measured) an episode
+    of ``experiment=full_stack``'s own length."""
+    steps = int(block["closed_loop_physics_steps"])
     writes = block.get("recording_write_s_runs") or []
-    if not writes:
-        return ""
-    return f", median of {len(writes)}; the first in the process {writes[0]:.3f} s"
+    first = f"; median of {len(writes)} writes, the first {writes[0]:.3f} s" if writes else ""
+    text = (
+        "Recording the benchmark's episode ("
+        + _recording_cost(
+            steps,
+            block["closed_loop_unrecorded_us_per_step"] * steps * 1e-6,
+            block["closed_loop_single_us_per_step"] * steps * 1e-6,
+            block["recording_write_s"],
+        )
+        + f"{first}). "
+    )
+    if "full_episode_recording_overhead_fraction" in block:
+        text += (
+            "On a full_stack episode of the experiment's own length ("
+            + _recording_cost(
+                int(block["full_episode_physics_steps"]),
+                block["full_episode_unrecorded_s"],
+                block["full_episode_recorded_s"],
+                block["full_episode_recording_write_s"],
+            )
+            + "). "
+        )
+    return text
 
 
 def benchmark_table(block: dict[str, Any]) -> str:
@@ -364,10 +393,7 @@ def benchmark_table(block: dict[str, Any]) -> str:
         "| --- | ---: | ---: | ---: | ---: |",
         *("| " + " | ".join(row) + " |" for row in rows),
         "",
-        f"Recording adds {100 * block['recording_overhead_fraction']:.1f} % to a run (array "
-        f"logging + writing the .rrd, {block['recording_write_s']:.3f} s for "
-        f"{block['closed_loop_physics_steps']} steps{_first_write(block)}). "
-        f"{_full_episode(block)}Peak memory {block['peak_rss_MiB']:.0f} MiB "
+        f"{_recording_sentences(block)}Peak memory {block['peak_rss_MiB']:.0f} MiB "
         f"(ru_maxrss). Medians of {block['repeats']} interleaved runs; CPU time leaves out the "
         "time other processes of the machine took. Batched rows: ratios against a bare "
         "mj_step run timed just before each batched episode (same load).",
