@@ -285,6 +285,21 @@ def test_comparison_tables_put_ours_beside_the_paper():
     assert all(claim in admittance for claim in paper_values.ADMITTANCE_CLAIMS.values())
 
 
+def test_comparison_headings_name_the_controllers_compared():
+    default = comparison_tables(_metrics("gamma05", 0))
+    assert "### Sec. IV-A: inner loop, PRBFNN vs conventional RBFNN (joint s1" in default
+    assert "### Sec. IV-B: outer loop, critic learning vs LQR\n" in default
+    custom = comparison_tables(
+        {
+            "tracking": {"pd": {"max_abs_error_rad": 0.1}, "prbfnn": {"max_abs_error_rad": 0.2}},
+            "admittance": {"custom": {"cost": 1.0}, "lqr": {"cost": 2.0}},
+        }
+    )
+    assert "inner loop, PRBFNN vs pd (joint s1" in custom
+    assert "### Sec. IV-B: outer loop, custom vs LQR\n" in custom
+    assert "critic learning" not in custom
+
+
 def test_comparison_tables_show_status_and_summaries():
     metrics = {
         "experiment": "tracking",

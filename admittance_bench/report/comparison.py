@@ -38,6 +38,18 @@ _ADMITTANCE_ROWS = [
 _TRACKING_ORDER = ["rbfnn", "prbfnn"]
 _ADMITTANCE_ORDER = ["critic", "lqr"]
 _NAMES = {"rbfnn": "RBFNN", "prbfnn": "PRBFNN", "critic": "critic", "lqr": "LQR"}
+# a heading names the controllers its table compares, the proposed one first
+_TITLE_NAMES = {
+    "prbfnn": "PRBFNN",
+    "rbfnn": "conventional RBFNN",
+    "critic": "critic learning",
+    "lqr": "LQR",
+}
+
+
+def _versus(block: Mapping[str, Any], proposed_first: list[str]) -> str:
+    """``A vs B`` over the controllers of a block, e.g. ``critic learning vs LQR``."""
+    return " vs ".join(_TITLE_NAMES.get(c, c) for c in _ordered(list(block), proposed_first))
 
 
 def format_value(value: Any) -> str:
@@ -135,7 +147,7 @@ def comparison_tables(metrics: Mapping[str, Any], heading_level: int = 3) -> str
         start = next(iter(tracking.values())).get("eval_start_s")
         lines += [
             "",
-            f"{hashes} Sec. IV-A: inner loop, PRBFNN vs conventional RBFNN "
+            f"{hashes} Sec. IV-A: inner loop, {_versus(tracking, _TRACKING_ORDER[::-1])} "
             "(joint s1 tracks q_d = sin(t/10))",
             "",
         ]
@@ -147,7 +159,8 @@ def comparison_tables(metrics: Mapping[str, Any], heading_level: int = 3) -> str
         ]
     admittance = metrics.get("admittance")
     if isinstance(admittance, Mapping) and admittance:
-        lines += ["", f"{hashes} Sec. IV-B: outer loop, critic learning vs LQR", ""]
+        title = f"Sec. IV-B: outer loop, {_versus(admittance, _ADMITTANCE_ORDER)}"
+        lines += ["", f"{hashes} {title}", ""]
         lines += _admittance_table(admittance)
         lines += ["", "The paper gives no numbers for Sec. IV-B, only these claims (S = R = 1):"]
         lines += [f"- {fig}: {claim}" for fig, claim in paper.ADMITTANCE_CLAIMS.items()]
