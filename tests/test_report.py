@@ -291,7 +291,7 @@ def test_comparison_headings_name_the_controllers_compared():
     assert "### Sec. IV-B: outer loop, critic learning vs LQR\n" in default
     custom = comparison_tables(
         {
-            "tracking": {"pd": {"max_abs_error_rad": 0.1}, "prbfnn": {"max_abs_error_rad": 0.2}},
+            "tracking": {"prbfnn": {"max_abs_error_rad": 0.2}, "pd": {"max_abs_error_rad": 0.1}},
             "admittance": {"custom": {"cost": 1.0}, "lqr": {"cost": 2.0}},
         }
     )

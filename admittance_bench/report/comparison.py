@@ -47,9 +47,10 @@ _TITLE_NAMES = {
 }
 
 
-def _versus(block: Mapping[str, Any], proposed_first: list[str]) -> str:
-    """``A vs B`` over the controllers of a block, e.g. ``critic learning vs LQR``."""
-    return " vs ".join(_TITLE_NAMES.get(c, c) for c in _ordered(list(block), proposed_first))
+def _versus(block: Mapping[str, Any], baseline: str) -> str:
+    """``A vs B``: the controllers of a block, the baseline last (``critic learning vs LQR``)."""
+    names = [c for c in block if c != baseline] + [c for c in block if c == baseline]
+    return " vs ".join(_TITLE_NAMES.get(c, c) for c in names)
 
 
 def format_value(value: Any) -> str:
@@ -147,7 +148,7 @@ def comparison_tables(metrics: Mapping[str, Any], heading_level: int = 3) -> str
         start = next(iter(tracking.values())).get("eval_start_s")
         lines += [
             "",
-            f"{hashes} Sec. IV-A: inner loop, {_versus(tracking, _TRACKING_ORDER[::-1])} "
+            f"{hashes} Sec. IV-A: inner loop, {_versus(tracking, 'rbfnn')} "
             "(joint s1 tracks q_d = sin(t/10))",
             "",
         ]
@@ -159,7 +160,7 @@ def comparison_tables(metrics: Mapping[str, Any], heading_level: int = 3) -> str
         ]
     admittance = metrics.get("admittance")
     if isinstance(admittance, Mapping) and admittance:
-        title = f"Sec. IV-B: outer loop, {_versus(admittance, _ADMITTANCE_ORDER)}"
+        title = f"Sec. IV-B: outer loop, {_versus(admittance, 'lqr')}"
         lines += ["", f"{hashes} {title}", ""]
         lines += _admittance_table(admittance)
         lines += ["", "The paper gives no numbers for Sec. IV-B, only these claims (S = R = 1):"]
