@@ -188,6 +188,12 @@ def test_omitted_links_are_only_placeholder_dummies(model):
 # ---------------------------------------------------------------- kinematics
 
 
+def assert_pose(frame, p: np.ndarray, r: np.ndarray, name: str = "") -> None:
+    """A body's or site's world position and rotation (xpos, xmat) equal p, r to 1e-6."""
+    np.testing.assert_allclose(frame.xpos, p, rtol=0, atol=1e-6, err_msg=name)
+    np.testing.assert_allclose(frame.xmat.reshape(3, 3), r, rtol=0, atol=1e-6, err_msg=name)
+
+
 def test_bodies_and_hand_sites_follow_urdf_kinematics(model):
     data = mujoco.MjData(model)
     rng = np.random.default_rng(20261214)
@@ -197,19 +203,11 @@ def test_bodies_and_hand_sites_follow_urdf_kinematics(model):
         mujoco.mj_kinematics(model, data)
         poses = urdf_link_poses(q | FIXED_AT_ZERO)
         for side in SIDES:
-            p, r = poses[f"{side}_hand"]
-            np.testing.assert_allclose(data.site(f"{side}_hand").xpos, p, rtol=0, atol=1e-6)
-            np.testing.assert_allclose(
-                data.site(f"{side}_hand").xmat.reshape(3, 3), r, rtol=0, atol=1e-6
-            )
+            assert_pose(data.site(f"{side}_hand"), *poses[f"{side}_hand"], f"{side}_hand")
         for name in REF["links"]:
             if name in OMITTED:
                 continue
-            p, r = poses[name]
-            np.testing.assert_allclose(data.body(name).xpos, p, rtol=0, atol=1e-6, err_msg=name)
-            np.testing.assert_allclose(
-                data.body(name).xmat.reshape(3, 3), r, rtol=0, atol=1e-6, err_msg=name
-            )
+            assert_pose(data.body(name), *poses[name], name)
 
 
 def test_hand_sites_match_the_dh_table(model):
@@ -221,10 +219,7 @@ def test_hand_sites_match_the_dh_table(model):
         mujoco.mj_kinematics(model, data)
         for side in SIDES:
             p, r = dh_hand_pose(side, np.array([q[f"{side}_{j}"] for j in ARM_JOINTS]))
-            np.testing.assert_allclose(data.site(f"{side}_hand").xpos, p, rtol=0, atol=1e-6)
-            np.testing.assert_allclose(
-                data.site(f"{side}_hand").xmat.reshape(3, 3), r, rtol=0, atol=1e-6
-            )
+            assert_pose(data.site(f"{side}_hand"), p, r, f"{side}_hand")
 
 
 def test_urdf_sensor_frames_are_sites(model):

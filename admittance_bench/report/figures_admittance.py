@@ -17,6 +17,13 @@ from admittance_bench.report._plotting import (
 )
 
 
+def _outer_line(ax: Axes, ctrls: Controllers, c: str, series: str, label: str) -> None:
+    """One controller's series over time: the LQR solid, the others dotted, in its colour."""
+    s = ctrls[c]
+    style = {"linestyle": ":" if c != "lqr" else "-", "linewidth": 1.6}
+    line(ax, s["time"], s[series], label=label, color=colour(c, list(ctrls)), **style)
+
+
 def fig13_cartesian(ctrls: Controllers) -> Figure | None:
     """Fig. 13: x_d and the modified reference x_r in Cartesian space."""
     ctrls = having(ctrls, "time", "x_r")
@@ -28,16 +35,8 @@ def fig13_cartesian(ctrls: Controllers) -> Figure | None:
         if with_xd:
             first = next(iter(with_xd.values()))
             line(ax, first["time"], first["x_d"], label="x_d", **DESIRED)
-        for c, s in ctrls.items():
-            line(
-                ax,
-                s["time"],
-                s["x_r"],
-                label=f"x_r ({c})",
-                color=colour(c, list(ctrls)),
-                linestyle=":" if c != "lqr" else "-",
-                linewidth=1.6,
-            )
+        for c in ctrls:
+            _outer_line(ax, ctrls, c, "x_r", f"x_r ({c})")
         finish(ax, "position [m]", "Fig. 13: desired and modified trajectory (Cartesian)")
 
     return single(draw)
@@ -74,16 +73,8 @@ def fig15_force(ctrls: Controllers) -> Figure | None:
         return None
 
     def draw(ax: Axes) -> None:
-        for c, s in ctrls.items():
-            line(
-                ax,
-                s["time"],
-                s["force"],
-                label=c,
-                color=colour(c, list(ctrls)),
-                linestyle=":" if c != "lqr" else "-",
-                linewidth=1.6,
-            )
+        for c in ctrls:
+            _outer_line(ax, ctrls, c, "force", c)
         finish(ax, "force [N]", "Fig. 15: interaction force")
 
     return single(draw)
