@@ -226,13 +226,6 @@ class RbfnnController:
         return self.active.sum(axis=1)
 
     # --- the law -----------------------------------------------------------------------------
-    def network_input(
-        self, q: np.ndarray, dq: np.ndarray, alpha: np.ndarray, dalpha: np.ndarray
-    ) -> np.ndarray:
-        """Z = [q, q̇, α, α̇] of the network joints (B, 4 k)."""
-        j = self.nn_joints
-        return np.concatenate([q[:, j], dq[:, j], alpha[:, j], dalpha[:, j]], axis=1)
-
     def network_step(self, z: np.ndarray, e_v: np.ndarray, dt: float) -> np.ndarray:
         """F̂ = Ŵᵀ S(Z) (B, n) with the current weights, then one Euler step of (63) over dt [s]:
         Ŵ ← (1 − dt rate ϱ) Ŵ + dt rate S(Z) e_vᵀ (compiled: ``rbf_kernels.network_step``)."""
@@ -269,7 +262,7 @@ class RbfnnController:
         """τ = F̂ + K_v e_v − τ_e (62) [N m] (B, n); then the weights learn over dt [s] (63).
 
         Compiled (``rbf_kernels.torque_step``): (61), Z, ``network_step`` and (62) in one pass;
-        ``tracking_errors`` and ``network_input`` are the same law in numpy."""
+        ``tracking_errors`` is (61) in numpy."""
         if not dt > 0:
             raise ConfigError(f"inner dt={dt!r} not allowed; expected > 0 [s]")
         arrays = {"q": q, "dq": dq, "q_r": q_r, "dq_r": dq_r, "ddq_r": ddq_r, "tau_e": tau_e}
