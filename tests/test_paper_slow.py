@@ -2,8 +2,9 @@
 
 ``experiment=paper`` runs the tracking comparison for 20 s, a third of the period 2 pi 10 s of
 the paper's q_d = sin(t/10). Here it runs for one whole period (63 s of simulated time, 4-8
-minutes on a busy 2-core machine): PRBFNN's tracking error bound must stay below the fixed-lattice RBFNN's,
-as in the paper's Figs. 6-7 (0.016 vs 0.037 rad), and pruning and adding must both have acted.
+minutes on a busy 2-core machine): PRBFNN's tracking error bound must stay below the
+fixed-lattice RBFNN's, as in the paper's Figs. 6-7 (0.016 vs 0.037 rad), and pruning and adding
+must both have acted.
 
 Known to fail: the PRBFNN run diverges near the end of the period (joint right_e0 turns faster
 than the 20 rad/s limit at t = 62.585 s; the RBFNN run ends ok with a bound of 0.061 rad). The
