@@ -38,6 +38,19 @@ _ADMITTANCE_ROWS = [
 _TRACKING_ORDER = ["rbfnn", "prbfnn"]
 _ADMITTANCE_ORDER = ["critic", "lqr"]
 _NAMES = {"rbfnn": "RBFNN", "prbfnn": "PRBFNN", "critic": "critic", "lqr": "LQR"}
+# a heading names the controllers its table compares, the proposed one first
+_TITLE_NAMES = {
+    "prbfnn": "PRBFNN",
+    "rbfnn": "conventional RBFNN",
+    "critic": "critic learning",
+    "lqr": "LQR",
+}
+
+
+def _versus(block: Mapping[str, Any], baseline: str) -> str:
+    """``A vs B``: the controllers of a block, the baseline last (``critic learning vs LQR``)."""
+    names = [c for c in block if c != baseline] + [c for c in block if c == baseline]
+    return " vs ".join(_TITLE_NAMES.get(c, c) for c in names)
 
 
 def format_value(value: Any) -> str:
@@ -115,7 +128,7 @@ def comparison_tables(metrics: Mapping[str, Any], heading_level: int = 3) -> str
     """Markdown: the Sec. IV-A and Sec. IV-B comparisons of one run beside the paper's numbers.
 
     Args:
-        metrics: a ``metrics.json`` dict (CONTRACT.md); its values may also be :class:`Summary`
+        metrics: a ``metrics.json`` dict (schema in the README); values may also be :class:`Summary`
             (mean ± std over seeds). Blocks that are absent are skipped.
         heading_level: Markdown level of the two section headings (3: ``###``).
 
@@ -135,7 +148,7 @@ def comparison_tables(metrics: Mapping[str, Any], heading_level: int = 3) -> str
         start = next(iter(tracking.values())).get("eval_start_s")
         lines += [
             "",
-            f"{hashes} Sec. IV-A: inner loop, PRBFNN vs conventional RBFNN "
+            f"{hashes} Sec. IV-A: inner loop, {_versus(tracking, 'rbfnn')} "
             "(joint s1 tracks q_d = sin(t/10))",
             "",
         ]
@@ -147,7 +160,8 @@ def comparison_tables(metrics: Mapping[str, Any], heading_level: int = 3) -> str
         ]
     admittance = metrics.get("admittance")
     if isinstance(admittance, Mapping) and admittance:
-        lines += ["", f"{hashes} Sec. IV-B: outer loop, critic learning vs LQR", ""]
+        title = f"Sec. IV-B: outer loop, {_versus(admittance, 'lqr')}"
+        lines += ["", f"{hashes} {title}", ""]
         lines += _admittance_table(admittance)
         lines += ["", "The paper gives no numbers for Sec. IV-B, only these claims (S = R = 1):"]
         lines += [f"- {fig}: {claim}" for fig, claim in paper.ADMITTANCE_CLAIMS.items()]
