@@ -31,4 +31,5 @@ admittance:
 
 hydra:
   job:
+    name: admittance-bench  # the command's name in --help and in submitit's job names
     chdir: false

@@ -144,11 +144,13 @@ def register_schemas() -> None:
 
     cs = ConfigStore.instance()
     cs.store(name="base_schema", node={"seed": 0, "rerun": False, "admittance": AdmittanceCost})
-    cs.store(group="scene", name="scene_schema", node=SceneSchema)
-    cs.store(group="recorder", name="recorder_schema", node=RecorderSchema)
-    cs.store(group="experiment", name="experiment_schema", node=ExperimentSchema)
-    cs.store(group="env", name="env_schema", node=EnvSchema)
+    # at the top level, not in the groups: a schema is not an option (`outer=critic_schema`,
+    # `--help`); a group's file includes its schema as `- /<group>_schema@_here_`
+    cs.store(name="scene_schema", node=SceneSchema)
+    cs.store(name="recorder_schema", node=RecorderSchema)
+    cs.store(name="experiment_schema", node=ExperimentSchema)
+    cs.store(name="env_schema", node=EnvSchema)
     for group, options in CONTROLLERS.items():
         for option, target in options.items():
             schema = schema_from_target(target, option, RUNTIME[group])
-            cs.store(group=group, name=f"{option}_schema", node=schema)
+            cs.store(name=f"{group}_{option}_schema", node=schema)

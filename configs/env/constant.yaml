@@ -1,7 +1,7 @@
 # A time-invariant environment: eq. (76) frozen at k = 0 (c = 0.165), where the critic must
 # reach the DARE gain.
 defaults:
-  - env_schema
+  - /env_schema@_here_
   - _self_
 name: constant
 profile: constant

@@ -1,6 +1,6 @@
 # Eq. (76) varying 20 times more slowly: the critic can track the time-varying LQR gain.
 defaults:
-  - env_schema
+  - /env_schema@_here_
   - _self_
 name: slow
 profile: paper

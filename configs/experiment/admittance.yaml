@@ -1,6 +1,6 @@
 # Paper Sec. IV-B: critic learning vs LQR on the exact discrete environment model.
 defaults:
-  - experiment_schema
+  - /experiment_schema@_here_
   - _self_
 name: admittance
 parts: [admittance]

@@ -1,6 +1,6 @@
 # Baseline: PD with gravity compensation from the true model (no learning).
 defaults:
-  - pd_schema
+  - /inner_pd_schema@_here_
   - _self_
 name: pd
 kp: [40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0]

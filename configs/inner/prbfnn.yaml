@@ -1,7 +1,7 @@
 # The paper's PRBFNN (Sec. III-D, IV-A): starts from the same 256-node lattice, prunes nodes whose
 # activation stays below pi over a window (75), adds nodes near the input (13)-(16).
 defaults:
-  - prbfnn_schema
+  - /inner_prbfnn_schema@_here_
   - _self_
 name: prbfnn
 kp: [40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0]

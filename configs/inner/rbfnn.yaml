@@ -1,7 +1,7 @@
 # Conventional adaptive RBFNN (Sec. II-D, eqs. (61)-(63)) on a fixed lattice: 4 nodes per
 # dimension of Z = [q, dq, alpha, dalpha] of the tested joint, 4^4 = 256 nodes; the paper's gains.
 defaults:
-  - rbfnn_schema
+  - /inner_rbfnn_schema@_here_
   - _self_
 name: rbfnn
 kp: [40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0]

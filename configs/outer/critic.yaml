@@ -1,7 +1,7 @@
 # The paper's critic learning (Sec. III-B): Q-function value iteration with exponentially
 # weighted RLS; model-free (never reads A_e, B_e).
 defaults:
-  - critic_schema
+  - /outer_critic_schema@_here_
   - _self_
 name: critic
 forgetting: 0.85

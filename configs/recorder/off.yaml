@@ -1,5 +1,5 @@
 defaults:
-  - recorder_schema
+  - /recorder_schema@_here_
   - _self_
 name: "off"
 enabled: false

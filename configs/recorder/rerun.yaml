@@ -1,6 +1,6 @@
 # Each run saves recording.rrd (open it with `rerun recording.rrd`).
 defaults:
-  - recorder_schema
+  - /recorder_schema@_here_
   - _self_
 name: rerun
 enabled: true

@@ -1,6 +1,6 @@
 # The Baxter alone, no environment.
 defaults:
-  - scene_schema
+  - /scene_schema@_here_
   - _self_
 name: free
 file: scene.xml

@@ -10,10 +10,11 @@ from dataclasses import dataclass
 
 from hydra.core.config_store import ConfigStore
 
-from admittance_bench.run.batched_launcher import BatchedLauncher as _BatchedLauncher
+# the module, not the class: Hydra lists every Launcher class in this namespace (--info)
+from admittance_bench.run import batched_launcher as _batched_launcher
 
 
-class BatchedLauncher(_BatchedLauncher):
+class BatchedLauncher(_batched_launcher.BatchedLauncher):
     """``admittance_bench.run.batched_launcher.BatchedLauncher``, where Hydra looks for it."""
 
 
