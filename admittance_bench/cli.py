@@ -20,6 +20,7 @@ from omegaconf import DictConfig
 
 from admittance_bench.config.schema import register_schemas
 from admittance_bench.errors import AdmittanceBenchError
+from admittance_bench.run.folders import RunLock
 
 _PKG = Path(__file__).resolve().parent
 
@@ -41,17 +42,50 @@ def _fail(message: str) -> NoReturn:
     raise SystemExit(2)
 
 
+# run folders this process holds the lock of (``run.folders.RunLock``), by path
+_LOCKS: dict[Path, RunLock] = {}
+
+
+def _lock(run_dir: Path, key: str) -> RunLock | None:
+    """Lock ``run_dir`` for this process; None if it holds the lock already."""
+    run_dir = run_dir.resolve()
+    if run_dir in _LOCKS:
+        return None
+    lock = _LOCKS[run_dir] = RunLock(run_dir, key)
+    try:
+        return lock.acquire()
+    except BaseException:
+        del _LOCKS[run_dir]
+        raise
+
+
+def _unlock(lock: RunLock | None) -> None:
+    if lock is not None:
+        lock.release()
+        _LOCKS.pop(lock.run_dir, None)
+
+
 def _hydra_task(cfg: DictConfig) -> None:
+    from hydra.types import RunMode
+
+    from admittance_bench.run import status
     from admittance_bench.run.app import run  # imported here so `--help` stays fast
 
-    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    status.handle_signals()  # also in a launcher's worker process: SIGTERM ends its run there
+    hydra_cfg = HydraConfig.get()
+    run_dir = Path(hydra_cfg.runtime.output_dir)
+    key = "hydra.sweep.dir" if hydra_cfg.mode == RunMode.MULTIRUN else "hydra.run.dir"
+    lock = None
     try:
+        lock = _lock(run_dir, key)  # held until the run's files are written
         metrics = run(cfg, run_dir)
     except AdmittanceBenchError as err:
         _fail(str(err))
     except Exception:
         _STATUSES.append("failed")
         raise  # a bug: metrics.json says failed; Hydra runs the other jobs, then reports it
+    finally:
+        _unlock(lock)
     _STATUSES.append(str(metrics.get("status", "failed")))
 
 
@@ -86,11 +120,20 @@ def main() -> None:
         _fail(preflight.one_line(err))
     except KeyboardInterrupt as err:
         raise SystemExit(status.RunInterrupted(status.signal_name(err)).exit_code) from None
+    folder = preflight.last_output_folder
+    if folder is not None and folder[0] == "hydra.run.dir" and Path(folder[1]).is_dir():
+        try:  # an existing run folder: locked before Hydra writes its record (.hydra/) there
+            _lock(Path(folder[1]), folder[0])
+        except AdmittanceBenchError as err:
+            _fail(str(err))
     # Hydra raises instead of printing its multi-line report, so that it is one line here
     os.environ.setdefault("HYDRA_FULL_ERROR", "1")
     task = hydra.main(config_path=str(config_dir()), config_name="config", version_base="1.3")
     try:
         task(_hydra_task)()
+    except BrokenPipeError:  # `admittance-bench --help | head`: the reader has gone
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        raise SystemExit(0) from None
     except KeyboardInterrupt as err:
         name = status.signal_name(err)
         print(f"admittance-bench: interrupted ({name}): metrics.json says so", file=sys.stderr)

@@ -48,8 +48,15 @@ class BatchedLauncher(Launcher):
             raise ValueError(f"hydra.launcher.nthread={nthread!r}: allowed is an integer >= 0")
         if not (isinstance(max_batch, int) and max_batch >= 1):
             raise ValueError(f"hydra.launcher.max_batch={max_batch!r}: allowed is an integer >= 1")
-        if not (isinstance(n_jobs, int) and n_jobs >= 1):
-            raise ValueError(f"hydra.launcher.n_jobs={n_jobs!r}: allowed is an integer >= 1")
+        if not (isinstance(n_jobs, int) and (n_jobs >= 1 or n_jobs == -1)):
+            raise ValueError(
+                f"hydra.launcher.n_jobs={n_jobs!r} is invalid: allowed is an integer >= 1, "
+                "or -1 for every core"
+            )
+        if n_jobs == -1:  # joblib's convention: every core
+            from admittance_bench.run.launchers import cores
+
+            n_jobs = cores()
         self.nthread, self.max_batch, self.n_jobs = nthread, max_batch, n_jobs
         self.config: DictConfig | None = None
         self.task_function: TaskFunction | None = None

@@ -29,9 +29,21 @@ _OTHER_SOURCE = ("config_path", "config_name", "config_dir")
 
 def job_overrides(argv: Sequence[str]) -> list[list[str]] | None:
     """The overrides of every job ``admittance-bench argv`` runs (None: it runs none here)."""
+    args = _arguments(argv)
+    if args is None:
+        return None
+    if not args.multirun:
+        return [list(args.overrides)]
     from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
-    from hydra._internal.utils import get_args_parser
     from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parsed = OverridesParser.create().parse_overrides(list(args.overrides))
+    return [job for batch in BasicSweeper.split_arguments(parsed, None) for job in batch]
+
+
+def _arguments(argv: Sequence[str]) -> Any:
+    """Hydra's parsed command line (None: the command runs no job here)."""
+    from hydra._internal.utils import get_args_parser
 
     printed = io.StringIO()
     try:
@@ -43,14 +55,16 @@ def job_overrides(argv: Sequence[str]) -> list[list[str]] | None:
         raise ConfigError(f"{last}; allowed is admittance-bench [-m] [key=value ...]") from None
     if any(getattr(args, name) for name in (*_NOT_RUNNING, *_OTHER_SOURCE)):
         return None
-    if not args.multirun:
-        return [list(args.overrides)]
-    parsed = OverridesParser.create().parse_overrides(list(args.overrides))
-    return [job for batch in BasicSweeper.split_arguments(parsed, None) for job in batch]
+    return args
 
 
 def check_command_line(argv: Sequence[str]) -> int:
     """Compose and validate every job of the command line; returns how many were checked.
+
+    Also checked, once for the command: the output folder (``hydra.run.dir``, or
+    ``hydra.sweep.dir`` with ``-m``) can be made and written, the launcher's values and what it
+    needs (``sbatch`` for SLURM), no override deletes a key the runs need (``~seed``); and for
+    every job, that its preallocated series fit in the available memory (``run.resources``).
 
     Raises Hydra's or OmegaConf's composition errors, or ``ConfigError``. A job that differs from
     one composed before only in values (``key=value`` of keys that are not config groups) is
@@ -63,12 +77,23 @@ def check_command_line(argv: Sequence[str]) -> int:
 
     from admittance_bench.cli import config_dir
     from admittance_bench.config.validate import validate
+    from admittance_bench.run.resources import check_memory
 
+    args = _arguments(argv)
     jobs = job_overrides(argv)
-    if not jobs:
+    if not jobs or args is None:
         return 0
     with initialize_config_dir(str(config_dir()), version_base="1.3"):
         repository = GlobalHydra.instance().config_loader().repository  # type: ignore[attr-defined]
+        _check_deletions(jobs[0], repository)
+        try:
+            hydra_cfg = compose("config", overrides=jobs[0], return_hydra_config=True)
+        except Exception as err:
+            err.add_note("\n".join(jobs[0]))
+            raise
+        check_hydra(hydra_cfg, multirun=bool(args.multirun))
+        global last_output_folder
+        last_output_folder = output_folder(hydra_cfg, bool(args.multirun))
         composed: list[tuple[list[str], DictConfig]] = []  # jobs composed in full, newest first
         for overrides in jobs:
             cfg = next(
@@ -83,8 +108,54 @@ def check_command_line(argv: Sequence[str]) -> int:
                     raise
                 composed = [(list(overrides), cfg), *composed[: _BASES - 1]]
             validate(cfg)
+            check_memory(cfg)
     return len(jobs)
 
+
+def output_folder(hydra_cfg: DictConfig, multirun: bool) -> tuple[str, str]:
+    """(key, folder): where the command writes, ``hydra.sweep.dir`` with ``-m``."""
+    from hydra.core.utils import setup_globals
+    from omegaconf import OmegaConf
+
+    setup_globals()  # the ${now:...} resolver of the default folders
+    key = "hydra.sweep.dir" if multirun else "hydra.run.dir"
+    return key, str(OmegaConf.select(hydra_cfg, key))
+
+
+def check_hydra(hydra_cfg: DictConfig, multirun: bool) -> None:
+    """The output folder is writable and the launcher's values are usable (``ConfigError``)."""
+    from admittance_bench.run.folders import check_writable
+    from admittance_bench.run.launchers import check_launcher
+
+    check_writable(*output_folder(hydra_cfg, multirun))
+    if multirun:
+        check_launcher(hydra_cfg)
+
+
+def _check_deletions(overrides: Sequence[str], repository: Any) -> None:
+    """``~key`` of a key the app's config has: every key is read by a run (or an interpolation
+    of one), so deleting one only moves the error elsewhere (``~seed`` blamed the baseline)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.core.override_parser.types import OverrideType
+
+    parser = OverridesParser.create()
+    for item in overrides:
+        try:
+            override = parser.parse_override(item)
+        except Exception:
+            continue  # composing reports it
+        key = override.key_or_group
+        if override.type != OverrideType.DEL or key.startswith("hydra"):
+            continue
+        kind = "group" if repository.group_exists(key.replace(".", "/")) else "key"
+        raise ConfigError(
+            f"{item} is invalid: the runs need the {kind} {key!r}; allowed is {key}=VALUE to "
+            "change it (deleting keys is not supported)"
+        )
+
+
+# (key, folder) of the command line checked last: the single run's folder, or the sweep's
+last_output_folder: tuple[str, str] | None = None
 
 _BASES = 8  # fully composed jobs kept as bases for the jobs that differ only in values
 
@@ -140,6 +211,15 @@ def _override_of(key: str, overrides: Sequence[str]) -> str | None:
     return None
 
 
+def _group_override_of(group: str, option: str, overrides: Sequence[str]) -> str | None:
+    """The override as typed that chose ``option`` of ``group`` (``inner@baseline_inner=x``)."""
+    for item in overrides:
+        name, _, value = item.partition("=")
+        if name.lstrip("+~").split("@", 1)[0] == group and value.strip() == option:
+            return item
+    return None
+
+
 def _unparsable(overrides: Sequence[str]) -> str | None:
     """The first override that Hydra's grammar cannot parse."""
     from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -185,7 +265,11 @@ def one_line(err: BaseException, overrides: Sequence[str] = ()) -> str:
         group, _, option = path.rpartition("/")
         options = _options(message)
         allowed = f"one of {options}" if options else f"an option of the {group} group"
-        return f"{group}={option} is invalid: no such option; allowed is {allowed}"
+        typed = _group_override_of(group, option, overrides) or f"{group}={option}"
+        return f"{typed} is invalid: no such option; allowed is {allowed}"
+    if type(err).__name__ == "InstantiationException" and cause is not None:
+        first = str(cause).splitlines()[0] if str(cause) else type(cause).__name__
+        return first if " is invalid: " in first else f"{first}; allowed is the plugin's values"
     if isinstance(cause, ConfigAttributeError | ConfigKeyError) and cause.full_key:
         key = str(cause.full_key)
         item = _override_of(key, overrides) or key
