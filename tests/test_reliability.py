@@ -330,7 +330,7 @@ def test_joint_speed_beyond_the_limit_is_a_divergence(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(
     ("limit", "reason"),
-    [("1e300", "MuJoCo warning mjWARN_BADQACC"), ("20.0", "beyond the limit 20 rad/s")],
+    [("1e12", "MuJoCo warning mjWARN_BADQACC"), ("20.0", "beyond the limit 20 rad/s")],
 )
 def test_a_too_coarse_physics_step_diverges(limit: str, reason: str, tmp_path: Path) -> None:
     """dt = 50 ms makes the arm's stiff loops unstable: the joint speed bound (default 20 rad/s)

@@ -75,6 +75,19 @@ for _part in ("tracking", "admittance", "full_stack"):
         (f"experiment.{_part}.eval_start_s", lambda v: _num(v) and v >= 0, "a time >= 0 [s]")
     )
 
+# ranges the numerics can serve (beyond what the key means)
+_WINDOW = "0.5 <= beta <= 1 (a forgetting window 1 / (1 - beta) of at least 2 samples)"
+RULES += [
+    ("outer.forgetting", lambda v: _num(v) and 0.5 <= v <= 1, _WINDOW),
+    ("baseline_outer.forgetting", lambda v: _num(v) and 0.5 <= v <= 1, _WINDOW),
+    ("admittance.G", lambda v: _num(v) and abs(v) <= 1, "|G| <= 1 (x_d = G^k x_d0 stays bounded)"),
+    ("experiment.benchmark.episode_s", lambda v: _num(v) and v > 0, "a duration > 0 [s]"),
+    ("experiment.benchmark.settle_s", lambda v: _num(v) and v >= 0, "a duration >= 0 [s]"),
+    ("experiment.benchmark.steps", lambda v: _int(v) and v >= 1, "an integer >= 1"),
+    ("experiment.benchmark.repeats", lambda v: _int(v) and v >= 1, "an integer >= 1"),
+    ("experiment.benchmark.full_episode_repeats", lambda v: _int(v) and v >= 0, "an integer >= 0"),
+]
+
 
 def _lookup(cfg: DictConfig, key: str) -> tuple[bool, Any]:
     node: Any = cfg
@@ -94,6 +107,9 @@ def validate(cfg: DictConfig) -> None:
     _check_windows(cfg)
     _check_periods(cfg)
     _check_parts(cfg)
+    from admittance_bench.config.numbers import check_numbers
+
+    check_numbers(cfg)  # every number, whatever its key: finite, normal, not near overflow
     from admittance_bench.config.buildable import check_parts
 
     check_parts(cfg)
