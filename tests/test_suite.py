@@ -4,6 +4,7 @@ seeding; one-line ConfigErrors for bad control periods and names."""
 
 from __future__ import annotations
 
+import unittest
 from collections.abc import Callable
 from pathlib import Path
 
@@ -11,6 +12,7 @@ import dm_env
 import mujoco
 import numpy as np
 import pytest
+from dm_env import test_utils
 
 from admittance_bench import suite
 from admittance_bench.errors import ConfigError
@@ -126,6 +128,77 @@ def test_bad_names_raise_one_line() -> None:
         with pytest.raises(ConfigError) as err:
             call()
         assert message in str(err.value) and "\n" not in str(err.value)
+
+
+BAD_SUITE_ARGUMENTS = [
+    # (task, task_kwargs, environment_kwargs, what the line must name)
+    ("contact", {"random": 2**32}, None, "random=4294967296 is invalid: allowed is None, an "
+     "integer seed in [0, 2**32 - 1]"),
+    ("tracking", {"random": -1}, None, "random=-1 is invalid"),
+    ("tracking", {"random": "x"}, None, "random='x' is invalid"),
+    ("tracking", {"random": np.random.default_rng(0)}, None, "numpy.random.RandomState"),
+    ("contact", {"env": "nope"}, None, "env='nope' is invalid: allowed is one of "
+     "['constant', 'paper', 'slow']"),
+    ("contact", {"overrides": ["env=nope"]}, None, "overrides: env=nope is invalid: no such "
+     "option; allowed is one of ['constant', 'paper', 'slow']"),
+    ("contact", {"overrides": ["outer=critic_schema"]}, None, "outer=critic_schema is invalid"),
+    ("tracking", {"overrides": ["scene.timestep_s=abc"]}, None, "scene.timestep_s=abc is invalid"),
+    ("tracking", {"overrides": ["admittance.S=1e-320"]}, None, "admittance.S=1e-320 is invalid"),
+    ("tracking", {"overrides": [1]}, None, "overrides=[1] is invalid"),
+    ("tracking", {"overrides": "seed=1"}, None, "overrides='seed=1' is invalid"),
+    ("tracking", [("random", 0)], None, "task_kwargs=[('random', 0)] is invalid"),
+    (3, None, None, "task_name=3 is invalid"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("task", "kwargs", "env_kwargs", "message"), BAD_SUITE_ARGUMENTS)
+def test_bad_suite_arguments_raise_one_line_naming_them(task, kwargs, env_kwargs, message) -> None:
+    """Every argument of ``suite.load``: a ConfigError naming argument, value and what is
+    allowed, never numpy's or Hydra's own exception (the options listed hold no schema)."""
+    with pytest.raises(ConfigError) as err:
+        suite.load(task, kwargs, env_kwargs)
+    text = str(err.value)
+    assert message in text and "\n" not in text and "_schema'" not in text, text
+
+
+# every configuration suite/README.md documents: each task, the env profiles, flat observations,
+# the legacy step, control_timestep or n_sub_steps, a random start
+CONFORMANCE = {
+    "tracking": ("tracking", {}, {}),
+    "contact": ("contact", {}, {}),
+    "contact_constant": ("contact_constant", {}, {}),
+    "contact_slow": ("contact_slow", {"init_noise_rad": 0.05}, {"n_sub_steps": 5}),
+    "tracking_flat": ("tracking", {"init_noise_rad": 0.05}, {"flat_observation": True}),
+    "contact_flat": ("contact", {"env": "slow"}, {"flat_observation": True, "legacy_step": False}),
+    "tracking_timestep": ("tracking", {}, {"control_timestep": 0.002, "legacy_step": False}),
+}
+
+
+def _conformance_case(task: str, kwargs: dict, env_kwargs: dict) -> type:
+    class Case(test_utils.EnvironmentTestMixin, unittest.TestCase):
+        """dm_env's own conformance test (reset, step, specs of every step, episode ends)."""
+
+        def make_object_under_test(self) -> dm_env.Environment:
+            # 10 control steps: the mixin's 20-step sequence crosses an episode's end and reset
+            return suite.load(task, {"random": 0, "time_limit": 0.1, **kwargs}, env_kwargs)
+
+    return Case
+
+
+for _name, _case in CONFORMANCE.items():
+    globals()[f"TestConformance_{_name}"] = _conformance_case(*_case)
+
+
+def test_flat_observation_spec_is_the_flattened_observation() -> None:
+    env = suite.load("contact", {"random": 0, "time_limit": 0.02}, {"flat_observation": True})
+    spec = env.observation_spec()
+    assert list(spec) == ["observations"] and spec["observations"].shape == (7 + 7 + 5,)
+    step = env.reset()
+    spec["observations"].validate(step.observation["observations"])
+    nested = suite.load("contact", {"random": 0, "time_limit": 0.02}).reset().observation
+    np.testing.assert_array_equal(
+        step.observation["observations"], np.concatenate([v.ravel() for v in nested.values()])
+    )
 
 
 def test_control_timestep_sets_the_sub_steps() -> None:

@@ -31,7 +31,12 @@ from dm_control.utils import containers
 from admittance_bench.assets import scene_path
 from admittance_bench.config.environment import plugin_config
 from admittance_bench.errors import ConfigError
-from admittance_bench.suite.environment import app_config, make_environment
+from admittance_bench.suite.environment import (
+    app_config,
+    check_overrides,
+    check_random,
+    make_environment,
+)
 from admittance_bench.suite.physics import BaxterPhysics
 from admittance_bench.suite.tasks import ContactTask, TrackingTask
 
@@ -68,6 +73,9 @@ def contact(
     """Fig. 1's interaction in MuJoCo with the ``env`` profile of the app (``env=<name>``): the
     contact plugin configured by ``plugin_config``, x_d, S, R, G, depth and duration from
     ``experiment.full_stack`` and ``admittance``; control period ``env.period_s`` by default."""
+    envs = env_profiles()
+    if not isinstance(env, str) or env not in envs:
+        raise ConfigError(f"env={env!r} is invalid: allowed is one of {envs}")
     cfg = app_config([f"env={env}", *overrides])
     part = cfg.experiment.full_stack
     physics = BaxterPhysics.from_scene(
@@ -102,6 +110,13 @@ def contact_slow(**kwargs: Any) -> control.Environment:
     return contact(env="slow", **kwargs)
 
 
+def env_profiles() -> list[str]:
+    """The ``env`` options of the app (``configs/env/*.yaml``)."""
+    from admittance_bench.cli import config_dir
+
+    return sorted(p.stem for p in (config_dir() / "env").glob("*.yaml"))
+
+
 ALL_TASKS: tuple[str, ...] = tuple(SUITE)
 BENCHMARKING: tuple[str, ...] = tuple(
     name for name in SUITE if name in SUITE.tagged("benchmarking")
@@ -128,10 +143,15 @@ def load(
     ``task_kwargs`` go to the task's factory (``time_limit``, ``random``, ``overrides``, ...),
     ``environment_kwargs`` to ``control.Environment``. Unknown names raise ``ConfigError``.
     """
-    if task_name not in SUITE:
+    if not isinstance(task_name, str) or task_name not in SUITE:
         raise ConfigError(
             f"task_name={task_name!r} is invalid: allowed is one of {list(ALL_TASKS)}"
         )
+    for name, given in (("task_kwargs", task_kwargs), ("environment_kwargs", environment_kwargs)):
+        if given is not None and not isinstance(given, Mapping):
+            raise ConfigError(
+                f"{name}={given!r} is invalid: allowed is a dict of keyword arguments"
+            )
     kwargs = dict(task_kwargs or {})
     allowed = _parameters(task_name) + (["env"] if task_name == "contact" else [])
     for key in kwargs:
@@ -139,6 +159,8 @@ def load(
             raise ConfigError(
                 f"task_kwargs key {key!r} is invalid for {task_name!r}: allowed is one of {allowed}"
             )
+    check_random(kwargs.get("random"))
+    check_overrides(kwargs.get("overrides", ()))
     return SUITE[task_name](environment_kwargs=environment_kwargs, **kwargs)
 
 

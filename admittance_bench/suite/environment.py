@@ -12,7 +12,9 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
 from dm_control.rl import control
+from dm_env import specs
 from omegaconf import DictConfig
 
 from admittance_bench.config.validate import validate
@@ -24,14 +26,61 @@ STEP_TOL = 1e-8  # relative: control_timestep / timestep may be this far from a 
 
 
 def app_config(overrides: Sequence[str]) -> DictConfig:
-    """The app's config with these overrides, range-checked (``ConfigError`` naming the key)."""
-    if isinstance(overrides, str):
+    """The app's config with these overrides, range-checked (``ConfigError`` naming the key).
+
+    Hydra's composition errors (an unknown option or key, a value of the wrong type) are the
+    command line's one line (``run.preflight.one_line``), prefixed with ``overrides``.
+    """
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    from admittance_bench.run.preflight import one_line
+
+    check_overrides(overrides)
+    try:
+        cfg = compose_config(list(overrides))
+    except (HydraException, OmegaConfBaseException) as err:
+        raise ConfigError(f"overrides: {one_line(err, overrides)}") from None
+    validate(cfg)
+    return cfg
+
+
+def check_overrides(overrides: Any) -> None:
+    """``overrides`` is a list (or tuple) of Hydra override strings."""
+    if not isinstance(overrides, list | tuple) or not all(isinstance(o, str) for o in overrides):
         raise ConfigError(
             f"overrides={overrides!r} is invalid: allowed is a list of 'key=value' strings"
         )
-    cfg = compose_config(list(overrides))
-    validate(cfg)
-    return cfg
+
+
+def check_random(random: Any) -> None:
+    """``random`` as dm_control takes it: None, a seed in [0, 2**32 - 1] or a RandomState."""
+    if random is None or isinstance(random, np.random.RandomState):
+        return
+    if isinstance(random, int | np.integer) and not isinstance(random, bool):
+        if 0 <= random <= 2**32 - 1:
+            return
+    raise ConfigError(
+        f"random={random!r} is invalid: allowed is None, an integer seed in [0, 2**32 - 1] or a "
+        "numpy.random.RandomState"
+    )
+
+
+class Environment(control.Environment):
+    """``control.Environment`` whose ``observation_spec`` honours ``flat_observation``.
+
+    dm_control flattens the observations but returns a task's own (unflattened) spec; here the
+    spec is that of the flattened observation (one float64 array ``observations``), so a step
+    conforms to its spec in every documented configuration (dm_env's conformance test).
+    """
+
+    def observation_spec(self) -> Any:
+        spec = super().observation_spec()
+        if not self._flat_observation:
+            return spec
+        zeros = type(spec)((name, s.generate_value()) for name, s in spec.items())
+        flat = control.flatten_observation(zeros)
+        return type(flat)((k, specs.Array(v.shape, v.dtype, name=k)) for k, v in flat.items())
 
 
 def sub_steps(
@@ -101,4 +150,4 @@ def make_environment(
         # below the whole count keeps float rounding from adding or dropping a step
         steps = max(1, round(time_limit / dt_c))
         time_limit = (steps - 0.5) * dt_c
-    return control.Environment(physics, task, time_limit=time_limit, n_sub_steps=n, **kwargs)
+    return Environment(physics, task, time_limit=time_limit, n_sub_steps=n, **kwargs)
