@@ -33,6 +33,9 @@ def config_dir() -> Path:
     raise SystemExit("admittance-bench: error: configs/config.yaml not found beside the package")
 
 
+# the process that ran main(); a task function called in another process is a worker's
+_MAIN_PID: int | None = None
+
 # statuses of the runs this process ran (the basic launcher runs every job in this process)
 _STATUSES: list[str] = []
 
@@ -68,10 +71,14 @@ def _unlock(lock: RunLock | None) -> None:
 def _hydra_task(cfg: DictConfig) -> None:
     from hydra.types import RunMode
 
-    from admittance_bench.run import status
+    from admittance_bench.run import status, workers
     from admittance_bench.run.app import run  # imported here so `--help` stays fast
 
-    status.handle_signals()  # also in a launcher's worker process: SIGTERM ends its run there
+    in_worker = _MAIN_PID != os.getpid()  # a launcher's worker process (joblib, submitit)
+    if in_worker:
+        workers.handle_signals_in_worker()  # raises if the sweep is stopping: no new run
+    else:
+        status.handle_signals()
     hydra_cfg = HydraConfig.get()
     run_dir = Path(hydra_cfg.runtime.output_dir)
     key = "hydra.sweep.dir" if hydra_cfg.mode == RunMode.MULTIRUN else "hydra.run.dir"
@@ -79,6 +86,14 @@ def _hydra_task(cfg: DictConfig) -> None:
     try:
         lock = _lock(run_dir, key)  # held until the run's files are written
         metrics = run(cfg, run_dir)
+    except KeyboardInterrupt as err:
+        if not in_worker:
+            raise
+        # its files say interrupted; the worker returns, so that its process (and every other
+        # worker's) is not killed while another run is still writing; the parent then stops
+        workers.interrupted(err)
+        _STATUSES.append("interrupted")
+        return
     except AdmittanceBenchError as err:
         _fail(str(err))
     except Exception:
@@ -98,8 +113,10 @@ def main() -> None:
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
-    from admittance_bench.run import preflight, status
+    from admittance_bench.run import preflight, status, workers
 
+    global _MAIN_PID
+    _MAIN_PID = os.getpid()
     register_schemas()
     # our launcher files (configs/hydra/launcher/) name the plugins' schemas on purpose
     warnings.filterwarnings(
@@ -129,8 +146,10 @@ def main() -> None:
     # Hydra raises instead of printing its multi-line report, so that it is one line here
     os.environ.setdefault("HYDRA_FULL_ERROR", "1")
     task = hydra.main(config_path=str(config_dir()), config_name="config", version_base="1.3")
+    forwarding = workers.ForwardSignals().install()  # to the launcher's worker processes
     try:
         task(_hydra_task)()
+        forwarding.raise_if_received()
     except BrokenPipeError:  # `admittance-bench --help | head`: the reader has gone
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         raise SystemExit(0) from None
