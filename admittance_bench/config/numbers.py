@@ -37,13 +37,17 @@ def _bad(value: Any) -> str | None:
     return None
 
 
-def check_numbers(cfg: DictConfig) -> None:
-    """``ConfigError`` naming the first number outside what the arithmetic can serve."""
+def check_numbers(cfg: DictConfig, under_hydra: bool = False) -> None:
+    """``ConfigError`` naming the first number outside what the arithmetic can serve (in the
+    runs' config; only in ``hydra`` with ``under_hydra``: the launcher's values)."""
     try:
         tree = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=False)
     except Exception:
         return  # a broken interpolation: composing and the range checks report it
-    stack: list[tuple[str, Any]] = [(str(k), v) for k, v in tree.items() if k != "hydra"]  # type: ignore[union-attr]
+    assert isinstance(tree, dict)
+    stack: list[tuple[str, Any]] = [
+        (str(k), v) for k, v in tree.items() if (k == "hydra") == under_hydra
+    ]
     while stack:
         name, value = stack.pop(0)
         if isinstance(value, dict):

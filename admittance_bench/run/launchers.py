@@ -13,7 +13,7 @@ import shutil
 from collections.abc import Callable
 from typing import Any
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from admittance_bench.errors import ConfigError
 
@@ -71,6 +71,9 @@ def check_launcher(hydra_cfg: DictConfig) -> None:
     """``ConfigError`` for a bad value of the chosen launcher, or SLURM without ``sbatch``."""
     name = str(hydra_cfg.hydra.runtime.choices.get("hydra/launcher", ""))
     node = hydra_cfg.hydra.launcher
+    from admittance_bench.config.numbers import check_numbers
+
+    check_numbers(OmegaConf.create({"hydra": {"launcher": node}}), under_hydra=True)
     for key, ok, allowed in RULES.get(name, []):
         if key in node and not ok(node[key]):
             value = node[key]

@@ -23,6 +23,8 @@ from admittance_bench.errors import ConfigError
 
 # Hydra flags after which the command does not run the app (help, printing the config, ...)
 _NOT_RUNNING = ("help", "hydra_help", "cfg", "info", "shell_completion", "experimental_rerun")
+# Hydra's modes, of which one at most (Hydra raises a bare ValueError otherwise)
+_MODES = ("multirun", "cfg", "info", "shell_completion")
 # flags that change where the config comes from: left to Hydra (its errors are still one line)
 _OTHER_SOURCE = ("config_path", "config_name", "config_dir")
 
@@ -53,6 +55,12 @@ def _arguments(argv: Sequence[str]) -> Any:
         lines = [line for line in printed.getvalue().splitlines() if line.strip()]
         last = lines[-1].split("error: ", 1)[-1] if lines else "the arguments cannot be parsed"
         raise ConfigError(f"{last}; allowed is admittance-bench [-m] [key=value ...]") from None
+    modes = [f"--{n}" if n != "multirun" else "-m" for n in _MODES if getattr(args, n, None)]
+    if len(modes) > 1:
+        raise ConfigError(
+            f"{' '.join(modes)} is invalid: they exclude each other; allowed is one of "
+            f"-m, --cfg, --info, --shell-completion"
+        )
     if any(getattr(args, name) for name in (*_NOT_RUNNING, *_OTHER_SOURCE)):
         return None
     return args
