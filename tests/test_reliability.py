@@ -11,6 +11,7 @@ import datetime
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -586,3 +587,170 @@ def test_same_config_and_seed_give_identical_metrics_in_one_process_and_in_two(
     metrics = json.loads(texts[0])
     assert metrics["status"] == "ok"
     assert metrics["tracking"]["prbfnn"]["controller_us_per_step"] is None  # no timing
+
+
+# --- entry points, folders, resources, launchers (the real `admittance-bench` command) --------
+
+COMMAND = str(Path(sys.executable).with_name("admittance-bench"))
+
+
+def command(*args: str, cwd: Path, timeout: float = 120, **kwargs) -> subprocess.CompletedProcess:
+    """``admittance-bench ARGS`` as a user runs it (the installed console script)."""
+    env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
+    return subprocess.run(
+        [COMMAND, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env,
+        **kwargs,
+    )  # fmt: skip
+
+
+def tree(root: Path) -> dict[str, bytes | None]:
+    """Every path under ``root`` with a file's bytes (None for a folder)."""
+    return {
+        str(p.relative_to(root)): (p.read_bytes() if p.is_file() else None)
+        for p in sorted(root.rglob("*"))
+    }
+
+
+QUICK_TRACKING = [*QUICK, "experiment=tracking"]
+ENTRY_POINT_ERRORS = [
+    # (arguments, what the one line must name); none may leave anything behind
+    (["hydra.run.dir=afile/run", *QUICK_TRACKING], ["hydra.run.dir=afile/run", "is a file"]),
+    (["hydra.run.dir=/proc/admittance-bench", *QUICK_TRACKING],
+     ["hydra.run.dir=/proc/admittance-bench", "cannot be written"]),
+    (["-m", "hydra.sweep.dir=afile/sweep", "seed=0,1", *QUICK_TRACKING],
+     ["hydra.sweep.dir=afile/sweep"]),
+    (["experiment=tracking", "experiment.tracking.duration_s=1e7"],
+     ["experiment.tracking.duration_s=10000000.0", "GiB of series", "GiB is available"]),
+    (["outer.forgetting=1e-320"], ["outer.forgetting=1e-320", "allowed is"]),
+    (["outer.forgetting=0.3"], ["outer.forgetting=0.3", "0.5 <= beta <= 1"]),
+    (["clik.gain=1e300"], ["clik.gain=1e+300", "[1e-12, 1e+12]"]),
+    (["env=constant", "env.damping_amplitude=nan"], ["env.damping_amplitude=nan", "finite"]),
+    (["outer=critic_schema"], ["outer=critic_schema", "no such option", "'critic'"]),
+    (["~seed"], ["~seed is invalid", "seed=VALUE"]),
+    (["inner@baseline_inner=critic"], ["inner@baseline_inner=critic", "'rbfnn'"]),
+    (["-m", "hydra.launcher.n_jobs=0", "seed=0,1"], ["hydra.launcher.n_jobs=0", "-1 for every"]),
+    (["-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=1.5", "seed=0,1"],
+     ["hydra.launcher.n_jobs=1.5"]),
+    (["-m", "hydra/launcher=submitit_local", "hydra.launcher.timeout_min=-5", "seed=0,1"],
+     ["hydra.launcher.timeout_min=-5", "a time > 0 [min]"]),
+    (["-m", "seed=0", "--cfg", "job"], ["-m --cfg is invalid"]),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("args", "needles"), ENTRY_POINT_ERRORS, ids=lambda a: " ".join(a)[:60])
+def test_bad_input_at_every_entry_is_one_line_and_leaves_nothing(
+    args: list[str], needles: list[str], tmp_path: Path
+) -> None:
+    (tmp_path / "afile").write_text("a file, not a folder\n")
+    before = tree(tmp_path)
+    done = command(*args, cwd=tmp_path)
+    assert_one_line_error(done.returncode, done.stderr, *needles)
+    assert done.stderr.count(needles[0]) == 1, done.stderr  # said once, not repeated by Hydra
+    assert tree(tmp_path) == before  # no folder, the file untouched
+    assert not Path("/proc/admittance-bench").exists()
+
+
+@pytest.mark.skipif(shutil.which("sbatch") is not None, reason="SLURM is installed here")
+def test_slurm_launcher_without_slurm_is_one_line(tmp_path: Path) -> None:
+    done = command("-m", "hydra/launcher=submitit_slurm", "seed=0,1", *QUICK, cwd=tmp_path)
+    assert_one_line_error(
+        done.returncode, done.stderr, "hydra/launcher=submitit_slurm", "sbatch is not on PATH"
+    )
+    assert tree(tmp_path) == {}
+
+
+def test_help_and_info_name_the_command_and_no_internal_option(tmp_path: Path) -> None:
+    helped = command("--help", cwd=tmp_path)
+    assert helped.returncode == 0 and helped.stdout.startswith("admittance-bench is powered by")
+    groups = helped.stdout.split("== Configuration groups ==")[1].split("== Config ==")[0]
+    assert "outer: critic, custom, fixed, identified, lqr\n" in groups
+    assert "_schema" not in groups and "cli" not in helped.stdout.split("\n")[0]
+    info = command("--info", "plugins", cwd=tmp_path)
+    launchers = info.stdout.split("Launcher:")[1].split("Sweeper:")[0].split()
+    assert launchers.count("BatchedLauncher") == 1 and "JoblibLauncher" in launchers
+    piped = subprocess.run(f"'{COMMAND}' --help | head -1", shell=True, cwd=tmp_path,
+                           capture_output=True, text=True, timeout=60)  # fmt: skip
+    assert "Traceback" not in piped.stderr and "BrokenPipe" not in piped.stderr
+
+
+@pytest.mark.parametrize("experiment", ["tracking", "admittance"])
+def test_the_memory_estimate_is_the_series_a_run_writes(experiment: str, tmp_path: Path) -> None:
+    """Ground truth: the bytes of the episode's arrays in trajectories.npz."""
+    from admittance_bench.run.resources import check_memory, series_bytes
+
+    cfg = compose_config([*QUICK, f"experiment={experiment}"])
+    run(cfg, tmp_path)
+    with np.load(tmp_path / "trajectories.npz") as saved:
+        written = sum(saved[name].nbytes for name in saved.files)
+    assert series_bytes(cfg) == {experiment: written}
+    check_memory(cfg, available=written)  # fits exactly
+    with pytest.raises(ConfigError, match=rf"experiment\.{experiment}\.duration_s=.* is invalid"):
+        check_memory(cfg, available=written - 1)
+
+
+def test_n_jobs_minus_one_is_every_core(tmp_path: Path) -> None:
+    from admittance_bench.run.batched_launcher import BatchedLauncher
+    from admittance_bench.run.launchers import cores
+
+    assert BatchedLauncher(n_jobs=-1).n_jobs == cores()
+    done = command("-m", "hydra.launcher.n_jobs=-1", "seed=0,1", "experiment=admittance", *QUICK,
+                   f"hydra.sweep.dir={tmp_path / 'sweep'}", cwd=tmp_path, timeout=240)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    for job in ("0", "1"):
+        assert json.loads((tmp_path / "sweep" / job / "metrics.json").read_text())["status"] == "ok"
+
+
+def test_a_second_process_on_the_same_run_folder_refuses_in_one_line(tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    args = [*QUICK_TRACKING, "experiment.tracking.duration_s=20.0", f"hydra.run.dir={run_dir}"]
+    first = subprocess.Popen([COMMAND, *args], cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_for(first, "tracking: tracking ...")
+        record = tree(run_dir)
+        second = command(*args, cwd=tmp_path)
+        assert_one_line_error(
+            second.returncode, second.stderr, f"hydra.run.dir={run_dir}", "another admittance"
+        )
+        assert tree(run_dir) == record  # the first run's record untouched
+    finally:
+        first.send_signal(signal.SIGINT)
+        first.communicate(timeout=120)
+    assert json.loads((run_dir / "metrics.json").read_text())["status"] == "interrupted"
+    again = command(*QUICK_TRACKING, f"hydra.run.dir={run_dir}", cwd=tmp_path)
+    assert again.returncode == 0, again.stderr  # the lock ends with its process
+
+
+@pytest.mark.parametrize(
+    ("launcher", "to_group", "sig"),
+    [("joblib", False, signal.SIGTERM), ("joblib", True, signal.SIGINT),
+     ("batched", False, signal.SIGTERM)],
+    ids=["joblib-SIGTERM-parent", "joblib-ctrl-c-group", "batched-n_jobs=2-SIGTERM"],
+)  # fmt: skip
+def test_a_signal_in_a_sweep_of_worker_processes_ends_every_run_interrupted(
+    launcher: str, to_group: bool, sig: signal.Signals, tmp_path: Path
+) -> None:
+    sweep = tmp_path / "sweep"
+    args = ["-m", f"hydra/launcher={launcher}", "seed=0,1", *QUICK_TRACKING,
+            "experiment.tracking.duration_s=30.0", f"hydra.sweep.dir={sweep}"]  # fmt: skip
+    if launcher == "batched":
+        args.append("hydra.launcher.n_jobs=2")
+    proc = subprocess.Popen([COMMAND, *args], cwd=tmp_path, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)  # fmt: skip
+    seen = _wait_for(proc, "tracking: tracking ...", timeout=120)
+    if not any("tracking: tracking ..." in line for line in seen[:-1]):
+        _wait_for(proc, "tracking: tracking ...", timeout=120)  # both workers stepping
+    if to_group:
+        os.killpg(proc.pid, sig)  # what Ctrl-C in a terminal does
+    else:
+        proc.send_signal(sig)
+    _, err = proc.communicate(timeout=180)
+    assert proc.returncode == 128 + sig, err
+    assert "Traceback" not in err, err
+    for job in ("0", "1"):
+        metrics = json.loads((sweep / job / "metrics.json").read_text())
+        assert metrics["status"] == "interrupted", metrics["reason"]
+        assert metrics["stopped_at"]["part"] == "tracking"
+        files = {p.name for p in (sweep / job).iterdir()}
+        assert {"metrics.json", "table.md"} <= files <= RUN_FILES | {".hydra"}  # no temp file
+        if metrics["stopped_at"]["step"] > 0:
+            assert "trajectories.npz" in files
