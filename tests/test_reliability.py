@@ -752,5 +752,5 @@ def test_a_signal_in_a_sweep_of_worker_processes_ends_every_run_interrupted(
         assert metrics["stopped_at"]["part"] == "tracking"
         files = {p.name for p in (sweep / job).iterdir()}
         assert {"metrics.json", "table.md"} <= files <= RUN_FILES | {".hydra"}  # no temp file
-        if metrics["stopped_at"]["step"] > 0:
+        if (metrics["stopped_at"].get("step") or 0) > 0:  # stopped while stepping
             assert "trajectories.npz" in files
