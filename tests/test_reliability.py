@@ -754,3 +754,136 @@ def test_a_signal_in_a_sweep_of_worker_processes_ends_every_run_interrupted(
         assert {"metrics.json", "table.md"} <= files <= RUN_FILES | {".hydra"}  # no temp file
         if (metrics["stopped_at"].get("step") or 0) > 0:  # stopped while stepping
             assert "trajectories.npz" in files
+
+
+# --- every key of every group, the launchers' and the suite's arguments (hypothesis) ------------
+
+PROPERTY_BASE = [*QUICK, "experiment=admittance"]  # a value the pre-check accepts runs in ~1 s
+GROUP_OPTIONS = {
+    "outer": ["critic", "fixed", "identified", "lqr"],
+    "inner": ["computed_torque", "pd", "prbfnn", "rbfnn"],
+    "clik": ["dls", "transpose"],
+    "env": ["constant", "paper", "slow"],
+    "scene": ["contact", "free"],
+    "recorder": ["off", "rerun"],
+}
+# bad for any key: not finite, subnormal, beyond 1e12, the wrong type, an empty list
+BAD_VALUES = ["nan", "inf", "-inf", "1e-320", "1e300", "-1e300", "abc", "[]", "[nan]"]
+
+
+def _leaf_keys(node: object, prefix: str) -> list[str]:
+    from omegaconf import DictConfig
+
+    assert isinstance(node, DictConfig)
+    keys = []
+    for key in node:
+        child = node._get_node(key)
+        if isinstance(child, DictConfig):
+            keys += _leaf_keys(child, f"{prefix}{key}.")
+        elif str(key) not in ("_target_", "name"):
+            keys.append(f"{prefix}{key}")
+    return keys
+
+
+def _every_key() -> list[tuple[tuple[str, ...], str]]:
+    """(overrides that make the key exist, key) for every key of every group's options, the
+    experiment's, the top level's, and every key of every launcher (with -m)."""
+    from hydra import compose, initialize_config_dir
+
+    from admittance_bench.config.schema import register_schemas
+
+    out: list[tuple[tuple[str, ...], str]] = []
+    base = compose_config(PROPERTY_BASE)
+    out += [((), k) for k in _leaf_keys(base, "") if not k.startswith(tuple(GROUP_OPTIONS))]
+    for group, options in GROUP_OPTIONS.items():
+        for option in options:
+            cfg = compose_config([*PROPERTY_BASE, f"{group}={option}"])
+            out += [((f"{group}={option}",), k) for k in _leaf_keys(cfg[group], f"{group}.")]
+    register_schemas()
+    with initialize_config_dir(str(cli.config_dir()), version_base="1.3"):
+        for launcher in ("batched", "joblib", "submitit_local", "submitit_slurm"):
+            choice = f"hydra/launcher={launcher}"
+            hydra_cfg = compose("config", overrides=[choice], return_hydra_config=True)
+            node = hydra_cfg.hydra.launcher
+            checked = [k for k, _, _ in LAUNCHER_RULES[launcher]]  # the free strings aside
+            out += [(("-m", choice), f"hydra.launcher.{k}") for k in node if k in checked]
+    return sorted(set(out))
+
+
+from admittance_bench.run.launchers import RULES as LAUNCHER_RULES  # noqa: E402
+
+EVERY_KEY = _every_key()
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
+@given(key=st.sampled_from(EVERY_KEY), value=st.sampled_from(BAD_VALUES))
+def test_a_bad_value_of_any_key_runs_to_a_status_or_is_rejected_in_one_line(
+    key: tuple[tuple[str, ...], str], value: str, tmp_path_factory: pytest.TempPathFactory
+) -> None:
+    """The pre-check (in-process, as the command calls it) rejects in one line naming the key;
+    a value it accepts runs to one of the four statuses."""
+    from admittance_bench.run import preflight
+
+    setup, name = key
+    multirun = setup[:1] == ("-m",)
+    overrides = [*(setup[1:] if multirun else setup), *PROPERTY_BASE, f"{name}={value}"]
+    argv = ["-m", *overrides, "seed=0"] if multirun else overrides
+    event(name.split(".")[0])
+    try:
+        preflight.check_command_line(argv)
+    except ConfigError as err:
+        line = str(err)
+    except (HydraException, OmegaConfBaseException) as err:
+        line = preflight.one_line(err, overrides)
+    else:
+        if multirun:  # the launcher accepted it: its runs are the launcher's to run
+            pytest.fail(f"{name}={value} passed the pre-check of a launcher")
+        metrics = run(compose_config(overrides), tmp_path_factory.mktemp("run"))
+        assert metrics["status"] in ("ok", "diverged", "interrupted", "failed")
+        return
+    assert "\n" not in line and "Traceback" not in line, line
+    # the key, its group's option (a class rejecting it), or a launcher this machine lacks
+    assert name in line or f"{name.split('.')[0]}=" in line or (setup[-1:] and setup[-1] in line), (
+        line
+    )
+
+
+SUITE_BAD = {
+    "random": [-1, 2**32, 1.5, "x", True],
+    "time_limit": [0.0, -1.0, float("nan"), "x"],
+    "init_noise_rad": [-1.0, float("nan"), float("inf")],
+    "overrides": ["seed=1", [1], ["nope=1"], ["outer.forgetting=1e-320"]],
+    "env": ["nope", 3],
+    "cost_scale": [0.0, -1.0, float("nan")],
+    "error_scale_rad": [0.0, -1.0, float("nan")],
+    "control_timestep": [0.0, 0.0015, float("nan"), -1.0],
+    "n_sub_steps": [0, 1.5, -2],
+}
+
+
+@st.composite
+def suite_call(draw: st.DrawFn) -> tuple[str, dict, dict, str]:
+    argument = draw(st.sampled_from(sorted(SUITE_BAD)))
+    value = draw(st.sampled_from(SUITE_BAD[argument]))
+    task = draw(st.sampled_from(
+        ["contact"] if argument in ("env", "cost_scale") else
+        ["tracking"] if argument == "error_scale_rad" else ["tracking", "contact", "contact_slow"]
+    ))  # fmt: skip
+    if argument in ("control_timestep", "n_sub_steps"):
+        return task, {"time_limit": 0.05}, {argument: value}, argument
+    return task, {argument: value}, {}, argument
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=list(HealthCheck))
+@given(call=suite_call())
+def test_a_bad_suite_argument_is_rejected_in_one_line_naming_it(call) -> None:
+    from admittance_bench import suite
+
+    task, kwargs, env_kwargs, argument = call
+    event(argument)
+    with pytest.raises(ConfigError) as err:
+        suite.load(task, kwargs, env_kwargs)
+    line = str(err.value)
+    assert "\n" not in line and "is invalid" in line, line
+    names = {"overrides": ("overrides",)}.get(argument, (argument,))
+    assert any(n in line for n in names), line

@@ -95,7 +95,10 @@ def _construct(cfg: DictConfig, key: str, **runtime: Any) -> None:
             shapes = (np.shape(ctrl.act(np.zeros((1, 2)), 0)), np.shape(ctrl.admittance_gain(0)))
             if shapes != ((1, 1), (1, 1, 2)):
                 raise ValueError(f"f, iota of shapes {shapes}, expected (1, 1) and (1, 1, 2)")
-    except AdmittanceBenchError:
+    except AdmittanceBenchError as err:
+        own = {"baseline_outer": "outer", "baseline_inner": "inner"}.get(key)
+        if own and str(err).startswith(f"{own}."):  # the class names its group's key
+            raise ConfigError(key + str(err)[len(own) :]) from None
         raise
     except Exception as err:  # numpy or the constructor's own checks on a bad parameter
         text = " ".join(f"{type(err).__name__}: {err}".split())

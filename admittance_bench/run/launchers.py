@@ -46,6 +46,15 @@ RULES: dict[str, list[tuple[str, Callable[[Any], bool], str]]] = {
     "joblib": [
         ("n_jobs", _n_jobs, N_JOBS),
         ("timeout", lambda v: v is None or _positive(v), "null or a time > 0 [s]"),
+        (
+            "backend",
+            lambda v: v in (None, "loky", "multiprocessing", "threading", "sequential"),
+            "null, loky, multiprocessing, threading or sequential",
+        ),
+        ("prefer", lambda v: v in (None, "processes", "threads"), "null, processes or threads"),
+        ("require", lambda v: v in (None, "sharedmem"), "null or sharedmem"),
+        ("mmap_mode", lambda v: v in (None, "r+", "r", "w+", "c"), "null, r+, r, w+ or c"),
+        ("verbose", lambda v: _int(v) and v >= 0, "an integer >= 0"),
     ],
 }
 for _name in ("submitit_local", "submitit_slurm"):
