@@ -20,6 +20,7 @@ from omegaconf import DictConfig
 
 from admittance_bench.config.schema import register_schemas
 from admittance_bench.errors import AdmittanceBenchError
+from admittance_bench.run.folders import RunLock
 
 _PKG = Path(__file__).resolve().parent
 
@@ -32,6 +33,9 @@ def config_dir() -> Path:
     raise SystemExit("admittance-bench: error: configs/config.yaml not found beside the package")
 
 
+# the process that ran main(); a task function called in another process is a worker's
+_MAIN_PID: int | None = None
+
 # statuses of the runs this process ran (the basic launcher runs every job in this process)
 _STATUSES: list[str] = []
 
@@ -41,17 +45,62 @@ def _fail(message: str) -> NoReturn:
     raise SystemExit(2)
 
 
+# run folders this process holds the lock of (``run.folders.RunLock``), by path
+_LOCKS: dict[Path, RunLock] = {}
+
+
+def _lock(run_dir: Path, key: str) -> RunLock | None:
+    """Lock ``run_dir`` for this process; None if it holds the lock already."""
+    run_dir = run_dir.resolve()
+    if run_dir in _LOCKS:
+        return None
+    lock = _LOCKS[run_dir] = RunLock(run_dir, key)
+    try:
+        return lock.acquire()
+    except BaseException:
+        del _LOCKS[run_dir]
+        raise
+
+
+def _unlock(lock: RunLock | None) -> None:
+    if lock is not None:
+        lock.release()
+        _LOCKS.pop(lock.run_dir, None)
+
+
 def _hydra_task(cfg: DictConfig) -> None:
+    from hydra.types import RunMode
+
+    from admittance_bench.run import status, workers
     from admittance_bench.run.app import run  # imported here so `--help` stays fast
 
-    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    in_worker = _MAIN_PID != os.getpid()  # a launcher's worker process (joblib, submitit)
+    if in_worker:
+        workers.handle_signals_in_worker()  # raises if the sweep is stopping: no new run
+    else:
+        status.handle_signals()
+    hydra_cfg = HydraConfig.get()
+    run_dir = Path(hydra_cfg.runtime.output_dir)
+    key = "hydra.sweep.dir" if hydra_cfg.mode == RunMode.MULTIRUN else "hydra.run.dir"
+    lock = None
     try:
+        lock = _lock(run_dir, key)  # held until the run's files are written
         metrics = run(cfg, run_dir)
+    except KeyboardInterrupt as err:
+        if not in_worker:
+            raise
+        # its files say interrupted; the worker returns, so that its process (and every other
+        # worker's) is not killed while another run is still writing; the parent then stops
+        workers.interrupted(err)
+        _STATUSES.append("interrupted")
+        return
     except AdmittanceBenchError as err:
         _fail(str(err))
     except Exception:
         _STATUSES.append("failed")
         raise  # a bug: metrics.json says failed; Hydra runs the other jobs, then reports it
+    finally:
+        _unlock(lock)
     _STATUSES.append(str(metrics.get("status", "failed")))
 
 
@@ -64,8 +113,10 @@ def main() -> None:
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
-    from admittance_bench.run import preflight, status
+    from admittance_bench.run import preflight, status, workers
 
+    global _MAIN_PID
+    _MAIN_PID = os.getpid()
     register_schemas()
     # our launcher files (configs/hydra/launcher/) name the plugins' schemas on purpose
     warnings.filterwarnings(
@@ -86,11 +137,22 @@ def main() -> None:
         _fail(preflight.one_line(err))
     except KeyboardInterrupt as err:
         raise SystemExit(status.RunInterrupted(status.signal_name(err)).exit_code) from None
+    folder = preflight.last_output_folder
+    if folder is not None and folder[0] == "hydra.run.dir" and Path(folder[1]).is_dir():
+        try:  # an existing run folder: locked before Hydra writes its record (.hydra/) there
+            _lock(Path(folder[1]), folder[0])
+        except AdmittanceBenchError as err:
+            _fail(str(err))
     # Hydra raises instead of printing its multi-line report, so that it is one line here
     os.environ.setdefault("HYDRA_FULL_ERROR", "1")
     task = hydra.main(config_path=str(config_dir()), config_name="config", version_base="1.3")
+    forwarding = workers.ForwardSignals().install()  # to the launcher's worker processes
     try:
         task(_hydra_task)()
+        forwarding.raise_if_received()
+    except BrokenPipeError:  # `admittance-bench --help | head`: the reader has gone
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        raise SystemExit(0) from None
     except status.RunsNotOk as err:  # hydra/launcher=batched: its runs' statuses
         print(f"admittance-bench: {err}", file=sys.stderr)
         raise SystemExit(status.EXIT_NOT_OK) from None

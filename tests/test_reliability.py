@@ -11,6 +11,7 @@ import datetime
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -330,7 +331,7 @@ def test_joint_speed_beyond_the_limit_is_a_divergence(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(
     ("limit", "reason"),
-    [("1e300", "MuJoCo warning mjWARN_BADQACC"), ("20.0", "beyond the limit 20 rad/s")],
+    [("1e12", "MuJoCo warning mjWARN_BADQACC"), ("20.0", "beyond the limit 20 rad/s")],
 )
 def test_a_too_coarse_physics_step_diverges(limit: str, reason: str, tmp_path: Path) -> None:
     """dt = 50 ms makes the arm's stiff loops unstable: the joint speed bound (default 20 rad/s)
@@ -589,3 +590,304 @@ def test_same_config_and_seed_give_identical_metrics_in_one_process_and_in_two(
     metrics = json.loads(texts[0])
     assert metrics["status"] == "ok"
     assert metrics["tracking"]["prbfnn"]["controller_us_per_step"] is None  # no timing
+
+
+# --- entry points, folders, resources, launchers (the real `admittance-bench` command) --------
+
+COMMAND = str(Path(sys.executable).with_name("admittance-bench"))
+
+
+def command(*args: str, cwd: Path, timeout: float = 120, **kwargs) -> subprocess.CompletedProcess:
+    """``admittance-bench ARGS`` as a user runs it (the installed console script)."""
+    env = {k: v for k, v in os.environ.items() if k != "HYDRA_FULL_ERROR"}
+    return subprocess.run(
+        [COMMAND, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env,
+        **kwargs,
+    )  # fmt: skip
+
+
+def tree(root: Path) -> dict[str, bytes | None]:
+    """Every path under ``root`` with a file's bytes (None for a folder)."""
+    return {
+        str(p.relative_to(root)): (p.read_bytes() if p.is_file() else None)
+        for p in sorted(root.rglob("*"))
+    }
+
+
+QUICK_TRACKING = [*QUICK, "experiment=tracking"]
+ENTRY_POINT_ERRORS = [
+    # (arguments, what the one line must name); none may leave anything behind
+    (["hydra.run.dir=afile/run", *QUICK_TRACKING], ["hydra.run.dir=afile/run", "is a file"]),
+    (["hydra.run.dir=/proc/admittance-bench", *QUICK_TRACKING],
+     ["hydra.run.dir=/proc/admittance-bench", "cannot be written"]),
+    (["-m", "hydra.sweep.dir=afile/sweep", "seed=0,1", *QUICK_TRACKING],
+     ["hydra.sweep.dir=afile/sweep"]),
+    (["experiment=tracking", "experiment.tracking.duration_s=1e7"],
+     ["experiment.tracking.duration_s=10000000.0", "GiB of series", "GiB is available"]),
+    (["outer.forgetting=1e-320"], ["outer.forgetting=1e-320", "allowed is"]),
+    (["outer.forgetting=0.3"], ["outer.forgetting=0.3", "0.5 <= beta <= 1"]),
+    (["clik.gain=1e300"], ["clik.gain=1e+300", "[1e-12, 1e+12]"]),
+    (["env=constant", "env.damping_amplitude=nan"], ["env.damping_amplitude=nan", "finite"]),
+    (["outer=critic_schema"], ["outer=critic_schema", "no such option", "'critic'"]),
+    (["~seed"], ["~seed is invalid", "seed=VALUE"]),
+    (["inner@baseline_inner=critic"], ["inner@baseline_inner=critic", "'rbfnn'"]),
+    (["-m", "hydra.launcher.n_jobs=0", "seed=0,1"], ["hydra.launcher.n_jobs=0", "-1 for every"]),
+    (["-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=1.5", "seed=0,1"],
+     ["hydra.launcher.n_jobs=1.5"]),
+    (["-m", "hydra/launcher=submitit_local", "hydra.launcher.timeout_min=-5", "seed=0,1"],
+     ["hydra.launcher.timeout_min=-5", "a time > 0 [min]"]),
+    (["-m", "seed=0", "--cfg", "job"], ["-m --cfg is invalid"]),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("args", "needles"), ENTRY_POINT_ERRORS, ids=lambda a: " ".join(a)[:60])
+def test_bad_input_at_every_entry_is_one_line_and_leaves_nothing(
+    args: list[str], needles: list[str], tmp_path: Path
+) -> None:
+    (tmp_path / "afile").write_text("a file, not a folder\n")
+    before = tree(tmp_path)
+    done = command(*args, cwd=tmp_path)
+    assert_one_line_error(done.returncode, done.stderr, *needles)
+    assert done.stderr.count(needles[0]) == 1, done.stderr  # said once, not repeated by Hydra
+    assert tree(tmp_path) == before  # no folder, the file untouched
+    assert not Path("/proc/admittance-bench").exists()
+
+
+@pytest.mark.skipif(shutil.which("sbatch") is not None, reason="SLURM is installed here")
+def test_slurm_launcher_without_slurm_is_one_line(tmp_path: Path) -> None:
+    done = command("-m", "hydra/launcher=submitit_slurm", "seed=0,1", *QUICK, cwd=tmp_path)
+    assert_one_line_error(
+        done.returncode, done.stderr, "hydra/launcher=submitit_slurm", "sbatch is not on PATH"
+    )
+    assert tree(tmp_path) == {}
+
+
+def test_help_and_info_name_the_command_and_no_internal_option(tmp_path: Path) -> None:
+    helped = command("--help", cwd=tmp_path)
+    assert helped.returncode == 0 and helped.stdout.startswith("admittance-bench is powered by")
+    groups = helped.stdout.split("== Configuration groups ==")[1].split("== Config ==")[0]
+    assert "outer: critic, custom, fixed, identified, lqr\n" in groups
+    assert "_schema" not in groups and "cli" not in helped.stdout.split("\n")[0]
+    info = command("--info", "plugins", cwd=tmp_path)
+    launchers = info.stdout.split("Launcher:")[1].split("Sweeper:")[0].split()
+    assert launchers.count("BatchedLauncher") == 1 and "JoblibLauncher" in launchers
+    piped = subprocess.run(f"'{COMMAND}' --help | head -1", shell=True, cwd=tmp_path,
+                           capture_output=True, text=True, timeout=60)  # fmt: skip
+    assert "Traceback" not in piped.stderr and "BrokenPipe" not in piped.stderr
+
+
+@pytest.mark.parametrize("experiment", ["tracking", "admittance"])
+def test_the_memory_estimate_is_the_series_a_run_writes(experiment: str, tmp_path: Path) -> None:
+    """Ground truth: the bytes of the episode's arrays in trajectories.npz."""
+    from admittance_bench.run.resources import check_memory, series_bytes
+
+    cfg = compose_config([*QUICK, f"experiment={experiment}"])
+    run(cfg, tmp_path)
+    with np.load(tmp_path / "trajectories.npz") as saved:
+        written = sum(saved[name].nbytes for name in saved.files)
+    assert series_bytes(cfg) == {experiment: written}
+    check_memory(cfg, available=written)  # fits exactly
+    with pytest.raises(ConfigError, match=rf"experiment\.{experiment}\.duration_s=.* is invalid"):
+        check_memory(cfg, available=written - 1)
+
+
+def test_n_jobs_minus_one_is_every_core(tmp_path: Path) -> None:
+    from admittance_bench.run.batched_launcher import BatchedLauncher
+
+    from admittance_bench.run.launchers import cores
+
+    assert BatchedLauncher(n_jobs=-1).n_jobs == cores()
+    done = command("-m", "hydra.launcher.n_jobs=-1", "seed=0,1", "experiment=admittance", *QUICK,
+                   f"hydra.sweep.dir={tmp_path / 'sweep'}", cwd=tmp_path, timeout=240)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    for job in ("0", "1"):
+        assert json.loads((tmp_path / "sweep" / job / "metrics.json").read_text())["status"] == "ok"
+
+
+def test_a_second_process_on_the_same_run_folder_refuses_in_one_line(tmp_path: Path) -> None:
+    run_dir = tmp_path / "run"
+    args = [*QUICK_TRACKING, "experiment.tracking.duration_s=20.0", f"hydra.run.dir={run_dir}"]
+    first = subprocess.Popen([COMMAND, *args], cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_for(first, "tracking: tracking ...")
+        record = tree(run_dir)
+        second = command(*args, cwd=tmp_path)
+        assert_one_line_error(
+            second.returncode, second.stderr, f"hydra.run.dir={run_dir}", "another admittance"
+        )
+        assert tree(run_dir) == record  # the first run's record untouched
+    finally:
+        first.send_signal(signal.SIGINT)
+        first.communicate(timeout=120)
+    assert json.loads((run_dir / "metrics.json").read_text())["status"] == "interrupted"
+    again = command(*QUICK_TRACKING, f"hydra.run.dir={run_dir}", cwd=tmp_path)
+    assert again.returncode == 0, again.stderr  # the lock ends with its process
+
+
+@pytest.mark.parametrize(
+    ("launcher", "to_group", "sig"),
+    [("joblib", False, signal.SIGTERM), ("joblib", True, signal.SIGINT),
+     ("batched", False, signal.SIGTERM)],
+    ids=["joblib-SIGTERM-parent", "joblib-ctrl-c-group", "batched-n_jobs=2-SIGTERM"],
+)  # fmt: skip
+def test_a_signal_in_a_sweep_of_worker_processes_ends_every_run_interrupted(
+    launcher: str, to_group: bool, sig: signal.Signals, tmp_path: Path
+) -> None:
+    sweep = tmp_path / "sweep"
+    args = ["-m", f"hydra/launcher={launcher}", "seed=0,1", *QUICK_TRACKING,
+            "experiment.tracking.duration_s=30.0", f"hydra.sweep.dir={sweep}"]  # fmt: skip
+    if launcher == "batched":
+        args.append("hydra.launcher.n_jobs=2")
+    proc = subprocess.Popen([COMMAND, *args], cwd=tmp_path, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)  # fmt: skip
+    seen = _wait_for(proc, "tracking: tracking ...", timeout=120)
+    if not any("tracking: tracking ..." in line for line in seen[:-1]):
+        _wait_for(proc, "tracking: tracking ...", timeout=120)  # both workers stepping
+    if to_group:
+        os.killpg(proc.pid, sig)  # what Ctrl-C in a terminal does
+    else:
+        proc.send_signal(sig)
+    _, err = proc.communicate(timeout=180)
+    assert proc.returncode == 128 + sig, err
+    assert "Traceback" not in err, err
+    for job in ("0", "1"):
+        metrics = json.loads((sweep / job / "metrics.json").read_text())
+        assert metrics["status"] == "interrupted", metrics["reason"]
+        assert metrics["stopped_at"]["part"] == "tracking"
+        files = {p.name for p in (sweep / job).iterdir()}
+        assert {"metrics.json", "table.md"} <= files <= RUN_FILES | {".hydra"}  # no temp file
+        if (metrics["stopped_at"].get("step") or 0) > 0:  # stopped while stepping
+            assert "trajectories.npz" in files
+
+
+# --- every key of every group, the launchers' and the suite's arguments (hypothesis) ------------
+
+PROPERTY_BASE = [*QUICK, "experiment=admittance"]  # a value the pre-check accepts runs in ~1 s
+GROUP_OPTIONS = {
+    "outer": ["critic", "fixed", "identified", "lqr"],
+    "inner": ["computed_torque", "pd", "prbfnn", "rbfnn"],
+    "clik": ["dls", "transpose"],
+    "env": ["constant", "paper", "slow"],
+    "scene": ["contact", "free"],
+    "recorder": ["off", "rerun"],
+}
+# bad for any key: not finite, subnormal, beyond 1e12, the wrong type, an empty list
+BAD_VALUES = ["nan", "inf", "-inf", "1e-320", "1e300", "-1e300", "abc", "[]", "[nan]"]
+
+
+def _leaf_keys(node: object, prefix: str) -> list[str]:
+    from omegaconf import DictConfig
+
+    assert isinstance(node, DictConfig)
+    keys = []
+    for key in node:
+        child = node._get_node(key)
+        if isinstance(child, DictConfig):
+            keys += _leaf_keys(child, f"{prefix}{key}.")
+        elif str(key) not in ("_target_", "name"):
+            keys.append(f"{prefix}{key}")
+    return keys
+
+
+def _every_key() -> list[tuple[tuple[str, ...], str]]:
+    """(overrides that make the key exist, key) for every key of every group's options, the
+    experiment's, the top level's, and every key of every launcher (with -m)."""
+    from hydra import compose, initialize_config_dir
+
+    from admittance_bench.config.schema import register_schemas
+
+    out: list[tuple[tuple[str, ...], str]] = []
+    base = compose_config(PROPERTY_BASE)
+    out += [((), k) for k in _leaf_keys(base, "") if not k.startswith(tuple(GROUP_OPTIONS))]
+    for group, options in GROUP_OPTIONS.items():
+        for option in options:
+            cfg = compose_config([*PROPERTY_BASE, f"{group}={option}"])
+            out += [((f"{group}={option}",), k) for k in _leaf_keys(cfg[group], f"{group}.")]
+    register_schemas()
+    with initialize_config_dir(str(cli.config_dir()), version_base="1.3"):
+        for launcher in ("batched", "joblib", "submitit_local", "submitit_slurm"):
+            choice = f"hydra/launcher={launcher}"
+            hydra_cfg = compose("config", overrides=[choice], return_hydra_config=True)
+            node = hydra_cfg.hydra.launcher
+            checked = [k for k, _, _ in LAUNCHER_RULES[launcher]]  # the free strings aside
+            out += [(("-m", choice), f"hydra.launcher.{k}") for k in node if k in checked]
+    return sorted(set(out))
+
+
+from admittance_bench.run.launchers import RULES as LAUNCHER_RULES  # noqa: E402
+
+EVERY_KEY = _every_key()
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
+@given(key=st.sampled_from(EVERY_KEY), value=st.sampled_from(BAD_VALUES))
+def test_a_bad_value_of_any_key_runs_to_a_status_or_is_rejected_in_one_line(
+    key: tuple[tuple[str, ...], str], value: str, tmp_path_factory: pytest.TempPathFactory
+) -> None:
+    """The pre-check (in-process, as the command calls it) rejects in one line naming the key;
+    a value it accepts runs to one of the four statuses."""
+    from admittance_bench.run import preflight
+
+    setup, name = key
+    multirun = setup[:1] == ("-m",)
+    overrides = [*(setup[1:] if multirun else setup), *PROPERTY_BASE, f"{name}={value}"]
+    argv = ["-m", *overrides, "seed=0"] if multirun else overrides
+    event(name.split(".")[0])
+    try:
+        preflight.check_command_line(argv)
+    except ConfigError as err:
+        line = str(err)
+    except (HydraException, OmegaConfBaseException) as err:
+        line = preflight.one_line(err, overrides)
+    else:
+        if multirun:  # the launcher accepted it: its runs are the launcher's to run
+            pytest.fail(f"{name}={value} passed the pre-check of a launcher")
+        metrics = run(compose_config(overrides), tmp_path_factory.mktemp("run"))
+        assert metrics["status"] in ("ok", "diverged", "interrupted", "failed")
+        return
+    assert "\n" not in line and "Traceback" not in line, line
+    # the key, its group's option (a class rejecting it), or a launcher this machine lacks
+    assert name in line or f"{name.split('.')[0]}=" in line or (setup[-1:] and setup[-1] in line), (
+        line
+    )
+
+
+SUITE_BAD = {
+    "random": [-1, 2**32, 1.5, "x", True],
+    "time_limit": [0.0, -1.0, float("nan"), "x"],
+    "init_noise_rad": [-1.0, float("nan"), float("inf")],
+    "overrides": ["seed=1", [1], ["nope=1"], ["outer.forgetting=1e-320"]],
+    "env": ["nope", 3],
+    "cost_scale": [0.0, -1.0, float("nan")],
+    "error_scale_rad": [0.0, -1.0, float("nan")],
+    "control_timestep": [0.0, 0.0015, float("nan"), -1.0],
+    "n_sub_steps": [0, 1.5, -2],
+}
+
+
+@st.composite
+def suite_call(draw: st.DrawFn) -> tuple[str, dict, dict, str]:
+    argument = draw(st.sampled_from(sorted(SUITE_BAD)))
+    value = draw(st.sampled_from(SUITE_BAD[argument]))
+    task = draw(st.sampled_from(
+        ["contact"] if argument in ("env", "cost_scale") else
+        ["tracking"] if argument == "error_scale_rad" else ["tracking", "contact", "contact_slow"]
+    ))  # fmt: skip
+    if argument in ("control_timestep", "n_sub_steps"):
+        return task, {"time_limit": 0.05}, {argument: value}, argument
+    return task, {argument: value}, {}, argument
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=list(HealthCheck))
+@given(call=suite_call())
+def test_a_bad_suite_argument_is_rejected_in_one_line_naming_it(call) -> None:
+    from admittance_bench import suite
+
+    task, kwargs, env_kwargs, argument = call
+    event(argument)
+    with pytest.raises(ConfigError) as err:
+        suite.load(task, kwargs, env_kwargs)
+    line = str(err.value)
+    assert "\n" not in line and "is invalid" in line, line
+    names = {"overrides": ("overrides",)}.get(argument, (argument,))
+    assert any(n in line for n in names), line

@@ -4,6 +4,6 @@
 # environment. The EWRLS of the whole augmented model [x, x_d, f] -> chi':
 # outer.regressors=full outer.time_order=0 outer.forgetting=0.75
 defaults:
-  - identified_schema
+  - /outer_identified_schema@_here_
   - _self_
 name: identified
