@@ -692,8 +692,7 @@ def test_the_memory_estimate_is_the_series_a_run_writes(experiment: str, tmp_pat
 
 
 def test_n_jobs_minus_one_is_every_core(tmp_path: Path) -> None:
-    from admittance_bench.run.batched_launcher import BatchedLauncher
-
+    from admittance_bench.run.launcher import BatchedLauncher
     from admittance_bench.run.launchers import cores
 
     assert BatchedLauncher(n_jobs=-1).n_jobs == cores()
