@@ -1,10 +1,18 @@
-"""Where the Baxter model files live, in a source checkout and in an installed wheel."""
+"""Where the Baxter model files and the Hydra configs live, in a checkout and in a wheel."""
 
 from pathlib import Path
 
 from admittance_bench.errors import ModelError
 
 _HERE = Path(__file__).resolve().parent
+
+
+def config_dir() -> Path:
+    """``configs/``: beside the package in a checkout, inside it in an installed wheel."""
+    for candidate in (_HERE.parent / "configs", _HERE / "configs"):
+        if (candidate / "config.yaml").is_file():
+            return candidate
+    raise SystemExit("admittance-bench: error: configs/config.yaml not found beside the package")
 
 
 def assets_dir() -> Path:

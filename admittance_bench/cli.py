@@ -18,19 +18,9 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from admittance_bench.assets import config_dir
 from admittance_bench.config.schema import register_schemas
 from admittance_bench.errors import AdmittanceBenchError
-
-_PKG = Path(__file__).resolve().parent
-
-
-def config_dir() -> Path:
-    """``configs/``: beside the package in a checkout, inside it in an installed wheel."""
-    for candidate in (_PKG.parent / "configs", _PKG / "configs"):
-        if (candidate / "config.yaml").is_file():
-            return candidate
-    raise SystemExit("admittance-bench: error: configs/config.yaml not found beside the package")
-
 
 # statuses of the runs this process ran (the basic launcher runs every job in this process)
 _STATUSES: list[str] = []

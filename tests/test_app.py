@@ -10,13 +10,12 @@ import pytest
 from hydra.errors import HydraException
 from omegaconf.errors import OmegaConfBaseException
 
-from admittance_bench.assets import scene_path
-from admittance_bench.cli import config_dir
+from admittance_bench.assets import config_dir, scene_path
+from admittance_bench.config.build import instantiate
 from admittance_bench.env.sim import load_model
 from admittance_bench.errors import ConfigError
+from admittance_bench.robot import RIGHT_ARM
 from admittance_bench.run.app import run
-from admittance_bench.run.arm import RIGHT_ARM
-from admittance_bench.run.build import instantiate
 from admittance_bench.run.compose import compose_config
 
 # short horizons: every experiment in a few seconds

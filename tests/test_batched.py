@@ -22,7 +22,7 @@ from admittance_bench.control.outer.critic import CriticController
 from admittance_bench.control.outer.identified import IdentifiedController
 from admittance_bench.control.outer.seeding import run_seeds
 from admittance_bench.env.sim import Simulation, load_model
-from admittance_bench.run.arm import RIGHT_ARM
+from admittance_bench.robot import RIGHT_ARM
 from admittance_bench.run.batched import batch_key, plan, run_batched
 from admittance_bench.run.batched_groups import OuterGroup, group_rows
 from admittance_bench.run.batched_sim import BatchedSimulation

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from admittance_bench.assets import scene_path
-from admittance_bench.control.kinematics import SiteChain, point_jacobian
 from admittance_bench.env.sim import load_model
 from admittance_bench.errors import ConfigError
-from admittance_bench.run.arm import RIGHT_ARM
+from admittance_bench.kinematics.chain import SiteChain, point_jacobian
+from admittance_bench.robot import RIGHT_ARM
 
 TOL = 1e-12
 

@@ -18,7 +18,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from admittance_bench.cli import config_dir
+from admittance_bench.assets import config_dir
 from admittance_bench.config.schema import register_schemas
 from admittance_bench.report.aggregate import group_runs
 from admittance_bench.report.cli import read_runs

@@ -7,7 +7,7 @@ from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import OmegaConf
 
-from admittance_bench.cli import config_dir
+from admittance_bench.assets import config_dir
 from admittance_bench.config.schema import register_schemas
 from admittance_bench.errors import ConfigError
 from admittance_bench.run.preflight import _with_values, check_command_line

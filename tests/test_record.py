@@ -415,8 +415,8 @@ def test_rewrite_replaces_the_previous_recording(tmp_path):
 
 
 def test_comparison_puts_runs_side_by_side(tmp_path):
+    from admittance_bench.episode import save
     from admittance_bench.record.compare import main, record_comparison
-    from admittance_bench.run.trajectory import save
 
     a = {"tracking/p/time": np.arange(3.0), "tracking/p/joint_error": np.array([1.0, 2.0, 3.0])}
     b = {"tracking/p/time": np.arange(2.0), "tracking/p/joint_error": np.array([5.0, 6.0])}

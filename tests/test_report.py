@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 import yaml
 
+from admittance_bench import episode
 from admittance_bench.report import comparison_tables, paper_values
 from admittance_bench.report.aggregate import Summary, flatten_metrics
 from admittance_bench.report.cli import main
-from admittance_bench.run import trajectory
 
 SEEDS = (0, 1, 2)
 CONFIGS = {  # name -> (config without seed, overrides without seed)
@@ -124,7 +124,7 @@ def _write_run(folder: Path, config: str, seed: int, status: str = "ok") -> Path
         yaml.safe_dump([*overrides, f"seed={seed}", f"hydra.run.dir={folder}"])
     )
     if status == "ok":
-        trajectory.save(_episode(seed), folder)
+        episode.save(_episode(seed), folder)
     return folder
 
 

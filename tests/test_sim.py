@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from admittance_bench.assets import scene_path
-from admittance_bench.config.environment import plugin_config
+from admittance_bench.env.presets import plugin_config
 from admittance_bench.env.sim import Simulation, load_model
 from admittance_bench.errors import DivergenceError, ModelError
-from admittance_bench.run.arm import RIGHT_ARM
+from admittance_bench.robot import RIGHT_ARM
 from admittance_bench.run.compose import compose_config
 
 

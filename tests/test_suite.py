@@ -14,7 +14,7 @@ import pytest
 
 from admittance_bench import suite
 from admittance_bench.errors import ConfigError
-from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM
+from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 
 # the Baxter URDF's effort limits of the right arm [N m] (s0, s1, e0, e1, w0, w1, w2)
 URDF_EFFORT = np.array([50.0, 100.0, 50.0, 50.0, 15.0, 15.0, 15.0])

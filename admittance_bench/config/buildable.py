@@ -13,10 +13,17 @@ import functools
 import re
 from typing import Any
 
+import mujoco
 import numpy as np
 from omegaconf import DictConfig
 
+from admittance_bench.assets import scene_path
+from admittance_bench.config.build import instantiate
+from admittance_bench.env.compliant import EnvironmentModel
+from admittance_bench.env.presets import discrete_sequence, plugin_config
+from admittance_bench.env.sim import CONTACT_SENSOR, load_model
 from admittance_bench.errors import AdmittanceBenchError, ConfigError, ModelError
+from admittance_bench.robot import RIGHT_ARM
 
 # the controller keys each part builds
 PART_CONTROLLERS: dict[str, tuple[str, ...]] = {
@@ -48,15 +55,11 @@ def _env_error(env: DictConfig, message: str) -> ConfigError:
 
 @functools.lru_cache(maxsize=16)
 def _model(path: str, plugin: tuple[tuple[str, str], ...] | None, timestep: float) -> Any:
-    from admittance_bench.env.sim import load_model
-
     return load_model(path, plugin_config=dict(plugin) if plugin else None, timestep=timestep)
 
 
 def _scene(cfg: DictConfig, key: str, name: str, plugin: dict[str, str] | None) -> Any:
     """The compiled scene ``name`` (config key ``key``), or a ConfigError naming the key."""
-    from admittance_bench.assets import scene_path
-
     try:
         path = scene_path(str(name))
     except ModelError as err:
@@ -73,8 +76,6 @@ def _scene(cfg: DictConfig, key: str, name: str, plugin: dict[str, str] | None) 
 
 
 def _keyframe(model: Any, key: str, name: str) -> None:
-    import mujoco
-
     if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, str(name)) < 0:
         names = [model.key(i).name for i in range(model.nkey)]
         raise ConfigError(f"{key}={name!r} is invalid: allowed is a keyframe of the scene {names}")
@@ -82,8 +83,6 @@ def _keyframe(model: Any, key: str, name: str) -> None:
 
 def _construct(cfg: DictConfig, key: str, **runtime: Any) -> None:
     """Build (and reset) the controller at ``key`` as the run will; its rejection is one line."""
-    from admittance_bench.run.build import instantiate
-
     if key not in cfg:
         group = {"baseline_outer": "outer", "baseline_inner": "inner"}.get(key, key)
         raise ConfigError(f"{key} is missing: allowed is an option of the {group} group")
@@ -107,10 +106,6 @@ def _construct(cfg: DictConfig, key: str, **runtime: Any) -> None:
 
 def check_parts(cfg: DictConfig) -> None:
     """Raise ``ConfigError`` if a part of ``cfg.experiment.parts`` could not start."""
-    from admittance_bench.config.environment import plugin_config
-    from admittance_bench.env.compliant import EnvironmentModel
-    from admittance_bench.run.arm import RIGHT_ARM
-
     parts = [str(p) for p in cfg.experiment.get("parts", [])]
     keys = {k for p in parts for k in PART_CONTROLLERS[p]}
     if any(p in ENV_PARTS for p in parts):
@@ -124,10 +119,6 @@ def check_parts(cfg: DictConfig) -> None:
         models.append(_scene(cfg, "experiment.tracking.scene", part.scene, None))
         _keyframe(models[-1], "experiment.tracking.keyframe", part.keyframe)
     if any(p in CONTACT_PARTS for p in parts):
-        import mujoco
-
-        from admittance_bench.env.sim import CONTACT_SENSOR
-
         model = _scene(cfg, "scene.file", cfg.scene.file, plugin_config(cfg.env))
         if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR) < 0:
             raise ConfigError(
@@ -140,8 +131,6 @@ def check_parts(cfg: DictConfig) -> None:
                    dt=float(model.opt.timestep))  # fmt: skip
         models.append(model)
     if any(p in ENV_PARTS for p in parts):
-        from admittance_bench.run.admittance import discrete_sequence
-
         A_e, B_e = discrete_sequence(cfg.env, 1)
         S, R, G = (float(cfg.admittance[k]) for k in ("S", "R", "G"))
 

@@ -1,14 +1,13 @@
 """Schema of the ``env`` group: the compliant environment's profile, as the plugin takes it.
 
-The same values configure the C plugin (``plugin_config`` turns them into the MJCF ``<config>``
-attributes of ``admittance_bench.plugin``) and the numpy reference model that the LQR baseline
-reads, so the two cannot drift apart.
+The same values configure the C plugin (``admittance_bench.env.presets.plugin_config`` turns them
+into the MJCF ``<config>`` attributes of ``admittance_bench.plugin``) and the numpy reference model
+that the LQR baseline reads, so the two cannot drift apart.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 
 @dataclass
@@ -30,58 +29,3 @@ class EnvSchema:
     times: list[float] = field(default_factory=list)  # piecewise: switch times [s]
     stiffness_values: list[float] = field(default_factory=list)
     damping_values: list[float] = field(default_factory=list)
-
-
-_PROFILE_KEYS = {
-    "constant": ("stiffness", "damping"),
-    "sinusoid": (
-        "stiffness",
-        "damping",
-        "stiffness_amplitude",
-        "stiffness_frequency",
-        "stiffness_phase",
-        "damping_amplitude",
-        "damping_frequency",
-        "damping_phase",
-    ),
-    "piecewise": ("times", "stiffness_values", "damping_values"),
-    "paper": (),
-}
-
-
-def plugin_config(
-    env: Any, site: str = "right_hand", surface: str = "compliant_surface"
-) -> dict[str, str]:
-    """MJCF ``<config key=... value=...>`` pairs of the contact plugin for an ``env`` config.
-
-    Stiffness and damping are given to the plugin in physical units: the normalized values
-    times ``force_scale``.
-    """
-    profile = str(env.profile)
-    if profile not in _PROFILE_KEYS:
-        from admittance_bench.errors import ConfigError
-
-        raise ConfigError(
-            f"env.profile={profile!r} is invalid: allowed is one of {sorted(_PROFILE_KEYS)}"
-        )
-    scale = float(env.force_scale)
-    out = {
-        "site": site,
-        "surface": surface,
-        "profile": profile,
-        "clamp": "true" if env.clamp else "false",
-    }
-    if profile == "paper":
-        out.update(scale=repr(scale), period=repr(float(env.period_s)), rate=repr(float(env.rate)))
-        return out
-    for key in _PROFILE_KEYS[profile]:
-        value = env[key]
-        if key in ("stiffness", "damping", "stiffness_amplitude", "damping_amplitude"):
-            value = float(value) * scale
-        elif key in ("stiffness_values", "damping_values"):
-            value = [float(v) * scale for v in value]
-        if isinstance(value, str) or not hasattr(value, "__len__"):
-            out[key] = repr(float(value))
-        else:
-            out[key] = " ".join(repr(float(v)) for v in value)
-    return out

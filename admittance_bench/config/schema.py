@@ -22,6 +22,9 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
+from admittance_bench.config.environment import EnvSchema
+from admittance_bench.config.experiment import ExperimentSchema
+
 # group -> option -> the class its `_target_` names
 CONTROLLERS: dict[str, dict[str, str]] = {
     "outer": {
@@ -139,9 +142,6 @@ def schema_from_target(target: str, name: str, runtime: frozenset[str] = frozens
 
 def register_schemas() -> None:
     """Store every schema in Hydra's ConfigStore (idempotent)."""
-    from admittance_bench.config.environment import EnvSchema
-    from admittance_bench.config.experiment import ExperimentSchema
-
     cs = ConfigStore.instance()
     cs.store(name="base_schema", node={"seed": 0, "rerun": False, "admittance": AdmittanceCost})
     cs.store(group="scene", name="scene_schema", node=SceneSchema)

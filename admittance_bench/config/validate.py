@@ -15,7 +15,9 @@ from typing import Any
 
 from omegaconf import DictConfig
 
+from admittance_bench.config.buildable import check_parts
 from admittance_bench.errors import ConfigError
+from admittance_bench.robot import RIGHT_ARM
 
 Rule = tuple[str, Callable[[Any], bool], str]
 
@@ -94,8 +96,6 @@ def validate(cfg: DictConfig) -> None:
     _check_windows(cfg)
     _check_periods(cfg)
     _check_parts(cfg)
-    from admittance_bench.config.buildable import check_parts
-
     check_parts(cfg)
 
 
@@ -139,8 +139,6 @@ def _check_periods(cfg: DictConfig) -> None:
 
 
 def _check_parts(cfg: DictConfig) -> None:
-    from admittance_bench.run.arm import RIGHT_ARM
-
     known = ("tracking", "admittance", "full_stack", "benchmark")
     present, parts = _lookup(cfg, "experiment.parts")
     if present and not all(str(p) in known for p in parts):

@@ -17,9 +17,9 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from admittance_bench.control.joints import hold_configuration, select_joints
 from admittance_bench.control.rbfnn import PAPER_KP, PAPER_KV, positive_vector, tracking_errors
 from admittance_bench.errors import ConfigError
+from admittance_bench.kinematics.joints import hold_configuration, select_joints
 
 
 class RigidBodyModel:

@@ -14,7 +14,7 @@ evaluated at the current q_r,k, then q_r,k+1 = clip(q_r,k + dt q̇_r,k) to the j
 returned q̇_r is the rate actually applied, (q_r,k+1 − q_r,k)/dt, so it is zero into a limit, and
 q̈_r is its backward difference (zero at the first step after ``reset``). ``step`` returns q_r,k+1.
 
-The kinematics (κ(q_r) and J(q_r)) come from ``SiteChain`` (control/kinematics.py): the site's
+The kinematics (κ(q_r) and J(q_r)) come from ``SiteChain`` (kinematics/chain.py): the site's
 serial chain compiled with numba from arrays of the model, batched over the B runs, the pose
 bit-identical to MuJoCo's mj_kinematics; the simulation's MjData is never touched. Joints of the
 model that are not active are held at the configuration given to ``reset`` (qpos0 by default). The
@@ -30,9 +30,9 @@ import mujoco
 import numba
 import numpy as np
 
-from admittance_bench.control.joints import hold_configuration, select_joints
-from admittance_bench.control.kinematics import SiteChain
 from admittance_bench.errors import ConfigError
+from admittance_bench.kinematics.chain import SiteChain
+from admittance_bench.kinematics.joints import hold_configuration, select_joints
 
 METHODS = ("transpose", "dls")
 

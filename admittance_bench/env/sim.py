@@ -15,8 +15,8 @@ import mujoco
 import numba
 import numpy as np
 
-from admittance_bench.control.kinematics import point_jacobian
 from admittance_bench.errors import DivergenceError, ModelError
+from admittance_bench.kinematics.chain import point_jacobian
 
 PLUGIN_NAME = "admittance_bench.compliant_env"
 CONTACT_SENSOR = (

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from admittance_bench.episode import load
 from admittance_bench.record.layout import ROBOT_GROUP, RecordingError
 from admittance_bench.record.recorder import record_episode
 
@@ -51,8 +52,6 @@ def record_comparison(
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    from admittance_bench.run.trajectory import load
-
     parser = argparse.ArgumentParser(description="Record runs side by side for the Rerun viewer.")
     parser.add_argument("runs", nargs="+", type=Path, help="run directories (trajectories.npz)")
     parser.add_argument("-o", "--output", type=Path, default=Path("compare.rrd"))

@@ -1,7 +1,7 @@
 """From an ``Episode`` to the scalar plots of the recording: entity paths, labels, derived series.
 
 Pure numpy (Rerun only escapes entity-path parts). Every series ``<group>/<name>`` of an episode
-(see ``admittance_bench.run.trajectory``) becomes one or more ``ScalarSeries`` on the group's own
+(see ``admittance_bench.episode``) becomes one or more ``ScalarSeries`` on the group's own
 time axis ``<group>/time`` [s]:
 
 - a series of shape (T,) is one plot line at entity ``/<group>/<name>``;

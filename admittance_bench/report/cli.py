@@ -14,6 +14,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from admittance_bench import episode
 from admittance_bench.errors import AdmittanceBenchError
 from admittance_bench.report import tables
 from admittance_bench.report.aggregate import Group, group_runs
@@ -55,16 +56,15 @@ def _slug(text: str) -> str:
 
 def _plot_groups(groups: list[Group], out: Path, progress: bool) -> list[Path]:
     from admittance_bench.report.plots import plot_episode  # matplotlib only when plotting
-    from admittance_bench.run import trajectory
 
     written = []
     for i, g in enumerate(groups, start=1):
-        candidates = [r for r in g.ok_runs if (r.path / trajectory.FILENAME).is_file()]
+        candidates = [r for r in g.ok_runs if (r.path / episode.FILENAME).is_file()]
         if not candidates:
             continue
         run = min(candidates, key=lambda r: (r.seed is None, r.seed or 0))
         title = f"{g.id}: {g.label}, seed {run.seed} (run folder {run.path.name})"
-        written += plot_episode(trajectory.load(run.path), out / f"{g.id}_{_slug(g.label)}", title)
+        written += plot_episode(episode.load(run.path), out / f"{g.id}_{_slug(g.label)}", title)
         if progress and len(groups) > 1:
             _say(f"plotted group {i}/{len(groups)}")
     return written

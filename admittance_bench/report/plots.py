@@ -1,6 +1,6 @@
 """PNG plots mirroring the paper's Figs. 6-16, drawn from one run's ``trajectories.npz``.
 
-Each figure needs certain series (see ``admittance_bench.run.trajectory``); a figure whose series
+Each figure needs certain series (see ``admittance_bench.episode``); a figure whose series
 are absent from every controller of a family is skipped. Families are the first part of a group
 name (``tracking``, ``admittance``, ``full_stack``) and controllers the second; file names are
 ``<family>_figNN_<what>.png``.
@@ -15,10 +15,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
+from admittance_bench.episode import groups
 from admittance_bench.report import figures_admittance as adm
 from admittance_bench.report import figures_tracking as trk
 from admittance_bench.report._plotting import ORDER, Controllers
-from admittance_bench.run.trajectory import groups
 
 FIGURES: dict[str, Callable[[Controllers], Figure | None]] = {
     "fig06_tracking": trk.fig06_tracking,

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig
 
-from admittance_bench.config.environment import plugin_config
+from admittance_bench.config.build import instantiate
 from admittance_bench.control.admittance import (
     augmented_system,
     augmented_weights,
@@ -23,41 +23,15 @@ from admittance_bench.control.admittance import (
 )
 from admittance_bench.control.lqr import riccati_recursion
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
-from admittance_bench.env.compliant import EnvironmentModel
+from admittance_bench.env.presets import discrete_sequence
+from admittance_bench.episode import Episode
 from admittance_bench.errors import DivergenceError
 from admittance_bench.metrics.admittance import admittance_block
 from admittance_bench.run import status
-from admittance_bench.run.build import instantiate
-from admittance_bench.run.trajectory import Episode
 
 UNDEFINED_WITH_ZERO_LQR_GAIN = (
     "gain_rel_error_mean", "gain_rel_error_final", "gain_norm_rel_error_mean",
 )  # fmt: skip
-
-
-def normalized_model(env: DictConfig) -> EnvironmentModel:
-    """The ``env`` config's environment in the paper's normalized units (force scale 1)."""
-    config = plugin_config(env)
-    if config["profile"] == "paper":
-        config["scale"] = "1.0"
-    else:  # plugin_config scaled K and C to N/m: undo it
-        config = plugin_config(_with_scale(env, 1.0))
-    config["clamp"] = "false"
-    return EnvironmentModel.from_config(config)
-
-
-def _with_scale(env: DictConfig, scale: float) -> DictConfig:
-    env = env.copy()
-    env.force_scale = scale
-    return env
-
-
-def discrete_sequence(env: DictConfig, samples: int) -> tuple[np.ndarray, np.ndarray]:
-    """(A_e(k), B_e(k)) for k = 0 .. samples-1, each (samples,), normalized units."""
-    A_e, B_e = normalized_model(env).discrete(np.arange(samples), float(env.period_s))
-    return np.broadcast_to(A_e, (samples,)).astype(float), np.broadcast_to(B_e, (samples,)).astype(
-        float
-    )
 
 
 def lqr_reference_gains(

@@ -21,10 +21,11 @@ from typing import Any
 
 from omegaconf import DictConfig
 
+from admittance_bench import episode as trajectory
 from admittance_bench.config.validate import validate
+from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
-from admittance_bench.run import io, precomputed, status, trajectory
-from admittance_bench.run.trajectory import Episode
+from admittance_bench.run import io, precomputed, status
 
 # name -> the parts it runs, in order
 EXPERIMENTS: dict[str, tuple[str, ...]] = {
@@ -197,7 +198,7 @@ def _recorded_model(cfg: DictConfig, pose_part: str | None) -> Any:
     """The MuJoCo model whose body poses the episode holds (``robot/*``), for the 3D view."""
     if pose_part is None:
         return None
-    from admittance_bench.config.environment import plugin_config
+    from admittance_bench.env.presets import plugin_config
 
     if pose_part == "full_stack":
         config = tuple(sorted(plugin_config(cfg.env).items()))

@@ -12,8 +12,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-RIGHT_ARM = ("right_s0", "right_s1", "right_e0", "right_e1", "right_w0", "right_w1", "right_w2")
-LEFT_ARM = tuple(name.replace("right_", "left_") for name in RIGHT_ARM)
+from admittance_bench.robot import LEFT_ARM as LEFT_ARM
+from admittance_bench.robot import RIGHT_ARM as RIGHT_ARM
 
 
 class ArmHold:

@@ -25,10 +25,10 @@ import mujoco
 import numpy as np
 from mujoco.batch import Batch, SimulationError
 
+from admittance_bench.config.build import instantiate
 from admittance_bench.control.clik_batch import BatchClik
-from admittance_bench.control.kinematics import point_jacobian
 from admittance_bench.env.sim import CONTACT_SENSOR, Simulation
-from admittance_bench.run.build import instantiate
+from admittance_bench.kinematics.chain import point_jacobian
 
 CLIK_TARGETS = (
     "admittance_bench.control.clik.Clik",

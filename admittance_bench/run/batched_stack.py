@@ -23,17 +23,17 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from admittance_bench.assets import scene_path
-from admittance_bench.config.environment import plugin_config
+from admittance_bench.config.build import instantiate
+from admittance_bench.env.presets import discrete_sequence, plugin_config
 from admittance_bench.env.sim import load_model
 from admittance_bench.errors import ConfigError, DivergenceError
 from admittance_bench.metrics.admittance import admittance_block
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.run import status
-from admittance_bench.run.admittance import discrete_sequence, lqr_reference_gains
+from admittance_bench.run.admittance import lqr_reference_gains
 from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics
 from admittance_bench.run.batched_groups import OuterGroup, group_rows, row_of
 from admittance_bench.run.batched_sim import BatchedSimulation, BatchPoseLog, batch_clik, key_of
-from admittance_bench.run.build import instantiate
 from admittance_bench.run.stack_plant import ReferenceSmoother
 
 STACKS = (("baseline_outer", "baseline_inner"), ("outer", "inner"))

@@ -20,6 +20,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
+from admittance_bench.config.build import instantiate
 from admittance_bench.env.sim import load_model
 from admittance_bench.errors import ConfigError, DivergenceError
 from admittance_bench.metrics.tracking import tracking_block
@@ -27,7 +28,6 @@ from admittance_bench.run import status
 from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics
 from admittance_bench.run.batched_groups import group_rows, row_of
 from admittance_bench.run.batched_sim import BatchedSimulation, BatchPoseLog, key_of
-from admittance_bench.run.build import instantiate
 from admittance_bench.run.tracking import desired
 
 KEYS = ("baseline_inner", "inner")

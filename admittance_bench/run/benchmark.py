@@ -49,10 +49,10 @@ import mujoco
 from omegaconf import DictConfig, OmegaConf
 
 from admittance_bench.assets import scene_path
-from admittance_bench.config.environment import plugin_config
+from admittance_bench.env.presets import plugin_config
 from admittance_bench.env.sim import load_model
+from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError
-from admittance_bench.run.trajectory import Episode
 
 PREFIX = "experiment.benchmark"
 RUNS = ("bare_wall", "bare_cpu", "closed_wall", "closed_cpu", "plain_wall", "plain_cpu")

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 
-from admittance_bench.cli import config_dir
+from admittance_bench.assets import config_dir
 from admittance_bench.config.schema import register_schemas
 
 

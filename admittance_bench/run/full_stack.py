@@ -52,17 +52,17 @@ import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
-from admittance_bench.config.environment import plugin_config
+from admittance_bench.config.build import instantiate
+from admittance_bench.env.presets import discrete_sequence, plugin_config
 from admittance_bench.env.sim import Simulation, load_model
+from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError
 from admittance_bench.metrics.admittance import admittance_block
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.run import status
-from admittance_bench.run.admittance import discrete_sequence, lqr_reference_gains
+from admittance_bench.run.admittance import lqr_reference_gains
 from admittance_bench.run.arm import RIGHT_ARM, PoseLog
-from admittance_bench.run.build import instantiate
 from admittance_bench.run.stack_plant import PositionLoop
-from admittance_bench.run.trajectory import Episode
 
 REFERENCES = ("solve", "integral")
 

@@ -61,7 +61,7 @@ def check_command_line(argv: Sequence[str]) -> int:
     from hydra import compose, initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
-    from admittance_bench.cli import config_dir
+    from admittance_bench.assets import config_dir
     from admittance_bench.config.validate import validate
 
     jobs = job_overrides(argv)

@@ -16,13 +16,13 @@ import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
+from admittance_bench.config.build import instantiate
 from admittance_bench.env.sim import Simulation, load_model
+from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.run import status
 from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics, PoseLog
-from admittance_bench.run.build import instantiate
-from admittance_bench.run.trajectory import Episode
 
 
 def desired(t: float, amplitude: float, time_scale: float) -> tuple[float, float, float]:

@@ -29,7 +29,7 @@ from dm_control.rl import control
 from dm_control.utils import containers
 
 from admittance_bench.assets import scene_path
-from admittance_bench.config.environment import plugin_config
+from admittance_bench.env.presets import plugin_config
 from admittance_bench.errors import ConfigError
 from admittance_bench.suite.environment import app_config, make_environment
 from admittance_bench.suite.physics import BaxterPhysics

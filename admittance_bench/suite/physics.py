@@ -27,7 +27,8 @@ from dm_control.mujoco.wrapper import core
 
 from admittance_bench.env.sim import CONTACT_SENSOR, load_model
 from admittance_bench.errors import ModelError
-from admittance_bench.run.arm import RIGHT_ARM, ArmHold
+from admittance_bench.robot import RIGHT_ARM
+from admittance_bench.run.arm import ArmHold
 
 HAND_SITE = "right_hand"
 SURFACE_SITE = "compliant_surface"

@@ -20,7 +20,8 @@ from dm_env import specs
 from admittance_bench.env.profiles import sample_index
 from admittance_bench.errors import ConfigError, ModelError
 from admittance_bench.metrics import force_metrics, joint_error_metrics, quadratic_cost
-from admittance_bench.run.arm import LEFT_ARM, RIGHT_ARM, ArmHold
+from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
+from admittance_bench.run.arm import ArmHold
 from admittance_bench.run.tracking import desired
 from admittance_bench.suite.physics import BaxterPhysics
 

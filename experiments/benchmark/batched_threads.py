@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 
 from admittance_bench.assets import scene_path
-from admittance_bench.config.environment import plugin_config
+from admittance_bench.env.presets import plugin_config
 from admittance_bench.env.sim import load_model
 from admittance_bench.run.batched_bench import batched_closed_loop_us_per_sim_step
 from admittance_bench.run.benchmark import bare_mj_step_us, peak_rss_mib, stack_config

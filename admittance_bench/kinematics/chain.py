@@ -38,8 +38,8 @@ import mujoco
 import numba
 import numpy as np
 
-from admittance_bench.control.joints import JointSelection, select_joints
 from admittance_bench.errors import ConfigError
+from admittance_bench.kinematics.joints import JointSelection, select_joints
 
 HINGE = int(mujoco.mjtJoint.mjJNT_HINGE)
 SLIDE = int(mujoco.mjtJoint.mjJNT_SLIDE)

@@ -1,0 +1,93 @@
+"""The ``env`` config as the environment takes it: the contact plugin's config, the discrete model.
+
+``plugin_config`` turns an ``env`` config (``admittance_bench.config.environment.EnvSchema``) into
+the MJCF ``<config>`` attributes of the contact plugin; ``discrete_sequence`` is the environment's
+exact discrete model x_{k+1} = A_e(k) x_k + B_e(k) f_k (4) in the paper's normalized units.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+
+from admittance_bench.env.compliant import EnvironmentModel
+from admittance_bench.errors import ConfigError
+
+_PROFILE_KEYS = {
+    "constant": ("stiffness", "damping"),
+    "sinusoid": (
+        "stiffness",
+        "damping",
+        "stiffness_amplitude",
+        "stiffness_frequency",
+        "stiffness_phase",
+        "damping_amplitude",
+        "damping_frequency",
+        "damping_phase",
+    ),
+    "piecewise": ("times", "stiffness_values", "damping_values"),
+    "paper": (),
+}
+
+
+def plugin_config(
+    env: Any, site: str = "right_hand", surface: str = "compliant_surface"
+) -> dict[str, str]:
+    """MJCF ``<config key=... value=...>`` pairs of the contact plugin for an ``env`` config.
+
+    Stiffness and damping are given to the plugin in physical units: the normalized values
+    times ``force_scale``.
+    """
+    profile = str(env.profile)
+    if profile not in _PROFILE_KEYS:
+        raise ConfigError(
+            f"env.profile={profile!r} is invalid: allowed is one of {sorted(_PROFILE_KEYS)}"
+        )
+    scale = float(env.force_scale)
+    out = {
+        "site": site,
+        "surface": surface,
+        "profile": profile,
+        "clamp": "true" if env.clamp else "false",
+    }
+    if profile == "paper":
+        out.update(scale=repr(scale), period=repr(float(env.period_s)), rate=repr(float(env.rate)))
+        return out
+    for key in _PROFILE_KEYS[profile]:
+        value = env[key]
+        if key in ("stiffness", "damping", "stiffness_amplitude", "damping_amplitude"):
+            value = float(value) * scale
+        elif key in ("stiffness_values", "damping_values"):
+            value = [float(v) * scale for v in value]
+        if isinstance(value, str) or not hasattr(value, "__len__"):
+            out[key] = repr(float(value))
+        else:
+            out[key] = " ".join(repr(float(v)) for v in value)
+    return out
+
+
+def normalized_model(env: DictConfig) -> EnvironmentModel:
+    """The ``env`` config's environment in the paper's normalized units (force scale 1)."""
+    config = plugin_config(env)
+    if config["profile"] == "paper":
+        config["scale"] = "1.0"
+    else:  # plugin_config scaled K and C to N/m: undo it
+        config = plugin_config(_with_scale(env, 1.0))
+    config["clamp"] = "false"
+    return EnvironmentModel.from_config(config)
+
+
+def _with_scale(env: DictConfig, scale: float) -> DictConfig:
+    env = env.copy()
+    env.force_scale = scale
+    return env
+
+
+def discrete_sequence(env: DictConfig, samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """(A_e(k), B_e(k)) for k = 0 .. samples-1, each (samples,), normalized units."""
+    A_e, B_e = normalized_model(env).discrete(np.arange(samples), float(env.period_s))
+    return np.broadcast_to(A_e, (samples,)).astype(float), np.broadcast_to(B_e, (samples,)).astype(
+        float
+    )
