@@ -1,8 +1,11 @@
-"""One exception hierarchy for the whole package.
+"""One exception hierarchy for the whole package, and the one format of a bad config value.
 
 Every user-facing error is an ``AdmittanceBenchError``; the command line prints its message as one
-line and exits non-zero, with no traceback.
+line and exits non-zero, with no traceback. Every ``ConfigError`` is built by ``invalid``, so each
+reads ``KEY=VALUE is invalid: allowed is ...``.
 """
+
+from __future__ import annotations
 
 
 class AdmittanceBenchError(Exception):
@@ -19,3 +22,16 @@ class ModelError(AdmittanceBenchError):
 
 class DivergenceError(AdmittanceBenchError):
     """A run went unstable (NaN/Inf, MuJoCo warnings, velocities beyond limits)."""
+
+
+def invalid(key: str, value: object, allowed: str, why: str = "") -> ConfigError:
+    """The error of a bad value: ``KEY=VALUE is invalid: allowed is ALLOWED`` (one line).
+
+    ``key`` is the config key or argument (``outer.forgetting``, ``qpos.shape``), ``value`` is
+    shown as ``repr``; ``why``, if given, says what is wrong with it beyond the range, after the
+    allowed part in parentheses.
+    """
+    message = f"{key}={value!r} is invalid: allowed is {allowed}"
+    if why:
+        message += f" ({why})"
+    return ConfigError(" ".join(message.split()))

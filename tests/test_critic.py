@@ -139,17 +139,17 @@ def test_critic_seeds_reproduce_and_differ():
 @pytest.mark.parametrize(
     "kwargs,match",
     [
-        ({"forgetting": 1.5}, "outer.forgetting = 1.5"),
+        ({"forgetting": 1.5}, "outer.forgetting=1.5 is invalid: allowed is 0 < beta <= 1"),
         ({"target_window": 0}, "outer.target_window"),
         ({"noise_std": -1.0}, "outer.noise_std"),
         ({"K_beta": 0.0}, "outer.K_beta"),
         ({"S": -1.0}, "admittance.S"),
         ({"R": 0.0}, "admittance.R"),
         ({"initial_gain": np.zeros(3)}, "outer.initial_gain"),
-        ({"backups": 0}, "outer.backups = 0"),
-        ({"backups": 2, "retarget": False}, "needs outer.retarget"),
+        ({"backups": 0}, "outer.backups=0 is invalid: allowed is an integer >= 1"),
+        ({"backups": 2, "retarget": False}, "outer.backups=2 is invalid: allowed is 1 unless outer.retarget=true"),
         ({"rho_max": 0.0}, "outer.rho_max"),
-        ({"warmup": -1}, "outer.warmup = -1"),
+        ({"warmup": -1}, "outer.warmup=-1 is invalid: allowed is an integer >= 0"),
         ({"safeguard_forgetting": 2.0}, "outer.safeguard_forgetting"),
     ],
 )

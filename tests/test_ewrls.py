@@ -90,10 +90,10 @@ def test_ewrls_batched_equals_single_exactly():
 
 @pytest.mark.parametrize("beta", [0.0, -0.5, 1.01, float("nan")])
 def test_check_forgetting_rejects_out_of_range(beta):
-    with pytest.raises(ConfigError, match="outer.forgetting = .* 0 < beta <= 1"):
+    with pytest.raises(ConfigError, match=r"^outer.forgetting=\S+ is invalid: allowed is 0 < beta <= 1$"):
         check_forgetting(beta, key="outer.forgetting")
 
 
 def test_ewrls_init_rejects_nonpositive_K_beta():
-    with pytest.raises(ConfigError, match="K_beta"):
+    with pytest.raises(ConfigError, match="^K_beta=0.0 is invalid: allowed is K_beta > 0$"):
         ewrls_init(1, 2, 1, 0.0)

@@ -143,11 +143,11 @@ def test_batched_equals_single_runs(cls):
 
 def test_bad_configuration_raises():
     model = arm7_model()
-    with pytest.raises(ConfigError, match=r"inner.kp=\[1.0, 2.0\] not allowed"):
+    with pytest.raises(ConfigError, match=r"^inner.kp=\[1.0, 2.0\] is invalid: allowed is \(7,\) values > 0$"):
         PdGravityController(model, ARM_JOINTS, kp=[1.0, 2.0])
     with pytest.raises(ConfigError, match=r"inner.kd=\[-1.0, -1.0"):
         ComputedTorqueController(model, ARM_JOINTS, kd=-1.0)
     ct = ComputedTorqueController(model, ARM_JOINTS)
     ct.reset(2, 0)
-    with pytest.raises(ConfigError, match=r"inner q: shape \(1, 7\); expected \(2, 7\)"):
+    with pytest.raises(ConfigError, match=r"^q.shape=\(1, 7\) is invalid: allowed is \(2, 7\)$"):
         ct.torque(*([np.zeros((1, 7))] * 6), 1e-3)

@@ -108,13 +108,13 @@ def test_riccati_step_batched_equals_single_exactly():
 @pytest.mark.parametrize(
     "args,match",
     [
-        ((np.ones((2, 3)), np.ones((2, 1)), np.eye(2), 1.0), "A has shape"),
-        ((np.eye(2), np.ones((3, 1)), np.eye(2), 1.0), "B has shape"),
-        ((np.eye(2), np.ones((2, 1)), np.eye(3), 1.0), "Q has shape"),
-        ((np.eye(2), np.ones((2, 1)), np.eye(2), -1.0), "R = .* positive definite"),
-        ((np.eye(2), np.ones((2, 1)), -np.eye(2), 1.0), "Q = .* positive semi-definite"),
-        ((2.0, 0.0, 1.0, 1.0), "no stabilizing solution"),
-        ((np.nan, 1.0, 1.0, 1.0), "A has non-finite"),
+        ((np.ones((2, 3)), np.ones((2, 1)), np.eye(2), 1.0), r"^solve_dare.A.shape=\(2, 3\) is invalid: allowed is a square"),
+        ((np.eye(2), np.ones((3, 1)), np.eye(2), 1.0), r"^solve_dare.B.shape=\(3, 1\) is invalid: allowed is \(2, m\)$"),
+        ((np.eye(2), np.ones((2, 1)), np.eye(3), 1.0), r"^solve_dare.Q.shape=\(3, 3\) is invalid: allowed is \(2, 2\)$"),
+        ((np.eye(2), np.ones((2, 1)), np.eye(2), -1.0), r"^solve_dare.R=\[\[-1.0\]\] is invalid: allowed is a symmetric positive definite"),
+        ((np.eye(2), np.ones((2, 1)), -np.eye(2), 1.0), r"^solve_dare.Q=.* is invalid: allowed is a symmetric positive semi-definite"),
+        ((2.0, 0.0, 1.0, 1.0), r"^solve_dare.A=\[\[2.0\]\] is invalid: allowed is \(A, B, Q, R\) with a stabilizing"),
+        ((np.nan, 1.0, 1.0, 1.0), r"^solve_dare.A=\[\[nan\]\] is invalid: allowed is finite numbers$"),
     ],
 )
 def test_solve_dare_rejects_bad_input(args, match):
@@ -126,9 +126,9 @@ def test_solve_dare_rejects_bad_input(args, match):
 @pytest.mark.parametrize(
     "A_seq,B_seq,P0,match",
     [
-        (np.ones((4, 2)), np.ones((4, 2, 1)), None, "A_seq has shape"),
-        (np.ones((4, 2, 2)), np.ones((3, 2, 1)), None, "B_seq has shape"),
-        (np.ones((4, 2, 2)), np.ones((4, 2, 1)), np.eye(3), "P0 has shape"),
+        (np.ones((4, 2)), np.ones((4, 2, 1)), None, r"^riccati_recursion.A_seq.shape=\(4, 2\) is invalid: allowed is \(T, n, n\)$"),
+        (np.ones((4, 2, 2)), np.ones((3, 2, 1)), None, r"^riccati_recursion.B_seq.shape=\(3, 2, 1\) is invalid: allowed is \(4, 2, m\)$"),
+        (np.ones((4, 2, 2)), np.ones((4, 2, 1)), np.eye(3), r"^riccati_recursion.P0.shape=\(3, 3\) is invalid: allowed is \(2, 2\)$"),
     ],
 )
 def test_riccati_recursion_rejects_bad_shapes(A_seq, B_seq, P0, match):

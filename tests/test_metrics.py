@@ -187,8 +187,8 @@ def test_quadratic_cost_equals_the_augmented_state_form():
 @pytest.mark.parametrize(
     ("S", "R", "message"),
     [
-        (-1.0, 1.0, r"admittance.S = -1.0: must be a number >= 0"),
-        (1.0, 0.0, r"admittance.R = 0.0: must be a number > 0"),
+        (-1.0, 1.0, r"^admittance.S=-1.0 is invalid: allowed is a number S >= 0$"),
+        (1.0, 0.0, r"^admittance.R=0.0 is invalid: allowed is a number R > 0$"),
     ],
 )
 def test_quadratic_cost_rejects_bad_weights(S, R, message):

@@ -24,18 +24,18 @@ def test_run_seeds_equal_spawn_and_are_pure():
 def test_run_seeds_passes_per_run_seeds_through():
     given = run_seeds(1, 3)
     assert run_seeds(given, 3) == given
-    with pytest.raises(ConfigError, match="got 3 per-run seeds for n_runs = 2"):
+    with pytest.raises(ConfigError, match=r"^len\(seed\)=3 is invalid: allowed is n_runs = 2 per-run seeds$"):
         run_seeds(given, 2)
 
 
 @pytest.mark.parametrize("seed", [-1, 1.5, "a", True])
 def test_run_seeds_rejects_bad_seed(seed):
-    with pytest.raises(ConfigError, match="seed = "):
+    with pytest.raises(ConfigError, match="^seed=.* is invalid: allowed is an integer >= 0 or a SeedSequence$"):
         run_seeds(seed, 1)
 
 
 def test_run_seeds_rejects_bad_n_runs():
-    with pytest.raises(ConfigError, match="n_runs = 0"):
+    with pytest.raises(ConfigError, match="^n_runs=0 is invalid: allowed is an integer >= 1$"):
         run_seeds(0, 0)
 
 

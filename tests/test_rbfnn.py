@@ -126,9 +126,9 @@ def test_paper_defaults_and_protocol():
         ({"kp": [-1.0]}, r"inner.kp=\[-1.0\]"),
         ({"learning_rate": 0.0}, "inner.learning_rate=0.0"),
         ({"nn_joints": [3]}, r"inner.nn_joints=\[3\]"),
-        ({"z_low": [0, 0, 0]}, "z_low/z_high"),
-        ({"nodes_initial": 100}, r"inner.nodes_initial=100: a lattice on 4 inputs needs p\^4"),
-        ({"nn_joints": ["right_s1"]}, r"inner.nn_joints=\['right_s1'\]: names must be among"),
+        ({"z_low": [0, 0, 0]}, r"^z_low.shape=\(\(3,\), \(4,\)\) is invalid"),
+        ({"nodes_initial": 100}, r"^inner.nodes_initial=100 is invalid: allowed is p\^4 nodes for a lattice on 4 inputs"),
+        ({"nn_joints": ["right_s1"]}, r"^inner.nn_joints=\['right_s1'\] is invalid: allowed is names among inner.joints"),
     ],
 )
 def test_bad_configuration_raises(kwargs, match):
@@ -145,8 +145,8 @@ def test_inputs_of_another_shape_are_refused_not_read_past() -> None:
     for name in args:
         bad = dict(args, **{name: short})
         with pytest.raises(
-            ConfigError, match=rf"^inner {name}: shape \(1, 7\); expected \(3, 7\)$"
+            ConfigError, match=rf"^{name}.shape=\(1, 7\) is invalid: allowed is \(3, 7\)$"
         ):
             ctrl.torque(**bad, dt=1e-3)
-    with pytest.raises(ConfigError, match=r"^inner z: shape"):
+    with pytest.raises(ConfigError, match=r"^z.shape=\(3, 3\) is invalid"):
         ctrl.network_step(np.zeros((3, 3)), full, 1e-3)

@@ -13,25 +13,27 @@ from typing import Any
 import hydra.utils
 from omegaconf import DictConfig, OmegaConf
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 
 def instantiate(node: DictConfig, key: str, **runtime: Any) -> Any:
     """Instantiate the controller config at ``key`` (e.g. ``outer``) with its run-time arguments."""
     if not isinstance(node, DictConfig):
         group = {"baseline_outer": "outer", "baseline_inner": "inner"}.get(key, key)
-        raise ConfigError(
-            f"{key}={node!r} is not a controller config: allowed is choosing an option of the "
-            f"{group} group, written {group}@{key}={node} on the command line"
+        raise invalid(
+            key,
+            node,
+            f"an option of the {group} group, written {group}@{key}={node} on the command line",
+            "not a controller config",
         )
     target = node.get("_target_")
     if not target:
-        raise ConfigError(f"{key}._target_ is missing: allowed is a class path, e.g. mylab.MyCtrl")
+        raise invalid(f"{key}._target_", None, "a class path, e.g. mylab.MyCtrl", "missing")
     try:
         cls = hydra.utils.get_class(str(target))
     except Exception:
-        raise ConfigError(
-            f"{key}._target_={target!r} cannot be imported: allowed is an importable class path"
+        raise invalid(
+            f"{key}._target_", target, "an importable class path", "cannot be imported"
         ) from None
     params = inspect.signature(cls).parameters
     takes_all = any(p.kind is p.VAR_KEYWORD for p in params.values())
@@ -45,4 +47,9 @@ def instantiate(node: DictConfig, key: str, **runtime: Any) -> Any:
     try:
         return cls(**kwargs)
     except TypeError as err:
-        raise ConfigError(f"{key}: {target} rejected its parameters: {err}") from None
+        raise invalid(
+            f"{key}._target_",
+            target,
+            "the parameters its constructor takes",
+            f"rejected its parameters: {err}",
+        ) from None

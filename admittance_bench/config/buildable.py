@@ -22,7 +22,7 @@ from admittance_bench.config.build import instantiate
 from admittance_bench.env.compliant import EnvironmentModel
 from admittance_bench.env.presets import discrete_sequence, plugin_config
 from admittance_bench.env.sim import CONTACT_SENSOR, load_model
-from admittance_bench.errors import AdmittanceBenchError, ConfigError, ModelError
+from admittance_bench.errors import AdmittanceBenchError, ConfigError, ModelError, invalid
 from admittance_bench.robot import RIGHT_ARM
 
 # the controller keys each part builds
@@ -41,16 +41,16 @@ _ENV_KEY = {"scale": "force_scale", "period": "period_s"}  # plugin key -> env k
 
 
 def _env_error(env: DictConfig, message: str) -> ConfigError:
+    """A contact plugin's (or its twin's) rejection, as the ``env`` key it came from."""
     match = _PLUGIN_MESSAGE.search(message)
     if match is None:
-        return ConfigError(f"env={env.get('name')!r} is invalid: {message}")
+        return invalid("env", env.get("name"), "a config the contact plugin accepts", message)
     key, raw, what, allowed = match.groups()
     env_key = _ENV_KEY.get(key, key)
-    value = env.get(env_key, raw)
-    return ConfigError(
-        f"env.{env_key}={value!r} is invalid (the contact plugin got {key}={raw!r}: {what}): "
-        f"allowed is {allowed.strip()}"
-    )
+    return invalid(
+        f"env.{env_key}", env.get(env_key, raw), allowed.strip(),
+        f"the contact plugin got {key}={raw!r}: {what}",
+    )  # fmt: skip
 
 
 @functools.lru_cache(maxsize=16)
@@ -63,8 +63,8 @@ def _scene(cfg: DictConfig, key: str, name: str, plugin: dict[str, str] | None) 
     try:
         path = scene_path(str(name))
     except ModelError as err:
-        raise ConfigError(
-            f"{key}={name!r} is invalid: {err}; allowed is one of those or an absolute path"
+        raise invalid(
+            key, name, "a scene file of baxter_assets or an absolute path", str(err)
         ) from None
     try:
         items = tuple(sorted(plugin.items())) if plugin is not None else None
@@ -72,20 +72,20 @@ def _scene(cfg: DictConfig, key: str, name: str, plugin: dict[str, str] | None) 
     except ModelError as err:
         if plugin is not None and _PLUGIN_MESSAGE.search(str(err)):
             raise _env_error(cfg.env, str(err)) from None
-        raise ConfigError(f"{key}={name!r} is invalid: {err}") from None
+        raise invalid(key, name, "a scene that compiles", str(err)) from None
 
 
 def _keyframe(model: Any, key: str, name: str) -> None:
     if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, str(name)) < 0:
         names = [model.key(i).name for i in range(model.nkey)]
-        raise ConfigError(f"{key}={name!r} is invalid: allowed is a keyframe of the scene {names}")
+        raise invalid(key, name, f"a keyframe of the scene {names}")
 
 
 def _construct(cfg: DictConfig, key: str, **runtime: Any) -> None:
     """Build (and reset) the controller at ``key`` as the run will; its rejection is one line."""
     if key not in cfg:
         group = {"baseline_outer": "outer", "baseline_inner": "inner"}.get(key, key)
-        raise ConfigError(f"{key} is missing: allowed is an option of the {group} group")
+        raise invalid(key, None, f"an option of the {group} group", "missing")
     try:
         ctrl = instantiate(cfg[key], key, **runtime)
         if hasattr(ctrl, "reset") and key != "clik":
@@ -98,10 +98,10 @@ def _construct(cfg: DictConfig, key: str, **runtime: Any) -> None:
         raise
     except Exception as err:  # numpy or the constructor's own checks on a bad parameter
         text = " ".join(f"{type(err).__name__}: {err}".split())
-        raise ConfigError(
-            f"{key}={cfg[key].get('name')!r} is invalid: {cfg[key].get('_target_')} fails with "
-            f"these parameters ({text}); allowed are the parameters its docstring describes"
-        ) from None
+        raise invalid(
+            key, cfg[key].get("name"), "the parameters its docstring describes",
+            f"{cfg[key].get('_target_')} fails with these parameters: {text}",
+        ) from None  # fmt: skip
 
 
 def check_parts(cfg: DictConfig) -> None:
@@ -121,9 +121,11 @@ def check_parts(cfg: DictConfig) -> None:
     if any(p in CONTACT_PARTS for p in parts):
         model = _scene(cfg, "scene.file", cfg.scene.file, plugin_config(cfg.env))
         if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR) < 0:
-            raise ConfigError(
-                f"scene.file={cfg.scene.file!r} is invalid for {parts}: allowed is a scene with "
-                "the contact plugin (e.g. scene_contact.xml)"
+            raise invalid(
+                "scene.file",
+                cfg.scene.file,
+                "a scene with the contact plugin (e.g. scene_contact.xml)",
+                f"for {parts}",
             )
         _keyframe(model, "scene.keyframe", cfg.scene.keyframe)
         active = [str(a) for a in cfg.experiment.full_stack.active_joints]

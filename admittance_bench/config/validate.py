@@ -16,7 +16,7 @@ from typing import Any
 from omegaconf import DictConfig
 
 from admittance_bench.config.buildable import check_parts
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 from admittance_bench.robot import RIGHT_ARM
 
 Rule = tuple[str, Callable[[Any], bool], str]
@@ -92,7 +92,7 @@ def validate(cfg: DictConfig) -> None:
     for key, ok, allowed in RULES:
         present, value = _lookup(cfg, key)
         if present and not ok(value):
-            raise ConfigError(f"{key}={value!r} is invalid: allowed is {allowed}")
+            raise invalid(key, value, allowed)
     _check_windows(cfg)
     _check_periods(cfg)
     _check_parts(cfg)
@@ -103,10 +103,10 @@ def _check_windows(cfg: DictConfig) -> None:
     for part in ("tracking", "admittance", "full_stack"):
         present, block = _lookup(cfg, f"experiment.{part}")
         if present and "eval_start_s" in block and block.eval_start_s >= block.duration_s:
-            raise ConfigError(
-                f"experiment.{part}.eval_start_s={block.eval_start_s!r} is invalid: allowed is "
-                f"a time before experiment.{part}.duration_s={block.duration_s!r}"
-            )
+            raise invalid(
+                f"experiment.{part}.eval_start_s", block.eval_start_s,
+                f"a time before experiment.{part}.duration_s={block.duration_s!r}",
+            )  # fmt: skip
 
 
 def _check_periods(cfg: DictConfig) -> None:
@@ -121,45 +121,39 @@ def _check_periods(cfg: DictConfig) -> None:
             or abs(steps - round(steps)) > 1e-9 * max(1.0, steps)
             or round(steps) < 1
         ):
-            raise ConfigError(
-                f"env.period_s={period!r} is invalid: allowed is a whole multiple of "
-                f"scene.timestep_s={dt!r}"
-            )
+            raise invalid("env.period_s", period, f"a whole multiple of scene.timestep_s={dt!r}")
     for part in ("admittance", "full_stack"):
         present, block = _lookup(cfg, f"experiment.{part}")
         if has_env and present and "duration_s" in block and "eval_start_s" in block:
             last = (round(block.duration_s / period) - 1) * period  # time of the last sample
             if last < block.eval_start_s:
-                raise ConfigError(
-                    f"env.period_s={period!r} is invalid: its last sample of "
-                    f"experiment.{part}.duration_s={block.duration_s!r} (t={last:.6g} s) is "
-                    f"before eval_start_s={block.eval_start_s!r}; allowed is a period that "
-                    "leaves a sample in the evaluation window"
-                )
+                raise invalid(
+                    "env.period_s", period,
+                    "a period that leaves a sample in the evaluation window",
+                    f"its last sample of experiment.{part}.duration_s={block.duration_s!r} "
+                    f"(t={last:.6g} s) is before eval_start_s={block.eval_start_s!r}",
+                )  # fmt: skip
 
 
 def _check_parts(cfg: DictConfig) -> None:
     known = ("tracking", "admittance", "full_stack", "benchmark")
     present, parts = _lookup(cfg, "experiment.parts")
     if present and not all(str(p) in known for p in parts):
-        raise ConfigError(
-            f"experiment.parts={list(parts)!r} is invalid: allowed is a subset of {list(known)}"
-        )
+        raise invalid("experiment.parts", list(parts), f"a subset of {list(known)}")
     present, joint = _lookup(cfg, "experiment.tracking.joint")
     if present and joint not in RIGHT_ARM:
-        raise ConfigError(
-            f"experiment.tracking.joint={joint!r} is invalid: allowed is one of {list(RIGHT_ARM)}"
-        )
+        raise invalid("experiment.tracking.joint", joint, f"one of {list(RIGHT_ARM)}")
     present, active = _lookup(cfg, "experiment.full_stack.active_joints")
     if present:
         names = [str(a) for a in active]
         if not names or any(a not in RIGHT_ARM for a in names) or len(set(names)) < len(names):
-            raise ConfigError(
-                f"experiment.full_stack.active_joints={names!r} is invalid: allowed is a "
-                f"non-empty subset of {list(RIGHT_ARM)}"
+            raise invalid(
+                "experiment.full_stack.active_joints",
+                names,
+                f"a non-empty subset of {list(RIGHT_ARM)}",
             )
         if cfg.experiment.full_stack.get("direction") == "motion" and len(names) != 1:
-            raise ConfigError(
-                f"experiment.full_stack.active_joints={names!r} is invalid with direction=motion: "
-                "allowed is one joint (or experiment.full_stack.direction=scene)"
-            )
+            raise invalid(
+                "experiment.full_stack.active_joints", names,
+                "one joint with experiment.full_stack.direction=motion (or direction=scene)",
+            )  # fmt: skip

@@ -27,7 +27,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 EnvModel = Callable[[int], tuple[np.ndarray, np.ndarray]]
 """k -> (A_e(k), B_e(k)), arrays broadcastable to the batch (B,) (scalars for one environment)."""
@@ -37,9 +37,9 @@ def check_admittance_weights(S: float, R: float) -> tuple[float, float]:
     """Validate the weights of (53): S >= 0, R > 0."""
     S_, R_ = float(S), float(R)
     if not (np.isfinite(S_) and S_ >= 0.0):
-        raise ConfigError(f"admittance.S = {S!r} is out of range; allowed: S >= 0")
+        raise invalid("admittance.S", S, "a number S >= 0")
     if not (np.isfinite(R_) and R_ > 0.0):
-        raise ConfigError(f"admittance.R = {R!r} is out of range; allowed: R > 0")
+        raise invalid("admittance.R", R, "a number R > 0")
     return S_, R_
 
 
@@ -47,7 +47,7 @@ def check_desired_gain(G: float) -> float:
     """Validate the desired-trajectory gain G of (54): a finite number."""
     G_ = float(G)
     if not np.isfinite(G_):
-        raise ConfigError(f"admittance.G = {G!r} is not allowed; allowed: a finite number")
+        raise invalid("admittance.G", G, "a finite number")
     return G_
 
 
@@ -63,7 +63,7 @@ def augmented_system(A_e: object, B_e: object, G: float) -> tuple[np.ndarray, np
         np.atleast_1d(np.asarray(A_e, float)), np.atleast_1d(np.asarray(B_e, float))
     )
     if a.ndim != 1:
-        raise ConfigError(f"environment model: A_e, B_e have shape {a.shape}, expected (B,)")
+        raise invalid("A_e.shape", a.shape, "(B,): one (A_e, B_e) per run")
     A_bar = np.zeros((a.shape[0], 2, 2))
     A_bar[:, 0, 0] = a
     A_bar[:, 1, 1] = check_desired_gain(G)
@@ -107,7 +107,7 @@ def modified_reference(
     """
     iota = np.asarray(iota, dtype=float)
     if iota.ndim != 3 or iota.shape[1:] != (1, 2):
-        raise ConfigError(f"modified_reference: iota has shape {iota.shape}, expected (B, 1, 2)")
+        raise invalid("iota.shape", iota.shape, "(B, 1, 2)")
     f = np.asarray(f_e, dtype=float).reshape(iota.shape[0])
     xd = np.asarray(x_d, dtype=float).reshape(iota.shape[0])
     i_x, i_d = iota[:, 0, 0], iota[:, 0, 1]

@@ -18,7 +18,7 @@ import mujoco
 import numpy as np
 
 from admittance_bench.control.rbfnn import PAPER_KP, PAPER_KV, positive_vector, tracking_errors
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 from admittance_bench.kinematics.joints import hold_configuration, select_joints
 
 
@@ -134,15 +134,15 @@ class _ModelBased:
     ) -> None:
         """Start B = n_runs runs (no state; ``seed`` unused); ``hold``: qpos of other joints."""
         if int(n_runs) != n_runs or n_runs < 1:
-            raise ConfigError(f"n_runs={n_runs!r} not allowed; expected an integer >= 1")
+            raise invalid("n_runs", n_runs, "an integer >= 1")
         self.n_runs = int(n_runs)
         self.dynamics.set_hold(hold, self.n_runs)
 
     def _check(self, q: np.ndarray, dt: float) -> None:
         if not dt > 0:
-            raise ConfigError(f"inner dt={dt!r} not allowed; expected > 0 [s]")
+            raise invalid("dt", dt, "a control period > 0 [s]")
         if np.shape(q) != (self.n_runs, self.n):
-            raise ConfigError(f"inner q: shape {np.shape(q)}; expected ({self.n_runs}, {self.n})")
+            raise invalid("q.shape", np.shape(q), f"({self.n_runs}, {self.n})")
 
     def diagnostics(self) -> dict[str, Any]:
         return {}

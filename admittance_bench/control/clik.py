@@ -30,7 +30,7 @@ import mujoco
 import numba
 import numpy as np
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 from admittance_bench.kinematics.chain import SiteChain
 from admittance_bench.kinematics.joints import hold_configuration, select_joints
 
@@ -58,31 +58,29 @@ class Clik:
         scales the orientation rows of the error and Jacobian. ``dt`` [s]: the control period
         ``step`` uses when it is not given one."""
         if method not in METHODS:
-            raise ConfigError(f"clik.method={method!r} not allowed; allowed: {list(METHODS)}")
+            raise invalid("clik.method", method, f"one of {list(METHODS)}")
         self.model = model
         self.joints = select_joints(model, joints)
         self.site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
         if self.site_id < 0:
-            raise ConfigError(f"clik.site={site!r} is not a site of the model")
+            raise invalid("clik.site", site, "a site of the model")
         self.orientation = bool(orientation)
         self.task_dim = 6 if self.orientation else 3
         k = np.asarray(gain, dtype=float)
         if k.shape not in ((), (self.task_dim,)) or not np.all(k > 0):
-            raise ConfigError(
-                f"clik.gain={gain!r} not allowed; expected > 0, scalar or {self.task_dim} values"
-            )
+            raise invalid("clik.gain", gain, f"> 0, a scalar or {self.task_dim} values")
         k = np.broadcast_to(k, (self.task_dim,)).copy()
         if not damping >= 0:
-            raise ConfigError(f"clik.damping={damping!r} not allowed; expected >= 0")
+            raise invalid("clik.damping", damping, ">= 0 [m]")
         if not orientation_weight > 0:
-            raise ConfigError(f"clik.orientation_weight={orientation_weight!r}: expected > 0")
+            raise invalid("clik.orientation_weight", orientation_weight, "> 0 [m/rad]")
         self.gain = k  # (m,)
         self.method = method
         self.damping = float(damping)
         self.orientation_weight = float(orientation_weight)
         self.clip_to_limits = bool(clip_to_limits)
         if dt is not None and not dt > 0:
-            raise ConfigError(f"clik.dt={dt!r} not allowed; expected > 0 [s]")
+            raise invalid("clik.dt", dt, "> 0 [s]")
         self.dt = dt
         self.chain = SiteChain(model, self.site_id, self.joints)
         self._weight = np.ones(self.task_dim)  # (m,) task-row weights
@@ -100,9 +98,7 @@ class Clik:
         """Start B runs from q_r0 (B, n) [rad]; ``hold``: qpos (nq,) or (B, nq) for the rest."""
         q_r0 = np.atleast_2d(np.asarray(q_r0, dtype=float))
         if q_r0.ndim != 2 or q_r0.shape[1] != self.joints.n:
-            raise ConfigError(
-                f"clik q_r0: shape {q_r0.shape} not allowed; expected (B, {self.joints.n})"
-            )
+            raise invalid("q_r0.shape", q_r0.shape, f"(B, {self.joints.n})")
         self.hold = hold_configuration(self.model, hold, q_r0.shape[0])  # (B, nq)
         self.q_r = self._clip(q_r0.copy())  # (B, n) [rad], updated in place by ``step``
         self.dq_r = np.zeros_like(self.q_r)  # (B, n) [rad/s], likewise
@@ -117,7 +113,7 @@ class Clik:
     def _check(self, q: np.ndarray) -> np.ndarray:
         q = np.asarray(q, dtype=float)
         if q.shape != (self.n_runs, self.joints.n):
-            raise ConfigError(f"clik q: shape {q.shape}; expected ({self.n_runs}, {self.joints.n})")
+            raise invalid("q.shape", q.shape, f"({self.n_runs}, {self.joints.n})")
         return q
 
     def _quats(self, xmat: np.ndarray) -> np.ndarray:
@@ -188,14 +184,14 @@ class Clik:
         """
         dt = self.dt if dt is None else dt
         if dt is None or not dt > 0:
-            raise ConfigError(f"clik dt={dt!r} not allowed; expected > 0 [s]")
+            raise invalid("dt", dt, "> 0 [s]")
         x_r = np.asarray(x_r, dtype=float)
         if x_r.shape != (self.n_runs, 3):
-            raise ConfigError(f"clik x_r: shape {x_r.shape}; expected ({self.n_runs}, 3)")
+            raise invalid("x_r.shape", x_r.shape, f"({self.n_runs}, 3)")
         if self.orientation and quat_r is None:
-            raise ConfigError("clik quat_r: required when orientation=True")
+            raise invalid("quat_r", None, "a (B, 4) quaternion when orientation=True")
         if dx_r is not None and self.method != "dls":
-            raise ConfigError("clik dx_r: velocity feedforward is only allowed with method='dls'")
+            raise invalid("dx_r", "given", "None unless clik.method=dls (velocity feedforward)")
         err, jac = self._task(self.q_r, x_r, None if quat_r is None else np.asarray(quat_r, float))
         integrate(
             self.q_r, self.rate(err, jac, dx_r), float(dt), self.joints.lower,

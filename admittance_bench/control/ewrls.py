@@ -26,14 +26,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 
 def check_forgetting(beta: float, key: str = "forgetting") -> float:
     """Validate the forgetting factor 0 < beta <= 1."""
     b = float(beta)
     if not (0.0 < b <= 1.0):
-        raise ConfigError(f"{key} = {beta!r} is out of range; allowed: 0 < beta <= 1")
+        raise invalid(key, beta, "0 < beta <= 1")
     return b
 
 
@@ -42,7 +42,7 @@ def ewrls_init(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Initial (W (B, p, o), omega (B, p, p) = K_beta I); W0 broadcastable to (B, p, o)."""
     if not K_beta > 0.0:
-        raise ConfigError(f"K_beta = {K_beta!r} is out of range; allowed: K_beta > 0")
+        raise invalid("K_beta", K_beta, "K_beta > 0")
     W = np.zeros((n_runs, n_params, n_outputs))
     if W0 is not None:
         W = W + np.asarray(W0, dtype=float)

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 
 def _as_matrix(name: str, value: object, where: str) -> np.ndarray:
@@ -29,21 +29,21 @@ def _as_matrix(name: str, value: object, where: str) -> np.ndarray:
     if arr.ndim == 0:
         arr = arr.reshape(1, 1)
     if arr.ndim != 2:
-        raise ConfigError(f"{where}: {name} has shape {arr.shape}, expected a 2-D matrix")
+        raise invalid(f"{where}.{name}.shape", arr.shape, "a 2-D matrix")
     if not np.all(np.isfinite(arr)):
-        raise ConfigError(f"{where}: {name} has non-finite entries; allowed: finite numbers")
+        raise invalid(f"{where}.{name}", arr.tolist(), "finite numbers")
     return arr
 
 
 def _check_weights(Q: np.ndarray, R: np.ndarray, n: int, m: int, where: str) -> None:
     if Q.shape != (n, n):
-        raise ConfigError(f"{where}: Q has shape {Q.shape}, expected ({n}, {n})")
+        raise invalid(f"{where}.Q.shape", Q.shape, f"({n}, {n})")
     if R.shape != (m, m):
-        raise ConfigError(f"{where}: R has shape {R.shape}, expected ({m}, {m})")
+        raise invalid(f"{where}.R.shape", R.shape, f"({m}, {m})")
     if not np.allclose(Q, Q.T) or np.linalg.eigvalsh(Q).min() < -1e-12 * max(1.0, np.abs(Q).max()):
-        raise ConfigError(f"{where}: Q = {Q.tolist()} must be symmetric positive semi-definite")
+        raise invalid(f"{where}.Q", Q.tolist(), "a symmetric positive semi-definite matrix")
     if not np.allclose(R, R.T) or np.linalg.eigvalsh(R).min() <= 0.0:
-        raise ConfigError(f"{where}: R = {R.tolist()} must be symmetric positive definite")
+        raise invalid(f"{where}.R", R.tolist(), "a symmetric positive definite matrix")
 
 
 def lqr_gain(A: np.ndarray, B: np.ndarray, R: np.ndarray, P: np.ndarray) -> np.ndarray:
@@ -82,16 +82,18 @@ def solve_dare(A: object, B: object, Q: object, R: object) -> tuple[np.ndarray, 
     Q_, R_ = _as_matrix("Q", Q, where), _as_matrix("R", R, where)
     n = A_.shape[0]
     if A_.shape != (n, n):
-        raise ConfigError(f"{where}: A has shape {A_.shape}, expected a square (n, n) matrix")
+        raise invalid(f"{where}.A.shape", A_.shape, "a square (n, n) matrix")
     if B_.shape[0] != n:
-        raise ConfigError(f"{where}: B has shape {B_.shape}, expected ({n}, m)")
+        raise invalid(f"{where}.B.shape", B_.shape, f"({n}, m)")
     m = B_.shape[1]
     _check_weights(Q_, R_, n, m, where)
     try:
         P = scipy.linalg.solve_discrete_are(A_, B_, Q_, R_)
     except (np.linalg.LinAlgError, ValueError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise ConfigError(f"{where}: no stabilizing solution for this (A, B, Q, R): {msg}") from exc
+        raise invalid(
+            f"{where}.A", A_.tolist(), "(A, B, Q, R) with a stabilizing solution", msg
+        ) from exc
     P = 0.5 * (P + P.T)
     return lqr_gain(A_, B_, R_, P), P
 
@@ -102,8 +104,8 @@ def solve_dare_batched(
     """``solve_dare`` over a leading run axis: A (Nb, n, n), B (Nb, n, m) -> K (Nb, m, n), P."""
     A_, B_ = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
     if A_.ndim != 3 or B_.ndim != 3 or A_.shape[0] != B_.shape[0]:
-        raise ConfigError(
-            f"solve_dare_batched: A {A_.shape}, B {B_.shape}, expected (Nb, n, n) and (Nb, n, m)"
+        raise invalid(
+            "solve_dare_batched.A.shape", (A_.shape, B_.shape), "A (Nb, n, n) and B (Nb, n, m)"
         )
     out = [solve_dare(a, b, Q, R) for a, b in zip(A_, B_, strict=True)]
     return np.stack([k for k, _ in out]), np.stack([p for _, p in out])
@@ -120,18 +122,18 @@ def riccati_recursion(
     where = "riccati_recursion"
     A_s, B_s = np.asarray(A_seq, dtype=float), np.asarray(B_seq, dtype=float)
     if A_s.ndim != 3 or A_s.shape[1] != A_s.shape[2]:
-        raise ConfigError(f"{where}: A_seq has shape {A_s.shape}, expected (T, n, n)")
+        raise invalid(f"{where}.A_seq.shape", A_s.shape, "(T, n, n)")
     T, n = A_s.shape[0], A_s.shape[1]
     if B_s.ndim != 3 or B_s.shape[:2] != (T, n):
-        raise ConfigError(f"{where}: B_seq has shape {B_s.shape}, expected ({T}, {n}, m)")
+        raise invalid(f"{where}.B_seq.shape", B_s.shape, f"({T}, {n}, m)")
     if not (np.all(np.isfinite(A_s)) and np.all(np.isfinite(B_s))):
-        raise ConfigError(f"{where}: A_seq/B_seq have non-finite entries; allowed: finite numbers")
+        raise invalid(f"{where}.A_seq", "non-finite", "finite A_seq and B_seq")
     m = B_s.shape[2]
     Q_, R_ = _as_matrix("Q", Q, where), _as_matrix("R", R, where)
     _check_weights(Q_, R_, n, m, where)
     P = np.zeros((n, n)) if P0 is None else _as_matrix("P0", P0, where)
     if P.shape != (n, n):
-        raise ConfigError(f"{where}: P0 has shape {P.shape}, expected ({n}, {n})")
+        raise invalid(f"{where}.P0.shape", P.shape, f"({n}, {n})")
     K_seq = np.empty((T, m, n))
     for k in range(T):
         K_seq[k], P = riccati_step(A_s[k], B_s[k], Q_, R_, P)

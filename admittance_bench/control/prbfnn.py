@@ -37,7 +37,7 @@ from admittance_bench.control.rbfnn import (
     PAPER_KV,
     RbfnnController,
 )
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 
 class PrbfnnController(RbfnnController):
@@ -70,17 +70,13 @@ class PrbfnnController(RbfnnController):
         (normalized units; default half the lattice spacing) of (13), (15); ``n_closest`` m' of
         (14); ``max_nodes`` slot capacity (default 1.5 × nodes_initial)."""
         if not prune_threshold > 0:
-            raise ConfigError(
-                f"inner.prune_threshold={prune_threshold!r} not allowed; expected > 0"
-            )
+            raise invalid("inner.prune_threshold", prune_threshold, "a number pi > 0")
         if not prune_window_s > 0:
-            raise ConfigError(f"inner.prune_window_s={prune_window_s!r} not allowed; expected > 0")
+            raise invalid("inner.prune_window_s", prune_window_s, "a window > 0 [s]")
         if not 0 < gamma < 1:
-            raise ConfigError(f"inner.gamma={gamma!r} not allowed; expected 0 < gamma < 1")
+            raise invalid("inner.gamma", gamma, "0 < gamma < 1")
         if isinstance(n_closest, bool) or int(n_closest) != n_closest or n_closest < 1:
-            raise ConfigError(
-                f"inner.n_closest={n_closest!r} not allowed; expected an integer >= 1"
-            )
+            raise invalid("inner.n_closest", n_closest, "an integer >= 1")
         self.prune_threshold = float(prune_threshold)
         self.prune_window_s = float(prune_window_s)
         self.prune_repeat = bool(prune_repeat)
@@ -94,14 +90,15 @@ class PrbfnnController(RbfnnController):
         )  # fmt: skip
         self.add_threshold = 0.5 * self.spacing if add_threshold is None else float(add_threshold)
         if not self.add_threshold > 0:
-            raise ConfigError(f"inner.add_threshold={add_threshold!r} not allowed; expected > 0")
+            raise invalid("inner.add_threshold", add_threshold, "a number > 0")
 
     def capacity(self) -> int:
         cap = (3 * self.nodes_initial) // 2 if self._max_nodes is None else self._max_nodes
         if isinstance(cap, bool) or int(cap) != cap or cap < self.nodes_initial:
-            raise ConfigError(
-                f"inner.max_nodes={self._max_nodes!r} not allowed; expected an integer >= "
-                f"nodes_initial={self.nodes_initial}"
+            raise invalid(
+                "inner.max_nodes",
+                self._max_nodes,
+                f"an integer >= nodes_initial={self.nodes_initial}",
             )
         return int(cap)
 

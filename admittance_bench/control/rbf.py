@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 MAX_LATTICE_NODES = 200_000
 
@@ -32,11 +32,14 @@ def lattice(nodes_per_dim: int | Sequence[int], dim: int | None = None) -> np.nd
     if dim is not None:
         per = np.broadcast_to(per, (dim,))
     if per.ndim != 1 or per.size == 0 or not np.all(per >= 1) or not np.all(per == per.astype(int)):
-        raise ConfigError(f"nodes_per_dim={nodes_per_dim!r} not allowed; expected integers >= 1")
+        raise invalid("nodes_per_dim", nodes_per_dim, "integers >= 1")
     total = int(np.prod(per.astype(float)))
     if total > MAX_LATTICE_NODES:
-        raise ConfigError(
-            f"nodes_per_dim={per.tolist()}: {total} lattice nodes; at most {MAX_LATTICE_NODES}"
+        raise invalid(
+            "nodes_per_dim",
+            per.tolist(),
+            f"at most {MAX_LATTICE_NODES} lattice nodes",
+            f"{total} lattice nodes",
         )
     axes = [np.linspace(0.0, 1.0, int(p)) if p > 1 else np.array([0.5]) for p in per]
     grid = np.meshgrid(*axes, indexing="ij")
@@ -82,11 +85,9 @@ def check_bounds(
     low = np.asarray(z_low, dtype=float)
     high = np.asarray(z_high, dtype=float)
     if low.shape != (dim,) or high.shape != (dim,):
-        raise ConfigError(
-            f"z_low/z_high: shapes {low.shape}/{high.shape} not allowed; expected ({dim},) each"
-        )
+        raise invalid("z_low.shape", (low.shape, high.shape), f"({dim},) for z_low and z_high")
     if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high)) and np.all(low < high)):
-        raise ConfigError(
-            f"z_low={low.tolist()}, z_high={high.tolist()}: need finite z_low < z_high"
+        raise invalid(
+            "z_low", (low.tolist(), high.tolist()), "finite z_low < z_high (z_low, z_high shown)"
         )
     return low, high

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from admittance_bench.control import rbf, rbf_kernels
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 PAPER_KP = (40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0)  # diag K_p [1/s], Sec. IV-A
 PAPER_KV = (2.0, 3.0, 2.0, 2.0, 1.8, 1.5, 0.8)  # diag K_v [N m s/rad], Sec. IV-A
@@ -57,15 +57,14 @@ DEFAULT_Z_HIGH = (1.2, 2.0, 25.0, 60.0)
 def _nodes_per_dim(nodes_initial: int, dim: int) -> int:
     """p with p^dim = nodes_initial, or ConfigError."""
     if isinstance(nodes_initial, bool) or int(nodes_initial) != nodes_initial or nodes_initial < 1:
-        raise ConfigError(
-            f"inner.nodes_initial={nodes_initial!r} not allowed; expected an integer >= 1"
-        )
+        raise invalid("inner.nodes_initial", nodes_initial, "an integer >= 1")
     p = int(round(nodes_initial ** (1.0 / dim)))
     if p**dim != nodes_initial:
         near = sorted({max(p - 1, 1) ** dim, p**dim, (p + 1) ** dim})
-        raise ConfigError(
-            f"inner.nodes_initial={nodes_initial}: a lattice on {dim} inputs needs p^{dim} nodes; "
-            f"allowed e.g. {near}"
+        raise invalid(
+            "inner.nodes_initial",
+            nodes_initial,
+            f"p^{dim} nodes for a lattice on {dim} inputs, e.g. {near}",
         )
     return p
 
@@ -82,9 +81,7 @@ def positive_vector(
     arr = np.atleast_1d(np.asarray(value, dtype=float))
     if arr.ndim != 1 or (n is not None and arr.shape != (n,)) or not np.all(arr > 0):
         want = f"({n},)" if n is not None else "(n,)"
-        raise ConfigError(
-            f"{name}={np.asarray(value).tolist()} not allowed; expected {want} values > 0"
-        )
+        raise invalid(name, np.asarray(value).tolist(), f"{want} values > 0")
     return arr
 
 
@@ -110,7 +107,7 @@ def _check_shapes(arrays: dict[str, np.ndarray], shape: tuple[int, int]) -> None
     compiled kernels index every row)."""
     for name, value in arrays.items():
         if np.shape(value) != shape:
-            raise ConfigError(f"inner {name}: shape {np.shape(value)}; expected {shape}")
+            raise invalid(f"{name}.shape", np.shape(value), f"{shape}")
 
 
 def _rows(x: np.ndarray) -> np.ndarray:
@@ -152,8 +149,8 @@ class RbfnnController:
         self.kv = positive_vector("inner.kv", kv, self.n)
         self.joint_names = None if joints is None else tuple(joints)
         if self.joint_names is not None and len(self.joint_names) != self.n:
-            raise ConfigError(
-                f"inner.joints={list(self.joint_names)}: expected {self.n} names (kp)"
+            raise invalid(
+                "inner.joints", list(self.joint_names), f"{self.n} names, one per inner.kp"
             )
         self.nn_joints = self._joint_indices(nn_joints)
         self.input_dim = 4 * self.nn_joints.size
@@ -167,11 +164,11 @@ class RbfnnController:
         self.spacing = rbf.lattice_spacing(per_dim, self.input_dim)
         self.width = self.spacing if width is None else float(width)
         if not self.width > 0:
-            raise ConfigError(f"inner.width={width!r} not allowed; expected > 0")
+            raise invalid("inner.width", width, "a width > 0")
         if not learning_rate > 0:
-            raise ConfigError(f"inner.learning_rate={learning_rate!r} not allowed; expected > 0")
+            raise invalid("inner.learning_rate", learning_rate, "a rate > 0")
         if not sigma_modification >= 0:
-            raise ConfigError(f"inner.sigma_modification={sigma_modification!r}: expected >= 0")
+            raise invalid("inner.sigma_modification", sigma_modification, "a number >= 0")
         self.learning_rate = float(learning_rate)
         self.gain_inverse = bool(gain_inverse)
         self.rate = 1.0 / self.learning_rate if self.gain_inverse else self.learning_rate
@@ -185,15 +182,15 @@ class RbfnnController:
         items = list(nn_joints)
         if items and all(isinstance(j, str) for j in items):
             if self.joint_names is None or not set(items) <= set(self.joint_names):
-                raise ConfigError(
-                    f"inner.nn_joints={items}: names must be among inner.joints={self.joint_names}"
+                raise invalid(
+                    "inner.nn_joints", items, f"names among inner.joints={self.joint_names}"
                 )
             items = [self.joint_names.index(j) for j in items]
         idx = np.asarray(items, dtype=int)
         if idx.ndim != 1 or idx.size == 0 or np.any(idx < 0) or np.any(idx >= self.n):
-            raise ConfigError(f"inner.nn_joints={items}: need indices in [0, {self.n})")
+            raise invalid("inner.nn_joints", items, f"indices in [0, {self.n})")
         if np.unique(idx).size != idx.size:
-            raise ConfigError(f"inner.nn_joints={idx.tolist()}: indices must be unique")
+            raise invalid("inner.nn_joints", idx.tolist(), "unique indices")
         return idx
 
     # --- state -------------------------------------------------------------------------------
@@ -204,7 +201,7 @@ class RbfnnController:
     def reset(self, n_runs: int, seed: int | np.random.SeedSequence = 0) -> None:
         """Start B = n_runs runs from Ŵ = Ŵ_0 on the lattice (deterministic: ``seed`` unused)."""
         if int(n_runs) != n_runs or n_runs < 1:
-            raise ConfigError(f"n_runs={n_runs!r} not allowed; expected an integer >= 1")
+            raise invalid("n_runs", n_runs, "an integer >= 1")
         b, cap = int(n_runs), self.capacity()
         self.centres = np.zeros((b, cap, self.input_dim))  # (B, N_max, L) normalized
         self.centres[:, : self.nodes_initial] = self.lattice
@@ -275,7 +272,7 @@ class RbfnnController:
         Compiled (``rbf_kernels.torque_step``): (61), Z, ``network_step`` and (62) in one pass;
         ``tracking_errors`` and ``network_input`` are the same law in numpy."""
         if not dt > 0:
-            raise ConfigError(f"inner dt={dt!r} not allowed; expected > 0 [s]")
+            raise invalid("dt", dt, "a control period > 0 [s]")
         arrays = {"q": q, "dq": dq, "q_r": q_r, "dq_r": dq_r, "ddq_r": ddq_r, "tau_e": tau_e}
         _check_shapes(arrays, (self.n_runs, self.n))  # the compiled law reads them unchecked
         b, cap = self.weights.shape[:2]

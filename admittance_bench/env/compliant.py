@@ -35,7 +35,7 @@ from admittance_bench.env.profiles import (
     paper_c,
     sample_index,
 )
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import ConfigError, invalid
 
 CONFIG_KEYS = (
     "site", "surface", "profile", "clamp",
@@ -119,20 +119,22 @@ class EnvironmentModel:
         k = np.asarray(k, dtype=float)
         T = np.asarray(period, dtype=float)
         if np.any(T <= 0):
-            raise ConfigError(f"period = {period!r} is out of range; allowed: > 0 [s]")
+            raise invalid("period", period, "> 0 [s]")
         K, C = self.profile.coefficients(k * T)
         if np.any(C <= 0):
-            raise ConfigError(
-                "damping C(kT) = 0 at some sample: the first-order model of eq. (4) "
-                "needs C > 0; allowed: a profile with positive damping"
-            )
+            raise invalid(
+                "damping", float(np.min(C)), "a profile with damping C > 0 at every sample",
+                "the first-order model of eq. (4) divides by C",
+            )  # fmt: skip
         return 1.0 - T * K / C, -T / C
 
     @classmethod
     def from_config(cls, config: Mapping[str, object]) -> EnvironmentModel:
         """Build from the plugin's MJCF config (key -> value, strings or numbers), as the C side.
 
-        Raises ConfigError with the same one-line messages as the plugin's init.
+        Raises ConfigError with the same one-line messages as the plugin's init (the plugin's
+        own format, ``config 'KEY' = 'VALUE' ...; allowed: ...``, which the config checks turn
+        into the ``env.KEY=VALUE is invalid: allowed is ...`` of the key the user set).
         """
         config = {k: v for k, v in config.items() if v is not None and str(v).strip() != ""}
         for key in config:
@@ -174,9 +176,7 @@ def model_config(model: object, instance: int = 0) -> dict[str, str]:
     """The config attributes of a plugin instance of a compiled MjModel (unset ones omitted)."""
     nplugin = int(model.nplugin)  # type: ignore[attr-defined]
     if not 0 <= instance < nplugin:
-        raise ConfigError(
-            f"plugin instance = {instance} is out of range; allowed: 0..{nplugin - 1}"
-        )
+        raise invalid("instance", instance, f"a plugin instance 0..{nplugin - 1}")
     raw = bytes(model.plugin_attr)  # type: ignore[attr-defined]
     start = int(model.plugin_attradr[instance])  # type: ignore[attr-defined]
     values = raw[start:].split(b"\x00")[: len(CONFIG_KEYS)]

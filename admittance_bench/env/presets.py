@@ -13,7 +13,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.env.compliant import EnvironmentModel
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 _PROFILE_KEYS = {
     "constant": ("stiffness", "damping"),
@@ -42,9 +42,7 @@ def plugin_config(
     """
     profile = str(env.profile)
     if profile not in _PROFILE_KEYS:
-        raise ConfigError(
-            f"env.profile={profile!r} is invalid: allowed is one of {sorted(_PROFILE_KEYS)}"
-        )
+        raise invalid("env.profile", profile, f"one of {sorted(_PROFILE_KEYS)}")
     scale = float(env.force_scale)
     out = {
         "site": site,

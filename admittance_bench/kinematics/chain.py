@@ -38,7 +38,7 @@ import mujoco
 import numba
 import numpy as np
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 from admittance_bench.kinematics.joints import JointSelection, select_joints
 
 HINGE = int(mujoco.mjtJoint.mjJNT_HINGE)
@@ -56,7 +56,7 @@ class SiteChain:
         the order of the Jacobian's columns."""
         sid = site if isinstance(site, int) else mujoco.mj_name2id(model, _SITE, site)
         if not 0 <= sid < model.nsite:
-            raise ConfigError(f"site={site!r} is not a site of the model")
+            raise invalid("site", site, "a site of the model")
         self.joints = joints if isinstance(joints, JointSelection) else select_joints(model, joints)
         self.site_id = int(sid)
         self.nq = int(model.nq)
@@ -71,9 +71,11 @@ class SiteChain:
                 kind = int(model.jnt_type[jid])
                 if kind not in (HINGE, SLIDE):
                     name, what = mujoco.mj_id2name(model, _JOINT, jid), mujoco.mjtJoint(kind).name
-                    raise ConfigError(
-                        f"site {site!r}: joint {name!r} on its chain is {what}; only hinge and "
-                        "slide joints are supported"
+                    raise invalid(
+                        "site",
+                        site,
+                        "a site whose chain has only hinge and slide joints",
+                        f"joint {name!r} on its chain is {what}",
                     )
                 adr = int(model.jnt_qposadr[jid])
                 jnt_f.append([*model.jnt_pos[jid], *model.jnt_axis[jid], model.qpos0[adr]])
@@ -117,11 +119,11 @@ class SiteChain:
         qpos = np.asarray(qpos, dtype=np.float64)
         n_runs = qpos.shape[0]
         if qpos.shape != (n_runs, self.nq):
-            raise ConfigError(f"qpos: shape {qpos.shape}; expected (B, {self.nq})")
+            raise invalid("qpos.shape", qpos.shape, f"(B, {self.nq})")
         if active is None:
             active = qpos[:, self.active_adr]
         elif active.shape != (n_runs, self.n):
-            raise ConfigError(f"active: shape {active.shape}; expected ({n_runs}, {self.n})")
+            raise invalid("active.shape", active.shape, f"({n_runs}, {self.n})")
         self.run(qpos, active)
         return self.pos, self.xmat, self.jacp, self.jacr
 
@@ -172,7 +174,7 @@ def _path(model: mujoco.MjModel, body: int) -> list[int]:
     while body > 0:
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)
         if model.body_mocapid[body] >= 0:
-            raise ConfigError(f"body {name!r} on the kinematic chain is a mocap body: unsupported")
+            raise invalid("body", name, "a kinematic chain without mocap bodies", "a mocap body on the chain")
         path.append(body)
         body = int(model.body_parentid[body])
     return path[::-1]

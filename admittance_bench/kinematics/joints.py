@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 _ONE_DOF = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
 
@@ -37,17 +37,19 @@ def select_joints(model: mujoco.MjModel, names: Sequence[str]) -> JointSelection
     """Look up 1-dof joints by name; ConfigError for unknown, repeated or multi-dof joints."""
     names = tuple(names)
     if not names:
-        raise ConfigError("joints=(): at least one joint name is required")
+        raise invalid("joints", (), "at least one joint name")
     if len(set(names)) != len(names):
-        raise ConfigError(f"joints={list(names)}: names must be unique")
+        raise invalid("joints", list(names), "unique names")
     qpos_adr, dof_adr, limited, lower, upper = [], [], [], [], []
     for name in names:
         jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
         if jid < 0:
             known = [model.joint(i).name for i in range(model.njnt)]
-            raise ConfigError(f"joints: {name!r} is not a joint of the model; known: {known}")
+            raise invalid(
+                "joints", list(names), f"joints of the model {known}", f"{name!r} is not one"
+            )
         if int(model.jnt_type[jid]) not in _ONE_DOF:
-            raise ConfigError(f"joints: {name!r} is not a hinge or slide joint")
+            raise invalid("joints", list(names), "hinge or slide joints", f"{name!r} is neither")
         qpos_adr.append(model.jnt_qposadr[jid])
         dof_adr.append(model.jnt_dofadr[jid])
         is_limited = bool(model.jnt_limited[jid])
@@ -76,6 +78,4 @@ def hold_configuration(model: mujoco.MjModel, hold: np.ndarray | None, n_runs: i
         return np.tile(hold, (n_runs, 1))
     if hold.shape == (n_runs, model.nq):
         return hold.copy()
-    raise ConfigError(
-        f"hold: shape {hold.shape} not allowed; expected ({model.nq},) or ({n_runs}, {model.nq})"
-    )
+    raise invalid("hold.shape", hold.shape, f"({model.nq},) or ({n_runs}, {model.nq})")

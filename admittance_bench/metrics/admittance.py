@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 from admittance_bench.metrics._checks import (
     MetricsInputError,
     as_gain_series,
@@ -107,9 +107,9 @@ def quadratic_cost(x: np.ndarray, x_d: np.ndarray, force: np.ndarray, S: float, 
     xd = as_series("x_d", x_d, len(xs))
     f = as_series("force", force, len(xs))
     if not (np.isfinite(S) and S >= 0):
-        raise ConfigError(f"admittance.S = {S!r}: must be a number >= 0")
+        raise invalid("admittance.S", S, "a number S >= 0")
     if not (np.isfinite(R) and R > 0):
-        raise ConfigError(f"admittance.R = {R!r}: must be a number > 0")
+        raise invalid("admittance.R", R, "a number R > 0")
     chi = np.stack([xs, xd], axis=1)  # (K, 2)
     S_bar = np.array([[S, -S], [-S, S]], dtype=float)  # (2, 2)
     state_cost = np.einsum("ki,ij,kj->k", chi, S_bar, chi)  # (K,)

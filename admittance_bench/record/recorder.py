@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 import rerun as rr
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 from admittance_bench.record import geometry, scene3d
 from admittance_bench.record.blueprint import paper_blueprint
 from admittance_bench.record.layout import (
@@ -178,7 +178,7 @@ def record_episode(
     """
     for key, rate in (("pose_rate_hz", pose_rate_hz), ("plot_rate_hz", plot_rate_hz)):
         if rate is not None and not (isinstance(rate, (int, float)) and 0 < rate < float("inf")):
-            raise ConfigError(f"recorder.{key}: {rate!r}, expected a rate > 0 [Hz] or None")
+            raise invalid(f"recorder.{key}", rate, "a rate > 0 [Hz] or None")
     target = _target(path)
     scalar_series(episode)  # validates every series before anything is written
     blueprint = paper_blueprint(episode, tested_joint=tested_joint, scene=model is not None)
@@ -255,9 +255,9 @@ RECORDERS = {"rerun": RerunRecorder, "off": NullRecorder}
 def make_recorder(name: str, **options: object) -> RerunRecorder | NullRecorder:
     """The recorder of config group ``recorder`` (``rerun`` or ``off``) with its options."""
     if name not in RECORDERS:
-        raise ConfigError(f"recorder: {name!r} is not a recorder; allowed: {sorted(RECORDERS)}")
+        raise invalid("recorder", name, f"one of {sorted(RECORDERS)}")
     if name == "off" and options:
-        raise ConfigError(f"recorder=off: takes no options, got {sorted(options)}")
+        raise invalid("recorder", "off", "no options with recorder=off", f"got {sorted(options)}")
     contact = options.get("contact")
     if isinstance(contact, Mapping):  # from a config file: a mapping of ContactView fields
         try:
@@ -266,13 +266,13 @@ def make_recorder(name: str, **options: object) -> RerunRecorder | NullRecorder:
             options = {**options, "contact": ContactView(**fields)}
         except TypeError as exc:
             allowed = sorted(ContactView.__dataclass_fields__)
-            raise ConfigError(
-                f"recorder.contact: {dict(contact)!r} has unknown fields; allowed: {allowed}"
+            raise invalid(
+                "recorder.contact", dict(contact), f"fields among {allowed}", "unknown fields"
             ) from exc
     try:
         return RECORDERS[name](**options)
     except TypeError as exc:
         allowed = sorted(RerunRecorder.__dataclass_fields__)
-        raise ConfigError(
-            f"recorder.{sorted(options)}: unknown option; allowed: {allowed}"
+        raise invalid(
+            "recorder", sorted(options), f"options among {allowed}", "unknown option"
         ) from exc

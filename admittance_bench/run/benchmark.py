@@ -52,7 +52,7 @@ from admittance_bench.assets import scene_path
 from admittance_bench.env.presets import plugin_config
 from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 PREFIX = "experiment.benchmark"
 RUNS = ("bare_wall", "bare_cpu", "closed_wall", "closed_cpu", "plain_wall", "plain_cpu")
@@ -68,21 +68,19 @@ def _check(part: DictConfig) -> None:
     for key in ("steps", "repeats"):
         value = part[key]
         if not (isinstance(value, int) and value >= 1):
-            raise ConfigError(f"{PREFIX}.{key}={value!r} is invalid: allowed is an integer >= 1")
+            raise invalid(f"{PREFIX}.{key}", value, "an integer >= 1")
     value = part.full_episode_repeats
     if not (isinstance(value, int) and value >= 0):
-        raise ConfigError(
-            f"{PREFIX}.full_episode_repeats={value!r} is invalid: allowed is an integer >= 0"
-        )
+        raise invalid(f"{PREFIX}.full_episode_repeats", value, "an integer >= 0")
     for key, positive in (("episode_s", True), ("settle_s", False)):
         value = float(part[key])
         if not math.isfinite(value) or value < 0 or (positive and value == 0):
             allowed = "a duration > 0 [s]" if positive else "a duration >= 0 [s]"
-            raise ConfigError(f"{PREFIX}.{key}={part[key]!r} is invalid: allowed is {allowed}")
+            raise invalid(f"{PREFIX}.{key}", part[key], allowed)
     sizes = list(part.batch_sizes)
     if not sizes or any(not (isinstance(b, int) and b >= 1) for b in sizes):
         allowed = "a non-empty list of integers >= 1"
-        raise ConfigError(f"{PREFIX}.batch_sizes={sizes!r} is invalid: allowed is {allowed}")
+        raise invalid(f"{PREFIX}.batch_sizes", sizes, allowed)
 
 
 def _clock() -> tuple[float, float]:

@@ -30,7 +30,7 @@ from dm_control.utils import containers
 
 from admittance_bench.assets import scene_path
 from admittance_bench.env.presets import plugin_config
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 from admittance_bench.suite.environment import app_config, make_environment
 from admittance_bench.suite.physics import BaxterPhysics
 from admittance_bench.suite.tasks import ContactTask, TrackingTask
@@ -76,9 +76,8 @@ def contact(
         timestep=cfg.scene.timestep_s,
     )
     if not physics.has_contact:
-        raise ConfigError(
-            f"scene.file={cfg.scene.file!r} is invalid for contact: "
-            "allowed is a scene with the contact plugin"
+        raise invalid(
+            "scene.file", cfg.scene.file, "a scene with the contact plugin", "for contact"
         )
     task = ContactTask(
         period_s=cfg.env.period_s, force_scale=cfg.env.force_scale, depth_m=part.depth_m,
@@ -129,16 +128,12 @@ def load(
     ``environment_kwargs`` to ``control.Environment``. Unknown names raise ``ConfigError``.
     """
     if task_name not in SUITE:
-        raise ConfigError(
-            f"task_name={task_name!r} is invalid: allowed is one of {list(ALL_TASKS)}"
-        )
+        raise invalid("task_name", task_name, f"one of {list(ALL_TASKS)}")
     kwargs = dict(task_kwargs or {})
     allowed = _parameters(task_name) + (["env"] if task_name == "contact" else [])
     for key in kwargs:
         if key not in allowed:
-            raise ConfigError(
-                f"task_kwargs key {key!r} is invalid for {task_name!r}: allowed is one of {allowed}"
-            )
+            raise invalid("task_kwargs", key, f"one of {allowed} for {task_name!r}")
     return SUITE[task_name](environment_kwargs=environment_kwargs, **kwargs)
 
 

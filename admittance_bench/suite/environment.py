@@ -16,7 +16,7 @@ from dm_control.rl import control
 from omegaconf import DictConfig
 
 from admittance_bench.config.validate import validate
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 from admittance_bench.run.compose import compose_config
 
 ENVIRONMENT_KEYS = ("control_timestep", "n_sub_steps", "flat_observation", "legacy_step")
@@ -26,9 +26,7 @@ STEP_TOL = 1e-8  # relative: control_timestep / timestep may be this far from a 
 def app_config(overrides: Sequence[str]) -> DictConfig:
     """The app's config with these overrides, range-checked (``ConfigError`` naming the key)."""
     if isinstance(overrides, str):
-        raise ConfigError(
-            f"overrides={overrides!r} is invalid: allowed is a list of 'key=value' strings"
-        )
+        raise invalid("overrides", overrides, "a list of 'key=value' strings")
     cfg = compose_config(list(overrides))
     validate(cfg)
     return cfg
@@ -39,22 +37,24 @@ def sub_steps(
 ) -> int:
     """Physics steps per control step: ``n_sub_steps``, or control_timestep [s] / timestep [s]."""
     if control_timestep is not None and n_sub_steps is not None:
-        raise ConfigError(
-            f"environment_kwargs has control_timestep={control_timestep!r} and "
-            f"n_sub_steps={n_sub_steps!r}: allowed is one of the two"
+        raise invalid(
+            "environment_kwargs",
+            {"control_timestep": control_timestep, "n_sub_steps": n_sub_steps},
+            "one of control_timestep and n_sub_steps",
         )
     if n_sub_steps is not None:
         if isinstance(n_sub_steps, bool) or not isinstance(n_sub_steps, int) or n_sub_steps < 1:
-            raise ConfigError(f"n_sub_steps={n_sub_steps!r} is invalid: allowed is an integer >= 1")
+            raise invalid("n_sub_steps", n_sub_steps, "an integer >= 1")
         return n_sub_steps
     if control_timestep is None:
         return 1
     ratio = control_timestep / physics_timestep if _finite(control_timestep) else math.nan
     n = round(ratio) if math.isfinite(ratio) else 0
     if n < 1 or abs(ratio - n) > STEP_TOL * n:
-        raise ConfigError(
-            f"control_timestep={control_timestep!r} is invalid: allowed is a whole multiple "
-            f"(>= 1) of the physics timestep {physics_timestep!r} s"
+        raise invalid(
+            "control_timestep",
+            control_timestep,
+            f"a whole multiple (>= 1) of the physics timestep {physics_timestep!r} s",
         )
     return n
 
@@ -82,19 +82,14 @@ def make_environment(
     kwargs = dict(environment_kwargs or {})
     for key in kwargs:
         if key not in ENVIRONMENT_KEYS:
-            raise ConfigError(
-                f"environment_kwargs key {key!r} is invalid: "
-                f"allowed is one of {list(ENVIRONMENT_KEYS)}"
-            )
+            raise invalid("environment_kwargs", key, f"one of {list(ENVIRONMENT_KEYS)}")
     if "control_timestep" not in kwargs and "n_sub_steps" not in kwargs:
         kwargs["control_timestep"] = default_control_timestep
     n = sub_steps(
         physics.timestep(), kwargs.pop("control_timestep", None), kwargs.pop("n_sub_steps", None)
     )
     if not (isinstance(time_limit, int | float) and time_limit > 0 and not math.isnan(time_limit)):
-        raise ConfigError(
-            f"time_limit={time_limit!r} is invalid: allowed is a duration > 0 [s] or inf"
-        )
+        raise invalid("time_limit", time_limit, "a duration > 0 [s] or inf")
     dt_c = physics.timestep() * n
     if math.isfinite(time_limit):
         # dm_control ends the episode at the first step count >= time_limit / dt_c; half a step

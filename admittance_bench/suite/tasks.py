@@ -18,7 +18,7 @@ from dm_control.suite import base
 from dm_env import specs
 
 from admittance_bench.env.profiles import sample_index
-from admittance_bench.errors import ConfigError, ModelError
+from admittance_bench.errors import ModelError, invalid
 from admittance_bench.metrics import force_metrics, joint_error_metrics, quadratic_cost
 from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run.arm import ArmHold
@@ -71,9 +71,7 @@ class ArmTask(base.Task):
         self, keyframe: str, init_noise_rad: float, eval_start_s: float, random: Any = None
     ):
         if not (np.isfinite(init_noise_rad) and init_noise_rad >= 0):
-            raise ConfigError(
-                f"init_noise_rad={init_noise_rad!r} is invalid: allowed is a number >= 0 [rad]"
-            )
+            raise invalid("init_noise_rad", init_noise_rad, "a number >= 0 [rad]")
         super().__init__(random=random)
         self.keyframe = keyframe
         self.init_noise_rad = float(init_noise_rad)
@@ -109,13 +107,9 @@ class ArmTask(base.Task):
         """Command the torques [N m] (7,) to the right arm (the physics holds the left arm)."""
         tau = np.asarray(action, dtype=float)
         if tau.shape != (7,):
-            raise ConfigError(
-                f"action has shape {tau.shape}: allowed is (7,) torques [N m] of {list(RIGHT_ARM)}"
-            )
+            raise invalid("action.shape", tau.shape, f"(7,) torques [N m] of {list(RIGHT_ARM)}")
         if self._hold is None:
-            raise ConfigError(
-                "the task was stepped before initialize_episode: call env.reset() first"
-            )
+            raise invalid("action", "before initialize_episode", "an action after env.reset()")
         physics.set_arm_torque(tau)
 
     def observation_spec(self, physics: BaxterPhysics) -> collections.OrderedDict[str, specs.Array]:
@@ -127,7 +121,7 @@ class ArmTask(base.Task):
 
     def _logged(self) -> dict[str, np.ndarray]:
         if not self._log.get("time"):
-            raise ConfigError("episode_metrics needs at least one step: call env.step() first")
+            raise invalid("episode_metrics", "before any step", "a call after env.step()")
         return {name: np.asarray(values) for name, values in self._log.items()}
 
 
@@ -147,15 +141,11 @@ class TrackingTask(ArmTask):
         eval_start_s: float = 5.0, random: Any = None,
     ):  # fmt: skip
         if joint not in RIGHT_ARM:
-            raise ConfigError(f"joint={joint!r} is invalid: allowed is one of {list(RIGHT_ARM)}")
+            raise invalid("joint", joint, f"one of {list(RIGHT_ARM)}")
         if not (np.isfinite(error_scale_rad) and error_scale_rad > 0):
-            raise ConfigError(
-                f"error_scale_rad={error_scale_rad!r} is invalid: allowed is a number > 0 [rad]"
-            )
+            raise invalid("error_scale_rad", error_scale_rad, "a number > 0 [rad]")
         if not (np.isfinite(time_scale_s) and time_scale_s > 0):
-            raise ConfigError(
-                f"time_scale_s={time_scale_s!r} is invalid: allowed is a number > 0 [s]"
-            )
+            raise invalid("time_scale_s", time_scale_s, "a number > 0 [s]")
         super().__init__(keyframe, init_noise_rad, eval_start_s, random)
         self.joint = RIGHT_ARM.index(joint)
         self.amplitude_rad, self.time_scale_s = float(amplitude_rad), float(time_scale_s)
@@ -221,9 +211,9 @@ class ContactTask(ArmTask):
             ("cost_scale", cost_scale),
         ):
             if not (np.isfinite(value) and value > 0):
-                raise ConfigError(f"{key}={value!r} is invalid: allowed is a number > 0")
+                raise invalid(key, value, "a number > 0")
         if not (np.isfinite(S) and S >= 0):
-            raise ConfigError(f"S={S!r} is invalid: allowed is a number >= 0")
+            raise invalid("S", S, "a number >= 0")
         super().__init__(keyframe, init_noise_rad, eval_start_s, random)
         self.period_s, self.force_scale = float(period_s), float(force_scale)
         self.depth_m, self.G, self.S, self.R = float(depth_m), float(G), float(S), float(R)

@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 
 def check_positive(key: str, value: float, allow_zero: bool = False) -> float:
@@ -14,7 +14,7 @@ def check_positive(key: str, value: float, allow_zero: bool = False) -> float:
     v = float(value)
     if not (np.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)):
         allowed = ">= 0" if allow_zero else "> 0"
-        raise ConfigError(f"{key} = {value!r} is out of range; allowed: a finite number {allowed}")
+        raise invalid(key, value, f"a finite number {allowed}")
     return v
 
 
@@ -30,11 +30,11 @@ def weights(
     Q = np.atleast_2d(np.asarray(state_weight, dtype=float))
     R_ = np.atleast_2d(np.asarray(R, dtype=float))
     if Q.ndim != 2 or Q.shape[0] != Q.shape[1] or not np.allclose(Q, Q.T):
-        raise ConfigError(f"state_weight has shape {Q.shape}; allowed: a symmetric (n, n) matrix")
+        raise invalid("outer.state_weight.shape", Q.shape, "a symmetric (n, n) matrix")
     if np.linalg.eigvalsh(Q)[0] < -1e-12:
-        raise ConfigError(f"state_weight = {Q.tolist()}; allowed: positive semi-definite")
+        raise invalid("outer.state_weight", Q.tolist(), "a positive semi-definite matrix")
     if R_.ndim != 2 or R_.shape[0] != R_.shape[1] or np.linalg.eigvalsh(R_)[0] <= 0.0:
-        raise ConfigError(f"R = {R_.tolist()}; allowed: a symmetric positive definite matrix")
+        raise invalid("R", R_.tolist(), "a symmetric positive definite matrix")
     return Q, R_
 
 
@@ -46,7 +46,7 @@ def gain_array(key: str, gain: np.ndarray | None, m: int, n: int) -> np.ndarray:
     if g.ndim == 1:
         g = g.reshape(1, -1)
     if g.shape[-2:] != (m, n) or g.ndim > 3 or not np.all(np.isfinite(g)):
-        raise ConfigError(f"{key} has shape {g.shape}; allowed: finite ({m}, {n}) or (B, {m}, {n})")
+        raise invalid(f"{key}.shape", g.shape, f"finite ({m}, {n}) or (B, {m}, {n})")
     return g
 
 

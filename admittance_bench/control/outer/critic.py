@@ -42,7 +42,7 @@ from admittance_bench.control.outer.common import check_positive, gain_array, rl
 from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import TransitionStats, psd_part
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 
 class CriticController:
@@ -97,7 +97,7 @@ class CriticController:
         self.n, self.m = self.Q.shape[0], self.R.shape[0]
         self.beta = check_forgetting(forgetting, "outer.forgetting")
         if not (isinstance(target_window, int | np.integer) and target_window >= 1):
-            raise ConfigError(f"outer.target_window = {target_window!r}; allowed: integer >= 1")
+            raise invalid("outer.target_window", target_window, "an integer >= 1")
         self.window = int(target_window)
         self.retarget = bool(retarget)
         self.noise_std, self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
@@ -115,12 +115,14 @@ class CriticController:
         self.basis_x = QuadraticBasis(self.n)
         self.warmup = 2 * self.basis.size if warmup is None else int(warmup)
         if self.warmup < 0:
-            raise ConfigError(f"outer.warmup = {warmup!r} is out of range; allowed: integer >= 0")
+            raise invalid("outer.warmup", warmup, "an integer >= 0")
         self.rho_max = None if rho_max is None else check_positive("outer.rho_max", rho_max)
         if not (isinstance(backups, int | np.integer) and backups >= 1):
-            raise ConfigError(f"outer.backups = {backups!r} is out of range; allowed: integer >= 1")
+            raise invalid("outer.backups", backups, "an integer >= 1")
         if backups > 1 and not retarget:
-            raise ConfigError("outer.backups > 1 needs outer.retarget = true (re-fit to a target)")
+            raise invalid(
+                "outer.backups", backups, "1 unless outer.retarget=true (re-fit to a target)"
+            )
         self.backups = int(backups)
         self.beta_safeguard = (
             self.beta

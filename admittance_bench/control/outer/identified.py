@@ -23,7 +23,7 @@ from admittance_bench.control.ewrls import check_forgetting, covariance_reset, e
 from admittance_bench.control.lqr import riccati_step, solve_dare
 from admittance_bench.control.outer.common import check_positive, gain_array, rls_settings, weights
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import ConfigError, invalid
 
 
 class IdentifiedController:
@@ -52,7 +52,7 @@ class IdentifiedController:
         self.Q, self.R = weights(S, R, state_weight, augmented_weights)
         self.n, self.m = self.Q.shape[0], self.R.shape[0]
         if mode not in ("recursion", "dare"):
-            raise ConfigError(f"outer.mode = {mode!r} is not allowed; allowed: recursion, dare")
+            raise invalid("outer.mode", mode, "recursion or dare")
         self.mode = mode
         self.beta = check_forgetting(forgetting, "outer.forgetting")
         self.noise_std, self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(

@@ -17,7 +17,7 @@ from admittance_bench.control.admittance import EnvModel, augmented_model, augme
 from admittance_bench.control.lqr import riccati_step, solve_dare_batched
 from admittance_bench.control.outer.common import weights
 from admittance_bench.control.outer.seeding import Seed, run_seeds
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 SystemModel = Callable[[int], tuple[np.ndarray, np.ndarray]]
 """k -> (A(k) (B, n, n), B(k) (B, n, m)), leading axis broadcastable to the batch."""
@@ -46,9 +46,9 @@ class LQRController:
         mode: str = "recursion",
     ):
         if (env_model is None) == (system_model is None):
-            raise ConfigError("LQRController: give exactly one of env_model and system_model")
+            raise invalid("env_model", env_model, "exactly one of env_model and system_model")
         if mode not in ("recursion", "dare"):
-            raise ConfigError(f"outer.mode = {mode!r} is not allowed; allowed: recursion, dare")
+            raise invalid("outer.mode", mode, "recursion or dare")
         if system_model is not None:
             self.model: SystemModel = system_model
         else:
@@ -86,7 +86,7 @@ class LQRController:
             self._gain = self._dare[2]
             return self._gain.copy()
         if k < self._k:
-            raise ConfigError(f"LQRController: sample k = {k} is before the current k = {self._k}")
+            raise invalid("k", k, f"a sample k >= the current k = {self._k}")
         while True:
             if self._step is None:
                 self._step = riccati_step(*self._system(self._k), self.Q, self.R, self._P)

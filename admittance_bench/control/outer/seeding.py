@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 Seed = int | np.random.SeedSequence | Sequence[int | np.random.SeedSequence]
 
@@ -21,16 +21,16 @@ def _as_seed_sequence(seed: int | np.random.SeedSequence) -> np.random.SeedSeque
         return seed
     if isinstance(seed, int | np.integer) and not isinstance(seed, bool) and seed >= 0:
         return np.random.SeedSequence(int(seed))
-    raise ConfigError(f"seed = {seed!r} is not allowed; allowed: an integer >= 0 or a SeedSequence")
+    raise invalid("seed", seed, "an integer >= 0 or a SeedSequence")
 
 
 def run_seeds(seed: Seed, n_runs: int) -> list[np.random.SeedSequence]:
     """n_runs child seeds of ``seed``; a sequence of n_runs seeds is returned as given."""
     if not (isinstance(n_runs, int | np.integer) and n_runs >= 1):
-        raise ConfigError(f"n_runs = {n_runs!r} is out of range; allowed: an integer >= 1")
+        raise invalid("n_runs", n_runs, "an integer >= 1")
     if isinstance(seed, Sequence):
         if len(seed) != n_runs:
-            raise ConfigError(f"seed: got {len(seed)} per-run seeds for n_runs = {n_runs}")
+            raise invalid("len(seed)", len(seed), f"n_runs = {n_runs} per-run seeds")
         return [_as_seed_sequence(s) for s in seed]
     root = _as_seed_sequence(seed)
     return [
