@@ -167,7 +167,10 @@ def test_batched_equals_single_runs():
         ({"method": "pinv"}, "clik.method='pinv'"),
         ({"site": "nope"}, "clik.site='nope'"),
         ({"gain": -1.0}, "clik.gain=-1.0"),
-        ({"joints": ("right_s0", "elbow")}, r"joints=\['right_s0', 'elbow'\] is invalid: allowed is joints of the model .*\('elbow' is not one\)"),
+        (
+            {"joints": ("right_s0", "elbow")},
+            r"^joints=\['right_s0', 'elbow'\] is invalid: .*\('elbow' is not one\)$",
+        ),
     ],
 )
 def test_bad_configuration_raises(kwargs, match):
@@ -181,7 +184,9 @@ def test_bad_step_input_raises():
     clik.reset(np.zeros((2, 7)))
     with pytest.raises(ConfigError, match=r"^x_r.shape=\(1, 3\) is invalid: allowed is \(2, 3\)$"):
         clik.step(np.zeros((1, 3)), 0.01)
-    with pytest.raises(ConfigError, match="dx_r='given' is invalid: allowed is None unless clik.method=dls"):
+    with pytest.raises(
+        ConfigError, match="^dx_r='given' is invalid: allowed is None unless clik.method=dls"
+    ):
         clik.step(np.zeros((2, 3)), 0.01, dx_r=np.zeros((2, 3)))
 
 

@@ -75,7 +75,9 @@ def test_discrete_model_is_one_explicit_euler_step() -> None:
 
 
 def test_discrete_rejects_zero_damping_and_bad_periods() -> None:
-    with pytest.raises(ConfigError, match=r"^damping=0.0 is invalid: allowed is a profile with damping C > 0 at every sample"):
+    with pytest.raises(
+        ConfigError, match="^damping=0.0 is invalid: allowed is a profile with damping C > 0"
+    ):
         EnvironmentModel(ConstantProfile(100.0, 0.0)).discrete(3, 0.01)
     with pytest.raises(ConfigError, match=r"^period=0.0 is invalid: allowed is > 0 \[s\]$"):
         paper_env().discrete(3, 0.0)

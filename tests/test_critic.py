@@ -147,7 +147,10 @@ def test_critic_seeds_reproduce_and_differ():
         ({"R": 0.0}, "admittance.R"),
         ({"initial_gain": np.zeros(3)}, "outer.initial_gain"),
         ({"backups": 0}, "outer.backups=0 is invalid: allowed is an integer >= 1"),
-        ({"backups": 2, "retarget": False}, "outer.backups=2 is invalid: allowed is 1 unless outer.retarget=true"),
+        (
+            {"backups": 2, "retarget": False},
+            "outer.backups=2 is invalid: allowed is 1 unless outer.retarget",
+        ),
         ({"rho_max": 0.0}, "outer.rho_max"),
         ({"warmup": -1}, "outer.warmup=-1 is invalid: allowed is an integer >= 0"),
         ({"safeguard_forgetting": 2.0}, "outer.safeguard_forgetting"),

@@ -90,7 +90,9 @@ def test_ewrls_batched_equals_single_exactly():
 
 @pytest.mark.parametrize("beta", [0.0, -0.5, 1.01, float("nan")])
 def test_check_forgetting_rejects_out_of_range(beta):
-    with pytest.raises(ConfigError, match=r"^outer.forgetting=\S+ is invalid: allowed is 0 < beta <= 1$"):
+    with pytest.raises(
+        ConfigError, match=r"^outer.forgetting=\S+ is invalid: allowed is 0 < beta <= 1$"
+    ):
         check_forgetting(beta, key="outer.forgetting")
 
 

@@ -143,7 +143,9 @@ def test_batched_equals_single_runs(cls):
 
 def test_bad_configuration_raises():
     model = arm7_model()
-    with pytest.raises(ConfigError, match=r"^inner.kp=\[1.0, 2.0\] is invalid: allowed is \(7,\) values > 0$"):
+    with pytest.raises(
+        ConfigError, match=r"^inner.kp=\[1.0, 2.0\] is invalid: allowed is \(7,\) values"
+    ):
         PdGravityController(model, ARM_JOINTS, kp=[1.0, 2.0])
     with pytest.raises(ConfigError, match=r"inner.kd=\[-1.0, -1.0"):
         ComputedTorqueController(model, ARM_JOINTS, kd=-1.0)

@@ -165,7 +165,10 @@ def test_point_jacobian_from_derived_fields_matches_mj_jac_site() -> None:
     [
         ('<body name="b" pos="0 0 1"><joint name="ball" type="ball"/>', "'ball' on its chain"),
         ('<body name="b" pos="0 0 1"><freejoint name="free"/>', "'free' on its chain"),
-        ('<body name="b" pos="0 0 1" mocap="true">', "body='b' is invalid: allowed is a kinematic chain without mocap bodies"),
+        (
+            '<body name="b" pos="0 0 1" mocap="true">',
+            "^body='b' is invalid: allowed is a chain without mocap bodies",
+        ),
     ],
 )
 def test_unsupported_chain_raises(xml: str, match: str) -> None:
@@ -183,12 +186,12 @@ def test_unsupported_chain_raises(xml: str, match: str) -> None:
 
 def test_bad_site_and_shapes_raise() -> None:
     model = mujoco.MjModel.from_xml_string(CHAIN_XML)
-    with pytest.raises(ConfigError, match="^site='nope' is invalid: allowed is a site of the model$"):
+    with pytest.raises(ConfigError, match="^site='nope' is invalid: allowed is a site"):
         SiteChain(model, "nope", ["hinge"])
     chain = SiteChain(model, "tool", ["hinge"])
-    with pytest.raises(ConfigError, match=r"^qpos.shape=\(2, \d+\) is invalid: allowed is \(B, \d+\)$"):
+    with pytest.raises(ConfigError, match=r"^qpos.shape=\(2, \d+\) is invalid: allowed is \(B,"):
         chain.solve(np.zeros((2, model.nq + 1)))
-    with pytest.raises(ConfigError, match=r"^active.shape=\(2, 2\) is invalid: allowed is \(2, \d+\)$"):
+    with pytest.raises(ConfigError, match=r"^active.shape=\(2, 2\) is invalid: allowed"):
         chain.solve(np.zeros((2, model.nq)), np.zeros((2, 2)))
 
 

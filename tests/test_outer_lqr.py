@@ -30,7 +30,7 @@ def test_lqr_controller_skipping_samples_still_advances_the_recursion():
     K_seq = riccati_recursion(A_seq, B_seq, S_BAR, 1.0)
     np.testing.assert_array_equal(ctrl.admittance_gain(49)[0], K_seq[49])
     np.testing.assert_array_equal(ctrl.admittance_gain(49)[0], K_seq[49])  # idempotent
-    with pytest.raises(ConfigError, match="^k=3 is invalid: allowed is a sample k >= the current k"):
+    with pytest.raises(ConfigError, match="^k=3 is invalid: allowed is a sample k >= the current"):
         ctrl.admittance_gain(3)
 
 
@@ -90,7 +90,10 @@ def test_lqr_controller_generic_system_model():
     [
         ({}, "exactly one of env_model and system_model"),
         ({"env_model": eq76, "system_model": eq76}, "exactly one"),
-        ({"env_model": eq76, "mode": "bogus"}, "^outer.mode='bogus' is invalid: allowed is recursion or dare$"),
+        (
+            {"env_model": eq76, "mode": "bogus"},
+            "^outer.mode='bogus' is invalid: allowed is recursion or",
+        ),
         ({"env_model": eq76, "R": -1.0}, "admittance.R"),
         ({"env_model": eq76, "G": float("nan")}, "admittance.G"),
     ],

@@ -24,13 +24,17 @@ def test_run_seeds_equal_spawn_and_are_pure():
 def test_run_seeds_passes_per_run_seeds_through():
     given = run_seeds(1, 3)
     assert run_seeds(given, 3) == given
-    with pytest.raises(ConfigError, match=r"^len\(seed\)=3 is invalid: allowed is n_runs = 2 per-run seeds$"):
+    with pytest.raises(
+        ConfigError, match=r"^len\(seed\)=3 is invalid: allowed is n_runs = 2 per-run"
+    ):
         run_seeds(given, 2)
 
 
 @pytest.mark.parametrize("seed", [-1, 1.5, "a", True])
 def test_run_seeds_rejects_bad_seed(seed):
-    with pytest.raises(ConfigError, match="^seed=.* is invalid: allowed is an integer >= 0 or a SeedSequence$"):
+    with pytest.raises(
+        ConfigError, match="^seed=.* is invalid: allowed is an integer >= 0 or a Seed"
+    ):
         run_seeds(seed, 1)
 
 

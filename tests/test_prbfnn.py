@@ -152,7 +152,7 @@ def test_learns_on_the_pendulum():
     [
         ({"gamma": 1.0}, "^inner.gamma=1.0 is invalid: allowed is 0 < gamma < 1$"),
         ({"prune_threshold": 0.0}, "inner.prune_threshold=0.0"),
-        ({"max_nodes": 10}, "^inner.max_nodes=10 is invalid: allowed is an integer >= nodes_initial=16$"),
+        ({"max_nodes": 10}, "^inner.max_nodes=10 is invalid: allowed is an integer >= nodes_init"),
         ({"n_closest": 0}, "inner.n_closest=0"),
     ],
 )

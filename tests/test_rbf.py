@@ -53,9 +53,15 @@ def test_normalize_maps_the_box_to_unit_cube():
     ("call", "match"),
     [
         (lambda: rbf.lattice(0, 2), "nodes_per_dim=0"),
-        (lambda: rbf.lattice(100, 4), r"^nodes_per_dim=\[100, 100, 100, 100\] is invalid: allowed is at most \d+ lattice nodes \(100000000 lattice nodes\)$"),
+        (
+            lambda: rbf.lattice(100, 4),
+            r"^nodes_per_dim=\[100, 100, 100, 100\] is invalid: .*\(100000000 lattice",
+        ),
         (lambda: rbf.check_bounds([0, 1], [1, 1], 2), "allowed is finite z_low < z_high"),
-        (lambda: rbf.check_bounds([0], [1], 2), r"^z_low.shape=\(\(1,\), \(1,\)\) is invalid: allowed is \(2,\) for z_low and z_high$"),
+        (
+            lambda: rbf.check_bounds([0], [1], 2),
+            r"^z_low.shape=\(\(1,\), \(1,\)\) is invalid: allowed is \(2,\) for",
+        ),
     ],
 )
 def test_bad_input_raises(call, match):

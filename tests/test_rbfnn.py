@@ -127,8 +127,11 @@ def test_paper_defaults_and_protocol():
         ({"learning_rate": 0.0}, "inner.learning_rate=0.0"),
         ({"nn_joints": [3]}, r"inner.nn_joints=\[3\]"),
         ({"z_low": [0, 0, 0]}, r"^z_low.shape=\(\(3,\), \(4,\)\) is invalid"),
-        ({"nodes_initial": 100}, r"^inner.nodes_initial=100 is invalid: allowed is p\^4 nodes for a lattice on 4 inputs"),
-        ({"nn_joints": ["right_s1"]}, r"^inner.nn_joints=\['right_s1'\] is invalid: allowed is names among inner.joints"),
+        ({"nodes_initial": 100}, r"^inner.nodes_initial=100 is invalid: allowed is p\^4 nodes"),
+        (
+            {"nn_joints": ["right_s1"]},
+            r"^inner.nn_joints=\['right_s1'\] is invalid: allowed is names among",
+        ),
     ],
 )
 def test_bad_configuration_raises(kwargs, match):

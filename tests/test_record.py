@@ -372,10 +372,13 @@ def test_rerun_recorder_writes_the_file(tmp_path):
 
 def test_unknown_recorder_and_option_are_config_errors():
     with pytest.raises(
-        ConfigError, match=r"recorder: 'mp4' is not a recorder; allowed: \['off', 'rerun'\]"
+        ConfigError, match=r"^recorder='mp4' is invalid: allowed is one of \['off', 'rerun'\]$"
     ):
         make_recorder("mp4")
-    with pytest.raises(ConfigError, match=r"recorder\.\['fps'\]: unknown option"):
+    with pytest.raises(
+        ConfigError,
+        match=r"^recorder=\['fps'\] is invalid: allowed is options among .*\(unknown option\)$",
+    ):
         make_recorder("rerun", fps=30)
 
 
@@ -391,9 +394,13 @@ def test_malformed_episode_raises_and_leaves_no_file(tmp_path):
         record_episode(tmp_path / "missing", {"g/time": np.arange(2.0)})
     with pytest.raises(RecordingError, match="directory .*missing' does not exist"):
         record_episode(tmp_path / "missing" / "x.rrd", {"g/time": np.arange(2.0)})
-    with pytest.raises(ConfigError, match=r"recorder.pose_rate_hz: 0.0, expected a rate > 0"):
+    with pytest.raises(
+        ConfigError, match=r"^recorder.pose_rate_hz=0.0 is invalid: allowed is a rate > 0"
+    ):
         record_episode(tmp_path, {"g/time": np.arange(2.0)}, pose_rate_hz=0.0)
-    with pytest.raises(ConfigError, match=r"recorder.plot_rate_hz: -5, expected a rate > 0"):
+    with pytest.raises(
+        ConfigError, match=r"^recorder.plot_rate_hz=-5 is invalid: allowed is a rate > 0"
+    ):
         record_episode(tmp_path, {"g/time": np.arange(2.0)}, plot_rate_hz=-5)
     assert list(tmp_path.iterdir()) == []
 
@@ -455,7 +462,9 @@ def test_recorder_options_from_a_config_mapping():
     recorder = make_recorder("rerun", contact={"site": "s", "direction": [1, 0, 0]})
     assert isinstance(recorder, RerunRecorder)
     assert recorder.contact == ContactView(site="s", direction=(1, 0, 0))
-    with pytest.raises(ConfigError, match=r"recorder.contact: .* unknown fields; allowed: \["):
+    with pytest.raises(
+        ConfigError, match=r"^recorder.contact=.* is invalid: allowed is fields among \["
+    ):
         make_recorder("rerun", contact={"colour": "red"})
 
 

@@ -105,8 +105,8 @@ def test_init_noise_perturbs_the_right_arm_within_its_bound() -> None:
         ({"control_timestep": 0.0005}, "control_timestep=0.0005 is invalid"),
         ({"control_timestep": float("nan")}, "control_timestep=nan is invalid"),
         ({"n_sub_steps": 0}, "n_sub_steps=0 is invalid: allowed is an integer >= 1"),
-        ({"n_sub_steps": 2, "control_timestep": 0.002}, "allowed is one of the two"),
-        ({"control_timstep": 0.01}, "environment_kwargs key 'control_timstep' is invalid"),
+        ({"n_sub_steps": 2, "control_timestep": 0.002}, "allowed is one of control_timestep and"),
+        ({"control_timstep": 0.01}, "environment_kwargs='control_timstep' is invalid"),
     ],
 )  # fmt: skip
 def test_bad_environment_kwargs_raise_one_line(kwargs: dict, message: str) -> None:
@@ -118,8 +118,8 @@ def test_bad_environment_kwargs_raise_one_line(kwargs: dict, message: str) -> No
 def test_bad_names_raise_one_line() -> None:
     for call, message in [
         (lambda: suite.load("trackin"), "task_name='trackin' is invalid: allowed is one of"),
-        (lambda: suite.load("contact", {"envv": "slow"}), "task_kwargs key 'envv' is invalid"),
-        (lambda: suite.load("contact_slow", {"env": "paper"}), "task_kwargs key 'env'"),
+        (lambda: suite.load("contact", {"envv": "slow"}), "task_kwargs='envv' is invalid"),
+        (lambda: suite.load("contact_slow", {"env": "paper"}), "task_kwargs='env' is invalid"),
         (lambda: suite.load("contact", {"overrides": ["admittance.R=0"]}), "admittance.R=0"),
         (lambda: suite.load("tracking", {"time_limit": -1.0}), "time_limit=-1.0 is invalid"),
     ]:

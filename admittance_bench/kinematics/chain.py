@@ -174,7 +174,7 @@ def _path(model: mujoco.MjModel, body: int) -> list[int]:
     while body > 0:
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)
         if model.body_mocapid[body] >= 0:
-            raise invalid("body", name, "a kinematic chain without mocap bodies", "a mocap body on the chain")
+            raise invalid("body", name, "a chain without mocap bodies", "a mocap body")
         path.append(body)
         body = int(model.body_parentid[body])
     return path[::-1]
