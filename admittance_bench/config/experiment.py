@@ -69,11 +69,11 @@ class FullStackPart:
 
 @dataclass
 class BenchmarkPart:
-    """Speed of the closed loop against bare mj_step (CONTRACT.md ``benchmark``)."""
+    """Speed of the closed loop against bare mj_step (``experiment=benchmark``)."""
 
     steps: int = 2000  # bare mj_step: steps per timed run, from the scene's keyframe
     repeats: int = 5  # timed runs (bare) and episodes (closed loop); the medians are reported
-    batch_sizes: list[int] = field(default_factory=lambda: [1, 16, 64])  # batched runner (todo)
+    batch_sizes: list[int] = field(default_factory=lambda: [1, 16, 64])  # batched runner
     episode_s: float = 2.0  # closed loop: the full stack's interaction phase per episode [s]
     settle_s: float = 0.5  # closed loop: its settling phase before it (inner loop only) [s]
     # recording on an episode of experiment.full_stack's own length (what a run records):
