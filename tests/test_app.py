@@ -154,10 +154,23 @@ def test_out_of_range_values_are_rejected_naming_the_key(
     assert not (tmp_path / "metrics.json").exists()
 
 
-@pytest.mark.parametrize("override", ["outer.forgtting=0.9", "outer.forgetting=abc", "outer=nope"])
+@pytest.mark.parametrize(
+    "override",
+    ["outer.forgtting=0.9", "outer.forgetting=abc", "outer=nope", "inner.width=abc",
+     "outer.warmup=1.5", "outer.gain_max=[1]"],
+)  # fmt: skip
 def test_typos_and_wrong_types_fail_while_composing(override: str) -> None:
     with pytest.raises((HydraException, OmegaConfBaseException)):
         compose_config([override])
+
+
+def test_a_parameter_that_defaults_to_none_is_typed() -> None:
+    """``width: float | None`` is Optional[float] in the schema: null by default, a number
+    converted as the constructor's annotation says, and a string fails (above)."""
+    assert compose_config([]).inner.width is None
+    width = compose_config(["inner.width=2"]).inner.width
+    assert width == 2.0 and isinstance(width, float)
+    assert compose_config(["outer.warmup=7"]).outer.warmup == 7
 
 
 def test_a_users_controller_runs_by_target_from_the_command_line(tmp_path: Path) -> None:

@@ -15,6 +15,7 @@ import dataclasses
 import functools
 import importlib
 import inspect
+import types
 import typing
 from dataclasses import dataclass, field
 from typing import Any
@@ -108,6 +109,19 @@ def _field_type(annotation: Any, default: Any) -> Any:
     return Any
 
 
+def _optional_type(annotation: Any) -> Any:
+    """``Optional[T]`` for a parameter annotated ``T | None`` with T a simple type or a list of
+    one (so ``inner.width=abc`` fails while composing); ``Any`` where OmegaConf cannot type T
+    (arrays, callables)."""
+    if typing.get_origin(annotation) not in (typing.Union, types.UnionType):
+        return Any
+    rest = [a for a in typing.get_args(annotation) if a is not type(None)]
+    if len(rest) != 1:
+        return Any
+    inner = _field_type(rest[0], [])
+    return Any if inner is Any else typing.Optional[inner]  # noqa: UP045 (OmegaConf's spelling)
+
+
 def schema_from_target(target: str, name: str, runtime: frozenset[str] = frozenset()) -> type:
     """A dataclass with ``_target_``, ``name`` and one typed field per constructor parameter."""
     module, _, attr = target.rpartition(".")
@@ -132,8 +146,10 @@ def schema_from_target(target: str, name: str, runtime: frozenset[str] = frozens
             fields.append(
                 (param.name, ftype, field(default_factory=functools.partial(list, default)))
             )
-        elif default is None or isinstance(default, _SIMPLE):
-            ftype = ftype if default is not None else Any
+        elif default is None:
+            ftype = _optional_type(hints.get(param.name, param.annotation))
+            fields.append((param.name, ftype, field(default=None)))
+        elif isinstance(default, _SIMPLE):
             fields.append((param.name, ftype, field(default=default)))
         else:
             fields.append((param.name, Any, field(default=None)))
