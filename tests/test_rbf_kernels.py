@@ -23,7 +23,8 @@ def test_network_step_equals_numpy_law_8_63():
     f_ref = np.einsum("bi,bij->bj", s_ref, weights)
     w_ref = decay * weights + step * np.einsum("bi,bj->bij", s_ref, e_v)
     f_hat, s, d2 = np.empty_like(e_v), np.empty_like(widths), np.empty_like(widths)
-    rbf_kernels.network_step(u, centres, widths, active, weights, e_v, step, decay, f_hat, s, d2)
+    net = (centres, widths, active, weights)
+    rbf_kernels.network_step(u, e_v, net, step, decay, (f_hat, s, d2))
     np.testing.assert_allclose(s, s_ref, rtol=1e-13, atol=1e-300)
     np.testing.assert_allclose(f_hat, f_ref, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(weights, w_ref, rtol=1e-13, atol=1e-18)
@@ -42,15 +43,19 @@ def test_each_run_gets_the_bits_of_a_batch_of_one():
         state = [x[rows].copy() for x in (centres, widths, active, weights, peak, age)]
         c, w, a, wt, wmax, wage = state
         f, s, d2 = np.empty((len(rows), 7)), np.empty(w.shape), np.empty(w.shape)
-        rbf_kernels.network_step(u[rows], c, w, a, wt, e_v[rows], 1e-3, 0.999, f, s, d2)
-        counters = [np.zeros(len(rows), dtype=np.int64) for _ in range(3)]
-        count = a.sum(axis=1)
-        rbf_kernels.adapt(
-            u[rows], s, d2, 1e-3, c, w, a, wt, wmax, wage, *counters, count,
-            1.0, 0.1, True, 2, 0.1, 0.5, 0.3,
-        )  # fmt: skip
+        rbf_kernels.network_step(u[rows], e_v[rows], (c, w, a, wt), 1e-3, 0.999, (f, s, d2))
+        window = np.stack([wmax, wage])  # rows MAX, AGE
+        counters = np.zeros((4, len(rows)), dtype=np.int64)  # rows ADDED, PRUNED, REFUSED, COUNT
+        counters[rbf_kernels.COUNT] = a.sum(axis=1)
+        rule = np.zeros(rbf_kernels.RULE_SIZE)
+        rule[[rbf_kernels.WINDOW_S, rbf_kernels.PRUNE_THRESHOLD, rbf_kernels.REPEAT]] = 1.0, 0.1, 1
+        rule[[rbf_kernels.N_CLOSEST, rbf_kernels.ADD_THRESHOLD]] = 2, 0.1
+        rule[[rbf_kernels.GAMMA, rbf_kernels.WIDTH0]] = 0.5, 0.3
+        rbf_kernels.adapt(u[rows], s, d2, 1e-3, (c, w, a, wt), window, counters, rule)
+        wmax[:], wage[:] = window[rbf_kernels.MAX], window[rbf_kernels.AGE]
+        added, pruned, refused, count = counters
         np.testing.assert_array_equal(count, a.sum(axis=1))  # the count follows the mask
-        return [f, s, d2, *state, *counters, count]
+        return [f, s, d2, *state, added, pruned, refused, count]
 
     together = run(list(range(6)))
     added, pruned = together[-4], together[-3]

@@ -91,6 +91,15 @@ class PrbfnnController(RbfnnController):
         self.add_threshold = 0.5 * self.spacing if add_threshold is None else float(add_threshold)
         if not self.add_threshold > 0:
             raise invalid("inner.add_threshold", add_threshold, "a number > 0")
+        # the structure rules' parameters, as the compiled ``adapt`` takes them
+        self._rule = np.zeros(rbf_kernels.RULE_SIZE)
+        self._rule[rbf_kernels.WINDOW_S] = self.prune_window_s
+        self._rule[rbf_kernels.PRUNE_THRESHOLD] = self.prune_threshold
+        self._rule[rbf_kernels.REPEAT] = 1.0 if self.prune_repeat else 0.0
+        self._rule[rbf_kernels.N_CLOSEST] = self.n_closest
+        self._rule[rbf_kernels.ADD_THRESHOLD] = self.add_threshold
+        self._rule[rbf_kernels.GAMMA] = self.gamma
+        self._rule[rbf_kernels.WIDTH0] = self.width
 
     def capacity(self) -> int:
         cap = (3 * self.nodes_initial) // 2 if self._max_nodes is None else self._max_nodes
@@ -106,22 +115,23 @@ class PrbfnnController(RbfnnController):
         """Start B = n_runs runs from the lattice (deterministic: ``seed`` unused)."""
         super().reset(n_runs, seed)
         b = self.n_runs
-        self.window_max = np.zeros_like(self.widths)  # (B, N_max) max S_i in the current window
-        self.window_age = np.zeros_like(self.widths)  # (B, N_max) [s]; inf: never checked again
-        self.nodes_added = np.zeros(b, dtype=int)
-        self.nodes_pruned = np.zeros(b, dtype=int)
-        self.adds_refused = np.zeros(b, dtype=int)
+        # rows of one array each, as the kernels take them (rbf_kernels: MAX, AGE; ADDED, ...)
+        self._window = np.zeros((2, *self.widths.shape))
+        self.window_max = self._window[rbf_kernels.MAX]  # (B, N_max) max S_i in the window
+        self.window_age = self._window[rbf_kernels.AGE]  # (B, N_max) [s]; inf: never again
+        self._counters = np.zeros((4, b), dtype=np.int64)
+        self.nodes_added = self._counters[rbf_kernels.ADDED]  # (B,) int
+        self.nodes_pruned = self._counters[rbf_kernels.PRUNED]
+        self.adds_refused = self._counters[rbf_kernels.REFUSED]
+        self._count = self._counters[rbf_kernels.COUNT]  # (B,) int, kept current by the kernels
+        self._count[:] = self.active.sum(axis=1)
         self._count_history: list[np.ndarray] = []
-        self._count = self.active.sum(axis=1)  # (B,) int, kept current by the kernels
 
     def _after_update(self, u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float) -> None:
         """Prune (75), then add (13)–(16) (compiled: ``rbf_kernels.prune`` and ``add``)."""
         rbf_kernels.adapt(
-            np.ascontiguousarray(u, dtype=float), s, d2, dt, self.centres, self.widths,
-            self.active, self.weights, self.window_max, self.window_age, self.nodes_added,
-            self.nodes_pruned, self.adds_refused, self._count, self.prune_window_s,
-            self.prune_threshold, self.prune_repeat, self.n_closest, self.add_threshold,
-            self.gamma, self.width,
+            np.ascontiguousarray(u, dtype=float), s, d2, dt, self._net, self._window,
+            self._counters, self._rule,
         )  # fmt: skip
         self._count_history.append(self._count.copy())
 

@@ -13,12 +13,33 @@ Arrays (B runs, N node slots, L inputs, n outputs), all float64 unless noted:
 - outputs ``f_hat`` (B, n), ``s`` (B, N) (zero in free slots), ``d2`` (B, N) (inf in free slots).
 
 Free slots always hold zero weights (pruning and adding zero them), so skipping them is exact.
+
+The kernels take their arrays in a few groups (plain tuples, which numba passes as cheaply as
+separate arguments; the names below are their fields, in order):
+
+- ``net`` = (centres, widths, active, weights): the node slots, updated in place;
+- ``arm`` = (q, q̇, q_r, q̇_r, q̈_r, τ_e), each (B, n): the inputs of the torque law;
+- ``law`` = (gains (2, n) rows ``KP``, ``KV``; nn_joints (k,) int; bounds (2, L) rows ``LOW``,
+  ``HIGH``): the torque law's constants;
+- ``out`` = (f_hat, s, d2) of a network step, and (τ, e_v, u, f_hat, s, d2) of a torque step;
+- PRBFNN's ``window`` (2, B, N) rows ``MAX``, ``AGE``; ``counters`` (4, B) int rows ``ADDED``,
+  ``PRUNED``, ``REFUSED``, ``COUNT``; ``rule`` (7,) float entries ``WINDOW_S`` ..
+  ``WIDTH0`` (the pruning and adding parameters of (75) and (13)–(16)).
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
+
+KP, KV = 0, 1  # rows of law.gains: K_p, K_v of (61)-(62) (n,)
+LOW, HIGH = 0, 1  # rows of law.bounds: the lattice box of Z (L,)
+MAX, AGE = 0, 1  # rows of window: max S_i in the current window, its age [s] (B, N)
+ADDED, PRUNED, REFUSED, COUNT = 0, 1, 2, 3  # rows of counters (B,): adds, prunes, refused, nodes
+# entries of rule: window [s] and threshold pi of (75), repeat (1.0 / 0.0), m' of (14),
+# threshold mu of (15), gamma of (13), the width of a node added with no node left
+WINDOW_S, PRUNE_THRESHOLD, REPEAT, N_CLOSEST, ADD_THRESHOLD, GAMMA, WIDTH0 = range(7)
+RULE_SIZE = 7
 
 
 @numba.njit(cache=True)
@@ -53,31 +74,33 @@ def _run_step(
 
 @numba.njit(cache=True)
 def network_step(
-    u: np.ndarray, centres: np.ndarray, widths: np.ndarray, active: np.ndarray,
-    weights: np.ndarray, e_v: np.ndarray, step: float, decay: float,
-    f_hat: np.ndarray, s: np.ndarray, d2: np.ndarray,
-) -> None:  # fmt: skip
+    u: np.ndarray, e_v: np.ndarray, net: tuple, step: float, decay: float, out: tuple
+) -> None:
     """F̂ = Ŵᵀ S(u) with the weights before the step, then Ŵ ← decay Ŵ + step S(u) e_vᵀ.
 
     S_i = exp(−‖u − θ_i‖² / σ_i²) (8); ``step`` = dt · rate, ``decay`` = 1 − step ϱ (63).
+    ``net`` = (centres, widths, active, weights); ``out`` = (f_hat, s, d2), written.
     """
+    centres, widths, active, weights = net
+    f_hat, s, d2 = out
     for b in range(centres.shape[0]):
         _run_step(b, u, centres, widths, active, weights, e_v, step, decay, f_hat, s, d2)
 
 
 @numba.njit(cache=True)
-def torque_step(
-    q: np.ndarray, dq: np.ndarray, q_r: np.ndarray, dq_r: np.ndarray, ddq_r: np.ndarray,
-    tau_e: np.ndarray, kp: np.ndarray, kv: np.ndarray, nn_joints: np.ndarray,
-    z_low: np.ndarray, z_high: np.ndarray, centres: np.ndarray, widths: np.ndarray,
-    active: np.ndarray, weights: np.ndarray, step: float, decay: float,
-    tau: np.ndarray, f_hat: np.ndarray, s: np.ndarray, d2: np.ndarray, u: np.ndarray,
-    e_v: np.ndarray,
-) -> None:  # fmt: skip
+def torque_step(arm: tuple, law: tuple, net: tuple, step: float, decay: float, out: tuple) -> None:
     """The whole law (61)–(63) for B runs of n joints: e_p = q_r − q, α = q̇_r + K_p e_p,
     e_v = α − q̇ (as ė_p + K_p e_p), α̇ = q̈_r + K_p ė_p, u = normalized [q, q̇, α, α̇] of the
-    k ``nn_joints`` (B, 4 k), the network step, and τ = F̂ + K_v e_v − τ_e (B, n); ``u`` and
-    ``e_v`` (B, n) are written too."""
+    k ``nn_joints`` (B, 4 k), the network step, and τ = F̂ + K_v e_v − τ_e (B, n).
+
+    ``arm`` = (q, q̇, q_r, q̇_r, q̈_r, τ_e); ``law`` = (gains, nn_joints, bounds); ``net`` the
+    node slots; ``out`` = (τ, e_v, u, f_hat, s, d2), all written."""
+    q, dq, q_r, dq_r, ddq_r, tau_e = arm
+    gains, nn_joints, bounds = law
+    centres, widths, active, weights = net
+    tau, e_v, u, f_hat, s, d2 = out
+    kp, kv = gains[KP], gains[KV]
+    z_low, z_high = bounds[LOW], bounds[HIGH]
     n_runs, n = q.shape
     k = nn_joints.size
     for b in range(n_runs):
@@ -99,17 +122,18 @@ def torque_step(
 
 @numba.njit(cache=True)
 def adapt(
-    u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float, centres: np.ndarray,
-    widths: np.ndarray, active: np.ndarray, weights: np.ndarray, window_max: np.ndarray,
-    window_age: np.ndarray, nodes_added: np.ndarray, nodes_pruned: np.ndarray,
-    adds_refused: np.ndarray, count: np.ndarray, window_s: float, prune_threshold: float,
-    repeat: bool, n_closest: int, add_threshold: float, gamma: float, width0: float,
+    u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float, net: tuple,
+    window: np.ndarray, counters: np.ndarray, rule: np.ndarray,
 ) -> None:  # fmt: skip
-    """PRBFNN's structure step: ``prune`` (75), then ``add`` (13)–(16)."""
-    prune(s, dt, active, weights, window_max, window_age, nodes_pruned, count, window_s,
-          prune_threshold, repeat)  # fmt: skip
-    add(u, d2, centres, widths, active, weights, window_max, window_age, nodes_added,
-        adds_refused, count, n_closest, add_threshold, gamma, width0)  # fmt: skip
+    """PRBFNN's structure step after a network step of dt [s] with activations s and squared
+    distances d2: ``prune`` (75), then ``add`` (13)–(16), on ``net`` = (centres, widths,
+    active, weights), ``window``, ``counters`` and the parameters ``rule`` (module doc)."""
+    centres, widths, active, weights = net
+    prune(s, dt, active, weights, window[MAX], window[AGE], counters[PRUNED], counters[COUNT],
+          rule[WINDOW_S], rule[PRUNE_THRESHOLD], rule[REPEAT] != 0.0)  # fmt: skip
+    add(u, d2, centres, widths, active, weights, window[MAX], window[AGE], counters[ADDED],
+        counters[REFUSED], counters[COUNT], int(rule[N_CLOSEST]), rule[ADD_THRESHOLD],
+        rule[GAMMA], rule[WIDTH0])  # fmt: skip
 
 
 @numba.njit(cache=True)

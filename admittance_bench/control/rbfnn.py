@@ -210,6 +210,14 @@ class RbfnnController:
         self.active[:, : self.nodes_initial] = True
         self.weights = np.zeros((b, cap, self.n))  # (B, N_max, n)
         self.weights[self.active] = self.initial_weight
+        # the compiled kernels' groups (rbf_kernels): the node slots, updated in place, and the
+        # law's constants, packed by rows
+        self._net = (self.centres, self.widths, self.active, self.weights)
+        self._law = (
+            np.stack([self.kp, self.kv]),
+            self.nn_joints,
+            np.stack([self.z_low, self.z_high]),
+        )
         self.estimate = np.zeros((b, self.n))  # last F̂ (B, n)
         self.regressor = np.zeros((b, cap))  # last S(Z) (B, N_max)
         self.time = 0.0
@@ -245,8 +253,8 @@ class RbfnnController:
         step = dt * self.rate
         decay = 1.0 - step * self.sigma_modification if self.sigma_modification else 1.0
         rbf_kernels.network_step(
-            np.ascontiguousarray(u, dtype=float), self.centres, self.widths, self.active,
-            self.weights, np.ascontiguousarray(e_v, dtype=float), step, decay, f_hat, s, d2,
+            np.ascontiguousarray(u, dtype=float), np.ascontiguousarray(e_v, dtype=float),
+            self._net, step, decay, (f_hat, s, d2),
         )  # fmt: skip
         self.estimate, self.regressor = f_hat, s
         self.time += dt
@@ -281,9 +289,8 @@ class RbfnnController:
         step = dt * self.rate
         decay = 1.0 - step * self.sigma_modification if self.sigma_modification else 1.0
         rbf_kernels.torque_step(
-            _rows(q), _rows(dq), _rows(q_r), _rows(dq_r), _rows(ddq_r), _rows(tau_e),
-            self.kp, self.kv, self.nn_joints, self.z_low, self.z_high, self.centres, self.widths,
-            self.active, self.weights, step, decay, tau, f_hat, s, d2, u, e_v,
+            (_rows(q), _rows(dq), _rows(q_r), _rows(dq_r), _rows(ddq_r), _rows(tau_e)),
+            self._law, self._net, step, decay, (tau, e_v, u, f_hat, s, d2),
         )  # fmt: skip
         self.estimate, self.regressor = f_hat, s
         self.time += dt
