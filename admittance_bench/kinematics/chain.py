@@ -45,6 +45,11 @@ HINGE = int(mujoco.mjtJoint.mjJNT_HINGE)
 SLIDE = int(mujoco.mjtJoint.mjJNT_SLIDE)
 MINVAL = 1e-15  # mjMINVAL: below it a norm is treated as zero (mju_normalize4)
 
+# columns of the packed model arrays the kernel reads (``SiteChain.arrays``)
+POS, QUAT = 0, 3  # body (nb, 7) and site (7,): pos [m] at 0..2, quat (w, x, y, z) at 3..6
+JNT_POS, JNT_AXIS, JNT_QPOS0 = 0, 3, 6  # joint floats (nj, 7): pos [m], axis, qpos0 [rad or m]
+JNT_TYPE, JNT_ADR, JNT_COL = 0, 1, 2  # joint ints (nj, 3): HINGE or SLIDE, qposadr, column (-1)
+
 
 class SiteChain:
     """FK and Jacobian of ``site`` over the 1-dof ``joints``, batched over configurations."""
@@ -82,17 +87,26 @@ class SiteChain:
                 jnt_i.append([kind, adr, jnt_ids.get(jid, -1)])
             body_j.append(len(jnt_f))
         self.path = np.asarray(path, dtype=np.int64)  # (nb,)
-        # (nb, 7): body_pos, body_quat of the chain's bodies
+        # (nb, 7): body_pos, body_quat of the chain's bodies (columns POS, QUAT)
         self.body_f = np.ascontiguousarray(
             np.hstack([model.body_pos[path], model.body_quat[path]]), dtype=np.float64
         )
         self.body_j = np.asarray(
             body_j, dtype=np.int64
         )  # (nb + 1,): joints of body k: [j_k, j_k+1)
-        self.jnt_f = np.asarray(jnt_f, dtype=np.float64).reshape(-1, 7)  # pos, axis, qpos0
-        self.jnt_i = np.asarray(jnt_i, dtype=np.int64).reshape(-1, 3)  # type, qposadr, column
-        self.site_f = np.concatenate([model.site_pos[sid], model.site_quat[sid]])  # (7,)
+        self.jnt_f = np.asarray(jnt_f, dtype=np.float64).reshape(-1, 7)  # JNT_POS, _AXIS, _QPOS0
+        self.jnt_i = np.asarray(jnt_i, dtype=np.int64).reshape(-1, 3)  # JNT_TYPE, _ADR, _COL
+        self.site_f = np.concatenate([model.site_pos[sid], model.site_quat[sid]])  # (7,) POS, QUAT
         self.active_adr = np.ascontiguousarray(self.joints.qpos_adr, dtype=np.int64)  # (n,)
+        # what the kernel reads of the model, in the order ``solve_chain`` unpacks it
+        self.arrays = (
+            self.active_adr,
+            self.body_f,
+            self.body_j,
+            self.jnt_f,
+            self.jnt_i,
+            self.site_f,
+        )
         self._alloc(0)
 
     @property
@@ -105,6 +119,7 @@ class SiteChain:
         self.quat = np.zeros((n_runs, 4))  # site orientation (unit quaternion w, x, y, z)
         self.jac = np.zeros((n_runs, 6, self.n))  # rows 0..2 jacp [m/rad], 3..5 jacr [rad/rad]
         self.jacp, self.jacr = self.jac[:, :3], self.jac[:, 3:]  # (B, 3, n) views
+        self.out = (self.pos, self.xmat, self.quat, self.jac)  # what the kernel writes
 
     def solve(
         self, qpos: np.ndarray, active: np.ndarray | None = None
@@ -132,10 +147,7 @@ class SiteChain:
         that validated them: fills ``pos``, ``xmat``, ``quat``, ``jac`` (``jacp``, ``jacr``)."""
         if self.pos.shape[0] != qpos.shape[0]:
             self._alloc(qpos.shape[0])
-        solve_chain(
-            qpos, active, self.active_adr, self.body_f, self.body_j, self.jnt_f, self.jnt_i,
-            self.site_f, self.pos, self.xmat, self.quat, self.jac,
-        )  # fmt: skip
+        solve_chain(qpos, active, self.arrays, self.out)
 
 
 def point_jacobian(
@@ -245,11 +257,12 @@ def _mat(q0, q1, q2, q3, out):
 
 
 @numba.njit(cache=True)
-def solve_chain(
-    qpos, active, active_adr, body_f, body_j, jnt_f, jnt_i, site_f, pos, xmat, quat, jac
-):
+def solve_chain(qpos, active, arrays, out):
     """The kernel of ``SiteChain.solve``: per configuration b, the chain's FK (in MuJoCo's order)
-    then the Jacobian columns; writes pos (B, 3), xmat (B, 3, 3), quat (B, 4), jac (B, 6, n)."""
+    then the Jacobian columns. ``arrays`` = (active_adr, body_f, body_j, jnt_f, jnt_i, site_f) of
+    a ``SiteChain``; writes ``out`` = (pos (B, 3), xmat (B, 3, 3), quat (B, 4), jac (B, 6, n))."""
+    active_adr, body_f, body_j, jnt_f, jnt_i, site_f = arrays
+    pos, xmat, quat, jac = out
     n_runs, n = qpos.shape[0], jac.shape[2]
     nb = body_f.shape[0]
     m = np.empty((3, 3))  # the current body's xmat
@@ -260,21 +273,25 @@ def solve_chain(
         px, py, pz = 0.0, 0.0, 0.0
         q0, q1, q2, q3 = 1.0, 0.0, 0.0, 0.0
         for k in range(nb):
-            bx, by, bz = body_f[k, 0], body_f[k, 1], body_f[k, 2]
+            bx, by, bz = body_f[k, POS], body_f[k, POS + 1], body_f[k, POS + 2]
+            r0, r1, r2, r3 = (
+                body_f[k, QUAT],
+                body_f[k, QUAT + 1],
+                body_f[k, QUAT + 2],
+                body_f[k, QUAT + 3],
+            )
             if k == 0:  # a child of the world
                 px, py, pz = bx, by, bz
-                q0, q1, q2, q3 = body_f[k, 3], body_f[k, 4], body_f[k, 5], body_f[k, 6]
+                q0, q1, q2, q3 = r0, r1, r2, r3
             else:
                 px = m[0, 0] * bx + m[0, 1] * by + m[0, 2] * bz + px
                 py = m[1, 0] * bx + m[1, 1] * by + m[1, 2] * bz + py
                 pz = m[2, 0] * bx + m[2, 1] * by + m[2, 2] * bz + pz
-                q0, q1, q2, q3 = _mul(
-                    q0, q1, q2, q3, body_f[k, 3], body_f[k, 4], body_f[k, 5], body_f[k, 6]
-                )
+                q0, q1, q2, q3 = _mul(q0, q1, q2, q3, r0, r1, r2, r3)
             for j in range(body_j[k], body_j[k + 1]):
-                kind, adr, col = jnt_i[j, 0], jnt_i[j, 1], jnt_i[j, 2]
-                jx, jy, jz = jnt_f[j, 0], jnt_f[j, 1], jnt_f[j, 2]
-                ux, uy, uz = jnt_f[j, 3], jnt_f[j, 4], jnt_f[j, 5]
+                kind, adr, col = jnt_i[j, JNT_TYPE], jnt_i[j, JNT_ADR], jnt_i[j, JNT_COL]
+                jx, jy, jz = jnt_f[j, JNT_POS], jnt_f[j, JNT_POS + 1], jnt_f[j, JNT_POS + 2]
+                ux, uy, uz = jnt_f[j, JNT_AXIS], jnt_f[j, JNT_AXIS + 1], jnt_f[j, JNT_AXIS + 2]
                 value = qpos[b, adr]
                 for i in range(n):
                     if active_adr[i] == adr:
@@ -282,7 +299,7 @@ def solve_chain(
                 ax, ay, az = _rot(q0, q1, q2, q3, ux, uy, uz)
                 cx, cy, cz = _rot(q0, q1, q2, q3, jx, jy, jz)
                 cx, cy, cz = cx + px, cy + py, cz + pz
-                angle = value - jnt_f[j, 6]
+                angle = value - jnt_f[j, JNT_QPOS0]
                 if kind == SLIDE:
                     px, py, pz = px + ax * angle, py + ay * angle, pz + az * angle
                 else:  # mju_axisAngle2Quat, then the off-centre correction
@@ -299,19 +316,21 @@ def solve_chain(
                     jac[b, 3, col], jac[b, 4, col], jac[b, 5, col] = ax, ay, az
             q0, q1, q2, q3 = _normalize(q0, q1, q2, q3)
             _mat(q0, q1, q2, q3, m)
-        sx, sy, sz = site_f[0], site_f[1], site_f[2]
+        sx, sy, sz = site_f[POS], site_f[POS + 1], site_f[POS + 2]
         pos[b, 0] = m[0, 0] * sx + m[0, 1] * sy + m[0, 2] * sz + px
         pos[b, 1] = m[1, 0] * sx + m[1, 1] * sy + m[1, 2] * sz + py
         pos[b, 2] = m[2, 0] * sx + m[2, 1] * sy + m[2, 2] * sz + pz
-        s0, s1, s2, s3 = _mul(q0, q1, q2, q3, site_f[3], site_f[4], site_f[5], site_f[6])
+        s0, s1, s2, s3 = _mul(
+            q0, q1, q2, q3, site_f[QUAT], site_f[QUAT + 1], site_f[QUAT + 2], site_f[QUAT + 3]
+        )
         quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3] = s0, s1, s2, s3
         _mat(s0, s1, s2, s3, xmat[b])
         for j in range(jnt_i.shape[0]):
-            col = jnt_i[j, 2]
+            col = jnt_i[j, JNT_COL]
             if col < 0:
                 continue
             ax, ay, az = jac[b, 3, col], jac[b, 4, col], jac[b, 5, col]
-            if jnt_i[j, 0] == SLIDE:
+            if jnt_i[j, JNT_TYPE] == SLIDE:
                 jac[b, 0, col], jac[b, 1, col], jac[b, 2, col] = ax, ay, az
                 jac[b, 3, col], jac[b, 4, col], jac[b, 5, col] = 0.0, 0.0, 0.0
             else:  # mju_cross(xaxis, site_xpos - xanchor)
