@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from admittance_bench.assets import scene_path
-from admittance_bench.env.arm import RIGHT_ARM
 from admittance_bench.env.physics import BatchPhysics, DataPhysics
 from admittance_bench.env.sim import load_model
+from admittance_bench.robot import RIGHT_ARM
 from admittance_bench.run.app import run, run_all
 from admittance_bench.run.compose import compose_config
 from admittance_bench.run.full_stack import full_stack

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from admittance_bench.assets import scene_path
-from admittance_bench.control.kinematics import SiteChain, point_jacobian
-from admittance_bench.env.arm import RIGHT_ARM
 from admittance_bench.env.sim import load_model
 from admittance_bench.errors import ConfigError
+from admittance_bench.kinematics.chain import SiteChain, point_jacobian
+from admittance_bench.robot import RIGHT_ARM
 
 TOL = 1e-12
 
@@ -165,7 +165,10 @@ def test_point_jacobian_from_derived_fields_matches_mj_jac_site() -> None:
     [
         ('<body name="b" pos="0 0 1"><joint name="ball" type="ball"/>', "'ball' on its chain"),
         ('<body name="b" pos="0 0 1"><freejoint name="free"/>', "'free' on its chain"),
-        ('<body name="b" pos="0 0 1" mocap="true">', "'b' on the kinematic chain is a mocap"),
+        (
+            '<body name="b" pos="0 0 1" mocap="true">',
+            "^body='b' is invalid: allowed is a chain without mocap bodies",
+        ),
     ],
 )
 def test_unsupported_chain_raises(xml: str, match: str) -> None:
@@ -183,12 +186,12 @@ def test_unsupported_chain_raises(xml: str, match: str) -> None:
 
 def test_bad_site_and_shapes_raise() -> None:
     model = mujoco.MjModel.from_xml_string(CHAIN_XML)
-    with pytest.raises(ConfigError, match="'nope' is not a site"):
+    with pytest.raises(ConfigError, match="^site='nope' is invalid: allowed is a site"):
         SiteChain(model, "nope", ["hinge"])
     chain = SiteChain(model, "tool", ["hinge"])
-    with pytest.raises(ConfigError, match="qpos: shape"):
+    with pytest.raises(ConfigError, match=r"^qpos.shape=\(2, \d+\) is invalid: allowed is \(B,"):
         chain.solve(np.zeros((2, model.nq + 1)))
-    with pytest.raises(ConfigError, match="active: shape"):
+    with pytest.raises(ConfigError, match=r"^active.shape=\(2, 2\) is invalid: allowed"):
         chain.solve(np.zeros((2, model.nq)), np.zeros((2, 2)))
 
 

@@ -15,12 +15,16 @@ import dataclasses
 import functools
 import importlib
 import inspect
+import types
 import typing
 from dataclasses import dataclass, field
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
+
+from admittance_bench.config.environment import EnvSchema
+from admittance_bench.config.experiment import ExperimentSchema
 
 # group -> option -> the class its `_target_` names
 CONTROLLERS: dict[str, dict[str, str]] = {
@@ -105,6 +109,19 @@ def _field_type(annotation: Any, default: Any) -> Any:
     return Any
 
 
+def _optional_type(annotation: Any) -> Any:
+    """``Optional[T]`` for a parameter annotated ``T | None`` with T a simple type or a list of
+    one (so ``inner.width=abc`` fails while composing); ``Any`` where OmegaConf cannot type T
+    (arrays, callables)."""
+    if typing.get_origin(annotation) not in (typing.Union, types.UnionType):
+        return Any
+    rest = [a for a in typing.get_args(annotation) if a is not type(None)]
+    if len(rest) != 1:
+        return Any
+    inner = _field_type(rest[0], [])
+    return Any if inner is Any else typing.Optional[inner]  # noqa: UP045 (OmegaConf's spelling)
+
+
 def schema_from_target(target: str, name: str, runtime: frozenset[str] = frozenset()) -> type:
     """A dataclass with ``_target_``, ``name`` and one typed field per constructor parameter."""
     module, _, attr = target.rpartition(".")
@@ -129,8 +146,10 @@ def schema_from_target(target: str, name: str, runtime: frozenset[str] = frozens
             fields.append(
                 (param.name, ftype, field(default_factory=functools.partial(list, default)))
             )
-        elif default is None or isinstance(default, _SIMPLE):
-            ftype = ftype if default is not None else Any
+        elif default is None:
+            ftype = _optional_type(hints.get(param.name, param.annotation))
+            fields.append((param.name, ftype, field(default=None)))
+        elif isinstance(default, _SIMPLE):
             fields.append((param.name, ftype, field(default=default)))
         else:
             fields.append((param.name, Any, field(default=None)))
@@ -139,9 +158,6 @@ def schema_from_target(target: str, name: str, runtime: frozenset[str] = frozens
 
 def register_schemas() -> None:
     """Store every schema in Hydra's ConfigStore (idempotent)."""
-    from admittance_bench.config.environment import EnvSchema
-    from admittance_bench.config.experiment import ExperimentSchema
-
     cs = ConfigStore.instance()
     cs.store(name="base_schema", node={"seed": 0, "rerun": False, "admittance": AdmittanceCost})
     # at the top level, not in the groups: a schema is not an option (`outer=critic_schema`,

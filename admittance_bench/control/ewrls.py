@@ -26,14 +26,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 
 def check_forgetting(beta: float, key: str = "forgetting") -> float:
     """Validate the forgetting factor 0 < beta <= 1."""
     b = float(beta)
     if not (0.0 < b <= 1.0):
-        raise ConfigError(f"{key} = {beta!r} is out of range; allowed: 0 < beta <= 1")
+        raise invalid(key, beta, "0 < beta <= 1")
     return b
 
 

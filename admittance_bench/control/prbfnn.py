@@ -37,7 +37,7 @@ from admittance_bench.control.rbfnn import (
     PAPER_KV,
     RbfnnController,
 )
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import invalid
 
 
 class PrbfnnController(RbfnnController):
@@ -70,17 +70,13 @@ class PrbfnnController(RbfnnController):
         (normalized units; default half the lattice spacing) of (13), (15); ``n_closest`` m' of
         (14); ``max_nodes`` slot capacity (default 1.5 × nodes_initial)."""
         if not prune_threshold > 0:
-            raise ConfigError(
-                f"inner.prune_threshold={prune_threshold!r} not allowed; expected > 0"
-            )
+            raise invalid("inner.prune_threshold", prune_threshold, "a number pi > 0")
         if not prune_window_s > 0:
-            raise ConfigError(f"inner.prune_window_s={prune_window_s!r} not allowed; expected > 0")
+            raise invalid("inner.prune_window_s", prune_window_s, "a window > 0 [s]")
         if not 0 < gamma < 1:
-            raise ConfigError(f"inner.gamma={gamma!r} not allowed; expected 0 < gamma < 1")
+            raise invalid("inner.gamma", gamma, "0 < gamma < 1")
         if isinstance(n_closest, bool) or int(n_closest) != n_closest or n_closest < 1:
-            raise ConfigError(
-                f"inner.n_closest={n_closest!r} not allowed; expected an integer >= 1"
-            )
+            raise invalid("inner.n_closest", n_closest, "an integer >= 1")
         self.prune_threshold = float(prune_threshold)
         self.prune_window_s = float(prune_window_s)
         self.prune_repeat = bool(prune_repeat)
@@ -94,14 +90,24 @@ class PrbfnnController(RbfnnController):
         )  # fmt: skip
         self.add_threshold = 0.5 * self.spacing if add_threshold is None else float(add_threshold)
         if not self.add_threshold > 0:
-            raise ConfigError(f"inner.add_threshold={add_threshold!r} not allowed; expected > 0")
+            raise invalid("inner.add_threshold", add_threshold, "a number > 0")
+        # the structure rules' parameters, as the compiled ``adapt`` takes them
+        self._rule = np.zeros(rbf_kernels.RULE_SIZE)
+        self._rule[rbf_kernels.WINDOW_S] = self.prune_window_s
+        self._rule[rbf_kernels.PRUNE_THRESHOLD] = self.prune_threshold
+        self._rule[rbf_kernels.REPEAT] = 1.0 if self.prune_repeat else 0.0
+        self._rule[rbf_kernels.N_CLOSEST] = self.n_closest
+        self._rule[rbf_kernels.ADD_THRESHOLD] = self.add_threshold
+        self._rule[rbf_kernels.GAMMA] = self.gamma
+        self._rule[rbf_kernels.WIDTH0] = self.width
 
     def capacity(self) -> int:
         cap = (3 * self.nodes_initial) // 2 if self._max_nodes is None else self._max_nodes
         if isinstance(cap, bool) or int(cap) != cap or cap < self.nodes_initial:
-            raise ConfigError(
-                f"inner.max_nodes={self._max_nodes!r} not allowed; expected an integer >= "
-                f"nodes_initial={self.nodes_initial}"
+            raise invalid(
+                "inner.max_nodes",
+                self._max_nodes,
+                f"an integer >= nodes_initial={self.nodes_initial}",
             )
         return int(cap)
 
@@ -109,21 +115,22 @@ class PrbfnnController(RbfnnController):
         """Start B = n_runs runs from the lattice (deterministic: ``seed`` unused)."""
         super().reset(n_runs, seed)
         b = self.n_runs
-        self.window_max = np.zeros_like(self.widths)  # (B, N_max) max S_i in the current window
-        self.window_age = np.zeros_like(self.widths)  # (B, N_max) [s]; inf: never checked again
-        self.nodes_added = np.zeros(b, dtype=int)
-        self.nodes_pruned = np.zeros(b, dtype=int)
-        self.adds_refused = np.zeros(b, dtype=int)
-        self._count = self.active.sum(axis=1)  # (B,) int, kept current by the kernels
+        # rows of one array each, as the kernels take them (rbf_kernels: MAX, AGE; ADDED, ...)
+        self._window = np.zeros((2, *self.widths.shape))
+        self.window_max = self._window[rbf_kernels.MAX]  # (B, N_max) max S_i in the window
+        self.window_age = self._window[rbf_kernels.AGE]  # (B, N_max) [s]; inf: never again
+        self._counters = np.zeros((4, b), dtype=np.int64)
+        self.nodes_added = self._counters[rbf_kernels.ADDED]  # (B,) int
+        self.nodes_pruned = self._counters[rbf_kernels.PRUNED]
+        self.adds_refused = self._counters[rbf_kernels.REFUSED]
+        self._count = self._counters[rbf_kernels.COUNT]  # (B,) int, kept current by the kernels
+        self._count[:] = self.active.sum(axis=1)
 
     def _after_update(self, u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float) -> None:
         """Prune (75), then add (13)–(16) (compiled: ``rbf_kernels.prune`` and ``add``)."""
         rbf_kernels.adapt(
-            np.ascontiguousarray(u, dtype=float), s, d2, dt, self.centres, self.widths,
-            self.active, self.weights, self.window_max, self.window_age, self.nodes_added,
-            self.nodes_pruned, self.adds_refused, self._count, self.prune_window_s,
-            self.prune_threshold, self.prune_repeat, self.n_closest, self.add_threshold,
-            self.gamma, self.width,
+            np.ascontiguousarray(u, dtype=float), s, d2, dt, self._net, self._window,
+            self._counters, self._rule,
         )  # fmt: skip
 
     def node_count(self) -> np.ndarray:

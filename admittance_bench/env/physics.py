@@ -17,8 +17,8 @@ import mujoco
 import numpy as np
 from mujoco.batch import Batch, SimulationError
 
-from admittance_bench.control.kinematics import point_jacobian
 from admittance_bench.env.sim import CONTACT_SENSOR, Simulation, state_ok
+from admittance_bench.kinematics.chain import point_jacobian
 
 
 class Physics:

@@ -22,11 +22,12 @@ from typing import Any
 
 from omegaconf import DictConfig
 
+from admittance_bench import episode as trajectory
 from admittance_bench.config.validate import validate
+from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
-from admittance_bench.run import io, status, trajectory
+from admittance_bench.run import io, status
 from admittance_bench.run.plan import plan
-from admittance_bench.run.trajectory import Episode
 
 # name -> the parts it runs, in order
 EXPERIMENTS: dict[str, tuple[str, ...]] = {
@@ -264,7 +265,7 @@ def _recorded_model(cfg: DictConfig, pose_part: str | None) -> Any:
     """The MuJoCo model whose body poses the episode holds (``robot/*``), for the 3D view."""
     if pose_part is None:
         return None
-    from admittance_bench.config.environment import plugin_config
+    from admittance_bench.env.presets import plugin_config
 
     if pose_part == "full_stack":
         config = tuple(sorted(plugin_config(cfg.env).items()))

@@ -19,16 +19,17 @@ import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
-from admittance_bench.env.arm import LEFT_ARM, RIGHT_ARM, ArmHold, InverseDynamics, PoseLog
+from admittance_bench.config.build import instantiate
+from admittance_bench.env.arm import ArmHold, InverseDynamics, PoseLog
 from admittance_bench.env.physics import physics
 from admittance_bench.env.sim import load_model
+from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
 from admittance_bench.metrics.tracking import tracking_block
+from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run import status
-from admittance_bench.run.build import instantiate
 from admittance_bench.run.full_stack import Outcome, _copy, _diag_int, _Rows
 from admittance_bench.run.rows import group_rows, key_of, row_of
-from admittance_bench.run.trajectory import Episode
 
 KEYS = ("baseline_inner", "inner")
 EpisodeResult = tuple[dict[str, Any], Episode]

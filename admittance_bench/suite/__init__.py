@@ -29,8 +29,8 @@ from dm_control.rl import control
 from dm_control.utils import containers
 
 from admittance_bench.assets import scene_path
-from admittance_bench.config.environment import plugin_config
-from admittance_bench.errors import ConfigError
+from admittance_bench.env.presets import plugin_config
+from admittance_bench.errors import ConfigError, invalid
 from admittance_bench.suite.environment import (
     app_config,
     check_overrides,
@@ -84,9 +84,8 @@ def contact(
         timestep=cfg.scene.timestep_s,
     )
     if not physics.has_contact:
-        raise ConfigError(
-            f"scene.file={cfg.scene.file!r} is invalid for contact: "
-            "allowed is a scene with the contact plugin"
+        raise invalid(
+            "scene.file", cfg.scene.file, "a scene with the contact plugin", "for contact"
         )
     task = ContactTask(
         period_s=cfg.env.period_s, force_scale=cfg.env.force_scale, depth_m=part.depth_m,
@@ -112,7 +111,7 @@ def contact_slow(**kwargs: Any) -> control.Environment:
 
 def env_profiles() -> list[str]:
     """The ``env`` options of the app (``configs/env/*.yaml``)."""
-    from admittance_bench.cli import config_dir
+    from admittance_bench.assets import config_dir
 
     return sorted(p.stem for p in (config_dir() / "env").glob("*.yaml"))
 

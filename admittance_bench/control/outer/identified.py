@@ -47,7 +47,7 @@ from admittance_bench.control.outer.common import (
 )
 from admittance_bench.control.outer.env_row import EnvRowFit
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
-from admittance_bench.errors import ConfigError
+from admittance_bench.errors import ConfigError, invalid
 
 
 class IdentifiedController:
@@ -84,7 +84,7 @@ class IdentifiedController:
         self.Q, self.R = weights(S, R, state_weight, augmented_weights)
         self.n, self.m = self.Q.shape[0], self.R.shape[0]
         if mode not in ("recursion", "dare"):
-            raise ConfigError(f"outer.mode = {mode!r} is not allowed; allowed: recursion, dare")
+            raise invalid("outer.mode", mode, "recursion or dare")
         self.mode = mode
         if regressors not in ("env_row", "full"):
             raise ConfigError(
