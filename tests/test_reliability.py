@@ -625,7 +625,6 @@ ENTRY_POINT_ERRORS = [
     (["experiment=tracking", "experiment.tracking.duration_s=1e7"],
      ["experiment.tracking.duration_s=10000000.0", "GiB of series", "GiB is available"]),
     (["outer.forgetting=1e-320"], ["outer.forgetting=1e-320", "allowed is"]),
-    (["outer.forgetting=0.3"], ["outer.forgetting=0.3", "0.5 <= beta <= 1"]),
     (["clik.gain=1e300"], ["clik.gain=1e+300", "[1e-12, 1e+12]"]),
     (["env=constant", "env.damping_amplitude=nan"], ["env.damping_amplitude=nan", "finite"]),
     (["outer=critic_schema"], ["outer=critic_schema", "no such option", "'critic'"]),

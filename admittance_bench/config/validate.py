@@ -93,12 +93,9 @@ for _part in ("tracking", "admittance", "full_stack", "rate_map"):
         (f"experiment.{_part}.eval_start_s", lambda v: _num(v) and v >= 0, "a time >= 0 [s]")
     )
 
-# ranges the numerics can serve (beyond what the key means)
-_WINDOW = "0.5 <= beta <= 1 (a forgetting window 1 / (1 - beta) of at least 2 samples)"
+# the benchmark's keys (numbers the numerics cannot serve, e.g. a forgetting factor of 1e-320,
+# are refused for every key by config/numbers.py)
 RULES += [
-    ("outer.forgetting", lambda v: _num(v) and 0.5 <= v <= 1, _WINDOW),
-    ("baseline_outer.forgetting", lambda v: _num(v) and 0.5 <= v <= 1, _WINDOW),
-    ("admittance.G", lambda v: _num(v) and abs(v) <= 1, "|G| <= 1 (x_d = G^k x_d0 stays bounded)"),
     ("experiment.benchmark.episode_s", lambda v: _num(v) and v > 0, "a duration > 0 [s]"),
     ("experiment.benchmark.settle_s", lambda v: _num(v) and v >= 0, "a duration >= 0 [s]"),
     ("experiment.benchmark.steps", lambda v: _int(v) and v >= 1, "an integer >= 1"),

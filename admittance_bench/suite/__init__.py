@@ -155,9 +155,7 @@ def load(
     allowed = _parameters(task_name) + (["env"] if task_name == "contact" else [])
     for key in kwargs:
         if key not in allowed:
-            raise ConfigError(
-                f"task_kwargs key {key!r} is invalid for {task_name!r}: allowed is one of {allowed}"
-            )
+            raise invalid("task_kwargs", key, f"one of {allowed} for {task_name!r}")
     check_random(kwargs.get("random"))
     check_overrides(kwargs.get("overrides", ()))
     return SUITE[task_name](environment_kwargs=environment_kwargs, **kwargs)
