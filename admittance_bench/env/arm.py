@@ -50,6 +50,8 @@ class ArmHold:
     def torque_of(self, qpos: np.ndarray, qvel: np.ndarray, qfrc_bias: np.ndarray) -> np.ndarray:
         """``torque`` from (..., nq), (..., nv), (..., nv) arrays, e.g. a ``Physics``'s (B, ...)
         fields: (..., n) [N m]."""
+        if qpos.ndim == 2 and qpos.shape[0] == 1:  # one row: the cheaper 1-D indexing
+            return self.torque_of(qpos[0], qvel[0], qfrc_bias[0])[None]
         e = self.q_hold - qpos[..., self.qpos_adr]
         return self.kp * e - self.kd * qvel[..., self.dof_adr] + qfrc_bias[..., self.dof_adr]
 
