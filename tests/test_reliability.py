@@ -16,6 +16,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -738,7 +739,8 @@ def test_a_signal_in_a_sweep_of_worker_processes_ends_every_run_interrupted(
                             start_new_session=True)  # fmt: skip
     seen = _wait_for(proc, "tracking: tracking ...", timeout=120)
     if not any("tracking: tracking ..." in line for line in seen[:-1]):
-        _wait_for(proc, "tracking: tracking ...", timeout=120)  # both workers stepping
+        _wait_for(proc, "tracking: tracking ...", timeout=120)  # both workers in their runs
+    time.sleep(2.0)  # and past the line: a signal between the line and the part's start is lost
     if to_group:
         os.killpg(proc.pid, sig)  # what Ctrl-C in a terminal does
     else:
