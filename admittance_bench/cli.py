@@ -52,6 +52,14 @@ def _lock(run_dir: Path, key: str) -> RunLock | None:
         raise
 
 
+def _interrupted(name: str) -> NoReturn:
+    """Exit 128 + the signal after an interruption (the runs' metrics.json say interrupted)."""
+    from admittance_bench.run.status import RunInterrupted  # here so that `--help` stays fast
+
+    print(f"admittance-bench: interrupted ({name}): metrics.json says so", file=sys.stderr)
+    raise SystemExit(RunInterrupted(name).exit_code) from None
+
+
 def _unlock(lock: RunLock | None) -> None:
     if lock is not None:
         lock.release()
@@ -144,14 +152,14 @@ def main() -> None:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         raise SystemExit(0) from None
     except status.RunsNotOk as err:  # hydra/launcher=batched: its runs' statuses
+        if forwarding.received:  # the runs ended interrupted in the launcher's workers
+            _interrupted(forwarding.received[0])
         print(f"admittance-bench: {err}", file=sys.stderr)
         raise SystemExit(status.EXIT_NOT_OK) from None
     except AdmittanceBenchError as err:  # a user error found while a launcher ran the runs
         _fail(str(err))
     except KeyboardInterrupt as err:
-        name = status.signal_name(err)
-        print(f"admittance-bench: interrupted ({name}): metrics.json says so", file=sys.stderr)
-        raise SystemExit(status.RunInterrupted(name).exit_code) from None
+        _interrupted(status.signal_name(err))
     except (HydraException, OmegaConfBaseException) as err:
         if user_wants_traceback:
             raise

@@ -154,29 +154,38 @@ def _run_group(
     pose_parts: list[str | None] = [None] * n  # the last part that logged body poses (robot/*)
     started = time.perf_counter()
     deferred = _SignalsDeferred()
-    for part in parts:
-        if not going:
-            break
-        rows = f" ({len(going)} runs)" if len(going) > 1 else ""
-        say(f"{name}: {part}{rows} ...")
-        t0 = time.perf_counter()
-        outcomes = _part(part, [cfgs[r] for r in going], say, nthread)
-        still = []
-        for r, outcome in zip(going, outcomes, strict=True):
-            if isinstance(outcome, BaseException):  # diverged, interrupted, or a bug
-                deferred.start()  # first: a second Ctrl-C now waits until the files are complete
-                stops[r] = outcome
-                _stopped(metrics[r], episodes[r], part, outcome, say)
-                if "robot/xpos" in status.partial(outcome):
-                    pose_parts[r] = part
-                continue
-            block, part_episode = outcome
-            metrics[r].update(block)
-            episodes[r].update(part_episode)
-            pose_parts[r] = part if "robot/xpos" in part_episode else pose_parts[r]
-            still.append(r)
-        going = still
-        say(f"{name}: {part} done in {time.perf_counter() - t0:.1f} s")
+    part = parts[0]
+    try:
+        for part in parts:
+            if not going:
+                break
+            rows = f" ({len(going)} runs)" if len(going) > 1 else ""
+            say(f"{name}: {part}{rows} ...")
+            t0 = time.perf_counter()
+            outcomes = _part(part, [cfgs[r] for r in going], say, nthread)
+            still = []
+            for r, outcome in zip(going, outcomes, strict=True):
+                if isinstance(outcome, BaseException):  # diverged, interrupted, or a bug
+                    deferred.start()  # first: a second Ctrl-C waits until the files are written
+                    stops[r] = outcome
+                    _stopped(metrics[r], episodes[r], part, outcome, say)
+                    if "robot/xpos" in status.partial(outcome):
+                        pose_parts[r] = part
+                    continue
+                block, part_episode = outcome
+                metrics[r].update(block)
+                episodes[r].update(part_episode)
+                pose_parts[r] = part if "robot/xpos" in part_episode else pose_parts[r]
+                still.append(r)
+            going = still
+            say(f"{name}: {part} done in {time.perf_counter() - t0:.1f} s")
+    except (ConfigError, ModelError):
+        raise  # a user error found late: nothing but Hydra's record is written
+    except BaseException as err:  # a stop outside a part's own handling (e.g. in a progress line)
+        deferred.start()
+        for r in going:
+            stops[r] = err
+            _stopped(metrics[r], episodes[r], part, err, say)
     wall = time.perf_counter() - started
     deferred.start()
     try:

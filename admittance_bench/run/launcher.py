@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Sequence
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
@@ -31,8 +32,9 @@ from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, OmegaConf, open_dict
 
-from admittance_bench.run import status
+from admittance_bench.run import status, workers
 from admittance_bench.run.app import run_all
+from admittance_bench.run.folders import RunLock
 from admittance_bench.run.plan import plan
 
 log = logging.getLogger(__name__)
@@ -121,9 +123,14 @@ class BatchedLauncher(Launcher):
         report_not_ok(returns)
         return returns
 
-    def _run_chunk(self, chunk: Sequence[tuple[DictConfig, DictConfig]]) -> list[JobReturn]:
+    def _run_chunk(
+        self, chunk: Sequence[tuple[DictConfig, DictConfig]], in_worker: bool = False
+    ) -> list[JobReturn]:
         """One batch: each job's folder and ``.hydra/`` as ``run_job`` makes them, then
-        ``run_all`` over the batch; each job's return value is its metrics (a bug: the error)."""
+        ``run_all`` over the batch with every folder locked (``RunLock``); each job's return
+        value is its metrics (a bug: the error). In a worker process (``in_worker``) a Ctrl-C or
+        SIGTERM ends the batch's runs interrupted with their files, and the chunk returns (see
+        ``run.workers``): the parent then stops the sweep."""
         assert self.hydra_context is not None and self.config is not None
         runs: list[JobReturn] = []
         for sweep_config, _ in chunk:
@@ -140,7 +147,19 @@ class BatchedLauncher(Launcher):
         cfgs = [task for _, task in chunk]
         folders = [str(ret.return_value) for ret in runs]
         try:
-            metrics = run_all(cfgs, folders, nthread=self.nthread, max_batch=len(cfgs))
+            if in_worker:
+                workers.handle_signals_in_worker()  # raises if the sweep is stopping: no new run
+            with ExitStack() as locks:
+                for folder in folders:
+                    locks.enter_context(RunLock(folder, "hydra.sweep.dir"))
+                metrics = run_all(cfgs, folders, nthread=self.nthread, max_batch=len(cfgs))
+        except KeyboardInterrupt as err:  # the runs' files say interrupted
+            if not in_worker:
+                raise
+            workers.interrupted(err)
+            for ret in runs:
+                ret.return_value, ret.status = {"status": "interrupted"}, JobStatus.COMPLETED
+            return runs
         except Exception as err:  # a bug: every file is written; Hydra reports it
             for ret in runs:
                 ret.return_value, ret.status = err, JobStatus.FAILED
@@ -231,4 +250,4 @@ def _worker(
     """A chunk in a worker process, with Hydra's global state of the parent."""
     setup_globals()
     Singleton.set_state(state)
-    return launcher._run_chunk(chunk)
+    return launcher._run_chunk(chunk, in_worker=True)
