@@ -10,6 +10,7 @@ NN approximates: the approximation error F − F̂ of Figs. 8–10 is measured a
 from __future__ import annotations
 
 import mujoco
+import numba
 import numpy as np
 
 from admittance_bench.env.physics import Physics
@@ -49,10 +50,26 @@ class ArmHold:
     def torque_of(self, qpos: np.ndarray, qvel: np.ndarray, qfrc_bias: np.ndarray) -> np.ndarray:
         """``torque`` from (..., nq), (..., nv), (..., nv) arrays, e.g. a ``Physics``'s (B, ...)
         fields: (..., n) [N m]."""
-        if qpos.ndim == 2 and qpos.shape[0] == 1:  # one row: the cheaper 1-D indexing
-            return self.torque_of(qpos[0], qvel[0], qfrc_bias[0])[None]
-        e = self.q_hold - qpos[..., self.qpos_adr]
-        return self.kp * e - self.kd * qvel[..., self.dof_adr] + qfrc_bias[..., self.dof_adr]
+        if qpos.ndim == 1:
+            return _hold_torque(self.q_hold, self.kp, self.kd, self.qpos_adr, self.dof_adr,
+                                qpos[None], qvel[None], qfrc_bias[None])[0]  # fmt: skip
+        return _hold_torque(
+            self.q_hold, self.kp, self.kd, self.qpos_adr, self.dof_adr, qpos, qvel, qfrc_bias
+        )
+
+
+@numba.njit(cache=True)
+def _hold_torque(
+    q_hold: np.ndarray, kp: np.ndarray, kd: np.ndarray, qpos_adr: np.ndarray,
+    dof_adr: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, qfrc_bias: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """kp (q_hold − q) − kd q̇ + bias per row (B, n) [N m], in the order numpy evaluates it."""
+    out = np.empty((qpos.shape[0], q_hold.size))
+    for b in range(qpos.shape[0]):
+        for i in range(q_hold.size):
+            e = q_hold[i] - qpos[b, qpos_adr[i]]
+            out[b, i] = kp[i] * e - kd[i] * qvel[b, dof_adr[i]] + qfrc_bias[b, dof_adr[i]]
+    return out
 
 
 class InverseDynamics:

@@ -209,12 +209,13 @@ def stack_pass(
 
     def advance(x_r: np.ndarray, k: int, record: bool) -> None:
         """One outer period toward x_r [m] (B,); at sample k when ``record``."""
+        # the joint reference: q0 (q̇, q̈ 0) on the inactive joints, CLIK's on the active ones
+        q_r, dq_r, ddq_r = q0.copy(), np.zeros((n, 7)), np.zeros((n, 7))
         for sub in range(substeps):
             x_f, v_f = smoother.step(x_r, dt)
             p_f = p0 + (x_f - x0)[:, None] * u
             dx = v_f[:, None] * u if dls else None
             qa, dqa, ddqa = clik.step(p_f, dt, dx_r=dx)
-            q_r, dq_r, ddq_r = q0.copy(), np.zeros((n, 7)), np.zeros((n, 7))
             q_r[:, cols], dq_r[:, cols], ddq_r[:, cols] = qa, dqa, ddqa
             q, dq = sim.q(), sim.dq()
             F_e = sim.contact()[:, 0:1] * u  # measured force on the hand [N] (B, 3)
