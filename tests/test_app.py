@@ -86,7 +86,7 @@ def _check_keys(block: dict, keys: set[str]) -> None:
 
 
 @pytest.mark.parametrize("experiment", ["tracking", "admittance", "full_stack"])
-def test_short_run_writes_contract_files_and_keys(experiment: str, tmp_path: Path) -> None:
+def test_short_run_writes_the_documented_files_and_keys(experiment: str, tmp_path: Path) -> None:
     cfg = compose_config([f"experiment={experiment}", *SHORT])
     metrics = run(cfg, tmp_path)
     on_disk = json.loads((tmp_path / "metrics.json").read_text())

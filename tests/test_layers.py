@@ -143,18 +143,18 @@ def _module_graph() -> dict[str, set[str]]:
 
 
 def _reaches(graph: dict[str, set[str]], start: str, goal: str) -> bool:
-    seen, todo = set(), [start]
-    while todo:
-        module = todo.pop()
+    seen, pending = set(), [start]
+    while pending:
+        module = pending.pop()
         if module == goal:
             return True
         if module in seen:
             continue
         seen.add(module)
-        todo += graph.get(module, set())
+        pending += graph.get(module, set())
         # importing a.b.c runs a/__init__.py and a/b/__init__.py first
         parts = module.split(".")
-        todo += [".".join(parts[:i]) for i in range(2, len(parts))]
+        pending += [".".join(parts[:i]) for i in range(2, len(parts))]
     return False
 
 

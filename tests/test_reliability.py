@@ -846,7 +846,7 @@ def test_a_bad_value_of_any_key_runs_to_a_status_or_is_rejected_in_one_line(
         assert metrics["status"] in ("ok", "diverged", "interrupted", "failed")
         return
     assert "\n" not in line and "Traceback" not in line, line
-    # the key, its group's option (a class rejecting it), or a launcher this machine lacks
+    # the key, its group's option (a class rejecting it), or a launcher the machine lacks
     assert name in line or f"{name.split('.')[0]}=" in line or (setup[-1:] and setup[-1] in line), (
         line
     )

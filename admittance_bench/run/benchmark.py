@@ -20,14 +20,14 @@ model compiled exactly as the full stack compiles it (``env`` plugin config, ``s
 - peak memory of the process (``ru_maxrss``).
 
 The runs are interleaved (bare, closed loop, closed loop without logging; ``repeats`` times) and
-each is timed by the wall clock (the CONTRACT keys) and by the process's CPU time (``*_cpu_*``
+each is timed by the wall clock (the documented keys) and by the process's CPU time (``*_cpu_*``
 keys), which leaves out the time the process waited while others ran on a shared machine.
 
 - the closed loop, batched: the same ``stack_pass`` at B rows, the same episode for B runs (seeds
   ``seed`` … ``seed`` + B − 1) on one ``mujoco.batch.Batch`` (one thread, as bare ``mj_step``), for
   each B of ``batch_sizes`` in increasing order; its whole wall time divided by B × its physics
   steps, after a bare ``mj_step`` run of its own for the ratio at the same load; once per size
-  (``repeats`` times for B <= 16). The CONTRACT's ``batch_size`` is 64 when it is requested (the
+  (``repeats`` times for B <= 16). The documented ``batch_size`` is 64 when it is requested (the
   largest size otherwise); ``batched`` holds every size, with the peak memory after it (sizes run
   in increasing order, so the peak after the largest is that of the largest batch).
 
@@ -62,7 +62,7 @@ NOTES_BATCHED = (
     "batched: the proposed stack for B runs (seeds seed .. seed+B-1) on one mujoco.batch.Batch, "
     "one thread; wall time per simulated physics step, set-up included"
 )
-CONTRACT_BATCH_SIZE = 64
+DOCUMENTED_BATCH_SIZE = 64
 
 
 def _check(part: DictConfig) -> None:
@@ -225,7 +225,7 @@ def run_benchmark(
     # the batches last: what they leave in memory slows what comes after (the writes, measured)
     batched = _time_batched(recorded, model, keyframe, steps, repeats, part.batch_sizes, progress)
     sizes = sorted(batched)
-    size = CONTRACT_BATCH_SIZE if CONTRACT_BATCH_SIZE in batched else sizes[-1]
+    size = DOCUMENTED_BATCH_SIZE if DOCUMENTED_BATCH_SIZE in batched else sizes[-1]
 
     block = {
         "scene": str(cfg.scene.file),

@@ -7,7 +7,7 @@ unique quadratic terms of z (``QuadraticBasis``). Per transition (chi_k, f_k) ->
   = r + chi_{k+1}^T P_j chi_{k+1}, with P_j = [I iota_j^T] H_j [I iota_j^T]^T (44), held fixed;
 - EWRLS (38)-(40) with forgetting factor beta fits W ~ vec H_{j+1}; covariance reset (41);
 - every ``target_window`` samples (after ``warmup``): policy improvement (35)
-  iota = -H_uu^{-1} H_u,chi, and the target advances to j + 1 (the prototypes: advancing it
+  iota = -H_uu^{-1} H_u,chi, and the target advances to j + 1 (advancing it
   every sample with the paper's RLS diverged; holding it over a window converged; with
   ``retarget`` advancing every sample is exact value iteration on the weighted data);
 - exploration (42): f_k = iota chi_k + e_k, e_k white Gaussian with std ``noise_std`` [N].
