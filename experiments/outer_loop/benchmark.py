@@ -63,7 +63,9 @@ def main() -> None:
         "lqr (recursion 27)": lambda env: LQRController(env),
         "lqr (frozen DARE)": lambda env: LQRController(env, mode="dare"),
         "critic": lambda env: CriticController(),
-        "identified (recursion)": lambda env: IdentifiedController(),
+        "identified (recursion)": lambda env: IdentifiedController(
+            regressors="full", time_order=0, forgetting=0.75
+        ),
         "fixed": lambda env: FixedController([[0.35, -0.53]]),
     }
     print(f"steps: {args.steps}, median of {args.repeats} repeats; act + update per control step")

@@ -113,7 +113,9 @@ def main() -> None:
             "critic, RLS on targets as they come (retarget=False, window 10, beta 0.95)": (
                 CriticController(S, R, retarget=False, target_window=10, forgetting=0.95)
             ),
-            "identified": IdentifiedController(S, R),
+            "identified": IdentifiedController(
+                S, R, regressors="full", time_order=0, forgetting=0.75
+            ),
             "lqr, frozen-time DARE": LQRController(env, S, R, G, mode="dare"),
             "fixed (DARE at c = 0.165)": FixedController(fixed_gain),
         }
