@@ -760,6 +760,34 @@ def test_a_signal_in_a_sweep_of_worker_processes_ends_every_run_interrupted(
             assert "trajectories.npz" in files
 
 
+def test_a_sigterm_in_a_submitit_local_sweep_ends_every_run_interrupted(tmp_path: Path) -> None:
+    """submitit's local jobs print to their own logs: wait there until both runs are stepping."""
+    sweep = tmp_path / "sweep"
+    args = ["-m", "hydra/launcher=submitit_local", "seed=0,1", *QUICK_TRACKING,
+            "experiment.tracking.duration_s=30.0", f"hydra.sweep.dir={sweep}"]  # fmt: skip
+    proc = subprocess.Popen([COMMAND, *args], cwd=tmp_path, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)  # fmt: skip
+
+    def stepping() -> int:
+        logs = (sweep / ".submitit").glob("*/*_log.err")
+        return sum("tracking: tracking ..." in log.read_text(errors="replace") for log in logs)
+
+    deadline = time.monotonic() + 180
+    while stepping() < 2:
+        assert proc.poll() is None and time.monotonic() < deadline, "the jobs did not start"
+        time.sleep(0.5)
+    time.sleep(2.0)  # past the line: both runs are stepping
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=180)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    for job in ("0", "1"):
+        metrics = json.loads((sweep / job / "metrics.json").read_text())
+        assert metrics["status"] == "interrupted", metrics["reason"]
+        assert metrics["stopped_at"]["part"] == "tracking"
+        files = {p.name for p in (sweep / job).iterdir()}
+        assert {"metrics.json", "table.md"} <= files <= RUN_FILES | {".hydra"}  # no temp file
+
+
 # --- every key of every group, the launchers' and the suite's arguments (hypothesis) ------------
 
 PROPERTY_BASE = [*QUICK, "experiment=admittance"]  # a value the pre-check accepts runs in ~1 s
