@@ -40,6 +40,22 @@ PROFILE_CONFIGS: dict[str, dict[str, str]] = {
     "paper": {"profile": "paper", "scale": "1000", "period": "0.01", "rate": "1"},
     "paper_defaults": {"profile": "paper"},
     "paper_fast": {"profile": "paper", "scale": "250", "period": "0.02", "rate": "20"},
+    "friction": {
+        "profile": "constant",
+        "stiffness": "800",
+        "damping": "15",
+        "friction_viscous": "12",
+        "friction_coulomb": "0.4",
+        "slip_velocity": "0.02",
+    },
+    "sinusoid_coulomb": {
+        "profile": "sinusoid",
+        "stiffness": "900",
+        "stiffness_amplitude": "300",
+        "stiffness_frequency": "0.7",
+        "damping": "40",
+        "friction_coulomb": "0.8",
+    },
 }
 
 GOOD = {"profile": "constant", "stiffness": "800", "damping": "15"}
@@ -142,6 +158,23 @@ BAD_CONFIGS: list[tuple[dict[str, str | None], str, str]] = [
         {"profile": "paper", "stiffness": None, "damping": None, "scale": "-3"},
         "config 'scale' = '-3",
         "is out of range; allowed: a number >= 0 [N/m]",
+    ),
+    (
+        {"friction_viscous": "-2"},
+        "config 'friction_viscous' = '-2",
+        "is out of range; allowed: a number >= 0 [N s/m]",
+    ),
+    (
+        {"friction_coulomb": "-0.1"},
+        "config 'friction_coulomb' = '-0.1",
+        "is out of range; allowed: a number >= 0",
+    ),
+    ({"slip_velocity": "0"}, "config 'slip_velocity' = '0", "allowed: a number > 0 [m/s]"),
+    ({"slip_velocity": "-1e-3"}, "config 'slip_velocity' = '-1", "allowed: a number > 0 [m/s]"),
+    (
+        {"friction_coulomb": "much"},
+        "config 'friction_coulomb' = 'much'",
+        "is not a number; allowed: a finite number",
     ),
     (
         {"profile": "paper", "stiffness": None, "damping": None, "rate": "-1"},

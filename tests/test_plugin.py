@@ -23,7 +23,13 @@ from compliant_cases import (
 from mujoco.batch import Batch
 
 from admittance_bench import plugin
-from admittance_bench.env.compliant import CONFIG_KEYS, EnvironmentModel, model_config, paper_eq76
+from admittance_bench.env.compliant import (
+    CONFIG_KEYS,
+    EnvironmentModel,
+    model_config,
+    paper_eq76,
+    tangential_velocity,
+)
 from admittance_bench.errors import ModelError
 
 plugin.load()  # idempotent; `import mujoco` has already done it through the entry point
@@ -92,6 +98,14 @@ def test_config_keys_mirror_the_c_attribute_order() -> None:
             "damping_values": "9 10",
         },
         {"profile": "paper", "scale": "13", "period": "0.5", "rate": "14"},
+        {
+            "profile": "constant",
+            "stiffness": "15",
+            "damping": "16",
+            "friction_viscous": "17",
+            "friction_coulomb": "18",
+            "slip_velocity": "19",
+        },
     ]
     seen = set()
     for config in sets:
@@ -122,24 +136,30 @@ def test_force_and_sensor_equal_the_numpy_reference(name: str) -> None:
     model, d = make(PROFILE_CONFIGS[name])
     env = EnvironmentModel.from_mujoco(model)
     rng = np.random.default_rng(zlib.crc32(name.encode()))  # the same samples in every process
-    contacts = pulls = 0
+    contacts = pulls = slides = 0
     for t, qpos, qvel in sampled_states(rng, 60):
         d.time, d.qpos[:], d.qvel[:] = t, qpos, qvel
         mujoco.mj_forward(model, d)
         delta, delta_dot = reference_state(d)
         f = float(env.force(delta, delta_dot, t))
-        f_out, delta_out, K_out, C_out, rate_out = d.sensordata
+        v_t = tangential_velocity(NORMAL, d.qvel[0:3] - d.qvel[3:6])
+        F_t = env.friction(delta, f, v_t)
+        f_out, delta_out, K_out, C_out, rate_out = d.sensordata[:5]
         np.testing.assert_allclose([delta_out, rate_out], [delta, delta_dot], rtol=0, atol=1e-14)
         np.testing.assert_allclose(
             [K_out, C_out], [env.stiffness(t), env.damping(t)], rtol=1e-13, atol=0
         )
         np.testing.assert_allclose(f_out, f, rtol=1e-12, atol=1e-11)
-        # the force on the hand is f along u = -n; the wall gets the reaction
-        np.testing.assert_allclose(d.qfrc_passive[0:3], -f * NORMAL, rtol=1e-12, atol=1e-11)
-        np.testing.assert_allclose(d.qfrc_passive[3:6], f * NORMAL, rtol=1e-12, atol=1e-11)
+        np.testing.assert_allclose(d.sensordata[5:8], F_t, rtol=1e-12, atol=1e-11)
+        # the force on the hand is f along u = -n plus the friction; the wall gets the reaction
+        F = -f * NORMAL + F_t
+        np.testing.assert_allclose(d.qfrc_passive[0:3], F, rtol=1e-12, atol=1e-11)
+        np.testing.assert_allclose(d.qfrc_passive[3:6], -F, rtol=1e-12, atol=1e-11)
+        slides += bool(np.any(F_t != 0))
         contacts += delta > 0 and f < 0
         pulls += delta > 0 and (env.stiffness(t) * delta + env.damping(t) * delta_dot) < 0
     assert contacts >= 10 and pulls >= 1  # the samples cover contact and the clamp's case
+    assert slides >= 10 if "friction" in name or "coulomb" in name else slides == 0
 
 
 def test_clamp_never_pulls_and_unclamped_does() -> None:
@@ -225,7 +245,7 @@ def _loop(model: mujoco.MjModel, state: np.ndarray, nstep: int) -> tuple[np.ndar
     return np.array(states), np.array(sensors)
 
 
-@pytest.mark.parametrize("name", ["paper_fast", "sinusoid", "piecewise"])
+@pytest.mark.parametrize("name", ["paper_fast", "sinusoid", "piecewise", "friction"])
 def test_rollout_and_batch_are_bit_identical_to_a_step_loop(name: str) -> None:
     model, _ = make(PROFILE_CONFIGS[name])
     nsim, nstep = 4, 400

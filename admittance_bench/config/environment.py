@@ -29,3 +29,7 @@ class EnvSchema:
     times: list[float] = field(default_factory=list)  # piecewise: switch times [s]
     stiffness_values: list[float] = field(default_factory=list)
     damping_values: list[float] = field(default_factory=list)
+    # tangential friction, every profile, in contact only (physical units, not scaled)
+    friction_viscous: float = 0.0  # c_v [N s/m]
+    friction_coulomb: float = 0.0  # Coulomb coefficient mu
+    slip_velocity: float = 1e-3  # v_slip [m/s]: the Coulomb term is linear below it

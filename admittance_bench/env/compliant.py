@@ -8,6 +8,10 @@ The same law as ``admittance_bench/plugin/compliant_env.c`` (see
 - unilateral Kelvin-Voigt force on the hand along u [N]:
   ``f = -(K(t) delta + C(t) d(delta)/dt)`` for ``delta > 0``, else 0, and with ``clamp`` (default)
   ``f <= 0`` (the environment never pulls);
+- tangential friction on the hand [N], in contact only (``delta > 0``), against the slip velocity
+  ``v_t`` (the hand's velocity relative to the surface, projected on the surface plane):
+  ``F_t = -(c_v + mu |f| / max(|v_t|, v_slip)) v_t``: viscous ``c_v`` [N s/m] and Coulomb ``mu``,
+  regularized below the slip velocity ``v_slip`` [m/s] (stateless, no stick state);
 - discrete-time model (paper eq. (4)) from explicit Euler of ``C x' + K x = -f`` at period T with
   x = delta: ``x_{k+1} = A_e(k) x_k + B_e(k) f_k``, ``A_e = 1 - T K / C``, ``B_e = -T / C``, with
   K and C taken at the sample instant t = kT.
@@ -44,6 +48,7 @@ CONFIG_KEYS = (
     "damping_amplitude", "damping_frequency", "damping_phase",
     "times", "stiffness_values", "damping_values",
     "scale", "period", "rate",
+    "friction_viscous", "friction_coulomb", "slip_velocity",
 )  # fmt: skip
 """The plugin's config attributes, in the order of ``kAttributes`` in compliant_env.c."""
 
@@ -62,7 +67,10 @@ _USED_BY = {
     "piecewise": {"times", "stiffness_values", "damping_values"},
     "paper": {"scale", "period", "rate"},
 }
-_COMMON = {"site", "surface", "profile", "clamp"}
+FRICTION_KEYS = ("friction_viscous", "friction_coulomb", "slip_velocity")
+_COMMON = {"site", "surface", "profile", "clamp", *FRICTION_KEYS}
+SLIP_VELOCITY = 1e-3
+"""Default slip velocity v_slip [m/s] below which the Coulomb friction is linear in v_t."""
 _REQUIRED = {
     "constant": ("stiffness", "damping"),
     "sinusoid": ("stiffness", "damping"),
@@ -87,6 +95,12 @@ class EnvironmentModel:
     clamp: bool = True
     site: str | None = None  # robot site touching the surface (MJCF config, informative here)
     surface: str | None = None  # site on the environment: point of the surface, z = outward normal
+    friction_viscous: float = 0.0  # c_v [N s/m]
+    friction_coulomb: float = 0.0  # mu
+    slip_velocity: float = SLIP_VELOCITY  # v_slip [m/s]
+
+    def __post_init__(self) -> None:
+        _check_friction(self.friction_viscous, self.friction_coulomb, self.slip_velocity)
 
     def stiffness(self, t: ArrayLike) -> F:
         """K(t) [N/m], broadcast over t and the profile's parameters."""
@@ -108,6 +122,23 @@ class EnvironmentModel:
         if self.clamp:
             f = np.minimum(f, 0.0)
         return np.where(delta > 0, f, 0.0)
+
+    def friction(self, delta: ArrayLike, force: ArrayLike, v_t: ArrayLike) -> F:
+        """Tangential friction on the hand [N] (..., 3), as the plugin's sensor 5..7.
+
+        delta [m] penetration (...), force [N] the normal force ``force(...)`` (...), v_t [m/s]
+        (..., 3) the hand's velocity relative to the surface projected on the surface plane
+        (``tangential_velocity``). Zero out of contact and without friction.
+        """
+        delta = np.asarray(delta, dtype=float)
+        v_t = np.asarray(v_t, dtype=float)
+        out = np.zeros(np.broadcast_shapes(delta.shape + (3,), v_t.shape))
+        if self.friction_viscous == 0 and self.friction_coulomb == 0:
+            return out
+        speed = np.sqrt(np.sum(v_t * v_t, axis=-1))  # the plugin's sum order: x, y, z
+        coulomb = self.friction_coulomb * np.abs(force) / np.maximum(speed, self.slip_velocity)
+        sliding = -(self.friction_viscous + coulomb)[..., None] * v_t
+        return np.where((delta > 0)[..., None], sliding, out)
 
     def discrete(self, k: ArrayLike, period: ArrayLike) -> tuple[F, F]:
         """True ``(A_e(k), B_e(k))`` of eq. (4) seen by an outer loop sampling at ``period`` T [s].
@@ -163,13 +194,45 @@ class EnvironmentModel:
                 allowed = "a space-separated list of numbers" if key in _LISTS else "a number >= 0"
                 raise ConfigError(f"config '{key}' is missing; allowed: {allowed}")
         params = {k: _parse_value(k, v) for k, v in config.items() if k in _USED_BY[name]}
+        friction = {k: _parse_number(k, config[k]) for k in FRICTION_KEYS if k in config}
+        _check_friction(
+            friction.get("friction_viscous", 0.0), friction.get("friction_coulomb", 0.0),
+            friction.get("slip_velocity", SLIP_VELOCITY), config,
+        )  # fmt: skip
         profile = PROFILES[name](**params)
-        return cls(profile, clamp == "true", str(config["site"]), str(config["surface"]))
+        return cls(
+            profile, clamp == "true", str(config["site"]), str(config["surface"]), **friction
+        )
 
     @classmethod
     def from_mujoco(cls, model: object, instance: int = 0) -> EnvironmentModel:
         """Build from plugin instance ``instance`` of a compiled ``mujoco.MjModel``."""
         return cls.from_config(model_config(model, instance))
+
+
+def tangential_velocity(normal: ArrayLike, v_rel: ArrayLike) -> F:
+    """``v_rel - n (n . v_rel)`` [m/s] (..., 3): the hand's velocity relative to the surface,
+    ``v_rel`` (..., 3), projected on the plane of the unit normal ``n`` (..., 3), as the plugin
+    computes it (the surface's own rotation neglected)."""
+    n = np.asarray(normal, dtype=float)
+    v = np.asarray(v_rel, dtype=float)
+    rate = -(n[..., 0] * v[..., 0] + n[..., 1] * v[..., 1] + n[..., 2] * v[..., 2])
+    return v + rate[..., None] * n
+
+
+def _check_friction(
+    viscous: float, coulomb: float, slip: float, raw: Mapping[str, object] | None = None
+) -> None:
+    """The plugin's friction checks, with its messages (``raw``: the values as configured)."""
+    raw = raw or {}
+    for key, value, ok, allowed in (
+        ("friction_viscous", viscous, viscous >= 0, "a number >= 0 [N s/m]"),
+        ("friction_coulomb", coulomb, coulomb >= 0, "a number >= 0"),
+        ("slip_velocity", slip, slip > 0, "a number > 0 [m/s]"),
+    ):
+        if not ok:
+            shown = raw.get(key, value)
+            raise ConfigError(f"config '{key}' = '{shown}' is out of range; allowed: {allowed}")
 
 
 def model_config(model: object, instance: int = 0) -> dict[str, str]:
@@ -184,6 +247,12 @@ def model_config(model: object, instance: int = 0) -> dict[str, str]:
 
 
 _LISTS = {"times", "stiffness_values", "damping_values"}
+
+
+def _parse_number(key: str, value: object) -> float:
+    number = _parse_value(key, value)
+    assert isinstance(number, float)
+    return number
 
 
 def _parse_value(key: str, value: object) -> float | tuple[float, ...]:
@@ -213,6 +282,7 @@ def _parse_value(key: str, value: object) -> float | tuple[float, ...]:
 
 
 __all__ = [
-    "CONFIG_KEYS", "CompliantProfile", "ConstantProfile", "EnvironmentModel", "PaperProfile",
-    "PiecewiseProfile", "SinusoidProfile", "model_config", "paper_c", "paper_eq76", "sample_index",
+    "CONFIG_KEYS", "FRICTION_KEYS", "SLIP_VELOCITY", "CompliantProfile", "ConstantProfile",
+    "EnvironmentModel", "PaperProfile", "PiecewiseProfile", "SinusoidProfile", "model_config",
+    "paper_c", "paper_eq76", "sample_index", "tangential_velocity",
 ]  # fmt: skip

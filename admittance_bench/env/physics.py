@@ -90,6 +90,12 @@ class Physics:
             return np.zeros((self.n, 5))
         return self.sensordata[:, self._contact_adr : self._contact_adr + 5].copy()
 
+    def friction(self) -> np.ndarray:
+        """The plugin sensor's tangential friction on the hand, world frame [N] (B, 3)."""
+        if self._contact_adr < 0:
+            return np.zeros((self.n, 3))
+        return self.sensordata[:, self._contact_adr + 5 : self._contact_adr + 8].copy()
+
     def kill(self, row: int, reason: str) -> None:
         """Mark a live row dead with ``reason`` (e.g. the hand left the workspace)."""
         if self.alive[row]:

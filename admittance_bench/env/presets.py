@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig
 
-from admittance_bench.env.compliant import EnvironmentModel
+from admittance_bench.env.compliant import SLIP_VELOCITY, EnvironmentModel
 from admittance_bench.errors import invalid
 
 _PROFILE_KEYS = {
@@ -38,7 +38,9 @@ def plugin_config(
     """MJCF ``<config key=... value=...>`` pairs of the contact plugin for an ``env`` config.
 
     Stiffness and damping are given to the plugin in physical units: the normalized values
-    times ``force_scale``.
+    times ``force_scale``. The tangential friction (``friction_viscous`` [N s/m],
+    ``friction_coulomb``, ``slip_velocity`` [m/s]) is in physical units already; it is passed
+    only where it differs from the plugin's default (no friction, v_slip = 1e-3 m/s).
     """
     profile = str(env.profile)
     if profile not in _PROFILE_KEYS:
@@ -50,6 +52,11 @@ def plugin_config(
         "profile": profile,
         "clamp": "true" if env.clamp else "false",
     }
+    for key, default in (("friction_viscous", 0.0), ("friction_coulomb", 0.0),
+                         ("slip_velocity", SLIP_VELOCITY)):  # fmt: skip
+        value = env.get(key, default)
+        if value != default:
+            out[key] = repr(float(value))
     if profile == "paper":
         out.update(scale=repr(scale), period=repr(float(env.period_s)), rate=repr(float(env.rate)))
         return out

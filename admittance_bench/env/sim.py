@@ -20,7 +20,7 @@ from admittance_bench.kinematics.chain import point_jacobian
 
 PLUGIN_NAME = "admittance_bench.compliant_env"
 CONTACT_SENSOR = (
-    "compliant_env"  # sensor of the plugin: [f [N], delta [m], K [N/m], C [N s/m], ddelta]
+    "compliant_env"  # plugin sensor: [f [N], delta [m], K [N/m], C [N s/m], ddelta, F_t (3)]
 )
 
 
@@ -146,6 +146,12 @@ class Simulation:
         if self._contact_adr < 0:
             return np.zeros(5)
         return self.data.sensordata[self._contact_adr : self._contact_adr + 5].copy()
+
+    def friction(self) -> np.ndarray:
+        """The plugin sensor's tangential friction on the hand, world frame [N] (3,)."""
+        if self._contact_adr < 0:
+            return np.zeros(3)
+        return self.data.sensordata[self._contact_adr + 5 : self._contact_adr + 8].copy()
 
     def step(self, arm_torque: np.ndarray, other_ctrl: np.ndarray | None = None) -> None:
         """One physics step with arm torques [N m] (n,); other actuators get ``other_ctrl``."""

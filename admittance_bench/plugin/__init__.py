@@ -26,8 +26,12 @@ from admittance_bench.errors import ModelError
 PLUGIN_NAME = "admittance_bench.compliant_env"
 """Name under which the plugin registers itself (``<plugin plugin="...">`` in MJCF)."""
 
-SENSOR_FIELDS = ("force", "penetration", "stiffness", "damping", "penetration_rate")
-"""Order of the plugin sensor's outputs: f [N], delta [m], K [N/m], C [N s/m], d(delta)/dt [m/s]."""
+SENSOR_FIELDS = (
+    "force", "penetration", "stiffness", "damping", "penetration_rate",
+    "friction_x", "friction_y", "friction_z",
+)  # fmt: skip
+"""Order of the plugin sensor's outputs: f [N], delta [m], K [N/m], C [N s/m], d(delta)/dt [m/s],
+and the tangential friction force on the hand in world coordinates F_t [N] (3)."""
 
 DISTRIBUTION = "admittance-bench"
 _LIBRARY_NAMES = {"linux": "libcompliant_env.so", "darwin": "libcompliant_env.dylib"}

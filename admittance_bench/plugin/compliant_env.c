@@ -12,12 +12,15 @@
 //   ddelta = n . (v_surface - v_site)                 penetration rate [m/s] (normal rotation neglected)
 //   f      = -(K(t) delta + C(t) ddelta)  if delta > 0, else 0   force on the hand along u [N]
 //            (clamp="true", the default: f = min(f, 0), the environment never pulls)
-//   F      = f u = -f n, applied to the site's body at the site point (mj_applyFT into
-//            qfrc_passive), and -F to the surface's body when it has degrees of freedom.
+//   v_t    = (v_site - v_surface) - n (n . (v_site - v_surface))   tangential slip velocity [m/s]
+//   F_t    = -c_v v_t - mu |f| v_t / max(|v_t|, v_slip)  if delta > 0, else 0
+//            tangential friction on the hand [N]: viscous, and Coulomb regularized below v_slip
+//   F      = f u + F_t = -f n + F_t, applied to the site's body at the site point (mj_applyFT
+//            into qfrc_passive), and -F to the surface's body when it has degrees of freedom.
 // Discrete form (paper eq. (4)), explicit Euler at period T of C x' + K x = -f with x = delta:
 //   x_{k+1} = A_e(k) x_k + B_e(k) f_k,  A_e = 1 - T K / C,  B_e = -T / C.
 //
-// Sensor output (dimension 5): [f [N], delta [m], K [N/m], C [N s/m], ddelta [m/s]].
+// Sensor output (dimension 8): [f [N], delta [m], K [N/m], C [N s/m], ddelta [m/s], F_t (3) [N]].
 
 #include <math.h>
 #include <stdio.h>
@@ -27,7 +30,7 @@
 #include <mujoco/mujoco.h>
 
 #define PLUGIN_NAME "admittance_bench.compliant_env"
-#define SENSOR_DIM 5
+#define SENSOR_DIM 8
 // k = floor(t / T + SAMPLE_TOL): a time within SAMPLE_TOL sample periods before a sample instant
 // kT counts as that instant, so accumulated rounding in d->time (t = 2.019999999999999 after 1010
 // steps of 0.002 s, where kT = 2.02) does not shift the sample index. Mirrored in admittance_bench/env/compliant.py.
@@ -45,6 +48,7 @@ enum {
   A_K_AMP, A_K_FREQ, A_K_PHASE, A_C_AMP, A_C_FREQ, A_C_PHASE,
   A_TIMES, A_K_VALUES, A_C_VALUES,
   A_SCALE, A_PERIOD, A_RATE,
+  A_FRICTION_VISCOUS, A_FRICTION_COULOMB, A_SLIP_VELOCITY,
   NATTR
 };
 static const char* kAttributes[NATTR] = {
@@ -54,6 +58,7 @@ static const char* kAttributes[NATTR] = {
   "damping_amplitude", "damping_frequency", "damping_phase",
   "times", "stiffness_values", "damping_values",
   "scale", "period", "rate",
+  "friction_viscous", "friction_coulomb", "slip_velocity",
 };
 #define P(x) (1 << (x))
 #define ALL (P(PROFILE_CONSTANT) | P(PROFILE_SINUSOID) | P(PROFILE_PIECEWISE) | P(PROFILE_PAPER))
@@ -64,6 +69,7 @@ static const int kUsedBy[NATTR] = {
   SIN, SIN, SIN, SIN, SIN, SIN,
   P(PROFILE_PIECEWISE), P(PROFILE_PIECEWISE), P(PROFILE_PIECEWISE),
   P(PROFILE_PAPER), P(PROFILE_PAPER), P(PROFILE_PAPER),
+  ALL, ALL, ALL,
 };
 
 typedef struct {
@@ -75,6 +81,7 @@ typedef struct {
   int npiece;                   // piecewise: zero-order hold of values over times
   double *times, *kvals, *cvals;
   double scale, period, rate;   // paper: eq. (76) sampled at period, scaled by scale
+  double fv, mu, slip;          // tangential friction: viscous [N s/m], Coulomb mu, v_slip [m/s]
 } Config;
 
 typedef struct {
@@ -232,6 +239,16 @@ static int parse_config(const mjModel* m, int instance, Config* c, Err* e) {
     return fail(e, "config 'clamp' = '%s' is not a boolean; allowed: %s", clamp, "true, false");
   }
 
+  if (get_number(m, instance, A_FRICTION_VISCOUS, 0, 0, 0, "a number >= 0 [N s/m]", &c->fv, e))
+    return -1;
+  if (get_number(m, instance, A_FRICTION_COULOMB, 0, 0, 0, "a number >= 0", &c->mu, e)) return -1;
+  if (get_number(m, instance, A_SLIP_VELOCITY, 1e-3, 0, 0, "a number > 0 [m/s]", &c->slip, e))
+    return -1;
+  if (c->slip == 0) {
+    return fail(e, "config 'slip_velocity' = '%s' is out of range; allowed: %s",
+                attr(m, instance, A_SLIP_VELOCITY), "a number > 0 [m/s]");
+  }
+
   switch (c->profile) {
   case PROFILE_CONSTANT:
   case PROFILE_SINUSOID: {
@@ -316,7 +333,7 @@ static void coefficients(const Config* c, double t, double* K, double* C) {
   }
 }
 
-// out = [f, delta, K, C, ddelta]
+// out = [f, delta, K, C, ddelta, F_t (3)]
 static void evaluate(const mjModel* m, const mjData* d, const Config* c, double out[SENSOR_DIM]) {
   const mjtNum* ps = d->site_xpos + 3 * c->surface;
   const mjtNum* ph = d->site_xpos + 3 * c->site;
@@ -339,6 +356,19 @@ static void evaluate(const mjModel* m, const mjData* d, const Config* c, double 
   out[2] = K;
   out[3] = C;
   out[4] = ddelta;
+  out[5] = out[6] = out[7] = 0;
+  if (delta > 0 && (c->fv != 0 || c->mu != 0)) {
+    // slip velocity of the hand relative to the surface, projected on the surface plane;
+    // n . (v_site - v_surface) = -ddelta
+    double vt[3], speed2 = 0;
+    for (int i = 0; i < 3; i++) {
+      vt[i] = (vh[3 + i] - vs[3 + i]) + ddelta * n[i];
+      speed2 += vt[i] * vt[i];
+    }
+    double speed = sqrt(speed2);
+    double coulomb = c->mu * fabs(f) / (speed > c->slip ? speed : c->slip);
+    for (int i = 0; i < 3; i++) out[5 + i] = -(c->fv + coulomb) * vt[i];
+  }
 }
 
 //---------------------------------- callbacks -----------------------------------------------------
@@ -386,10 +416,15 @@ static void cb_compute(const mjModel* m, mjData* d, int instance, int capability
   double out[SENSOR_DIM];
   evaluate(m, d, c, out);
   if (capability_bit & mjPLUGIN_PASSIVE) {
-    if (out[0] != 0) {
+    int sliding = out[5] != 0 || out[6] != 0 || out[7] != 0;
+    if (out[0] != 0 || sliding) {
       const mjtNum* R = d->site_xmat + 9 * c->surface;
-      // force on the hand: f along u = -n
+      // force on the hand: f along u = -n, plus the tangential friction (added only when
+      // nonzero, so that without friction the force is the frictionless law's to the bit)
       mjtNum F[3] = {-out[0] * R[2], -out[0] * R[5], -out[0] * R[8]};
+      if (sliding) {
+        for (int i = 0; i < 3; i++) F[i] += out[5 + i];
+      }
       mjtNum Fr[3] = {-F[0], -F[1], -F[2]};
       mjtNum torque[3] = {0, 0, 0};
       mjtNum point[3] = {d->site_xpos[3 * c->site], d->site_xpos[3 * c->site + 1],
