@@ -37,3 +37,30 @@ def test_bad_friction_is_one_line_naming_the_env_key(override: str, line: str) -
     with pytest.raises(ConfigError) as err:
         validate(cfg)
     assert str(err.value).startswith(line) and "\n" not in str(err.value), str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "line"),
+    [
+        (["experiment=full_stack", "env=random_walk", "env.horizon_s=10"],
+         "env.horizon_s=10.0 is invalid: allowed is a horizon >= experiment.full_stack's episode "
+         "(18 s with its settling)"),
+        (["env=random_walk", "env.seed=-1"], "env.seed=-1 is invalid: allowed is an integer in"),
+        (["experiment=full_stack", "env=random_walk", "env.walk_step=1"],
+         "env.walk_step=1.0 is invalid: allowed is a number in [0, walk_bound]"),
+        (["experiment=full_stack", "env=step", "env.step_end_s=1"],
+         "env.step_end_s=1.0 is invalid: allowed is a time after step_start [s]"),
+        (["experiment=admittance", "env=step", "env.step_stiffness=-1"],
+         "env.step_stiffness=-1.0 is invalid: allowed is a number >= 0"),
+    ],
+)  # fmt: skip
+def test_bad_step_and_walk_values_are_one_line(overrides: list[str], line: str) -> None:
+    with pytest.raises(ConfigError) as err:
+        validate(compose_config(overrides))
+    assert str(err.value).startswith(line), str(err.value)
+
+
+@pytest.mark.parametrize("name", ["step", "random_walk"])
+def test_env_options_validate_for_every_env_part(name: str) -> None:
+    for experiment in ("full_stack", "admittance", "rate_map", "paper"):
+        validate(compose_config([f"experiment={experiment}", f"env={name}"]))

@@ -106,6 +106,24 @@ def test_config_keys_mirror_the_c_attribute_order() -> None:
             "friction_coulomb": "18",
             "slip_velocity": "19",
         },
+        {
+            "profile": "step",
+            "stiffness": "20",
+            "damping": "21",
+            "step_stiffness": "22",
+            "step_damping": "23",
+            "step_start": "24",
+            "step_end": "25",
+        },
+        {
+            "profile": "random_walk",
+            "stiffness": "26",
+            "damping": "27",
+            "walk_step": "0.5",
+            "walk_bound": "28",
+            "seed": "29",
+            "horizon": "30",
+        },
     ]
     seen = set()
     for config in sets:
@@ -245,7 +263,9 @@ def _loop(model: mujoco.MjModel, state: np.ndarray, nstep: int) -> tuple[np.ndar
     return np.array(states), np.array(sensors)
 
 
-@pytest.mark.parametrize("name", ["paper_fast", "sinusoid", "piecewise", "friction"])
+@pytest.mark.parametrize(
+    "name", ["paper_fast", "sinusoid", "piecewise", "friction", "step", "random_walk"]
+)
 def test_rollout_and_batch_are_bit_identical_to_a_step_loop(name: str) -> None:
     model, _ = make(PROFILE_CONFIGS[name])
     nsim, nstep = 4, 400

@@ -38,7 +38,13 @@ ENV_PARTS = ("admittance", "rate_map", *CONTACT_PARTS)
 
 # "config 'damping' = '-1000.0' is out of range; allowed: a number >= 0" (plugin and twin)
 _PLUGIN_MESSAGE = re.compile(r"config '(\w+)' = '([^']*)' (.*?); allowed: (.*?)(?= admittance_|$)")
-_ENV_KEY = {"scale": "force_scale", "period": "period_s"}  # plugin key -> env key
+_ENV_KEY = {
+    "scale": "force_scale",
+    "period": "period_s",
+    "step_start": "step_start_s",
+    "step_end": "step_end_s",
+    "horizon": "horizon_s",
+}  # plugin key -> env key; fmt: skip
 
 
 def _env_error(env: DictConfig, message: str) -> ConfigError:

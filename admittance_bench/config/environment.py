@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 @dataclass
 class EnvSchema:
     name: str = "paper"
-    profile: str = "paper"  # constant | sinusoid | piecewise | paper
+    profile: str = "paper"  # constant | sinusoid | piecewise | paper | step | random_walk
     period_s: float = 0.01  # outer-loop sample period T [s]; eq. (76) is sampled at it
     force_scale: float = 1000.0  # s: K = s (1 + c), C = s c in the scene [N/m, N s/m]
     rate: float = 1.0  # multiplies eq. (76)'s 0.05 rad/sample (rate of variation)
@@ -33,3 +33,16 @@ class EnvSchema:
     friction_viscous: float = 0.0  # c_v [N s/m]
     friction_coulomb: float = 0.0  # Coulomb coefficient mu
     slip_velocity: float = 1e-3  # v_slip [m/s]: the Coulomb term is linear below it
+    # step: stiffness, damping before step_start_s and from step_end_s on, these in between
+    # (normalized, x force_scale), switched at the outer samples
+    step_stiffness: float = 5.0
+    step_damping: float = 0.5
+    step_start_s: float = 11.0  # [s] of simulated time (full_stack settles for 8 s first)
+    step_end_s: float = 14.0  # [s]
+    # random_walk: log K, log C walk from log stiffness, log damping by uniform increments in
+    # [-walk_step, walk_step] per outer sample, reflected at +-walk_bound; seeded by env.seed
+    # (the environment's, not the run's), precomputed over horizon_s and held after it
+    walk_step: float = 0.05
+    walk_bound: float = 0.693  # ln 2: K, C within a factor 2 of their start
+    seed: int = 0
+    horizon_s: float = 60.0  # [s]

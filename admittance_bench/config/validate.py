@@ -51,6 +51,8 @@ RULES: list[Rule] = [
     ("rerun", lambda v: isinstance(v, bool), "true or false"),
     ("env.force_scale", lambda v: _num(v) and v > 0, "a scale > 0 [N per normalized unit]"),
     ("env.rate", _num, "a finite number"),
+    ("env.seed", lambda v: _int(v) and 0 <= v <= 2**53, "an integer in [0, 2**53]"),
+    ("env.horizon_s", lambda v: _num(v) and v > 0, "a horizon > 0 [s]"),
     ("recorder.robot_rate_hz", lambda v: _num(v) and v > 0, "a rate > 0 [Hz]"),
     ("experiment.tracking.amplitude_rad", _num, "a finite amplitude [rad]"),
     ("experiment.tracking.time_scale_s", lambda v: _num(v) and v > 0, "a time scale > 0 [s]"),
@@ -121,6 +123,7 @@ def validate(cfg: DictConfig) -> None:
             raise invalid(key, value, allowed)
     _check_windows(cfg)
     _check_periods(cfg)
+    _check_horizon(cfg)
     _check_parts(cfg)
     check_numbers(cfg)  # every number, whatever its key: finite, normal, not near overflow
     check_parts(cfg)
@@ -159,6 +162,27 @@ def _check_periods(cfg: DictConfig) -> None:
                     "a period that leaves a sample in the evaluation window",
                     f"its last sample of experiment.{part}.duration_s={block.duration_s!r} "
                     f"(t={last:.6g} s) is before eval_start_s={block.eval_start_s!r}",
+                )  # fmt: skip
+
+
+def _check_horizon(cfg: DictConfig) -> None:
+    """A random walk's horizon covers every episode of the experiment's parts in contact (their
+    settling included; ``tracking`` moves freely): the
+    walk is held at its last value after it, which no experiment should meet unawares."""
+    present, profile = _lookup(cfg, "env.profile")
+    has_horizon, horizon = _lookup(cfg, "env.horizon_s")
+    has_exp, experiment = _lookup(cfg, "experiment")
+    if not (present and profile == "random_walk" and has_horizon and has_exp):
+        return
+    for part in experiment.get("parts", []):
+        block = experiment.get(str(part))
+        if part != "tracking" and isinstance(block, DictConfig) and _num(block.get("duration_s")):
+            settle = block.get("settle_s", 0.0)
+            need = float(block.duration_s) + (float(settle) if _num(settle) else 0.0)
+            if horizon < need:
+                raise invalid(
+                    "env.horizon_s", horizon,
+                    f"a horizon >= experiment.{part}'s episode ({need:g} s with its settling)",
                 )  # fmt: skip
 
 

@@ -35,7 +35,9 @@ from admittance_bench.env.profiles import (
     ConstantProfile,
     PaperProfile,
     PiecewiseProfile,
+    RandomWalkProfile,
     SinusoidProfile,
+    StepProfile,
     paper_c,
     sample_index,
 )
@@ -49,6 +51,8 @@ CONFIG_KEYS = (
     "times", "stiffness_values", "damping_values",
     "scale", "period", "rate",
     "friction_viscous", "friction_coulomb", "slip_velocity",
+    "step_stiffness", "step_damping", "step_start", "step_end",
+    "walk_step", "walk_bound", "seed", "horizon",
 )  # fmt: skip
 """The plugin's config attributes, in the order of ``kAttributes`` in compliant_env.c."""
 
@@ -66,7 +70,14 @@ _USED_BY = {
     },
     "piecewise": {"times", "stiffness_values", "damping_values"},
     "paper": {"scale", "period", "rate"},
-}
+    "step": {
+        "stiffness", "damping", "step_stiffness", "step_damping", "step_start", "step_end",
+        "period",
+    },
+    "random_walk": {
+        "stiffness", "damping", "walk_step", "walk_bound", "seed", "period", "horizon",
+    },
+}  # fmt: skip
 FRICTION_KEYS = ("friction_viscous", "friction_coulomb", "slip_velocity")
 _COMMON = {"site", "surface", "profile", "clamp", *FRICTION_KEYS}
 SLIP_VELOCITY = 1e-3
@@ -76,7 +87,10 @@ _REQUIRED = {
     "sinusoid": ("stiffness", "damping"),
     "piecewise": ("times", "stiffness_values", "damping_values"),
     "paper": (),
+    "step": ("stiffness", "damping", "step_stiffness", "step_damping", "step_start", "step_end"),
+    "random_walk": ("stiffness", "damping", "walk_bound", "walk_step"),
 }
+_MISSING_ALLOWED = {"step_start": "a time [s]", "step_end": "a time [s]"}
 
 F = NDArray[np.float64]
 
@@ -191,7 +205,11 @@ class EnvironmentModel:
             raise ConfigError(f"config 'clamp' = '{clamp}' is not a boolean; allowed: true, false")
         for key in _REQUIRED[name]:
             if key not in config:
-                allowed = "a space-separated list of numbers" if key in _LISTS else "a number >= 0"
+                allowed = (
+                    "a space-separated list of numbers"
+                    if key in _LISTS
+                    else _MISSING_ALLOWED.get(key, "a number >= 0")
+                )
                 raise ConfigError(f"config '{key}' is missing; allowed: {allowed}")
         params = {k: _parse_value(k, v) for k, v in config.items() if k in _USED_BY[name]}
         friction = {k: _parse_number(k, config[k]) for k in FRICTION_KEYS if k in config}
@@ -283,6 +301,7 @@ def _parse_value(key: str, value: object) -> float | tuple[float, ...]:
 
 __all__ = [
     "CONFIG_KEYS", "FRICTION_KEYS", "SLIP_VELOCITY", "CompliantProfile", "ConstantProfile",
-    "EnvironmentModel", "PaperProfile", "PiecewiseProfile", "SinusoidProfile", "model_config",
+    "EnvironmentModel", "PaperProfile", "PiecewiseProfile", "RandomWalkProfile",
+    "SinusoidProfile", "StepProfile", "model_config",
     "paper_c", "paper_eq76", "sample_index", "tangential_velocity",
 ]  # fmt: skip

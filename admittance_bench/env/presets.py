@@ -29,7 +29,14 @@ _PROFILE_KEYS = {
     ),
     "piecewise": ("times", "stiffness_values", "damping_values"),
     "paper": (),
-}
+    "step": ("stiffness", "damping", "step_stiffness", "step_damping", "step_start_s",
+             "step_end_s"),
+    "random_walk": ("stiffness", "damping", "walk_step", "walk_bound", "seed", "horizon_s"),
+}  # fmt: skip
+_SCALED = {"stiffness", "damping", "stiffness_amplitude", "damping_amplitude", "step_stiffness",
+           "step_damping"}  # fmt: skip
+_PLUGIN_KEY = {"step_start_s": "step_start", "step_end_s": "step_end", "horizon_s": "horizon"}
+_SAMPLED = ("paper", "step", "random_walk")  # profiles sampled at the outer period
 
 
 def plugin_config(
@@ -58,28 +65,35 @@ def plugin_config(
         if value != default:
             out[key] = repr(float(value))
     if profile == "paper":
-        out.update(scale=repr(scale), period=repr(float(env.period_s)), rate=repr(float(env.rate)))
-        return out
+        out.update(scale=repr(scale), rate=repr(float(env.rate)))
+    if profile in _SAMPLED:
+        out["period"] = repr(float(env.period_s))
     for key in _PROFILE_KEYS[profile]:
         value = env[key]
-        if key in ("stiffness", "damping", "stiffness_amplitude", "damping_amplitude"):
+        if key in _SCALED:
             value = float(value) * scale
         elif key in ("stiffness_values", "damping_values"):
             value = [float(v) * scale for v in value]
-        if isinstance(value, str) or not hasattr(value, "__len__"):
-            out[key] = repr(float(value))
+        name = _PLUGIN_KEY.get(key, key)
+        if key == "seed":
+            out[name] = str(int(value))
+        elif isinstance(value, str) or not hasattr(value, "__len__"):
+            out[name] = repr(float(value))
         else:
-            out[key] = " ".join(repr(float(v)) for v in value)
+            out[name] = " ".join(repr(float(v)) for v in value)
     return out
 
 
 def normalized_model(env: DictConfig) -> EnvironmentModel:
     """The ``env`` config's environment in the paper's normalized units (force scale 1)."""
     config = plugin_config(env)
+    for key in ("friction_viscous", "friction_coulomb", "slip_velocity"):
+        config.pop(key, None)  # tangential: not part of the normal discrete model
     if config["profile"] == "paper":
         config["scale"] = "1.0"
     else:  # plugin_config scaled K and C to N/m: undo it
-        config = plugin_config(_with_scale(env, 1.0))
+        config = {k: v for k, v in plugin_config(_with_scale(env, 1.0)).items()
+                  if k in config}  # fmt: skip
     config["clamp"] = "false"
     return EnvironmentModel.from_config(config)
 

@@ -7,6 +7,8 @@ be arrays of shape (B,) (a batch of environments); ``coefficients(t)`` broadcast
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -181,10 +183,7 @@ class PaperProfile(CompliantProfile):
 
     def __post_init__(self) -> None:
         _check_nonneg("scale", self.scale, "a number >= 0 [N/m]")
-        if np.any(np.asarray(self.period, dtype=float) <= 0):
-            raise ConfigError(
-                f"config 'period' = '{self.period}' is out of range; allowed: a number > 0 [s]"
-            )
+        _check_period(self.period)
         _check_nonneg("rate", self.rate, "a number >= 0")
 
     def coefficients(self, t: ArrayLike) -> tuple[F, F]:
@@ -193,6 +192,157 @@ class PaperProfile(CompliantProfile):
         return scale * (1.0 + c), scale * c
 
 
+def _check_period(period: object) -> None:
+    if np.any(np.asarray(period, dtype=float) <= 0):
+        raise ConfigError(
+            f"config 'period' = '{period}' is out of range; allowed: a number > 0 [s]"
+        )
+
+
+@dataclass(frozen=True)
+class StepProfile(CompliantProfile):
+    """Soft -> hard -> soft, sampled at ``period`` T: K = step_stiffness, C = step_damping at the
+    samples k with step_start <= kT < step_end (k = floor(t/T), see SAMPLE_TOL), K = stiffness,
+    C = damping at the others. Values [N/m], [N s/m] >= 0, times [s], period [s] > 0."""
+
+    stiffness: ArrayLike
+    damping: ArrayLike
+    step_stiffness: ArrayLike
+    step_damping: ArrayLike
+    step_start: ArrayLike
+    step_end: ArrayLike
+    period: ArrayLike = PAPER_DEFAULT_PERIOD
+    name: ClassVar[str] = "step"
+
+    def __post_init__(self) -> None:
+        for key in ("stiffness", "damping", "step_stiffness", "step_damping"):
+            _check_nonneg(key, getattr(self, key), "a number >= 0")
+        end: object = self.step_end
+        if not np.all(np.asarray(end, dtype=float) > np.asarray(self.step_start)):
+            raise ConfigError(
+                f"config 'step_end' = '{end}' is out of range; allowed: a time after step_start [s]"
+            )
+        _check_period(self.period)
+
+    def coefficients(self, t: ArrayLike) -> tuple[F, F]:
+        period = np.asarray(self.period, dtype=float)
+        tk = sample_index(t, period) * period  # the sample instant kT
+        hard = (tk >= np.asarray(self.step_start, dtype=float)) & (
+            tk < np.asarray(self.step_end, dtype=float)
+        )
+        K = np.where(hard, np.asarray(self.step_stiffness, dtype=float), self.stiffness)
+        C = np.where(hard, np.asarray(self.step_damping, dtype=float), self.damping)
+        return np.asarray(K, dtype=float), np.asarray(C, dtype=float)
+
+
+WALK_DEFAULT_HORIZON = 60.0
+"""Default horizon of the ``random_walk`` profile [s]: the walk is held at its last value after."""
+
+MAX_WALK_SAMPLES = 1e6
+"""Most samples of a random walk (horizon / period): 16 MB per simulation."""
+
+_MASK64 = (1 << 64) - 1
+
+
+def _splitmix64(state: int) -> tuple[int, int]:
+    """(new state, output) of splitmix64, the plugin's generator (64-bit unsigned arithmetic)."""
+    state = (state + 0x9E3779B97F4A7C15) & _MASK64
+    z = ((state ^ (state >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
+    return state, z ^ (z >> 31)
+
+
+def _reflect(w: float, bound: float) -> float:
+    if w > bound:
+        return 2.0 * bound - w
+    if w < -bound:
+        return -2.0 * bound - w
+    return w
+
+
+@functools.lru_cache(maxsize=32)
+def random_walk(
+    stiffness: float, damping: float, step: float, bound: float, seed: int, samples: int
+) -> tuple[F, F]:
+    """K(k), C(k) for k = 0 .. samples-1 (samples,) of the ``random_walk`` profile, as the plugin
+    precomputes them: log K and log C walk from log stiffness, log damping by increments
+    ``step (2 u - 1)``, u uniform in [0, 1) from the top 53 bits of splitmix64 seeded by ``seed``
+    (K's increment first, then C's, per sample), each reflected at +-``bound``. Cached; the
+    arrays are read-only."""
+    state, wk, wc = int(seed), 0.0, 0.0
+    K, C = np.empty(samples), np.empty(samples)
+    for i in range(samples):
+        if i:
+            state, z = _splitmix64(state)
+            wk = _reflect(wk + step * (2.0 * ((z >> 11) * 2.0**-53) - 1.0), bound)
+            state, z = _splitmix64(state)
+            wc = _reflect(wc + step * (2.0 * ((z >> 11) * 2.0**-53) - 1.0), bound)
+        K[i], C[i] = stiffness * math.exp(wk), damping * math.exp(wc)  # libm's exp, as in C
+    K.flags.writeable = C.flags.writeable = False
+    return K, C
+
+
+@dataclass(frozen=True)
+class RandomWalkProfile(CompliantProfile):
+    """A seeded, bounded random walk of log K and log C, sampled at ``period`` T:
+    K(k) = stiffness exp(w_K(k)), C(k) = damping exp(w_C(k)), |w| <= walk_bound, one uniform
+    increment in [-walk_step, walk_step] of each per sample (``random_walk``), over ``horizon``
+    [s] and held after it (and before t = 0). Scalars only (one walk); stiffness, damping >= 0,
+    0 <= walk_step <= walk_bound, seed an integer in [0, 2**53]."""
+
+    stiffness: float
+    damping: float
+    walk_step: float
+    walk_bound: float
+    seed: float = 0.0
+    period: float = PAPER_DEFAULT_PERIOD
+    horizon: float = WALK_DEFAULT_HORIZON
+    name: ClassVar[str] = "random_walk"
+
+    def __post_init__(self) -> None:
+        _check_nonneg("stiffness", self.stiffness, "a number >= 0")
+        _check_nonneg("damping", self.damping, "a number >= 0")
+        _check_nonneg("walk_bound", self.walk_bound, "a number >= 0")
+        _check_nonneg("walk_step", self.walk_step, "a number >= 0")
+        if self.walk_step > self.walk_bound:
+            raise ConfigError(
+                f"config 'walk_step' = '{self.walk_step}' is out of range; allowed: a number "
+                "in [0, walk_bound]"
+            )
+        seed = float(self.seed)
+        if seed < 0 or seed != math.floor(seed) or seed > 2.0**53:
+            raise ConfigError(
+                f"config 'seed' = '{self.seed}' is out of range; allowed: an integer in [0, 2**53]"
+            )
+        _check_period(self.period)
+        if not (self.horizon > 0 and self.horizon / self.period <= MAX_WALK_SAMPLES):
+            raise ConfigError(
+                f"config 'horizon' = '{self.horizon}' is out of range; allowed: a number > 0 "
+                "[s], at most 1e6 periods"
+            )
+
+    @property
+    def samples(self) -> int:
+        """Samples of the precomputed walk: k = 0 .. floor(horizon / period) (see SAMPLE_TOL)."""
+        return int(math.floor(self.horizon / self.period + SAMPLE_TOL)) + 1
+
+    def walk(self) -> tuple[F, F]:
+        """K(k), C(k) [N/m], [N s/m] of every precomputed sample (samples,)."""
+        return random_walk(
+            float(self.stiffness), float(self.damping), float(self.walk_step),
+            float(self.walk_bound), int(self.seed), self.samples,
+        )  # fmt: skip
+
+    def coefficients(self, t: ArrayLike) -> tuple[F, F]:
+        K, C = self.walk()
+        i = np.clip(sample_index(t, self.period), 0, self.samples - 1).astype(int)
+        return K[i], C[i]
+
+
 PROFILES: dict[str, type[CompliantProfile]] = {
-    p.name: p for p in (ConstantProfile, SinusoidProfile, PiecewiseProfile, PaperProfile)
-}
+    p.name: p
+    for p in (
+        ConstantProfile, SinusoidProfile, PiecewiseProfile, PaperProfile, StepProfile,
+        RandomWalkProfile,
+    )
+}  # fmt: skip

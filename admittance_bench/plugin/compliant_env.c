@@ -20,9 +20,16 @@
 // Discrete form (paper eq. (4)), explicit Euler at period T of C x' + K x = -f with x = delta:
 //   x_{k+1} = A_e(k) x_k + B_e(k) f_k,  A_e = 1 - T K / C,  B_e = -T / C.
 //
+// Profiles of K(t), C(t): constant, sinusoid, piecewise (zero-order hold), paper (eq. (76) sampled
+// at `period`), step (base values, and step_stiffness/step_damping at the samples kT in
+// [step_start, step_end)), random_walk (K = stiffness exp(w_K), C = damping exp(w_C), w a walk
+// reflected at +-walk_bound, one uniform increment in [-walk_step, walk_step] per sample, seeded,
+// precomputed at init over `horizon` from the attributes alone, held after it).
+//
 // Sensor output (dimension 8): [f [N], delta [m], K [N/m], C [N s/m], ddelta [m/s], F_t (3) [N]].
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -38,8 +45,14 @@
 #define PAPER_DEFAULT_SCALE 1000.0
 #define PAPER_DEFAULT_PERIOD 0.01
 
-enum { PROFILE_CONSTANT = 0, PROFILE_SINUSOID, PROFILE_PIECEWISE, PROFILE_PAPER, NPROFILE };
-static const char* kProfileNames[NPROFILE] = {"constant", "sinusoid", "piecewise", "paper"};
+enum {
+  PROFILE_CONSTANT = 0, PROFILE_SINUSOID, PROFILE_PIECEWISE, PROFILE_PAPER, PROFILE_STEP,
+  PROFILE_RANDOM_WALK, NPROFILE
+};
+static const char* kProfileNames[NPROFILE] = {"constant", "sinusoid", "piecewise", "paper", "step",
+                                              "random_walk"};
+#define WALK_DEFAULT_HORIZON 60.0
+#define MAX_SEED 9007199254740992.0  // 2^53: every integer up to it is exact in a double
 
 // config attributes, and which profiles use each one (bit mask over profiles; all = every profile)
 enum {
@@ -49,6 +62,8 @@ enum {
   A_TIMES, A_K_VALUES, A_C_VALUES,
   A_SCALE, A_PERIOD, A_RATE,
   A_FRICTION_VISCOUS, A_FRICTION_COULOMB, A_SLIP_VELOCITY,
+  A_STEP_K, A_STEP_C, A_STEP_START, A_STEP_END,
+  A_WALK_STEP, A_WALK_BOUND, A_SEED, A_HORIZON,
   NATTR
 };
 static const char* kAttributes[NATTR] = {
@@ -59,17 +74,24 @@ static const char* kAttributes[NATTR] = {
   "times", "stiffness_values", "damping_values",
   "scale", "period", "rate",
   "friction_viscous", "friction_coulomb", "slip_velocity",
+  "step_stiffness", "step_damping", "step_start", "step_end",
+  "walk_step", "walk_bound", "seed", "horizon",
 };
 #define P(x) (1 << (x))
-#define ALL (P(PROFILE_CONSTANT) | P(PROFILE_SINUSOID) | P(PROFILE_PIECEWISE) | P(PROFILE_PAPER))
+#define ALL ((1 << NPROFILE) - 1)
 #define SIN P(PROFILE_SINUSOID)
+#define STEP P(PROFILE_STEP)
+#define WALK P(PROFILE_RANDOM_WALK)
+#define KC (P(PROFILE_CONSTANT) | SIN | STEP | WALK)  // profiles with a base stiffness, damping
 static const int kUsedBy[NATTR] = {
   ALL, ALL, ALL, ALL,
-  P(PROFILE_CONSTANT) | SIN, P(PROFILE_CONSTANT) | SIN,
+  KC, KC,
   SIN, SIN, SIN, SIN, SIN, SIN,
   P(PROFILE_PIECEWISE), P(PROFILE_PIECEWISE), P(PROFILE_PIECEWISE),
-  P(PROFILE_PAPER), P(PROFILE_PAPER), P(PROFILE_PAPER),
+  P(PROFILE_PAPER), P(PROFILE_PAPER) | STEP | WALK, P(PROFILE_PAPER),
   ALL, ALL, ALL,
+  STEP, STEP, STEP, STEP,
+  WALK, WALK, WALK, WALK,
 };
 
 typedef struct {
@@ -82,6 +104,9 @@ typedef struct {
   double *times, *kvals, *cvals;
   double scale, period, rate;   // paper: eq. (76) sampled at period, scaled by scale
   double fv, mu, slip;          // tangential friction: viscous [N s/m], Coulomb mu, v_slip [m/s]
+  double k1, c1, t_on, t_off;   // step: K, C = k1, c1 for samples with t_on <= kT < t_off
+  int nwalk;                    // random_walk: K, C of samples 0 .. nwalk-1 (held after)
+  double *kwalk, *cwalk;
 } Config;
 
 typedef struct {
@@ -170,6 +195,8 @@ static void config_free(Config* c) {
   free(c->times);
   free(c->kvals);
   free(c->cvals);
+  free(c->kwalk);
+  free(c->cwalk);
   free(c);
 }
 
@@ -203,6 +230,56 @@ static int get_sinusoid(const mjModel* m, int instance, int a_off, int a_amp, in
   return 0;
 }
 
+// splitmix64 (Steele, Lea, Flood 2014): the walk's increments, reproducible from the seed alone
+static uint64_t splitmix64(uint64_t* state) {
+  uint64_t z = (*state += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+// a uniform draw in [-1, 1) from the top 53 bits
+static double symmetric_uniform(uint64_t* state) {
+  return 2.0 * ((double)(splitmix64(state) >> 11) * 0x1.0p-53) - 1.0;
+}
+
+// one step of a walk reflected at +-bound (|increment| <= bound keeps one reflection enough)
+static double reflect(double w, double bound) {
+  if (w > bound) return 2.0 * bound - w;
+  if (w < -bound) return -2.0 * bound - w;
+  return w;
+}
+
+// log K and log C walk from 0 by uniform increments in [-step, step], reflected at +-bound, one
+// increment of each per sample (K's first); K = k0 exp(w_K), C = c0 exp(w_C)
+static int build_walk(Config* c, double step, double bound, double seed, double horizon) {
+  c->nwalk = (int)floor(horizon / c->period + SAMPLE_TOL) + 1;
+  c->kwalk = (double*)malloc(c->nwalk * sizeof(double));
+  c->cwalk = (double*)malloc(c->nwalk * sizeof(double));
+  if (!c->kwalk || !c->cwalk) return -1;
+  uint64_t state = (uint64_t)seed;
+  double wk = 0, wc = 0;
+  for (int i = 0; i < c->nwalk; i++) {
+    if (i > 0) {
+      wk = reflect(wk + step * symmetric_uniform(&state), bound);
+      wc = reflect(wc + step * symmetric_uniform(&state), bound);
+    }
+    c->kwalk[i] = c->k0 * exp(wk);
+    c->cwalk[i] = c->c0 * exp(wc);
+  }
+  return 0;
+}
+
+static int get_period(const mjModel* m, int instance, Config* c, Err* e) {
+  if (get_number(m, instance, A_PERIOD, PAPER_DEFAULT_PERIOD, 0, 0, "a number > 0 [s]",
+                 &c->period, e)) return -1;
+  if (c->period == 0) {
+    return fail(e, "config 'period' = '%s' is out of range; allowed: %s",
+                attr(m, instance, A_PERIOD), "a number > 0 [s]");
+  }
+  return 0;
+}
+
 static int parse_config(const mjModel* m, int instance, Config* c, Err* e) {
   if (get_site(m, instance, A_SITE, &c->site, e)) return -1;
   if (get_site(m, instance, A_SURFACE, &c->surface, e)) return -1;
@@ -213,7 +290,7 @@ static int parse_config(const mjModel* m, int instance, Config* c, Err* e) {
   c->site_body = m->site_bodyid[c->site];
   c->surface_body = m->site_bodyid[c->surface];
 
-  const char* allowed_profiles = "constant, sinusoid, piecewise, paper";
+  const char* allowed_profiles = "constant, sinusoid, piecewise, paper, step, random_walk";
   const char* prof = attr(m, instance, A_PROFILE);
   if (!prof) return fail(e, "config '%s' is missing; allowed: %s", "profile", allowed_profiles);
   c->profile = -1;
@@ -292,14 +369,52 @@ static int parse_config(const mjModel* m, int instance, Config* c, Err* e) {
   case PROFILE_PAPER:
     if (get_number(m, instance, A_SCALE, PAPER_DEFAULT_SCALE, 0, 0, "a number >= 0 [N/m]",
                    &c->scale, e)) return -1;
-    if (get_number(m, instance, A_PERIOD, PAPER_DEFAULT_PERIOD, 0, 0, "a number > 0 [s]",
-                   &c->period, e)) return -1;
-    if (c->period == 0) {
-      return fail(e, "config 'period' = '%s' is out of range; allowed: %s",
-                  attr(m, instance, A_PERIOD), "a number > 0 [s]");
-    }
+    if (get_period(m, instance, c, e)) return -1;
     if (get_number(m, instance, A_RATE, 1.0, 0, 0, "a number >= 0", &c->rate, e)) return -1;
     break;
+  case PROFILE_STEP:
+    if (get_number(m, instance, A_STIFFNESS, 0, 1, 0, "a number >= 0", &c->k0, e)) return -1;
+    if (get_number(m, instance, A_DAMPING, 0, 1, 0, "a number >= 0", &c->c0, e)) return -1;
+    if (get_number(m, instance, A_STEP_K, 0, 1, 0, "a number >= 0", &c->k1, e)) return -1;
+    if (get_number(m, instance, A_STEP_C, 0, 1, 0, "a number >= 0", &c->c1, e)) return -1;
+    if (get_number(m, instance, A_STEP_START, 0, 1, -INFINITY, "a time [s]", &c->t_on, e))
+      return -1;
+    if (get_number(m, instance, A_STEP_END, 0, 1, -INFINITY, "a time [s]", &c->t_off, e))
+      return -1;
+    if (!(c->t_off > c->t_on)) {
+      return fail(e, "config 'step_end' = '%s' is out of range; allowed: %s",
+                  attr(m, instance, A_STEP_END), "a time after step_start [s]");
+    }
+    if (get_period(m, instance, c, e)) return -1;
+    break;
+  case PROFILE_RANDOM_WALK: {
+    double step, bound, seed, horizon;
+    if (get_number(m, instance, A_STIFFNESS, 0, 1, 0, "a number >= 0", &c->k0, e)) return -1;
+    if (get_number(m, instance, A_DAMPING, 0, 1, 0, "a number >= 0", &c->c0, e)) return -1;
+    if (get_number(m, instance, A_WALK_BOUND, 0, 1, 0, "a number >= 0", &bound, e)) return -1;
+    if (get_number(m, instance, A_WALK_STEP, 0, 1, 0, "a number >= 0", &step, e)) return -1;
+    if (step > bound) {
+      return fail(e, "config 'walk_step' = '%s' is out of range; allowed: %s",
+                  attr(m, instance, A_WALK_STEP), "a number in [0, walk_bound]");
+    }
+    if (get_number(m, instance, A_SEED, 0, 0, 0, "an integer in [0, 2**53]", &seed, e)) return -1;
+    if (seed != floor(seed) || seed > MAX_SEED) {
+      return fail(e, "config 'seed' = '%s' is out of range; allowed: %s",
+                  attr(m, instance, A_SEED), "an integer in [0, 2**53]");
+    }
+    if (get_period(m, instance, c, e)) return -1;
+    if (get_number(m, instance, A_HORIZON, WALK_DEFAULT_HORIZON, 0, 0, "a number > 0 [s]",
+                   &horizon, e)) return -1;
+    if (horizon == 0 || horizon / c->period > 1e6) {
+      return fail(e, "config 'horizon' = '%s' is out of range; allowed: %s",
+                  attr(m, instance, A_HORIZON), "a number > 0 [s], at most 1e6 periods");
+    }
+    if (build_walk(c, step, bound, seed, horizon)) {
+      return fail(e, "config 'horizon' = '%s' is out of range; allowed: %s",
+                  attr(m, instance, A_HORIZON), "a walk that fits in memory");
+    }
+    break;
+  }
   }
   return 0;
 }
@@ -328,6 +443,20 @@ static void coefficients(const Config* c, double t, double* K, double* C) {
     double ck = 0.15 * (sin(0.05 * c->rate * k) + 1.1);
     *K = c->scale * (1.0 + ck);
     *C = c->scale * ck;
+    return;
+  }
+  case PROFILE_STEP: {
+    double tk = floor(t / c->period + SAMPLE_TOL) * c->period;  // the sample instant
+    int hard = tk >= c->t_on && tk < c->t_off;
+    *K = hard ? c->k1 : c->k0;
+    *C = hard ? c->c1 : c->c0;
+    return;
+  }
+  case PROFILE_RANDOM_WALK: {
+    double k = floor(t / c->period + SAMPLE_TOL);
+    int i = k < 0 ? 0 : (k >= c->nwalk ? c->nwalk - 1 : (int)k);
+    *K = c->kwalk[i];
+    *C = c->cwalk[i];
     return;
   }
   }
