@@ -5,6 +5,7 @@ defaults:
   - base_schema
   - scene: contact
   - env: paper
+  - sensor: ideal                      # the force the controllers read: exact
   - outer: critic                      # the proposed admittance adaptation
   - outer@baseline_outer: lqr          # what it is compared against
   - clik: transpose

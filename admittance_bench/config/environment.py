@@ -1,4 +1,5 @@
-"""Schema of the ``env`` group: the compliant environment's profile, as the plugin takes it.
+"""Schemas of the ``env`` group (the compliant environment's profile, as the plugin takes it) and
+of the ``sensor`` group (the force sensor the controllers read, ``admittance_bench.env.sensor``).
 
 The same values configure the C plugin (``admittance_bench.env.presets.plugin_config`` turns them
 into the MJCF ``<config>`` attributes of ``admittance_bench.plugin``) and the numpy reference model
@@ -46,3 +47,14 @@ class EnvSchema:
     walk_bound: float = 0.693  # ln 2: K, C within a factor 2 of their start
     seed: int = 0
     horizon_s: float = 60.0  # [s]
+
+
+@dataclass
+class SensorSchema:
+    """The force sensor: all 0 is the ideal sensor (the exact force)."""
+
+    name: str = "ideal"
+    noise_std_N: float = 0.0  # white noise per axis [N]
+    bias_N: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # world x, y, z [N]
+    lowpass_hz: float = 0.0  # first-order low-pass cutoff [Hz]; 0 = off
+    delay_samples: int = 0  # physics steps

@@ -23,7 +23,7 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
-from admittance_bench.config.environment import EnvSchema
+from admittance_bench.config.environment import EnvSchema, SensorSchema
 from admittance_bench.config.experiment import ExperimentSchema
 
 # group -> option -> the class its `_target_` names
@@ -166,6 +166,7 @@ def register_schemas() -> None:
     cs.store(name="recorder_schema", node=RecorderSchema)
     cs.store(name="experiment_schema", node=ExperimentSchema)
     cs.store(name="env_schema", node=EnvSchema)
+    cs.store(name="sensor_schema", node=SensorSchema)
     for group, options in CONTROLLERS.items():
         for option, target in options.items():
             schema = schema_from_target(target, option, RUNTIME[group])

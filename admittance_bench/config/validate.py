@@ -18,6 +18,7 @@ from omegaconf import DictConfig
 from admittance_bench.config.buildable import check_parts
 from admittance_bench.config.experiment import RATE_MAP_LEARNERS
 from admittance_bench.config.numbers import check_numbers
+from admittance_bench.env.sensor import ForceSensor
 from admittance_bench.errors import invalid
 from admittance_bench.robot import RIGHT_ARM
 
@@ -124,6 +125,7 @@ def validate(cfg: DictConfig) -> None:
     _check_windows(cfg)
     _check_periods(cfg)
     _check_horizon(cfg)
+    _check_sensor(cfg)
     _check_parts(cfg)
     check_numbers(cfg)  # every number, whatever its key: finite, normal, not near overflow
     check_parts(cfg)
@@ -184,6 +186,15 @@ def _check_horizon(cfg: DictConfig) -> None:
                     "env.horizon_s", horizon,
                     f"a horizon >= experiment.{part}'s episode ({need:g} s with its settling)",
                 )  # fmt: skip
+
+
+def _check_sensor(cfg: DictConfig) -> None:
+    """The force sensor's keys, as ``ForceSensor`` checks them: noise >= 0, 3 bias values, a
+    cutoff below the physics step's Nyquist frequency, a whole delay in steps."""
+    present, sensor = _lookup(cfg, "sensor")
+    has_dt, dt = _lookup(cfg, "scene.timestep_s")
+    if present and has_dt:
+        ForceSensor.from_config(sensor, 1, [0], float(dt))
 
 
 def _check_parts(cfg: DictConfig) -> None:

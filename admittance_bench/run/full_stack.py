@@ -42,6 +42,7 @@ from admittance_bench.control.outer.seeding import run_seeds
 from admittance_bench.env.arm import ArmHold, InverseDynamics, PoseLog
 from admittance_bench.env.physics import physics
 from admittance_bench.env.presets import discrete_sequence, plugin_config
+from admittance_bench.env.sensor import ForceSensor
 from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
@@ -55,7 +56,8 @@ from admittance_bench.run.rows import group_rows, key_of, row_of
 STACKS = (("baseline_outer", "baseline_inner"), ("outer", "inner"))
 SERIES = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": (), "force_N": (),
           "gain": (2,), "stiffness": (), "damping": (), "hand_pos": (3,), "q": (7,), "q_r": (7,),
-          "joint_error": (), "F": (), "F_hat": (), "nodes": ()}  # fmt: skip
+          "joint_error": (), "F": (), "F_hat": (), "nodes": (),
+          "force_measured_N": ()}  # fmt: skip
 StackResult = tuple[dict[str, Any], dict[str, Any], Episode]
 Outcome = Any  # a part's result for one run, or the BaseException that stopped it
 
@@ -137,6 +139,15 @@ def stack_pass(
     start = sim.one.data  # the start state every row shares
 
     dt, period = float(model.opt.timestep), float(env.period_s)
+    # the controllers read the force through the sensor; the series and metrics keep the true one
+    sensor = ForceSensor.from_config(cfg.sensor, n, [int(c.seed) for c in cfgs], dt)
+    friction = bool(env.get("friction_viscous", 0.0) or env.get("friction_coulomb", 0.0))
+
+    def true_force() -> np.ndarray:
+        """The force on the hand [N] (B, 3): f along u, plus the tangential friction."""
+        F = sim.contact()[:, 0:1] * u
+        return F + sim.friction() if friction else F
+
     substeps = int(round(period / dt))
     samples = int(round(part.duration_s / period))
     settle = int(round(part.settle_s / period))
@@ -207,8 +218,9 @@ def stack_pass(
             died_at[new], died_poses[new] = k, poses.count
             marked[0] = sim.dead
 
-    def advance(x_r: np.ndarray, k: int, record: bool) -> None:
-        """One outer period toward x_r [m] (B,); at sample k when ``record``."""
+    def advance(x_r: np.ndarray, k: int, record: bool, measured: np.ndarray | None = None) -> None:
+        """One outer period toward x_r [m] (B,); at sample k when ``record``. ``measured``: the
+        sensor's reading of this first step, taken by the outer loop (B, 3) [N]."""
         # the joint reference: q0 (q̇, q̈ 0) on the inactive joints, CLIK's on the active ones
         q_r, dq_r, ddq_r = q0.copy(), np.zeros((n, 7)), np.zeros((n, 7))
         for sub in range(substeps):
@@ -218,7 +230,7 @@ def stack_pass(
             qa, dqa, ddqa = clik.step(p_f, dt, dx_r=dx)
             q_r[:, cols], dq_r[:, cols], ddq_r[:, cols] = qa, dqa, ddqa
             q, dq = sim.q(), sim.dq()
-            F_e = sim.contact()[:, 0:1] * u  # measured force on the hand [N] (B, 3)
+            F_e = measured if sub == 0 and measured is not None else sensor.read(true_force())
             J = sim.hand_jacobian()  # (B, 3, 7)
             tau_e = np.matmul(J.transpose(0, 2, 1), F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
             for g in inners:
@@ -287,13 +299,19 @@ def stack_pass(
             phase = 0
             for k in range(samples if sim.alive.any() else 0):
                 reading = sim.contact()  # (B, 5)
-                f_norm = reading[:, 0] / scale
+                F_true = true_force()
+                F_meas = sensor.read(F_true)  # this step's reading, also the inner loop's
+                # the measured force along u: f + u . (F_meas - F_true) (f itself when ideal)
+                f_meas = reading[:, 0] if sensor.ideal else (
+                    reading[:, 0] + np.sum(u * (F_meas - F_true), axis=1)
+                )  # fmt: skip
+                f_norm = f_meas / scale
                 x = np.matmul((sim.hand_position() - p_s)[:, None, :], u[:, :, None])[:, 0, 0]
                 alive = sim.alive.copy()
                 chi = np.stack([x, np.full(n, x_d)], axis=1)
                 chi = np.where(alive[:, None], chi, 0.0)  # dead rows: harmless zeros
                 f_now = np.where(alive, f_norm, 0.0)[:, None]
-                touching = reading[:, 0] < 0.0
+                touching = f_meas < 0.0
                 restarted = bool(restart) and k % restart == 0  # x_d jumped
                 in_model = (touching & touched) | (not part.learn_in_contact_only)
                 learn = in_model & alive & (chi_prev is not None) & (not restarted)
@@ -318,11 +336,12 @@ def stack_pass(
                 )
                 out["time"][:, k], out["x"][:, k] = sim.time - t_start, x
                 out["x_d"][:, k], out["x_r"][:, k] = x_d, x_r
-                out["force"][:, k], out["force_N"][:, k] = f_norm, reading[:, 0]
+                out["force"][:, k], out["force_N"][:, k] = reading[:, 0] / scale, reading[:, 0]
+                out["force_measured_N"][:, k] = f_meas
                 out["gain"][:, k] = iota[:, 0]
                 out["stiffness"][:, k], out["damping"][:, k] = reading[:, 2], reading[:, 3]
                 out["hand_pos"][:, k], out["q"][:, k] = sim.hand_position(), sim.q()
-                advance(np.where(sim.alive, x_r, x_home), k, True)
+                advance(np.where(sim.alive, x_r, x_home), k, True, F_meas)
                 far = sim.alive & (np.abs(x) > 0.5)
                 for b in np.flatnonzero(far).tolist():
                     t_b = float(sim.time[b])

@@ -22,6 +22,7 @@ from admittance_bench.assets import scene_path
 from admittance_bench.config.build import instantiate
 from admittance_bench.env.arm import ArmHold, InverseDynamics, PoseLog
 from admittance_bench.env.physics import physics
+from admittance_bench.env.sensor import ForceSensor
 from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
@@ -73,12 +74,15 @@ def episode_pass(
     q_hold = np.tile(start.qpos[sim.qpos_adr], (n, 1))
     n_w = int(part.weights_logged)
     shapes = {"time": (), "q": (7,), "q_d": (7,), "joint_error": (), "F": (), "F_hat": (),
-              "nodes": (), "weights": (n_w,)}  # fmt: skip
+              "nodes": (), "weights": (n_w,), "force_measured_N": (3,)}  # fmt: skip
     out = {name: np.zeros((n, steps, *shape)) for name, shape in shapes.items()}
     kp = np.zeros((n, 7))
     for g in groups:
         kp[g.rows] = g.ctrl.telemetry().kp
     tau_e = np.zeros((n, 7))
+    # free motion: the true force on the hand is 0; the controllers read the sensor's reading
+    sensor = ForceSensor.from_config(cfg.sensor, n, [int(c.seed) for c in cfgs], dt)
+    no_force = np.zeros((n, 3))
     tau = np.empty((n, 7))
     ctrl_full = np.zeros((n, model.nu))
     rate = cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0
@@ -102,6 +106,11 @@ def episode_pass(
                 q, dq = sim.q(), sim.dq()
                 q_r, dq_r, ddq_r = q_hold.copy(), np.zeros((n, 7)), np.zeros((n, 7))
                 q_r[:, j], dq_r[:, j], ddq_r[:, j] = desired(t, amplitude, time_scale)
+                if not sensor.ideal:  # tau_e = J^T f_e (61) of the measured force
+                    F_meas = sensor.read(no_force)
+                    J = sim.hand_jacobian()  # (B, 3, 7)
+                    tau_e = np.matmul(J.transpose(0, 2, 1), F_meas[:, :, None])[:, :, 0]
+                    out["force_measured_N"][:, i] = F_meas
                 for g in groups:
                     t0 = wallclock.perf_counter()
                     r = g.take
