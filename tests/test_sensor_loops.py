@@ -65,7 +65,7 @@ def test_tracking_reads_the_sensor_in_free_motion() -> None:
 
     ideal, biased = run(), run("sensor.bias_N=[0.0,0.0,-4.0]")
     name = "tracking/prbfnn/force_measured_N"
-    assert not ideal[name].any()
+    assert name not in ideal  # the exact force is 0: no series
     np.testing.assert_array_equal(biased[name], np.broadcast_to([0.0, 0.0, -4.0], (300, 3)))
     # tau_e = J^T f of the (biased) reading reaches the controller: the joints move otherwise
     assert not np.array_equal(ideal["tracking/prbfnn/q"], biased["tracking/prbfnn/q"])

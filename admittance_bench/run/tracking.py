@@ -74,15 +74,17 @@ def episode_pass(
     q_hold = np.tile(start.qpos[sim.qpos_adr], (n, 1))
     n_w = int(part.weights_logged)
     shapes = {"time": (), "q": (7,), "q_d": (7,), "joint_error": (), "F": (), "F_hat": (),
-              "nodes": (), "weights": (n_w,), "force_measured_N": (3,)}  # fmt: skip
+              "nodes": (), "weights": (n_w,)}  # fmt: skip
+    # free motion: the true force on the hand is 0; the controllers read the sensor's reading
+    sensor = ForceSensor.from_config(cfg.sensor, n, [int(c.seed) for c in cfgs], dt)
+    no_force = np.zeros((n, 3))
+    if not sensor.ideal:
+        shapes["force_measured_N"] = (3,)
     out = {name: np.zeros((n, steps, *shape)) for name, shape in shapes.items()}
     kp = np.zeros((n, 7))
     for g in groups:
         kp[g.rows] = g.ctrl.telemetry().kp
     tau_e = np.zeros((n, 7))
-    # free motion: the true force on the hand is 0; the controllers read the sensor's reading
-    sensor = ForceSensor.from_config(cfg.sensor, n, [int(c.seed) for c in cfgs], dt)
-    no_force = np.zeros((n, 3))
     tau = np.empty((n, 7))
     ctrl_full = np.zeros((n, model.nu))
     rate = cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0
