@@ -138,9 +138,9 @@ BAD_SUITE_ARGUMENTS = [
     ("tracking", {"random": "x"}, None, "random='x' is invalid"),
     ("tracking", {"random": np.random.default_rng(0)}, None, "numpy.random.RandomState"),
     ("contact", {"env": "nope"}, None, "env='nope' is invalid: allowed is one of "
-     "['constant', 'paper', 'slow']"),
+     "['constant', 'paper', 'random_walk', 'slow', 'step']"),
     ("contact", {"overrides": ["env=nope"]}, None, "overrides: env=nope is invalid: no such "
-     "option; allowed is one of ['constant', 'paper', 'slow']"),
+     "option; allowed is one of ['constant', 'paper', 'random_walk', 'slow', 'step']"),
     ("contact", {"overrides": ["outer=critic_schema"]}, None, "outer=critic_schema is invalid"),
     ("tracking", {"overrides": ["scene.timestep_s=abc"]}, None, "scene.timestep_s=abc is invalid"),
     ("tracking", {"overrides": ["admittance.S=1e-320"]}, None, "admittance.S=1e-320 is invalid"),
