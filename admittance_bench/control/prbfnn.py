@@ -19,7 +19,8 @@ the node set adapts, per run, in this order:
 
 All distances, μ and σ are in the normalized input coordinates of ``RbfnnController``
 (the lattice box is [0, 1]^L). Node sets differ per run: the state is a padded array of
-``max_nodes`` slots with an active mask (B, N_max).
+``max_nodes`` slots with an active mask (R, N_max), one row per network (R = B, or B k with
+``networks="per_joint"``: each joint's network adds and prunes its own nodes).
 """
 
 from __future__ import annotations
@@ -47,8 +48,8 @@ class PrbfnnController(RbfnnController):
         self,
         kp: Sequence[float] = PAPER_KP,
         kv: Sequence[float] = PAPER_KV,
-        z_low: Sequence[float] = DEFAULT_Z_LOW,
-        z_high: Sequence[float] = DEFAULT_Z_HIGH,
+        z_low: Sequence[float] | Sequence[Sequence[float]] = DEFAULT_Z_LOW,
+        z_high: Sequence[float] | Sequence[Sequence[float]] = DEFAULT_Z_HIGH,
         nodes_initial: int = 256,
         nn_joints: Sequence[int] | Sequence[str] | None = None,
         joints: Sequence[str] | None = None,
@@ -57,6 +58,7 @@ class PrbfnnController(RbfnnController):
         gain_inverse: bool = False,
         sigma_modification: float = 0.015,
         initial_weight: float = 0.0,
+        networks: str = "shared",
         prune_threshold: float = 0.1,
         prune_window_s: float = 10.0,
         prune_repeat: bool = True,
@@ -86,7 +88,7 @@ class PrbfnnController(RbfnnController):
         self._max_nodes = max_nodes
         super().__init__(
             kp, kv, z_low, z_high, nodes_initial, nn_joints, joints, width,
-            learning_rate, gain_inverse, sigma_modification, initial_weight,
+            learning_rate, gain_inverse, sigma_modification, initial_weight, networks,
         )  # fmt: skip
         self.add_threshold = 0.5 * self.spacing if add_threshold is None else float(add_threshold)
         if not self.add_threshold > 0:
@@ -114,16 +116,16 @@ class PrbfnnController(RbfnnController):
     def reset(self, n_runs: int, seed: int | np.random.SeedSequence = 0) -> None:
         """Start B = n_runs runs from the lattice (deterministic: ``seed`` unused)."""
         super().reset(n_runs, seed)
-        b = self.n_runs
+        b = self.widths.shape[0]  # network rows R
         # rows of one array each, as the kernels take them (rbf_kernels: MAX, AGE; ADDED, ...)
         self._window = np.zeros((2, *self.widths.shape))
-        self.window_max = self._window[rbf_kernels.MAX]  # (B, N_max) max S_i in the window
-        self.window_age = self._window[rbf_kernels.AGE]  # (B, N_max) [s]; inf: never again
+        self.window_max = self._window[rbf_kernels.MAX]  # (R, N_max) max S_i in the window
+        self.window_age = self._window[rbf_kernels.AGE]  # (R, N_max) [s]; inf: never again
         self._counters = np.zeros((4, b), dtype=np.int64)
-        self.nodes_added = self._counters[rbf_kernels.ADDED]  # (B,) int
+        self.nodes_added = self._counters[rbf_kernels.ADDED]  # (R,) int, per network
         self.nodes_pruned = self._counters[rbf_kernels.PRUNED]
         self.adds_refused = self._counters[rbf_kernels.REFUSED]
-        self._count = self._counters[rbf_kernels.COUNT]  # (B,) int, kept current by the kernels
+        self._count = self._counters[rbf_kernels.COUNT]  # (R,) int, kept current by the kernels
         self._count[:] = self.active.sum(axis=1)
 
     def _after_update(self, u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float) -> None:
@@ -134,15 +136,20 @@ class PrbfnnController(RbfnnController):
         )  # fmt: skip
 
     def node_count(self) -> np.ndarray:
-        """Active nodes per run (B,) int."""
-        return self._count.copy()
+        """Active nodes per run, all its networks together (B,) int."""
+        return self._per_run(self._count)
+
+    def _per_run(self, counter: np.ndarray) -> np.ndarray:
+        """A per-network counter (R,) summed over each run's networks (B,) (a copy)."""
+        return self.per_network(counter).sum(axis=1) if self.per_joint else counter.copy()
 
     def diagnostics(self) -> dict[str, Any]:
-        """Per-run values are (B,) arrays; ``nodes_final`` = initial − pruned + added."""
+        """Per-run values are (B,) arrays over all the run's networks; ``nodes_final`` =
+        initial − pruned + added."""
         out = super().diagnostics()
         out.update(
-            nodes_added=self.nodes_added.copy(),
-            nodes_pruned=self.nodes_pruned.copy(),
-            adds_refused=self.adds_refused.copy(),
+            nodes_added=self._per_run(self.nodes_added),
+            nodes_pruned=self._per_run(self.nodes_pruned),
+            adds_refused=self._per_run(self.adds_refused),
         )
         return out

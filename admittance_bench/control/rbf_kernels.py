@@ -22,6 +22,10 @@ separate arguments; the names below are their fields, in order):
 - ``law`` = (gains (2, n) rows ``KP``, ``KV``; nn_joints (k,) int; bounds (2, L) rows ``LOW``,
   ``HIGH``): the torque law's constants;
 - ``out`` = (f_hat, s, d2) of a network step, and (τ, e_v, u, f_hat, s, d2) of a torque step;
+- per joint (``joint_torque_step``): ``net`` holds one network per (run, joint) pair, in rows
+  r = b k + c for the k ``nn_joints`` (R = B k rows, L = 4, one output each); ``law``'s bounds
+  are (2, k, 4), rows ``LOW``, ``HIGH``, one box per network; ``out`` = (τ, e_v, u, f_hat, s,
+  d2, e_net, f_net) with u, s, d2 of the R networks and e_net, f_net (R, 1) their e_v and F̂;
 - PRBFNN's ``window`` (2, B, N) rows ``MAX``, ``AGE``; ``counters`` (4, B) int rows ``ADDED``,
   ``PRUNED``, ``REFUSED``, ``COUNT``; ``rule`` (7,) float entries ``WINDOW_S`` ..
   ``WIDTH0`` (the pruning and adding parameters of (75) and (13)–(16)).
@@ -116,6 +120,45 @@ def torque_step(arm: tuple, law: tuple, net: tuple, step: float, decay: float, o
                 axis = quantity * k + c
                 u[b, axis] = (z[quantity] - z_low[axis]) / (z_high[axis] - z_low[axis])
         _run_step(b, u, centres, widths, active, weights, e_v, step, decay, f_hat, s, d2)
+        for i in range(n):
+            tau[b, i] = f_hat[b, i] + kv[i] * e_v[b, i] - tau_e[b, i]
+
+
+@numba.njit(cache=True)
+def joint_torque_step(
+    arm: tuple, law: tuple, net: tuple, step: float, decay: float, out: tuple
+) -> None:
+    """``torque_step`` with one network per joint: network c of run b (row r = b k + c) reads
+    u = normalized [q_i, q̇_i, α_i, α̇_i] of joint i = ``nn_joints[c]`` in its own box and
+    learns from e_v,i alone; F̂_i is its output, F̂ = 0 on the joints without a network.
+
+    Row r computes what a one-joint ``torque_step`` of joint i computes for F̂_i, to the bit."""
+    q, dq, q_r, dq_r, ddq_r, tau_e = arm
+    gains, nn_joints, bounds = law
+    centres, widths, active, weights = net
+    tau, e_v, u, f_hat, s, d2, e_net, f_net = out
+    kp, kv = gains[KP], gains[KV]
+    z_low, z_high = bounds[LOW], bounds[HIGH]
+    n_runs, n = q.shape
+    k = nn_joints.size
+    for b in range(n_runs):
+        for i in range(n):
+            e_p = q_r[b, i] - q[b, i]
+            e_v[b, i] = (dq_r[b, i] - dq[b, i]) + kp[i] * e_p
+            f_hat[b, i] = 0.0
+        for c in range(k):
+            i = nn_joints[c]
+            r = b * k + c
+            e_p = q_r[b, i] - q[b, i]
+            z = (q[b, i], dq[b, i], dq_r[b, i] + kp[i] * e_p,
+                 ddq_r[b, i] + kp[i] * (dq_r[b, i] - dq[b, i]))  # fmt: skip
+            for quantity in range(4):
+                u[r, quantity] = (z[quantity] - z_low[c, quantity]) / (
+                    z_high[c, quantity] - z_low[c, quantity]
+                )
+            e_net[r, 0] = e_v[b, i]
+            _run_step(r, u, centres, widths, active, weights, e_net, step, decay, f_net, s, d2)
+            f_hat[b, i] = f_net[r, 0]
         for i in range(n):
             tau[b, i] = f_hat[b, i] + kv[i] * e_v[b, i] - tau_e[b, i]
 

@@ -16,6 +16,13 @@ joints' gravity is learned too. Gaussian nodes (8) live in normalized coordinate
 u = (Z − z_low)/(z_high − z_low) on a lattice of p points per axis of [0, 1]^L with
 p^L = ``nodes_initial`` (4 per axis for one joint: 4⁴ = 256 nodes, as in the paper); the width σ
 defaults to the lattice spacing. State, batched over B runs: Ŵ (B, N, n).
+
+``networks="per_joint"`` instead gives each of the k network joints a network of its own:
+network i reads Z_i = [q_i, q̇_i, α_i, α̇_i] (L = 4, in its own lattice box), learns from e_v,i
+alone and outputs F̂_i only; the joints without a network get F̂ = 0 (PD on e_v). Each network has
+``nodes_initial`` nodes; the k networks of a run are independent, so they compute what k
+one-joint networks compute, joint by joint, and with one joint F̂_i is the shared network's F̂_i
+to the bit. State: the R = B k networks in rows r = b k + c (``centres`` (R, N, 4), Ŵ (R, N, 1)).
 """
 
 from __future__ import annotations
@@ -53,6 +60,7 @@ class PaperGains:
 # box that misses this transient leaves S(Z) ≈ 0 there and the network never starts learning.
 DEFAULT_Z_LOW = (-1.2, -2.0, -25.0, -60.0)
 DEFAULT_Z_HIGH = (1.2, 2.0, 25.0, 60.0)
+NETWORKS = ("shared", "per_joint")  # one network on all nn_joints, or one per joint
 
 
 def _nodes_per_dim(nodes_initial: int, dim: int) -> int:
@@ -123,8 +131,8 @@ class RbfnnController:
         self,
         kp: Sequence[float] = PAPER_KP,
         kv: Sequence[float] = PAPER_KV,
-        z_low: Sequence[float] = DEFAULT_Z_LOW,
-        z_high: Sequence[float] = DEFAULT_Z_HIGH,
+        z_low: Sequence[float] | Sequence[Sequence[float]] = DEFAULT_Z_LOW,
+        z_high: Sequence[float] | Sequence[Sequence[float]] = DEFAULT_Z_HIGH,
         nodes_initial: int = 256,
         nn_joints: Sequence[int] | Sequence[str] | None = None,
         joints: Sequence[str] | None = None,
@@ -133,14 +141,19 @@ class RbfnnController:
         gain_inverse: bool = False,
         sigma_modification: float = 0.015,
         initial_weight: float = 0.0,
+        networks: str = "shared",
     ) -> None:
         """kp (n,) [1/s], kv (n,) [N m s/rad] (default: the paper's, n = 7).
 
         - ``nn_joints``: the k joints whose [q, q̇, α, α̇] feed the network, as indices into the
           n joints or as names of ``joints`` (the n joint names); all n by default.
         - ``z_low``, ``z_high``: the lattice box in Z units, (4,) per quantity
-          [rad, rad/s, rad/s, rad/s²] for every network joint, or (4 k,).
-        - ``nodes_initial`` = p^(4 k) lattice nodes, p per axis (256 = 4⁴).
+          [rad, rad/s, rad/s, rad/s²] for every network joint, (n, 4) one row per joint (the
+          rows of ``nn_joints`` are used), or (4 k,) (``shared`` only).
+        - ``networks``: ``shared`` (one network on the 4 k inputs of all ``nn_joints``, output
+          all n joints) or ``per_joint`` (one network per network joint on its own 4 inputs).
+        - ``nodes_initial`` = p^L lattice nodes per network, p per axis (256 = 4⁴); L = 4 k
+          (``shared``) or 4 (``per_joint``).
         - ``width``: σ in normalized units (default: the lattice spacing 1/(p − 1)).
         - ``learning_rate`` Γ, ``gain_inverse``, ``sigma_modification`` ϱ: weight law (63).
         - ``initial_weight``: Ŵ_0.
@@ -154,11 +167,14 @@ class RbfnnController:
                 "inner.joints", list(self.joint_names), f"{self.n} names, one per inner.kp"
             )
         self.nn_joints = self._joint_indices(nn_joints)
-        self.input_dim = 4 * self.nn_joints.size
-        low, high = np.asarray(z_low, dtype=float), np.asarray(z_high, dtype=float)
-        if low.shape == (4,) and high.shape == (4,):  # per quantity -> per network input
-            low, high = np.repeat(low, self.nn_joints.size), np.repeat(high, self.nn_joints.size)
-        self.z_low, self.z_high = rbf.check_bounds(low, high, self.input_dim)
+        if networks not in NETWORKS:
+            raise invalid("inner.networks", networks, " or ".join(NETWORKS))
+        self.networks = str(networks)
+        self.per_joint = self.networks == "per_joint"
+        k = self.nn_joints.size
+        self.n_networks = k if self.per_joint else 1  # networks per run
+        self.input_dim = 4 if self.per_joint else 4 * k
+        self.z_low, self.z_high = self._boxes(z_low, z_high)
         per_dim = _nodes_per_dim(nodes_initial, self.input_dim)
         self.lattice = rbf.lattice(per_dim, self.input_dim)  # (N0, L)
         self.nodes_initial = self.lattice.shape[0]
@@ -176,6 +192,28 @@ class RbfnnController:
         self.sigma_modification = float(sigma_modification)
         self.initial_weight = float(initial_weight)
         self.reset(1, 0)
+
+    def _boxes(self, z_low: Any, z_high: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The lattice boxes: (L,) each (``shared``), or (k, 4), a row per network joint."""
+        try:
+            low, high = np.asarray(z_low, dtype=float), np.asarray(z_high, dtype=float)
+        except (TypeError, ValueError):
+            raise invalid(
+                "inner.z_low", (z_low, z_high), "numbers, (4,) or (n, 4) (z_low, z_high shown)"
+            ) from None
+        k = self.nn_joints.size
+        if low.shape == (self.n, 4) and high.shape == (self.n, 4):  # a row per joint
+            low, high = low[self.nn_joints], high[self.nn_joints]  # (k, 4)
+        elif low.shape == (4,) and high.shape == (4,):  # per quantity, for every joint
+            low, high = np.tile(low, (k, 1)), np.tile(high, (k, 1))
+        elif self.per_joint:
+            raise invalid("z_low.shape", (low.shape, high.shape), f"(4,) or ({self.n}, 4) for each")
+        if self.per_joint:
+            flat = rbf.check_bounds(low.ravel(), high.ravel(), 4 * k)
+            return flat[0].reshape(k, 4), flat[1].reshape(k, 4)
+        if low.ndim == 2:  # (k, 4) -> [q_j..., q̇_j..., α_j..., α̇_j...]
+            low, high = low.T.ravel(), high.T.ravel()
+        return rbf.check_bounds(low, high, self.input_dim)
 
     def _joint_indices(self, nn_joints: Sequence[int] | Sequence[str] | None) -> np.ndarray:
         if nn_joints is None:
@@ -196,20 +234,21 @@ class RbfnnController:
 
     # --- state -------------------------------------------------------------------------------
     def capacity(self) -> int:
-        """Number of node slots N_max (the lattice size for the fixed network)."""
+        """Number of node slots N_max per network (the lattice size for the fixed network)."""
         return self.nodes_initial
 
     def reset(self, n_runs: int, seed: int | np.random.SeedSequence = 0) -> None:
         """Start B = n_runs runs from Ŵ = Ŵ_0 on the lattice (deterministic: ``seed`` unused)."""
         if int(n_runs) != n_runs or n_runs < 1:
             raise invalid("n_runs", n_runs, "an integer >= 1")
-        b, cap = int(n_runs), self.capacity()
-        self.centres = np.zeros((b, cap, self.input_dim))  # (B, N_max, L) normalized
+        self._n_runs, cap = int(n_runs), self.capacity()
+        r = self._n_runs * self.n_networks  # network rows R: B (shared) or B k (per joint)
+        self.centres = np.zeros((r, cap, self.input_dim))  # (R, N_max, L) normalized
         self.centres[:, : self.nodes_initial] = self.lattice
-        self.widths = np.full((b, cap), self.width)  # (B, N_max)
-        self.active = np.zeros((b, cap), dtype=bool)  # (B, N_max)
+        self.widths = np.full((r, cap), self.width)  # (R, N_max)
+        self.active = np.zeros((r, cap), dtype=bool)  # (R, N_max)
         self.active[:, : self.nodes_initial] = True
-        self.weights = np.zeros((b, cap, self.n))  # (B, N_max, n)
+        self.weights = np.zeros((r, cap, 1 if self.per_joint else self.n))  # (R, N_max, n or 1)
         self.weights[self.active] = self.initial_weight
         # the compiled kernels' groups (rbf_kernels): the node slots, updated in place, and the
         # law's constants, packed by rows
@@ -219,37 +258,63 @@ class RbfnnController:
             self.nn_joints,
             np.stack([self.z_low, self.z_high]),
         )
-        self.estimate = np.zeros((b, self.n))  # last F̂ (B, n)
-        self.regressor = np.zeros((b, cap))  # last S(Z) (B, N_max)
+        self.estimate = np.zeros((self._n_runs, self.n))  # last F̂ (B, n)
+        self.regressor = np.zeros((r, cap))  # last S(Z) (R, N_max)
         self.time = 0.0
 
     @property
     def n_runs(self) -> int:
-        return self.weights.shape[0]
+        return self._n_runs
+
+    def per_network(self, a: np.ndarray) -> np.ndarray:
+        """A per-row array (R, ...) as (B, networks per run, ...) (a view)."""
+        return a.reshape(self._n_runs, self.n_networks, *a.shape[1:])
 
     def node_count(self) -> np.ndarray:
-        """Active nodes per run (B,) int."""
-        return self.active.sum(axis=1)
+        """Active nodes per run, all its networks together (B,) int."""
+        if not self.per_joint:
+            return self.active.sum(axis=1)
+        return self.per_network(self.active).sum(axis=(1, 2))
+
+    def joint_weights(self) -> np.ndarray:
+        """Ŵ as (B, N_max, n): column i holds the weights of joint i's output (the shared
+        network's, or joint i's own network's; zeros for a joint without one)."""
+        if not self.per_joint:
+            return self.weights
+        out = np.zeros((self._n_runs, self.weights.shape[1], self.n))
+        out[:, :, self.nn_joints] = self.per_network(self.weights[:, :, 0]).transpose(0, 2, 1)
+        return out
 
     def telemetry(self) -> InnerTelemetry:
-        """K_p, the last F-hat, the weights and the active nodes (``InnerController``)."""
-        return InnerTelemetry(self.kp, self.estimate, self.weights, self.node_count())
+        """K_p, the last F-hat, the weights (B, N_max, n) and the active nodes (B,)
+        (``InnerController``)."""
+        return InnerTelemetry(self.kp, self.estimate, self.joint_weights(), self.node_count())
 
     # --- the law -----------------------------------------------------------------------------
     def network_step(self, z: np.ndarray, e_v: np.ndarray, dt: float) -> np.ndarray:
         """F̂ = Ŵᵀ S(Z) (B, n) with the current weights, then one Euler step of (63) over dt [s]:
-        Ŵ ← (1 − dt rate ϱ) Ŵ + dt rate S(Z) e_vᵀ (compiled: ``rbf_kernels.network_step``)."""
-        _check_shapes({"z": z}, (self.n_runs, self.input_dim))
+        Ŵ ← (1 − dt rate ϱ) Ŵ + dt rate S(Z) e_vᵀ (compiled: ``rbf_kernels.network_step``).
+
+        z (B, L) (``shared``) or (B, k, 4) (``per_joint``: row c is Z of ``nn_joints[c]``)."""
+        k = self.nn_joints.size
+        want = (self.n_runs, k, 4) if self.per_joint else (self.n_runs, self.input_dim)
+        if np.shape(z) != want:
+            raise invalid("z.shape", np.shape(z), f"{want}")
         _check_shapes({"e_v": e_v}, (self.n_runs, self.n))
-        u = rbf.normalize(z, self.z_low, self.z_high)
-        b, cap = self.weights.shape[:2]
-        f_hat, s, d2 = np.empty((b, self.n)), np.empty((b, cap)), np.empty((b, cap))
+        u = rbf.normalize(z, self.z_low, self.z_high).reshape(-1, self.input_dim)  # (R, L)
+        e_net = e_v[:, self.nn_joints].reshape(-1, 1) if self.per_joint else e_v  # (R, outputs)
+        r, cap, outputs = self.weights.shape
+        f_net, s, d2 = np.empty((r, outputs)), np.empty((r, cap)), np.empty((r, cap))
         step = dt * self.rate
         decay = 1.0 - step * self.sigma_modification if self.sigma_modification else 1.0
         rbf_kernels.network_step(
-            np.ascontiguousarray(u, dtype=float), np.ascontiguousarray(e_v, dtype=float),
-            self._net, step, decay, (f_hat, s, d2),
+            np.ascontiguousarray(u, dtype=float), np.ascontiguousarray(e_net, dtype=float),
+            self._net, step, decay, (f_net, s, d2),
         )  # fmt: skip
+        f_hat = f_net
+        if self.per_joint:
+            f_hat = np.zeros((self.n_runs, self.n))
+            f_hat[:, self.nn_joints] = f_net.reshape(self.n_runs, k)
         self.estimate, self.regressor = f_hat, s
         self.time += dt
         self._after_update(u, s, d2, dt)
@@ -277,27 +342,35 @@ class RbfnnController:
             raise invalid("dt", dt, "a control period > 0 [s]")
         arrays = {"q": q, "dq": dq, "q_r": q_r, "dq_r": dq_r, "ddq_r": ddq_r, "tau_e": tau_e}
         _check_shapes(arrays, (self.n_runs, self.n))  # the compiled law reads them unchecked
-        b, cap = self.weights.shape[:2]
+        b, (r, cap) = self.n_runs, self.widths.shape
         tau, f_hat, e_v = np.empty((b, self.n)), np.empty((b, self.n)), np.empty((b, self.n))
-        s, d2, u = np.empty((b, cap)), np.empty((b, cap)), np.empty((b, self.input_dim))
+        s, d2, u = np.empty((r, cap)), np.empty((r, cap)), np.empty((r, self.input_dim))
         step = dt * self.rate
         decay = 1.0 - step * self.sigma_modification if self.sigma_modification else 1.0
-        rbf_kernels.torque_step(
-            (_rows(q), _rows(dq), _rows(q_r), _rows(dq_r), _rows(ddq_r), _rows(tau_e)),
-            self._law, self._net, step, decay, (tau, e_v, u, f_hat, s, d2),
-        )  # fmt: skip
+        arm = (_rows(q), _rows(dq), _rows(q_r), _rows(dq_r), _rows(ddq_r), _rows(tau_e))
+        if self.per_joint:
+            out = (tau, e_v, u, f_hat, s, d2, np.empty((r, 1)), np.empty((r, 1)))
+            rbf_kernels.joint_torque_step(arm, self._law, self._net, step, decay, out)
+        else:
+            rbf_kernels.torque_step(
+                arm, self._law, self._net, step, decay, (tau, e_v, u, f_hat, s, d2)
+            )
         self.estimate, self.regressor = f_hat, s
         self.time += dt
         self._after_update(u, s, d2, dt)
         return tau
 
     def diagnostics(self) -> dict[str, Any]:
-        """Per-run values are (B,) arrays."""
+        """Per-run values are (B,) arrays, over all the run's networks (``nodes_initial``: the
+        lattice nodes of all of them)."""
         count = self.node_count()
+        w = self.weights
+        if self.per_joint:
+            w = self.per_network(w[:, :, 0])  # (B, k, N_max)
         return {
-            "nodes_initial": self.nodes_initial,
+            "nodes_initial": self.nodes_initial * self.n_networks,
             "nodes_final": count,
             "nodes_added": np.zeros(self.n_runs, dtype=int),
             "nodes_pruned": np.zeros(self.n_runs, dtype=int),
-            "weight_norm": np.sqrt(np.einsum("bij,bij->b", self.weights, self.weights)),
+            "weight_norm": np.sqrt(np.einsum("bij,bij->b", w, w)),
         }
