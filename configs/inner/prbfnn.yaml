@@ -6,8 +6,31 @@ defaults:
 name: prbfnn
 kp: [40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0]
 kv: [2.0, 3.0, 2.0, 2.0, 1.8, 1.5, 0.8]
-z_low: [-1.2, -2.0, -25.0, -60.0]
-z_high: [1.2, 2.0, 25.0, 60.0]
+# lattice box of Z = [q, dq, alpha, dalpha] [rad, rad/s, rad/s, rad/s^2], one row per right-arm
+# joint; a network uses the rows of its joints. s1's row is the paper's tested joint's box: it
+# covers the transient of the first second (alpha ~ K_p e reaches -23, dalpha +-60 while the
+# weights learn gravity). The other rows: q spans the joint's range (so no configuration leaves
+# the lattice; e1 sits at 1.9 rad in the home pose, outside s1's +-1.2), dq +-2 rad/s (the URDF's
+# shoulder/elbow limit 1.5 with margin), and alpha, dalpha s1's +-25, +-60 scaled by K_p,i / K_p,s1
+# (alpha - dq_r = K_p e: the same position error gives K_p-proportional alpha). Measured with
+# experiments/inner_loop/seven_joints.py (all seven joints on q0 + 0.3 sin(t / T_i) from home):
+# every joint stays inside its row but for s1's first-second sag (dq 2.3, dalpha -67), as in Sec. IV-A
+z_low:
+  - [-1.7, -2.0, -35.0, -80.0]   # s0
+  - [-1.2, -2.0, -25.0, -60.0]   # s1: the paper's box (Sec. IV-A)
+  - [-3.05, -2.0, -20.0, -50.0]  # e0
+  - [-0.05, -2.0, -25.0, -60.0]  # e1
+  - [-3.06, -2.0, -15.0, -40.0]  # w0
+  - [-1.57, -2.0, -5.0, -12.0]   # w1
+  - [-3.06, -2.0, -6.0, -14.0]   # w2
+z_high:
+  - [1.7, 2.0, 35.0, 80.0]
+  - [1.2, 2.0, 25.0, 60.0]
+  - [3.05, 2.0, 20.0, 50.0]
+  - [2.62, 2.0, 25.0, 60.0]
+  - [3.06, 2.0, 15.0, 40.0]
+  - [2.09, 2.0, 5.0, 12.0]
+  - [3.06, 2.0, 6.0, 14.0]
 nodes_initial: 256
 # shared: one network on Z of the tested joint(s), outputs all 7 joints (the held joints' gravity
 # is learned too; Sec. IV-A). per_joint: one network per joint i on its own Z_i with
