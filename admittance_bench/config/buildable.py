@@ -32,9 +32,12 @@ PART_CONTROLLERS: dict[str, tuple[str, ...]] = {
     "full_stack": ("baseline_outer", "outer", "clik", "baseline_inner", "inner"),
     "benchmark": ("outer", "clik", "inner"),
     "rate_map": (),  # its learners are built by the part itself
+    "press3d": ("baseline_outer", "outer", "clik", "baseline_inner", "inner"),
+    "wipe": ("baseline_outer", "outer", "clik", "baseline_inner", "inner"),
 }
 CONTACT_PARTS = ("full_stack", "benchmark")  # parts in the contact scene with the plugin
-ENV_PARTS = ("admittance", "rate_map", *CONTACT_PARTS)
+TASK_PARTS = ("press3d", "wipe")  # the seven-joint tasks, each on its own scene
+ENV_PARTS = ("admittance", "rate_map", *CONTACT_PARTS, *TASK_PARTS)
 
 # "config 'damping' = '-1000.0' is out of range; allowed: a number >= 0" (plugin and twin)
 _PLUGIN_MESSAGE = re.compile(r"config '(\w+)' = '([^']*)' (.*?); allowed: (.*?)(?= admittance_|$)")
@@ -150,3 +153,25 @@ def check_parts(cfg: DictConfig) -> None:
     for model in models:
         for key in sorted(k for k in keys if k.endswith("inner")):
             _construct(cfg, key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
+    for part in (p for p in parts if p in TASK_PARTS):
+        _check_task(cfg, part, keys)
+
+
+def _check_task(cfg: DictConfig, part: str, keys: set[str]) -> None:
+    """A seven-joint task's scene (with the contact plugin), start keyframe, CLIK and inner loops
+    over the whole right arm."""
+    from admittance_bench.run.interaction import start_keyframe
+
+    block = cfg.experiment[part]
+    model = _scene(cfg, f"experiment.{part}.scene", block.scene, plugin_config(cfg.env))
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR) < 0:
+        raise invalid(
+            f"experiment.{part}.scene", block.scene,
+            "a scene with the contact plugin (e.g. scene_press.xml)",
+        )  # fmt: skip
+    _keyframe(model, f"experiment.{part}.keyframe", start_keyframe(block))
+    _construct(cfg, "clik", model=model, joints=list(RIGHT_ARM), site="right_hand",
+               dt=float(model.opt.timestep))  # fmt: skip
+    nn_joints = [RIGHT_ARM.index(str(name)) for name in block.nn_joints]
+    for key in sorted(k for k in keys if k.endswith("inner")):
+        _construct(cfg, key, nn_joints=nn_joints, joints=list(RIGHT_ARM), model=model)

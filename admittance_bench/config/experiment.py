@@ -103,6 +103,59 @@ class RateMapPart:
 
 
 @dataclass
+class InteractionPart:
+    """``press3d``: the right hand presses a planar compliant surface with all seven joints.
+
+    The admittance acts along the surface normal as in ``full_stack`` (the same outer loop, scaling
+    and learning mask; the keys below mean what they mean there), CLIK holds the hand's tangential
+    position and orientation (position and orientation, ``clik`` with orientation on), the inner
+    loop drives every joint. ``wipe`` adds a tangential ``path`` on the surface.
+    """
+
+    duration_s: float = 6.0
+    eval_start_s: float = 2.0
+    scene: str = "scene_press.xml"  # a scene with the contact plugin's surface on a mocap body
+    # table (normal +z, pressed from above) or wall (normal -x, facing the robot)
+    surface: str = "table"
+    tilt_deg: float = 0.0  # the surface turned about the world y-axis [deg]
+    gap_m: float = 0.0  # the hand's distance to the surface along the normal at the start [m]
+    keyframe: str = "auto"  # the start pose; auto: "table" for the table, "home" for the wall
+    # the joints whose [q, q_dot, alpha, alpha_dot] feed the inner networks (names of the arm)
+    nn_joints: list[str] = field(
+        default_factory=lambda: ["right_s0", "right_s1", "right_e0", "right_e1", "right_w0",
+                                 "right_w1", "right_w2"]
+    )  # fmt: skip
+    settle_s: float = 2.0  # the inner loop holds the start pose first [s]
+    depth_m: float = 0.02
+    xd_restart_s: float = 2.5
+    reference: str = "integral"
+    iota_x_min: float = 1e-3
+    integral_gain: float = 0.01
+    max_depth_m: float = 0.05
+    force_limit_N: float = 30.0
+    min_depth_m: float = 0.0
+    reference_lowpass_s: float = 0.0
+    rate_limit_m_s: float = 0.0
+    smoothing_rad_s: float = 60.0
+    learn_in_contact_only: bool = True
+    length_scale_m: float = 0.02
+    workspace_m: float = 0.5  # a hand farther than this from its start diverges the row [m]
+    # the tangential reference: none (held), line or circle (run/surface_task.py)
+    path: str = "none"
+    path_speed_m_s: float = 0.05  # the line's peak speed, the circle's speed [m/s]
+    path_size_m: float = 0.1  # the line's length, the circle's radius [m]
+    path_start_s: float = 1.0  # the path starts this long after the contact phase begins [s]
+    path_ramp_s: float = 0.5  # the circle's speed ramps up over it [s]
+
+
+@dataclass
+class WipePart(InteractionPart):
+    """``wipe``: ``press3d`` plus a tangential line on the surface (choices in the task README)."""
+
+    path: str = "line"
+
+
+@dataclass
 class ExperimentSchema:
     name: str = "paper"  # the option's name; selects the parts below
     parts: list[str] = field(default_factory=lambda: ["tracking", "admittance", "full_stack"])
@@ -111,6 +164,8 @@ class ExperimentSchema:
     full_stack: FullStackPart = field(default_factory=FullStackPart)
     benchmark: BenchmarkPart = field(default_factory=BenchmarkPart)
     rate_map: RateMapPart = field(default_factory=RateMapPart)
+    press3d: InteractionPart = field(default_factory=InteractionPart)
+    wipe: WipePart = field(default_factory=WipePart)
     record_timings: bool = True  # false: timing keys are null, so metrics.json is bit-identical
     # hydra/launcher=batched steps this run in a mujoco.batch with the sweep's other runs that
     # differ from it only in seed and controller parameters; false runs it alone

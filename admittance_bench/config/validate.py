@@ -70,6 +70,28 @@ for _key in ("length_scale_m", "integral_gain", "force_limit_N"):
 for _key in ("depth_m", "max_depth_m", "min_depth_m"):
     RULES.append((f"experiment.full_stack.{_key}", _num, "a finite number [m]"))
 
+# the seven-joint tasks (run.interaction)
+for _task in ("press3d", "wipe"):
+    _at = f"experiment.{_task}."
+    RULES += [
+        (_at + "surface", lambda v: v in ("table", "wall"), "table or wall"),
+        (_at + "tilt_deg", lambda v: _num(v) and -60 <= v <= 60, "a tilt in [-60, 60] [deg]"),
+        (_at + "path", lambda v: v in ("none", "line", "circle"), "none, line or circle"),
+        (_at + "reference", lambda v: v in ("integral", "solve"), "integral or solve"),
+        (_at + "nn_joints",
+         lambda v: len(v) > 0 and all(str(a) in RIGHT_ARM for a in v)
+         and len(set(map(str, v))) == len(v), f"a non-empty subset of {list(RIGHT_ARM)}"),
+    ]  # fmt: skip
+    for _key in ("settle_s", "gap_m", "reference_lowpass_s", "rate_limit_m_s",
+                 "smoothing_rad_s", "xd_restart_s", "iota_x_min", "path_speed_m_s",
+                 "path_start_s", "path_ramp_s"):  # fmt: skip
+        RULES.append((_at + _key, lambda v: _num(v) and v >= 0, "a number >= 0"))
+    for _key in ("length_scale_m", "integral_gain", "force_limit_N", "path_size_m",
+                 "workspace_m"):  # fmt: skip
+        RULES.append((_at + _key, lambda v: _num(v) and v > 0, "a number > 0"))
+    for _key in ("depth_m", "max_depth_m", "min_depth_m"):
+        RULES.append((_at + _key, _num, "a finite number [m]"))
+
 # the rate map (run.rate_map)
 RULES += [
     ("experiment.rate_map.rates",
@@ -85,7 +107,7 @@ RULES += [
 ]  # fmt: skip
 
 # experiment durations and windows
-for _part in ("tracking", "admittance", "full_stack", "rate_map"):
+for _part in ("tracking", "admittance", "full_stack", "rate_map", "press3d", "wipe"):
     RULES.append(
         (f"experiment.{_part}.duration_s", lambda v: _num(v) and v > 0, "a duration > 0 [s]")
     )
@@ -127,7 +149,7 @@ def validate(cfg: DictConfig) -> None:
 
 
 def _check_windows(cfg: DictConfig) -> None:
-    for part in ("tracking", "admittance", "full_stack", "rate_map"):
+    for part in ("tracking", "admittance", "full_stack", "rate_map", "press3d", "wipe"):
         present, block = _lookup(cfg, f"experiment.{part}")
         if present and "eval_start_s" in block and block.eval_start_s >= block.duration_s:
             raise invalid(
@@ -149,7 +171,7 @@ def _check_periods(cfg: DictConfig) -> None:
             or round(steps) < 1
         ):
             raise invalid("env.period_s", period, f"a whole multiple of scene.timestep_s={dt!r}")
-    for part in ("admittance", "full_stack", "rate_map"):
+    for part in ("admittance", "full_stack", "rate_map", "press3d", "wipe"):
         present, block = _lookup(cfg, f"experiment.{part}")
         if has_env and present and "duration_s" in block and "eval_start_s" in block:
             last = (round(block.duration_s / period) - 1) * period  # time of the last sample
@@ -163,7 +185,7 @@ def _check_periods(cfg: DictConfig) -> None:
 
 
 def _check_parts(cfg: DictConfig) -> None:
-    known = ("tracking", "admittance", "full_stack", "benchmark", "rate_map")
+    known = ("tracking", "admittance", "full_stack", "benchmark", "rate_map", "press3d", "wipe")
     present, parts = _lookup(cfg, "experiment.parts")
     if present and not all(str(p) in known for p in parts):
         raise invalid("experiment.parts", list(parts), f"a subset of {list(known)}")

@@ -18,8 +18,9 @@ The kinematics (κ(q_r) and J(q_r)) come from ``SiteChain`` (kinematics/chain.py
 serial chain compiled with numba from arrays of the model, batched over the B runs, the pose
 bit-identical to MuJoCo's mj_kinematics; the simulation's MjData is never touched. Joints of the
 model that are not active are held at the configuration given to ``reset`` (qpos0 by default). The
-transpose rate and the integration are small numba kernels too (one run per loop iteration, IEEE
-operations in the written order: a run in a batch gives the bits it gives alone).
+orientation error, the transpose rate, the DLS solve and the integration are small numba kernels
+too (one run per loop iteration, IEEE operations in the written order: a run in a batch gives the
+bits it gives alone).
 """
 
 from __future__ import annotations
@@ -148,10 +149,7 @@ class Clik:
         if x_r is not None:
             err[:, :3] = x_r - pos
             if quat_r is not None:
-                local = np.empty(3)
-                for b, quat in enumerate(self._quats(xmat)):
-                    mujoco.mju_subQuat(local, quat_r[b], quat)  # quat * exp(local) = quat_r
-                    err[b, 3:] = xmat[b] @ local
+                orientation_error(chain.quat, quat_r, xmat, err)
         return err, self.chain.jac
 
     def rate(self, err: np.ndarray, jac: np.ndarray, dx_r: np.ndarray | None) -> np.ndarray:
@@ -275,3 +273,29 @@ def dls_rate(jac, v, damping2):
             for i in range(n):
                 out[b, i] += jac[b, r, i] * y[r]
     return out, -1
+
+
+@numba.njit(cache=True)
+def orientation_error(quat, quat_r, xmat, err):
+    """The orientation rows of e_c in place: err[b, 3:6] = xmat_b · log(quat_b⁻¹ ⊗ quat_r,b), the
+    world-frame rotation vector [rad] that turns the site's orientation quat (B, 4) (w, x, y, z)
+    into quat_r (B, 4) (mju_subQuat's local vector, rotated to the world by xmat (B, 3, 3)); the
+    shorter way round (angle in (−π, π]). err is (B, 6)."""
+    for b in range(quat.shape[0]):
+        a0, a1, a2, a3 = quat[b, 0], -quat[b, 1], -quat[b, 2], -quat[b, 3]  # quat⁻¹ (unit)
+        b0, b1, b2, b3 = quat_r[b, 0], quat_r[b, 1], quat_r[b, 2], quat_r[b, 3]
+        w = a0 * b0 - a1 * b1 - a2 * b2 - a3 * b3
+        x = a0 * b1 + a1 * b0 + a2 * b3 - a3 * b2
+        y = a0 * b2 - a1 * b3 + a2 * b0 + a3 * b1
+        z = a0 * b3 + a1 * b2 - a2 * b1 + a3 * b0
+        sin_half = np.sqrt(x * x + y * y + z * z)
+        if sin_half < 1e-15:  # mjMINVAL: no rotation
+            l0 = l1 = l2 = 0.0
+        else:
+            angle = 2.0 * np.arctan2(sin_half, w)
+            if angle > np.pi:
+                angle -= 2.0 * np.pi
+            s = angle / sin_half
+            l0, l1, l2 = x * s, y * s, z * s
+        for r in range(3):
+            err[b, 3 + r] = xmat[b, r, 0] * l0 + xmat[b, r, 1] * l1 + xmat[b, r, 2] * l2

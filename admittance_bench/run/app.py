@@ -37,6 +37,8 @@ EXPERIMENTS: dict[str, tuple[str, ...]] = {
     "paper": ("tracking", "admittance", "full_stack"),
     "benchmark": ("benchmark",),
     "rate_map": ("rate_map",),
+    "press3d": ("press3d",),
+    "wipe": ("wipe",),
 }
 
 PartResult = tuple[dict[str, Any], Episode]
@@ -52,6 +54,8 @@ PARTS: dict[str, tuple[str, str, bool]] = {
     "full_stack": ("admittance_bench.run.full_stack", "full_stack", True),
     "benchmark": ("admittance_bench.run.benchmark", "run_benchmark", False),
     "rate_map": ("admittance_bench.run.rate_map", "run_rate_map", False),
+    "press3d": ("admittance_bench.run.interaction", "press3d", True),
+    "wipe": ("admittance_bench.run.interaction", "wipe", True),
 }
 
 
@@ -279,6 +283,9 @@ def _recorded_model(cfg: DictConfig, pose_part: str | None) -> Any:
     if pose_part == "full_stack":
         config = tuple(sorted(plugin_config(cfg.env).items()))
         return _scene_model(str(cfg.scene.file), config)
+    if pose_part in ("press3d", "wipe"):
+        config = tuple(sorted(plugin_config(cfg.env).items()))
+        return _scene_model(str(cfg.experiment[pose_part].scene), config)
     return _scene_model(str(cfg.experiment.tracking.scene), None)
 
 

@@ -16,7 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 
 # keys whose values may differ between the runs of one batch
 PER_RUN_KEYS = ("seed", "outer", "inner", "baseline_outer", "baseline_inner", "rerun", "hydra")
-BATCHED_PARTS = ("tracking", "full_stack")
+BATCHED_PARTS = ("tracking", "full_stack", "press3d", "wipe")
 NOT_BATCHED_EXPERIMENTS = ("benchmark", "admittance")
 
 

@@ -1,0 +1,403 @@
+"""The seven-joint interaction tasks over B runs: ``press3d`` and ``wipe``.
+
+``press3d(cfgs, progress, nthread)`` and ``wipe(...)`` run, for every run of ``cfgs`` (configs
+that may share a model), the baseline stack (``baseline_outer`` + ``baseline_inner``) and then
+the proposed one (``outer`` + ``inner``), each as one pass of ``task_pass`` over the runs' rows
+(one row per run; B = 1 an MjData, B > 1 a ``mujoco.batch``), as ``run.full_stack`` does.
+
+One pass, on ``experiment.<task>.scene`` from its keyframe (``auto``: ``table`` for the table,
+``home`` for the wall): the inner loop holds the start pose for ``settle_s``; the surface is then
+placed ``gap_m`` ahead of the hand along u = −n, n the configured outward normal
+(``surface``, ``tilt_deg``: ``run.surface_task``). The outer loop is full_stack's to the letter:
+at every sample the outer controller reads the force and the penetration x_k = u · (p_hand −
+p_s), learns from (chi_{k−1}, f_{k−1}) → chi_k in scaled units on the rows of its mask, gives
+f* = iota chi bounded to ``force_limit_N``, and x_r follows (``reference``), bounded and rate
+limited. Per physics step x_r is smoothed, and CLIK (all seven joints, position and orientation
+with ``clik.orientation``) tracks the pose p_r = p_home + (x_f − x_r(0)) u + path(t), the start
+orientation held, with the velocity feedforward of both for ``clik=dls``; the inner loop gives
+all seven torques with tau_e = Jᵀ f_e. The path (``wipe``) is tangential: ``line`` or ``circle``
+at ``path_speed_m_s``, from ``path_start_s`` after the contact phase starts.
+
+Rows are independent (one controller instance per group of equal configs), so each row
+computes what its run computes alone, to the bit. A row that diverges (``Physics``, or the hand
+beyond ``workspace_m`` from its start) is masked and reported with what it recorded until then.
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+
+from admittance_bench.assets import scene_path
+from admittance_bench.config.build import instantiate
+from admittance_bench.control.outer.seeding import run_seeds
+from admittance_bench.env.arm import ArmHold, InverseDynamics, PoseLog
+from admittance_bench.env.physics import physics
+from admittance_bench.env.presets import discrete_sequence, plugin_config
+from admittance_bench.env.sim import load_model
+from admittance_bench.episode import Episode
+from admittance_bench.errors import ConfigError, DivergenceError, ModelError
+from admittance_bench.metrics.admittance import admittance_block
+from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
+from admittance_bench.run import status
+from admittance_bench.run.admittance import lqr_reference_gains
+from admittance_bench.run.full_stack import STACKS, Smoother, _copy, _diag_int, _Rows
+from admittance_bench.run.interaction_metrics import seven_joint_tracking, task_block
+from admittance_bench.run.rows import group_rows, key_of, row_of
+from admittance_bench.run.surface_task import path_offset, surface_normal, tangents
+
+TASKS = ("press3d", "wipe")
+SERIES = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": (), "force_N": (),
+          "force_target_N": (), "gain": (2,), "stiffness": (), "damping": (), "hand_pos": (3,),
+          "path_ref": (3,), "surface_pos": (3,), "surface_normal": (3,), "force_vec_N": (3,),
+          "friction_vec_N": (3,), "orientation_error_rad": (), "q": (7,), "q_r": (7,),
+          "joint_error": (7,), "F": (7,), "F_hat": (7,), "nodes": ()}  # fmt: skip
+StackResult = tuple[dict[str, Any], dict[str, Any], dict[str, Any], Episode]
+Outcome = Any
+
+SETTLING = -2  # the sample a row diverged in while settling
+START_POSE = {"table": "table", "wall": "home"}  # keyframe=auto
+
+
+def start_keyframe(part: DictConfig) -> str:
+    """The keyframe a task starts from (``keyframe``, or the surface's own for ``auto``)."""
+    key = str(part.keyframe)
+    return START_POSE.get(str(part.surface), "home") if key == "auto" else key
+
+
+def task_pass(
+    task: str, cfgs: Sequence[DictConfig], outer_key: str, inner_key: str,
+    progress: Callable[[str], None], nthread: int = 1,
+) -> list[StackResult | BaseException]:  # fmt: skip
+    """One stack of ``task`` for every run r, one row each: per run (admittance block, tracking
+    block, task block, series), or the stop with its partial series attached."""
+    cfg, n = cfgs[0], len(cfgs)
+    part, env = cfg.experiment[task], cfg.env
+    model = load_model(
+        scene_path(str(part.scene)), plugin_config=plugin_config(env),
+        timestep=cfg.scene.timestep_s,
+    )  # fmt: skip
+    sim = physics(model, n, RIGHT_ARM, nthread)
+    if not sim.has_contact:
+        raise ConfigError(
+            f"experiment.{task}.scene={part.scene!r} is invalid: allowed is a scene with the "
+            "contact plugin"
+        )
+    sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)
+    sim.reset(start_keyframe(part))
+    start = sim.one.data
+
+    dt, period = float(model.opt.timestep), float(env.period_s)
+    substeps = int(round(period / dt))
+    samples = int(round(part.duration_s / period))
+    settle = int(round(part.settle_s / period))
+    restart = int(round(part.xd_restart_s / period))
+    scale, ell = float(env.force_scale), float(part.length_scale_m)
+    S, R, G = float(cfg.admittance.S), float(cfg.admittance.R), float(cfg.admittance.G)
+    A_all, B_all = discrete_sequence(env, settle + samples)
+    A_e, B_e = A_all[settle:], B_all[settle:]
+    gain_lqr = lqr_reference_gains(A_e, B_e, S, R, G)
+
+    def env_model(k: int) -> tuple[np.ndarray, np.ndarray]:
+        return np.asarray(A_e[k]), np.asarray(B_e[k])
+
+    nn_joints = [RIGHT_ARM.index(str(name)) for name in part.nn_joints]
+    outers: list[_Rows] = []
+    inners: list[_Rows] = []
+    for _, rows in group_rows([key_of(c[outer_key]) for c in cfgs]):
+        node = cfgs[int(rows[0])][outer_key]
+        outer = instantiate(node, outer_key, env_model=env_model, S=S, R=R, G=G, period=period)
+        outer.reset(rows.size, [run_seeds(int(cfgs[int(r)].seed), 1)[0] for r in rows])
+        outers.append(_Rows(rows, n, outer))
+    for _, rows in group_rows([key_of(c[inner_key]) for c in cfgs]):
+        node = cfgs[int(rows[0])][inner_key]
+        inner = instantiate(
+            node, inner_key, nn_joints=nn_joints, joints=list(RIGHT_ARM), model=model
+        )
+        inner.reset(rows.size, int(cfgs[int(rows[0])].seed) if rows.size == 1 else 0)
+        inners.append(_Rows(rows, n, inner))
+    clik = instantiate(cfg.clik, "clik", model=model, joints=list(RIGHT_ARM), site="right_hand")
+    q_start = start.qpos[sim.qpos_adr].copy()
+    clik.reset(np.tile(q_start, (n, 1)), hold=np.tile(start.qpos, (n, 1)))
+    dls, oriented = clik.method == "dls", bool(clik.orientation)
+    p_home, quat_home = clik.forward_kinematics(clik.q_r)  # the pose CLIK holds (B, 3), (B, 4)
+    rot_home = clik.chain.solve(clik.hold, clik.q_r)[1].copy()  # (B, 3, 3)
+
+    hold = ArmHold(model, LEFT_ARM)
+    hold.reset(start)
+    oracle = InverseDynamics(model, sim.qpos_adr, sim.dof_adr)
+    kp = np.zeros((n, 7))
+    for g in inners:
+        kp[g.rows] = g.ctrl.telemetry().kp
+    spent = np.zeros(n)
+    rate = cfg.recorder.robot_rate_hz if cfg.recorder.enabled else 0
+    poses = PoseLog(model, n, part.duration_s, rate)
+
+    normal = surface_normal(str(part.surface), float(part.tilt_deg))  # (3,) outward
+    u = np.tile(-normal, (n, 1))  # interaction direction (B, 3)
+    t1, t2 = tangents(normal)
+    x0 = np.zeros(n)
+    smoother = Smoother(float(part.smoothing_rad_s), n)
+    out = {name: np.zeros((n, samples, *shape)) for name, shape in SERIES.items()}
+    died_at = np.full(n, -1)
+    died_poses = np.zeros(n, dtype=int)
+    marked = [0]
+    ctrl = np.zeros((n, model.nu))
+    tau = np.empty((n, 7))
+    path_t0 = [np.inf]  # the path's time origin [s from the contact phase's start]
+    path = str(part.path)
+    speed, size, ramp = float(part.path_speed_m_s), float(part.path_size_m), float(part.path_ramp_s)
+    dx = np.zeros((n, 6 if oriented else 3))
+
+    def mark_dead(k: int) -> None:
+        if sim.dead != marked[0]:
+            new = (~sim.alive) & (died_at == -1)
+            died_at[new], died_poses[new] = k, poses.count
+            marked[0] = sim.dead
+
+    def advance(x_r: np.ndarray, k: int, record: bool) -> None:
+        """One outer period toward x_r [m] (B,); at sample k when ``record``."""
+        for sub in range(substeps):
+            x_f, v_f = smoother.step(x_r, dt)
+            offset, v_path = path_offset(path, (k * substeps + sub) * dt - path_t0[0], speed,
+                                         size, ramp, t1, t2)  # fmt: skip
+            p_r = p_home + offset + (x_f - x0)[:, None] * u
+            if dls:
+                dx[:, :3] = v_f[:, None] * u + v_path
+            q_r, dq_r, ddq_r = clik.step(p_r, dt, dx_r=dx if dls else None,
+                                         quat_r=quat_home if oriented else None)  # fmt: skip
+            q, dq = sim.q(), sim.dq()
+            f_n = sim.contact()[:, 0]
+            F_e = f_n[:, None] * u  # the force on the hand [N] (B, 3)
+            J = sim.hand_jacobian()
+            tau_e = np.matmul(J.transpose(0, 2, 1), F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
+            for g in inners:
+                t0 = wallclock.perf_counter()
+                t = g.take
+                tau[g.sel] = g.ctrl.torque(t(q), t(dq), t(q_r), t(dq_r), t(ddq_r), t(tau_e), dt)
+                spent[g.sel] += (wallclock.perf_counter() - t0) / g.rows.size
+            if record and sub == 0:
+                dalpha = ddq_r + kp * (dq_r - dq)
+                for b in np.flatnonzero(sim.alive).tolist():
+                    out["F"][b, k] = oracle(sim.qpos[b], sim.qvel[b], dalpha[b])
+                for g in inners:
+                    tel = g.ctrl.telemetry()
+                    out["F_hat"][g.rows, k] = 0.0 if tel.estimate is None else tel.estimate
+                    if tel.nodes is not None:
+                        out["nodes"][g.rows, k] = tel.nodes
+                out["joint_error"][:, k] = q_r - q
+                out["q_r"][:, k] = q_r
+                out["x_f"][:, k] = x_f
+                out["path_ref"][:, k] = p_home + offset
+                out["force_vec_N"][:, k] = F_e
+            if record:
+                poses(k * substeps + sub, sim)
+            ctrl[:, hold.actuator] = hold.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias)
+            sim.step(tau, ctrl)
+            mark_dead(k if record else SETTLING)
+            if sim.dead == n:
+                return
+
+    labels = [f"{task}/{c[outer_key].name}+{c[inner_key].name}" for c in cfgs]
+    k, phase = 0, SETTLING
+    try:
+        with np.errstate(all="ignore"):
+            for _ in range(settle):
+                advance(np.zeros(n), 0, False)
+                if not sim.alive.any():
+                    break
+            t_start = sim.time
+            surface = model.site("compliant_surface").id
+            live = np.flatnonzero(sim.alive)
+            points = sim.hand_position() + float(part.gap_m) * u
+            sim.place_surface(live, "compliant_surface", points[live], u[live])
+            p_s = sim.site_xpos[:, surface].copy()
+            x_home = np.matmul((p_home - p_s)[:, None, :], u[:, :, None])[:, 0, 0]
+            x0[:] = x_home
+            smoother.x[:], smoother.v[:] = x_home, 0.0
+            spent[:] = 0.0
+            path_t0[0] = float(part.path_start_s)
+            x_r = x_home.copy()
+            x_lo = np.minimum(x_home, float(part.min_depth_m))
+            x_d = float(part.depth_m)
+            step_max = float(part.rate_limit_m_s) * period if part.rate_limit_m_s > 0 else np.inf
+            lowpass = period / (period + float(part.reference_lowpass_s))
+            chi_prev = f_prev = None
+            touched = np.zeros(n, dtype=bool)
+            iota = np.zeros((n, 1, 2))
+            f_star = np.zeros(n)
+            phase = 0
+            for k in range(samples if sim.alive.any() else 0):
+                reading = sim.contact()  # (B, 5)
+                f_norm = reading[:, 0] / scale
+                hand = sim.hand_position()
+                x = np.matmul((hand - p_s)[:, None, :], u[:, :, None])[:, 0, 0]
+                alive = sim.alive.copy()
+                chi = np.stack([x, np.full(n, x_d)], axis=1)
+                chi = np.where(alive[:, None], chi, 0.0)
+                f_now = np.where(alive, f_norm, 0.0)[:, None]
+                touching = reading[:, 0] < 0.0
+                restarted = bool(restart) and k % restart == 0
+                in_model = (touching & touched) | (not part.learn_in_contact_only)
+                learn = in_model & alive & (chi_prev is not None) & (not restarted)
+                for g in outers:
+                    t = g.take
+                    if chi_prev is not None and f_prev is not None:
+                        g.ctrl.update(t(chi_prev) / ell, t(f_prev) / ell, t(chi) / ell, k - 1,
+                                      t(learn))  # fmt: skip
+                    iota[g.rows] = g.ctrl.admittance_gain(k)
+                    f_star[g.rows] = ell * g.ctrl.act(t(chi) / ell, k)[:, 0]  # (58) + e
+                lim = part.force_limit_N / scale
+                f_clip = np.clip(f_star, -lim, lim)
+                if part.reference == "solve":
+                    i_x = iota[:, 0, 0]
+                    ok = np.abs(i_x) > part.iota_x_min
+                    target = np.where(ok, x + (f_norm - f_clip) / np.where(ok, i_x, 1.0), x_d)
+                    target = x_r + lowpass * (target - x_r)
+                else:
+                    target = x_r + part.integral_gain * (f_norm - f_clip)
+                x_r = np.clip(
+                    x_r + np.clip(target - x_r, -step_max, step_max), x_lo, part.max_depth_m
+                )
+                out["time"][:, k], out["x"][:, k] = sim.time - t_start, x
+                out["x_d"][:, k], out["x_r"][:, k] = x_d, x_r
+                out["force"][:, k], out["force_N"][:, k] = f_norm, reading[:, 0]
+                out["force_target_N"][:, k] = f_clip * scale
+                out["gain"][:, k] = iota[:, 0]
+                out["stiffness"][:, k], out["damping"][:, k] = reading[:, 2], reading[:, 3]
+                out["hand_pos"][:, k], out["q"][:, k] = hand, sim.q()
+                out["surface_pos"][:, k] = sim.site_xpos[:, surface]
+                out["surface_normal"][:, k] = -u
+                out["orientation_error_rad"][:, k] = _angle(sim.site_xmat[:, sim.site], rot_home)
+                advance(np.where(sim.alive, x_r, x_home), k, True)
+                far = sim.alive & (np.linalg.norm(hand - p_home, axis=1) > part.workspace_m)
+                for b in np.flatnonzero(far).tolist():
+                    sim.kill(b, f"hand left the workspace at t={float(sim.time[b]):.3f} s")
+                mark_dead(k)
+                if not sim.alive.any():
+                    break
+                chi_prev, f_prev, touched = chi, f_now, touching
+                x_d = float(part.depth_m) if restart and (k + 1) % restart == 0 else G * x_d
+                if k and k % max(1, samples // 4) == 0:
+                    size_note = f" ({n} rows)" if n > 1 else ""
+                    progress(
+                        f"{task}: {labels[0].split('/', 1)[1]}{size_note} "
+                        f"{float(sim.time.max() - t_start.max()):.1f}/{part.duration_s:.1f} s"
+                    )
+    except (ConfigError, ModelError):
+        raise
+    except BaseException as err:
+        stopped: list[StackResult | BaseException] = []
+        for b in range(n):
+            e = err if b == 0 else _copy(err)
+            if phase == SETTLING:
+                status.attach(e, {}, None, None, f"{labels[b]} (settling)")
+            else:
+                kept = status.rows({name: v[b] for name, v in out.items()}, k, labels[b])
+                status.attach(e, kept | poses.series(b), k, (k + 1) * period, labels[b])
+            stopped.append(e)
+        return stopped
+
+    results: list[StackResult | BaseException] = []
+    eval_start = float(part.eval_start_s)
+    for b, c in enumerate(cfgs):
+        label = labels[b]
+        rows_out = {name: values[b] for name, values in out.items()}
+        if not sim.alive[b]:
+            diverged = DivergenceError(sim.reasons[b])
+            k_b = int(died_at[b])
+            if k_b == SETTLING:
+                status.attach(diverged, {}, None, None, f"{label} (settling)")
+            else:
+                kept = status.rows(rows_out, k_b, label) | poses.series(b, int(died_poses[b]))
+                status.attach(diverged, kept, k_b, (k_b + 1) * period, label)
+            results.append(diverged)
+            continue
+        adm = admittance_block(
+            rows_out["time"], rows_out["x"], rows_out["x_d"], rows_out["force"],
+            rows_out["gain"], S, R, gain_lqr=None if c[outer_key].name == "lqr" else gain_lqr,
+            eval_start_s=eval_start,
+        )  # fmt: skip
+        for key in ("force_rms_N", "force_peak_abs_N", "force_final_abs_N"):
+            adm[key] = adm[key] * scale
+        go = next(g for g in outers if b in g.rows)
+        adm["diagnostics"] = row_of(go.ctrl.diagnostics(), go.index(b), go.rows.size)
+        gi = next(g for g in inners if b in g.rows)
+        diag = row_of(gi.ctrl.diagnostics(), gi.index(b), gi.rows.size)
+        us = 1e6 * spent[b] / (samples * substeps) if cfg.experiment.record_timings else None
+        trk = seven_joint_tracking(
+            rows_out["time"], rows_out["q_r"], rows_out["q"], rows_out["F"], rows_out["F_hat"],
+            eval_start, _diag_int(diag, "nodes_initial"), _diag_int(diag, "nodes_added"),
+            _diag_int(diag, "nodes_pruned"), us,
+        )  # fmt: skip
+        job = task_block(rows_out, eval_start)
+        series = {f"{label}/{name}": values for name, values in rows_out.items()}
+        series[f"{label}/gain_lqr"] = gain_lqr
+        results.append((adm, trk, job, series | poses.series(b)))
+    return results
+
+
+def _angle(xmat: np.ndarray, rot: np.ndarray) -> np.ndarray:
+    """The rotation angle [rad] (B,) between site orientations xmat (B, 9) and rot (B, 3, 3)."""
+    rel = np.einsum("bij,bik->bjk", rot, xmat.reshape(-1, 3, 3))
+    cos = (np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0
+    return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
+def interaction(
+    task: str, cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
+) -> list[Outcome]:
+    """Both stacks of ``task`` for every run: per run ({task: ...} metrics block, episode), or
+    the exception that stopped it, with the finished stack's blocks and series attached."""
+    n = len(cfgs)
+    adm: list[dict[str, Any]] = [{} for _ in range(n)]
+    trk: list[dict[str, Any]] = [{} for _ in range(n)]
+    job: list[dict[str, Any]] = [{} for _ in range(n)]
+    episodes: list[Episode] = [{} for _ in range(n)]
+    blocks: list[dict[str, Any]] = []
+    for c, a, t, j in zip(cfgs, adm, trk, job, strict=True):
+        block: dict[str, Any] = {task: {"admittance": a, "tracking": t, "task": j}}
+        if c.experiment.name == task:
+            block |= {"admittance": a, "tracking": t}
+        blocks.append(block)
+    outcomes: list[Outcome] = [None] * n
+    going = list(range(n))
+    for outer_key, inner_key in STACKS:
+        if not going:
+            break
+        done = task_pass(task, [cfgs[r] for r in going], outer_key, inner_key, progress, nthread)
+        still = []
+        for r, res in zip(going, done, strict=True):
+            if isinstance(res, BaseException):
+                status.attach(
+                    res, episodes[r], None, None, metrics=blocks[r] if episodes[r] else None
+                )
+                outcomes[r] = res
+                continue
+            outer_name, inner_name = str(cfgs[r][outer_key].name), str(cfgs[r][inner_key].name)
+            adm[r][outer_name], trk[r][inner_name] = res[0], res[1]
+            job[r][f"{outer_name}+{inner_name}"] = res[2]
+            episodes[r].update(res[3])
+            still.append(r)
+        going = still
+    for r in going:
+        outcomes[r] = (blocks[r], episodes[r])
+    return outcomes
+
+
+def press3d(
+    cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
+) -> list[Outcome]:
+    """``experiment=press3d``: the hand presses the configured surface (``interaction``)."""
+    return interaction("press3d", cfgs, progress, nthread)
+
+
+def wipe(
+    cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
+) -> list[Outcome]:
+    """``experiment=wipe``: press3d with a tangential path (``interaction``)."""
+    return interaction("wipe", cfgs, progress, nthread)

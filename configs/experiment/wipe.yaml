@@ -1,0 +1,13 @@
+# @package _global_
+# press3d plus a tangential path on the surface (experiment.wipe.path=line|circle at
+# path_speed_m_s), against the contact plugin's friction (env.friction_viscous,
+# env.friction_coulomb). Choices and measured tables: experiments/wipe/README.md.
+defaults:
+  - /experiment_schema@experiment
+  - override /clik: dls
+  - _self_
+experiment:
+  name: wipe
+  parts: [wipe]
+clik:
+  orientation: true
