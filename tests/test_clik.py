@@ -205,3 +205,94 @@ def test_dls_rate_equals_the_numpy_solve_and_flags_a_singular_matrix() -> None:
     jac = np.zeros((2, 3, 7))
     jac[0] = rng.normal(size=(3, 7))  # run 1: J = 0, no damping: J Jᵀ + λ² I = 0
     assert dls_rate(jac, np.ones((2, 3)), 0.0)[1] == 1
+
+
+def test_orientation_error_kernel_is_mujocos_sub_quat_in_the_world_frame() -> None:
+    from admittance_bench.control.clik import orientation_error
+
+    rng = np.random.default_rng(7)
+    quat = rng.normal(size=(64, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    quat_r = quat + rng.normal(scale=rng.uniform(0, 2, (64, 1)), size=(64, 4))  # small to large
+    quat_r /= np.linalg.norm(quat_r, axis=1, keepdims=True)
+    quat_r[:8] = quat[:8]  # no rotation
+    quat_r[8:12] = -quat[8:12]  # the same rotation, the other sign
+    xmat = np.empty((64, 3, 3))
+    want = np.zeros((64, 6))
+    for b in range(64):
+        mujoco.mju_quat2Mat(xmat[b].reshape(9), quat[b])
+        local = np.empty(3)
+        mujoco.mju_subQuat(local, quat_r[b], quat[b])
+        want[b, 3:] = xmat[b] @ local
+    got = np.zeros((64, 6))
+    orientation_error(quat, quat_r, xmat, got)
+    np.testing.assert_allclose(got, want, atol=1e-12)
+    assert np.all(got[:12] == 0.0)
+
+
+def test_position_only_step_is_the_kernels_composed_bit_for_bit() -> None:
+    """The 3-D case: SiteChain's position and Jacobian, the rate kernel, the Euler step, exactly
+    as composed here (the orientation machinery takes no part)."""
+    from admittance_bench.control.clik import dls_rate, integrate, transpose_rate
+    from admittance_bench.kinematics.chain import SiteChain
+
+    model = baxter_model()
+    rng = np.random.default_rng(8)
+    for method, gain in (("transpose", 20.0), ("dls", 50.0)):
+        clik = Clik(model, ARM_JOINTS, gain=gain, method=method, damping=0.05)
+        chain = SiteChain(model, clik.site_id, clik.joints)
+        q0 = clik.joints.lower + (clik.joints.upper - clik.joints.lower) * rng.uniform(
+            0.3, 0.7, (4, 7)
+        )
+        clik.reset(q0)
+        hold = np.tile(model.qpos0, (4, 1))
+        q, dq, ddq = q0.copy(), np.zeros((4, 7)), np.zeros((4, 7))
+        for i in range(30):
+            x_r = np.array([0.7, -0.3, 1.0]) + 0.01 * rng.normal(size=(4, 3))
+            dx = 0.1 * rng.normal(size=(4, 3)) if method == "dls" else None
+            got = clik.step(x_r, 0.002, dx_r=dx)
+            chain.run(hold, q)
+            err = x_r - chain.pos
+            if method == "transpose":
+                rate = transpose_rate(chain.jacp.copy(), np.full(3, gain), err)
+            else:
+                rate = dls_rate(chain.jacp.copy(), dx + gain * err, 0.05**2)[0]
+            integrate(q, rate, 0.002, clik.joints.lower, clik.joints.upper, True, dq, ddq, i == 0)
+            for a, b in zip(got, (q, dq, ddq), strict=True):
+                np.testing.assert_array_equal(a, b)
+
+
+def test_baxter_reaches_a_pose_with_the_hand_turned_down_and_its_orientation_error_decays():
+    """From home, the right hand goes to (0.75, -0.35, 0.95) m with its z-axis turned from +x to
+    -z: position and orientation both converge, the angle falling at CLIK's rate."""
+    from admittance_bench.robot import RIGHT_ARM
+
+    model = mujoco.MjModel.from_xml_path(str(assets_dir() / "baxter.xml"))
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    mujoco.mj_forward(model, data)
+    clik = Clik(model, RIGHT_ARM, gain=5.0, method="dls", damping=0.05, orientation=True,
+                orientation_weight=0.3)  # fmt: skip
+    adr = [model.joint(j).qposadr[0] for j in RIGHT_ARM]
+    clik.reset(data.qpos[adr][None], hold=data.qpos[None].copy())
+    turn = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # +90 deg about y
+    target = turn @ data.site_xmat[clik.site_id].reshape(3, 3)
+    quat_r = np.empty(4)
+    mujoco.mju_mat2Quat(quat_r, target.ravel())
+    x_r = np.array([[0.75, -0.35, 0.95]])
+    angles, local = [], np.empty(3)
+    for _ in range(8000):
+        q_r, _, _ = clik.step(x_r, 0.002, quat_r=quat_r[None])
+        mujoco.mju_subQuat(local, quat_r, clik.forward_kinematics(q_r)[1][0])
+        angles.append(float(np.linalg.norm(local)))
+    pos, _ = clik.forward_kinematics(q_r)
+    assert np.linalg.norm(pos - x_r) < 1e-6 and angles[-1] < 1e-6
+    hand = mujoco.MjData(model)  # MuJoCo's own kinematics at the solution agree
+    hand.qpos[:] = data.qpos
+    hand.qpos[adr] = q_r[0]
+    mujoco.mj_kinematics(model, hand)
+    np.testing.assert_allclose(hand.site_xmat[clik.site_id].reshape(3, 3), target, atol=1e-6)
+    # the error decays: each second (500 steps) takes at least half of what is left
+    assert angles[0] > 1.5
+    steps = [i for i in range(0, 7500, 500) if angles[i] > 1e-12]
+    assert len(steps) > 4 and all(angles[i + 500] < 0.5 * angles[i] for i in steps), angles[::500]
