@@ -174,4 +174,5 @@ def _check_task(cfg: DictConfig, part: str, keys: set[str]) -> None:
                dt=float(model.opt.timestep))  # fmt: skip
     nn_joints = [RIGHT_ARM.index(str(name)) for name in block.nn_joints]
     for key in sorted(k for k in keys if k.endswith("inner")):
-        _construct(cfg, key, nn_joints=nn_joints, joints=list(RIGHT_ARM), model=model)
+        _construct(cfg, key, nn_joints=nn_joints, joints=list(RIGHT_ARM), model=model,
+                   networks=str(block.networks))  # fmt: skip

@@ -125,6 +125,9 @@ class InteractionPart:
         default_factory=lambda: ["right_s0", "right_s1", "right_e0", "right_e1", "right_w0",
                                  "right_w1", "right_w2"]
     )  # fmt: skip
+    # the inner networks on the task (replaces inner.networks of rbfnn and prbfnn): per_joint, one
+    # network per joint of nn_joints on its own Z_i; shared, one on all their Z (p^(4 k) nodes)
+    networks: str = "per_joint"
     settle_s: float = 2.0  # the inner loop holds the start pose first [s]
     depth_m: float = 0.02
     xd_restart_s: float = 2.5

@@ -77,6 +77,7 @@ for _task in ("press3d", "wipe"):
         (_at + "surface", lambda v: v in ("table", "wall"), "table or wall"),
         (_at + "tilt_deg", lambda v: _num(v) and -60 <= v <= 60, "a tilt in [-60, 60] [deg]"),
         (_at + "path", lambda v: v in ("none", "line", "circle"), "none, line or circle"),
+        (_at + "networks", lambda v: v in ("per_joint", "shared"), "per_joint or shared"),
         (_at + "reference", lambda v: v in ("integral", "solve"), "integral or solve"),
         (_at + "nn_joints",
          lambda v: len(v) > 0 and all(str(a) in RIGHT_ARM for a in v)

@@ -15,7 +15,10 @@ f* = iota chi bounded to ``force_limit_N``, and x_r follows (``reference``), bou
 limited. Per physics step x_r is smoothed, and CLIK (all seven joints, position and orientation
 with ``clik.orientation``) tracks the pose p_r = p_home + (x_f − x_r(0)) u + path(t), the start
 orientation held, with the velocity feedforward of both for ``clik=dls``; the inner loop gives
-all seven torques with tau_e = Jᵀ f_e. The path (``wipe``) is tangential: ``line`` or ``circle``
+all seven torques with tau_e = Jᵀ f_e (f_e: the normal force and the plugin's friction). The
+networks of ``inner=rbfnn`` and ``prbfnn`` are those of ``experiment.<task>.networks`` (it
+replaces ``inner.networks`` on the task: ``per_joint``, one network per joint of ``nn_joints``,
+by default). The path (``wipe``) is tangential: ``line`` or ``circle``
 at ``path_speed_m_s``, from ``path_start_s`` after the contact phase starts.
 
 Rows are independent (one controller instance per group of equal configs), so each row
@@ -116,8 +119,9 @@ def task_pass(
     for _, rows in group_rows([key_of(c[inner_key]) for c in cfgs]):
         node = cfgs[int(rows[0])][inner_key]
         inner = instantiate(
-            node, inner_key, nn_joints=nn_joints, joints=list(RIGHT_ARM), model=model
-        )
+            node, inner_key, nn_joints=nn_joints, joints=list(RIGHT_ARM), model=model,
+            networks=str(part.networks),
+        )  # fmt: skip
         inner.reset(rows.size, int(cfgs[int(rows[0])].seed) if rows.size == 1 else 0)
         inners.append(_Rows(rows, n, inner))
     clik = instantiate(cfg.clik, "clik", model=model, joints=list(RIGHT_ARM), site="right_hand")
@@ -172,7 +176,8 @@ def task_pass(
                                          quat_r=quat_home if oriented else None)  # fmt: skip
             q, dq = sim.q(), sim.dq()
             f_n = sim.contact()[:, 0]
-            F_e = f_n[:, None] * u  # the force on the hand [N] (B, 3)
+            F_n, F_t = f_n[:, None] * u, sim.friction()  # normal and friction on the hand [N]
+            F_e = F_n + F_t  # (B, 3)
             J = sim.hand_jacobian()
             tau_e = np.matmul(J.transpose(0, 2, 1), F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
             for g in inners:
@@ -193,7 +198,7 @@ def task_pass(
                 out["q_r"][:, k] = q_r
                 out["x_f"][:, k] = x_f
                 out["path_ref"][:, k] = p_home + offset
-                out["force_vec_N"][:, k] = F_e
+                out["force_vec_N"][:, k], out["friction_vec_N"][:, k] = F_n, F_t
             if record:
                 poses(k * substeps + sub, sim)
             ctrl[:, hold.actuator] = hold.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias)
