@@ -112,3 +112,31 @@ def test_bad_task_keys_are_one_line_errors(override: str, message: str) -> None:
     with pytest.raises(ConfigError) as err:
         validate(compose_config(short("press3d", override)))
     assert str(err.value).startswith(message) and "\n" not in str(err.value)
+
+
+def test_wipe_follows_the_path_against_friction_that_opposes_the_slip() -> None:
+    at = "experiment.wipe."
+    block, series = _run("wipe", at + "duration_s=2.0", at + "eval_start_s=0.5",
+                         at + "path_start_s=0.2", at + "path_speed_m_s=0.1")  # fmt: skip
+    label = "wipe/lqr+computed_torque"
+    n = series[f"{label}/surface_normal"][0]
+    ref, hand = series[f"{label}/path_ref"], series[f"{label}/hand_pos"]
+    friction = series[f"{label}/friction_vec_N"]
+    moving = np.linalg.norm(np.diff(ref, axis=0), axis=1) > 1e-4  # 0.1 mm per 10 ms sample
+    assert moving.sum() > 50
+    # the hand follows the line (the exact inverse dynamics cancel the measured friction too)
+    task = block["task"]["lqr+computed_torque"]
+    assert task["path_error_rms_m"] < 2e-3 and task["contact_loss_fraction"] < 0.05
+    # friction lies in the surface plane and opposes the hand's motion along it
+    v = np.diff(hand, axis=0)[moving]
+    f_t = friction[1:][moving]
+    assert np.allclose(f_t @ n, 0.0, atol=1e-9)
+    assert np.all(np.sum(f_t * v, axis=1) < 0)
+    for key in ("normal_force_error_rms_N", "path_error_rms_m", "contact_loss_fraction",
+                "force_peak_abs_N"):  # fmt: skip
+        assert np.isfinite(task[key])
+
+
+def test_press3d_without_friction_has_none() -> None:
+    _, series = _run("press3d")
+    assert np.all(series["press3d/lqr+computed_torque/friction_vec_N"] == 0.0)

@@ -11,3 +11,8 @@ experiment:
   parts: [wipe]
 clik:
   orientation: true
+# a cloth or sponge on a varnished table: Coulomb mu = 0.3, plus viscous 10 N s/m (0.5 N at the
+# path's 0.05 m/s); experiments/wipe/README.md gives the reasons
+env:
+  friction_coulomb: 0.3
+  friction_viscous: 10.0
