@@ -118,7 +118,9 @@ class InteractionPart:
     # table (normal +z, pressed from above) or wall (normal -x, facing the robot)
     surface: str = "table"
     tilt_deg: float = 0.0  # the surface turned about the world y-axis [deg]
-    gap_m: float = 0.0  # the hand's distance to the surface along the normal at the start [m]
+    # the surface's distance from the start pose (the pose CLIK holds) along the normal [m]: the
+    # task places it there once the inner loop has settled, wherever the hand has sagged to
+    gap_m: float = 0.0
     keyframe: str = "auto"  # the start pose; auto: "table" for the table, "home" for the wall
     # the joints whose [q, q_dot, alpha, alpha_dot] feed the inner networks (names of the arm)
     nn_joints: list[str] = field(
@@ -128,7 +130,7 @@ class InteractionPart:
     # the inner networks on the task (replaces inner.networks of rbfnn and prbfnn): per_joint, one
     # network per joint of nn_joints on its own Z_i; shared, one on all their Z (p^(4 k) nodes)
     networks: str = "per_joint"
-    settle_s: float = 2.0  # the inner loop holds the start pose first [s]
+    settle_s: float = 3.0  # the inner loop holds the start pose first [s]
     depth_m: float = 0.02
     xd_restart_s: float = 2.5
     reference: str = "integral"

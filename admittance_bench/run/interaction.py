@@ -7,8 +7,9 @@ the proposed one (``outer`` + ``inner``), each as one pass of ``task_pass`` over
 
 One pass, on ``experiment.<task>.scene`` from its keyframe (``auto``: ``table`` for the table,
 ``home`` for the wall): the inner loop holds the start pose for ``settle_s``; the surface is then
-placed ``gap_m`` ahead of the hand along u = −n, n the configured outward normal
-(``surface``, ``tilt_deg``: ``run.surface_task``). The outer loop is full_stack's to the letter:
+placed ``gap_m`` ahead of the start pose (the pose CLIK holds, not the hand, which may have
+sagged into it) along u = −n, n the configured outward normal (``surface``, ``tilt_deg``:
+``run.surface_task``). The outer loop is full_stack's to the letter:
 at every sample the outer controller reads the force and the penetration x_k = u · (p_hand −
 p_s), learns from (chi_{k−1}, f_{k−1}) → chi_k in scaled units on the rows of its mask, gives
 f* = iota chi bounded to ``force_limit_N``, and x_r follows (``reference``), bounded and rate
@@ -218,7 +219,7 @@ def task_pass(
             t_start = sim.time
             surface = model.site("compliant_surface").id
             live = np.flatnonzero(sim.alive)
-            points = sim.hand_position() + float(part.gap_m) * u
+            points = p_home + float(part.gap_m) * u  # where the task puts it: off the pose held
             sim.place_surface(live, "compliant_surface", points[live], u[live])
             p_s = sim.site_xpos[:, surface].copy()
             x_home = np.matmul((p_home - p_s)[:, None, :], u[:, :, None])[:, 0, 0]

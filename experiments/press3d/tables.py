@@ -1,0 +1,76 @@
+"""The inner-loop, outer-loop and task tables of press3d / wipe runs, mean ± std over seeds.
+
+    python experiments/press3d/tables.py DIR [DIR ...]
+
+reads every ``metrics.json`` under the folders (single runs or multiruns of ``experiment=press3d``
+or ``experiment=wipe``) and prints Markdown tables: per inner controller ``tracking.<inner>``,
+per outer controller ``admittance.<outer>`` and per stack ``task.<outer>+<inner>``, each row the
+mean ± std over the runs (seeds) that hold it. A stack is scored once per run, so a controller
+that two sweeps both ran (e.g. the baseline) pools their seeds.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+INNER = ("max_abs_error_rad", "rms_error_rad", "approx_error_rms", "nodes_final")
+OUTER = ("force_rms_N", "force_peak_abs_N", "cost", "gain_rel_error_mean")
+TASK = ("normal_force_error_rms_N", "path_error_rms_m", "contact_loss_fraction",
+        "force_peak_abs_N", "force_mean_N")  # fmt: skip
+
+
+def _collect(dirs: list[str]) -> tuple[dict, list[str]]:
+    """{task: {section: {name: {key: {seed: value}}}}} and the runs that were not ok."""
+    out: dict = defaultdict(lambda: defaultdict(lambda: defaultdict(lambda: defaultdict(dict))))
+    bad = []
+    for d in dirs:
+        for path in sorted(Path(d).rglob("metrics.json")):
+            m = json.loads(path.read_text())
+            task = m.get("experiment")
+            if m.get("status") != "ok":
+                bad.append(f"{path.parent}: {m.get('status')} ({m.get('reason')})")
+                continue
+            block = m.get(task, {})
+            for section in ("tracking", "admittance", "task"):
+                for name, values in block.get(section, {}).items():
+                    for key, v in values.items():
+                        if isinstance(v, int | float) and not isinstance(v, bool):
+                            out[task][section][name][key][int(m["seed"])] = float(v)
+    return out, bad
+
+
+def _cell(values: dict[int, float]) -> str:
+    if not values:
+        return "—"
+    a = np.array(list(values.values()))
+    return f"{a.mean():.4g} ± {a.std():.2g}"
+
+
+def _table(rows: dict, keys: tuple[str, ...], title: str) -> str:
+    lines = [f"| {title} | seeds | " + " | ".join(keys) + " |",
+             "| --- | --- |" + " --- |" * len(keys)]  # fmt: skip
+    for name, block in sorted(rows.items()):
+        seeds = max((len(block[k]) for k in keys if k in block), default=0)
+        lines.append(f"| {name} | {seeds} | " + " | ".join(_cell(block.get(k, {})) for k in keys)
+                     + " |")  # fmt: skip
+    return "\n".join(lines)
+
+
+def main(dirs: list[str]) -> None:
+    data, bad = _collect(dirs)
+    for task, sections in data.items():
+        print(f"## {task}\n")
+        print(_table(sections["tracking"], INNER, "inner") + "\n")
+        print(_table(sections["admittance"], OUTER, "outer") + "\n")
+        print(_table(sections["task"], TASK, "stack") + "\n")
+    for line in bad:
+        print(f"- not ok: {line}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
