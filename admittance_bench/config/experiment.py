@@ -71,6 +71,9 @@ class FullStackPart:
 class BenchmarkPart:
     """Speed of the closed loop against bare mj_step (``experiment=benchmark``)."""
 
+    # the loop timed: full_stack (Fig. 1, one joint) or a seven-joint task (press3d, wipe), each
+    # against bare mj_step of its own scene
+    task: str = "full_stack"
     steps: int = 2000  # bare mj_step: steps per timed run, from the scene's keyframe
     repeats: int = 5  # timed runs (bare) and episodes (closed loop); the medians are reported
     batch_sizes: list[int] = field(default_factory=lambda: [1, 16, 64])  # batched runner

@@ -1,11 +1,16 @@
 """``experiment=benchmark``: the speed of the closed loop of Fig. 1 against bare ``mj_step``.
 
-Measured in one process, on one scene (``scene.file``, scene_contact.xml by default), with the
-model compiled exactly as the full stack compiles it (``env`` plugin config, ``scene.timestep_s``):
+Measured in one process, on the scene of the loop timed, with the model compiled exactly as that
+loop compiles it (``env`` plugin config, ``scene.timestep_s``). ``task`` selects the loop:
+``full_stack`` (Fig. 1 on ``scene.file``, scene_contact.xml by default, from ``scene.keyframe``)
+or a seven-joint task, ``press3d`` or ``wipe`` (``run.interaction.task_pass`` on the task's own
+scene from its start pose, with the task's CLIK as ``experiment=<task>`` composes it: damped least
+squares on position and orientation; the inner networks one per joint). Below, "the closed loop"
+is that loop and "its episode" is its settling plus interaction phase:
 
 - bare ``mj_step`` [µs/step]: from the ``scene.keyframe`` (home) pose, ``steps`` consecutive
   ``mj_step`` calls with zero control; the median over ``repeats`` runs;
-- the closed loop, single: ``full_stack.stack_pass`` at B = 1 (an MjData), the proposed stack
+- the closed loop, single: the loop at B = 1 (an MjData), the proposed stack
   (``outer`` + ``inner``, e.g. critic + CLIK + PRBFNN + contact plugin + sensors + the
   recorder's array logging) for an episode of
   ``settle_s`` + ``episode_s``; its whole wall time (set-up included: nothing is subtracted)
@@ -13,17 +18,17 @@ model compiled exactly as the full stack compiles it (``env`` plugin config, ``s
 - the same closed loop with the recorder's logging off, and the time to write the episode's
   ``.rrd`` from the arrays: what recording adds to a run;
 - what recording adds to a run of the experiment's own length: the same closed loop for an
-  episode of ``experiment.full_stack``'s ``settle_s`` + ``duration_s`` (18 s by default, what
-  ``experiment=full_stack`` runs per stack), with logging and the ``.rrd`` written and without,
-  ``full_episode_repeats`` times (0: skipped); the short episode above is dominated by the fixed
-  cost of a recording (the Rerun stream, the 3D scene, the blueprint: tens of ms);
+  episode of the task's own ``settle_s`` + ``duration_s`` (``experiment.full_stack``'s: 18 s by
+  default, what ``experiment=full_stack`` runs per stack), with logging and the ``.rrd`` written
+  and without, ``full_episode_repeats`` times (0: skipped); the short episode above is dominated
+  by the fixed cost of a recording (the Rerun stream, the 3D scene, the blueprint: tens of ms);
 - peak memory of the process (``ru_maxrss``).
 
 The runs are interleaved (bare, closed loop, closed loop without logging; ``repeats`` times) and
 each is timed by the wall clock (the documented keys) and by the process's CPU time (``*_cpu_*``
 keys), which leaves out the time the process waited while others ran on a shared machine.
 
-- the closed loop, batched: the same ``stack_pass`` at B rows, the same episode for B runs (seeds
+- the closed loop, batched: the same loop at B rows, the same episode for B runs (seeds
   ``seed`` … ``seed`` + B − 1) on one ``mujoco.batch.Batch`` (one thread, as bare ``mj_step``), for
   each B of ``batch_sizes`` in increasing order; its whole wall time divided by B × its physics
   steps, after a bare ``mj_step`` run of its own for the ratio at the same load; once per size
@@ -54,7 +59,9 @@ from admittance_bench.env.presets import plugin_config
 from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
 from admittance_bench.errors import invalid
+from admittance_bench.run.compose import compose_config
 from admittance_bench.run.full_stack import stack_pass
+from admittance_bench.run.interaction import start_keyframe, task_pass
 
 PREFIX = "experiment.benchmark"
 RUNS = ("bare_wall", "bare_cpu", "closed_wall", "closed_cpu", "plain_wall", "plain_cpu")
@@ -63,10 +70,13 @@ NOTES_BATCHED = (
     "one thread; wall time per simulated physics step, set-up included"
 )
 DOCUMENTED_BATCH_SIZE = 64
+TASKS = ("full_stack", "press3d", "wipe")  # the loops experiment.benchmark.task selects
 
 
 def _check(part: DictConfig) -> None:
     """Range checks of ``experiment.benchmark``; raise ``ConfigError`` naming the key."""
+    if part.task not in TASKS:
+        raise invalid(f"{PREFIX}.task", part.task, " or ".join(TASKS))
     for key in ("steps", "repeats"):
         value = part[key]
         if not (isinstance(value, int) and value >= 1):
@@ -91,6 +101,50 @@ def _clock() -> tuple[float, float]:
     return time.perf_counter(), time.process_time()
 
 
+def timed_task(cfg: DictConfig) -> str:
+    """The loop ``cfg``'s benchmark times: ``full_stack``, ``press3d`` or ``wipe``."""
+    return str(cfg.experiment.benchmark.task)
+
+
+def task_scene(cfg: DictConfig) -> tuple[str, str]:
+    """(scene file, start keyframe) of the timed loop: full_stack's ``scene``, a task's own."""
+    task = timed_task(cfg)
+    if task == "full_stack":
+        return str(cfg.scene.file), str(cfg.scene.keyframe)
+    part = cfg.experiment[task]
+    return str(part.scene), start_keyframe(part)
+
+
+def task_model(cfg: DictConfig) -> mujoco.MjModel:
+    """The timed loop's model, compiled as the loop compiles it."""
+    return load_model(
+        scene_path(task_scene(cfg)[0]), plugin_config=plugin_config(cfg.env),
+        timestep=cfg.scene.timestep_s,
+    )  # fmt: skip
+
+
+def closed_loop_pass(
+    cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
+) -> list[Any]:
+    """One pass of the timed loop's proposed stack (``outer`` + ``inner``) over the rows of
+    ``cfgs``: per run its result, whose last element is the episode, or the stop."""
+    task = timed_task(cfgs[0])
+    if task == "full_stack":
+        return stack_pass(cfgs, "outer", "inner", progress, nthread)
+    return task_pass(task, cfgs, "outer", "inner", progress, nthread)
+
+
+def _task_clik(task: str) -> DictConfig:
+    """The CLIK config ``experiment=<task>`` composes (the tasks choose their own)."""
+    from hydra import compose
+    from hydra.core.global_hydra import GlobalHydra
+
+    overrides = [f"experiment={task}"]
+    if GlobalHydra.instance().is_initialized():  # inside the app: its config search path
+        return compose("config", overrides=overrides).clik
+    return compose_config(overrides).clik
+
+
 def bare_mj_step_us(model: mujoco.MjModel, keyframe: str, steps: int) -> tuple[float, float]:
     """``steps`` ``mj_step`` calls from ``keyframe``, zero control: (wall, CPU) [µs/step]."""
     data = mujoco.MjData(model)
@@ -104,20 +158,24 @@ def bare_mj_step_us(model: mujoco.MjModel, keyframe: str, steps: int) -> tuple[f
 
 
 def stack_config(cfg: DictConfig, recorder_logging: bool) -> DictConfig:
-    """The full-stack config of the timed episode: ``settle_s`` + ``episode_s``, logging on/off."""
-    part = cfg.experiment.benchmark
+    """The config of the timed episode: the task's ``settle_s`` + ``duration_s`` set to the
+    benchmark's ``settle_s`` + ``episode_s``, logging on/off (a seven-joint task: its CLIK)."""
+    part, task = cfg.experiment.benchmark, timed_task(cfg)
     stack = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
     assert isinstance(stack, DictConfig)
-    stack.experiment.full_stack.settle_s = float(part.settle_s)
-    stack.experiment.full_stack.duration_s = float(part.episode_s)
-    stack.experiment.full_stack.eval_start_s = float(part.episode_s) / 2  # (K_0 = 0: not at 0)
+    episode = stack.experiment[task]
+    episode.settle_s = float(part.settle_s)
+    episode.duration_s = float(part.episode_s)
+    episode.eval_start_s = float(part.episode_s) / 2  # (K_0 = 0: not at 0)
+    if task != "full_stack":
+        stack.clik = _task_clik(task)
     stack.recorder.enabled = bool(recorder_logging)
     return stack
 
 
 def physics_steps(cfg: DictConfig) -> tuple[int, int]:
-    """(physics steps of one ``run_stack`` episode, outer samples after the settling phase)."""
-    part = cfg.experiment.full_stack
+    """(physics steps of one episode of the timed loop, outer samples after the settling)."""
+    part = cfg.experiment[timed_task(cfg)]
     period, dt = float(cfg.env.period_s), float(cfg.scene.timestep_s)
     substeps = int(round(period / dt))
     samples = int(round(part.duration_s / period))
@@ -126,13 +184,14 @@ def physics_steps(cfg: DictConfig) -> tuple[int, int]:
 
 
 def time_stack(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[float, float, Episode]:
-    """One ``run_stack`` episode of ``cfg`` (outer + inner): (wall [s], CPU time [s], series)."""
+    """One episode of the timed loop of ``cfg`` (outer + inner): (wall [s], CPU time [s],
+    series)."""
     wall, cpu = _clock()
-    (result,) = stack_pass([cfg], "outer", "inner", progress)
+    (result,) = closed_loop_pass([cfg], progress)
     wall_end, cpu_end = _clock()
     if isinstance(result, BaseException):
         raise result
-    return wall_end - wall, cpu_end - cpu, result[2]
+    return wall_end - wall, cpu_end - cpu, result[-1]
 
 
 def batched_closed_loop_us_per_sim_step(
@@ -152,7 +211,7 @@ def batched_closed_loop_us_per_sim_step(
         run.seed = int(cfg.seed) + b
         cfgs.append(run)
     wall, cpu = _clock()
-    results = stack_pass(cfgs, "outer", "inner", _quiet, nthread)
+    results = closed_loop_pass(cfgs, _quiet, nthread)
     wall_end, cpu_end = _clock()
     sim_steps = int(batch_size) * n_steps
     return {
@@ -186,11 +245,8 @@ def run_benchmark(
     part = cfg.experiment.benchmark
     _check(part)
     steps, repeats = int(part.steps), int(part.repeats)
-    model = load_model(
-        scene_path(cfg.scene.file),
-        plugin_config=plugin_config(cfg.env),
-        timestep=cfg.scene.timestep_s,
-    )
+    task = timed_task(cfg)
+    model = task_model(cfg)
 
     recorded, unrecorded = stack_config(cfg, True), stack_config(cfg, False)
     n_steps, samples = physics_steps(recorded)
@@ -200,7 +256,7 @@ def run_benchmark(
     )
     runs: dict[str, list[float]] = {name: [] for name in RUNS}
     series: Episode = {}
-    keyframe = str(cfg.scene.keyframe)
+    scene, keyframe = task_scene(cfg)
     for _ in range(repeats):  # interleaved, so that a change of load on the machine hits all
         wall, cpu = bare_mj_step_us(model, keyframe, steps)
         runs["bare_wall"].append(wall)
@@ -211,7 +267,7 @@ def run_benchmark(
         wall, cpu, _ = time_stack(unrecorded, _quiet)
         runs["plain_wall"].append(wall / n_steps * 1e6)
         runs["plain_cpu"].append(cpu / n_steps * 1e6)
-    times = [v for k, v in series.items() if k.startswith("full_stack/") and k.endswith("/time")]
+    times = [v for k, v in series.items() if k.startswith(f"{task}/") and k.endswith("/time")]
     if len(times) != 1 or len(times[0]) != samples:
         found = [len(t) for t in times]
         raise RuntimeError(f"benchmark: run_stack gave {found} outer samples, expected {samples}")
@@ -227,11 +283,15 @@ def run_benchmark(
     sizes = sorted(batched)
     size = DOCUMENTED_BATCH_SIZE if DOCUMENTED_BATCH_SIZE in batched else sizes[-1]
 
+    inner = str(cfg.inner.name)
+    if task != "full_stack" and "networks" in cfg.inner:
+        inner += f" ({cfg.experiment[task].networks})"
     block = {
-        "scene": str(cfg.scene.file),
+        "task": task,
+        "scene": scene,
         "mujoco_version": mujoco.__version__,
         "timestep_s": float(model.opt.timestep),
-        "stack": f"{cfg.outer.name} + {cfg.clik.name} CLIK + {cfg.inner.name}",
+        "stack": f"{cfg.outer.name} + {recorded.clik.name} CLIK + {inner}",
         "bare_mj_step_us": bare,
         "bare_mj_step_us_runs": runs["bare_wall"],
         "bare_mj_step_cpu_us": med["bare_cpu"],
@@ -289,13 +349,16 @@ def _time_batched(
 def _time_full_episode(
     cfg: DictConfig, repeats: int, progress: Callable[[str], None]
 ) -> dict[str, Any]:
-    """Recording on an episode of ``experiment.full_stack``'s own length: ``full_episode_*``
-    keys (logged episode + .rrd write against the episode without logging, medians)."""
+    """Recording on an episode of the timed task's own length (``experiment.full_stack``'s by
+    default): ``full_episode_*`` keys (logged episode + .rrd write against the episode without
+    logging, medians)."""
     if repeats == 0:
         return {}
     on, off = _recorder(cfg, True), _recorder(cfg, False)
     steps, _ = physics_steps(on)
-    progress(f"benchmark: recording on a full_stack episode ({steps} physics steps, {repeats} x)")
+    progress(
+        f"benchmark: recording on a {timed_task(cfg)} episode ({steps} physics steps, {repeats} x)"
+    )
     logged, plain, writes = [], [], []
     for _ in range(repeats):
         wall, _, series = time_stack(on, _quiet)
@@ -313,10 +376,13 @@ def _time_full_episode(
 
 
 def _recorder(cfg: DictConfig, logging: bool) -> DictConfig:
-    """``cfg`` with the recorder's array logging on or off, durations untouched."""
+    """``cfg`` with the recorder's array logging on or off, durations untouched (a seven-joint
+    task: its CLIK)."""
     out = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
     assert isinstance(out, DictConfig)
     out.recorder.enabled = bool(logging)
+    if timed_task(cfg) != "full_stack":
+        out.clik = _task_clik(timed_task(cfg))
     return out
 
 
@@ -327,7 +393,7 @@ def _time_recording(cfg: DictConfig, series: Episode) -> float:
 
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()
-        model = load_model(scene_path(cfg.scene.file), plugin_config=plugin_config(cfg.env))
+        model = load_model(scene_path(task_scene(cfg)[0]), plugin_config=plugin_config(cfg.env))
         record_episode(
             Path(folder) / "recording.rrd", series, model,
             pose_rate_hz=float(cfg.recorder.robot_rate_hz),
@@ -418,7 +484,8 @@ def benchmark_table(block: dict[str, Any]) -> str:
         *batched_rows,
     ]  # fmt: skip
     lines = [
-        f"### Benchmark: {block['scene']}, dt = {1e3 * block['timestep_s']:g} ms, "
+        f"### Benchmark: {block.get('task', 'full_stack')} on {block['scene']}, "
+        f"dt = {1e3 * block['timestep_s']:g} ms, "
         f"MuJoCo {block['mujoco_version']}",
         "",
         "| | wall µs per physics step | × bare | CPU µs per physics step | × bare (CPU) |",
