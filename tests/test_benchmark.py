@@ -179,6 +179,7 @@ def test_peak_memory_is_the_kernels_high_water_mark() -> None:
             "experiment.benchmark.full_episode_repeats=-1",
         ),
         ("experiment.benchmark.batch_sizes=[64,0]", "experiment.benchmark.batch_sizes=[64, 0]"),
+        ("experiment.benchmark.task=lift", "experiment.benchmark.task='lift'"),
     ],
 )
 def test_bad_settings_raise_one_line_naming_the_key(override: str, key: str) -> None:
@@ -195,3 +196,29 @@ def test_runs_ok_counts_runs_by_their_status_a_diverged_batch_counts_none() -> N
     assert batched_closed_loop_us_per_sim_step(cfg, 2)["runs_ok"] == 0
     cfg.scene.max_joint_speed_rad_s = 100.0
     assert batched_closed_loop_us_per_sim_step(cfg, 2)["runs_ok"] == 2
+
+
+# the seven-joint press, tiny: 2 runs of 50 bare steps, 2 x 2 episodes of (0.05 + 0.1) s, B = 2
+TINY_PRESS = [
+    *[o for o in TINY if not o.startswith("experiment.full_stack")],
+    "experiment.benchmark.task=press3d",
+    "experiment.benchmark.full_episode_repeats=0",
+    "experiment.benchmark.batch_sizes=[2]",
+    "experiment.press3d.settle_s=0.05",
+]
+
+
+def test_the_task_switch_times_the_seven_joint_loop_on_its_own_scene() -> None:
+    cfg = compose_config(TINY_PRESS)
+    on = stack_config(cfg, True)
+    # the task's CLIK (as experiment=press3d composes it), its own settling, the benchmark's length
+    assert on.clik.method == "dls" and on.clik.orientation
+    assert on.experiment.press3d.settle_s == 0.05 and on.experiment.press3d.duration_s == 0.1
+    assert physics_steps(on) == (150, 10)
+    block = run_benchmark(cfg, lambda message: None)[0]["benchmark"]
+    assert block["task"] == "press3d" and block["scene"] == "scene_press.xml"
+    assert block["stack"] == "critic + dls CLIK + prbfnn (per_joint)"
+    assert block["closed_loop_physics_steps"] == 150
+    assert block["batched"]["2"]["runs_ok"] == 2 and block["batch_size"] == 2
+    assert _positive(block["ratio_batched_to_bare"]) and _positive(block["bare_mj_step_us"])
+    assert benchmark_table(block).startswith("### Benchmark: press3d on scene_press.xml")

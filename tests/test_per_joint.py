@@ -72,11 +72,15 @@ def _extra(cls: type) -> dict[str, Any]:
     return dict(PRBFNN_FAST) if cls is PrbfnnController else {}
 
 
-@pytest.mark.parametrize("cls", [RbfnnController, PrbfnnController])
+@pytest.mark.parametrize(
+    ("cls", "closest"), [(RbfnnController, 1), (PrbfnnController, 1), (PrbfnnController, 3)]
+)
 @pytest.mark.parametrize("joint", [1, 4])
-def test_one_joint_gives_the_shared_networks_estimate_to_the_bit(cls: type, joint: int) -> None:
+def test_one_joint_gives_the_shared_networks_estimate_to_the_bit(
+    cls: type, closest: int, joint: int
+) -> None:
     inputs = arm_inputs(150, 3, seed=joint)
-    extra = _extra(cls)
+    extra = _extra(cls) | ({"n_closest": closest} if closest > 1 else {})
     shared = drive(cls(nn_joints=[joint], learning_rate=1.0, **extra), inputs)
     own = drive(per_joint(cls, nn_joints=[joint], **extra), inputs)
     j = joint

@@ -78,7 +78,9 @@ class BenchmarkPart:
     repeats: int = 5  # timed runs (bare) and episodes (closed loop); the medians are reported
     batch_sizes: list[int] = field(default_factory=lambda: [1, 16, 64])  # batched runner
     episode_s: float = 2.0  # closed loop: the full stack's interaction phase per episode [s]
-    settle_s: float = 0.5  # closed loop: its settling phase before it (inner loop only) [s]
+    # closed loop: its settling phase before it (inner loop only) [s]; a seven-joint task keeps
+    # its own (experiment.<task>.settle_s, 3 s: shorter, the sagging hand leaves the workspace)
+    settle_s: float = 0.5
     # recording on an episode of experiment.full_stack's own length (what a run records):
     # timed episodes with logging + .rrd and without, interleaved; 0: not measured
     full_episode_repeats: int = 3

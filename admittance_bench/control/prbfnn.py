@@ -135,6 +135,14 @@ class PrbfnnController(RbfnnController):
             self._counters, self._rule,
         )  # fmt: skip
 
+    def _joint_step(self, arm: tuple, step: float, decay: float, out: tuple, dt: float) -> None:
+        """The per-joint law, pruning and adding in one compiled pass per network
+        (``rbf_kernels.joint_adapt_step``: the same bits as the law, then ``adapt``)."""
+        rbf_kernels.joint_adapt_step(
+            arm, self._law, self._net, step, decay, out, dt, self._window, self._counters,
+            self._rule,
+        )  # fmt: skip
+
     def node_count(self) -> np.ndarray:
         """Active nodes per run, all its networks together (B,) int."""
         return self._per_run(self._count)

@@ -164,6 +164,89 @@ def joint_torque_step(
 
 
 @numba.njit(cache=True)
+def joint_adapt_step(
+    arm: tuple, law: tuple, net: tuple, step: float, decay: float, out: tuple, dt: float,
+    window: np.ndarray, counters: np.ndarray, rule: np.ndarray,
+) -> None:  # fmt: skip
+    """``joint_torque_step`` followed by ``adapt`` on every network row, in one pass per row:
+    the pruning (75) of a node is decided right after its network step (it reads only that
+    node's activation and window), then the adding (13)–(16) of the row runs on the nodes left.
+    Every node and row computes what the two kernels in sequence compute, to the bit."""
+    q, dq, q_r, dq_r, ddq_r, tau_e = arm
+    gains, nn_joints, bounds = law
+    centres, widths, active, weights = net
+    tau, e_v, u, f_hat, s, d2, e_net, f_net = out
+    kp, kv = gains[KP], gains[KV]
+    z_low, z_high = bounds[LOW], bounds[HIGH]
+    window_max, window_age = window[MAX], window[AGE]
+    pruned, count = counters[PRUNED], counters[COUNT]
+    due = rule[WINDOW_S] * (1.0 - 1e-9)  # as in ``prune``
+    threshold, repeat = rule[PRUNE_THRESHOLD], rule[REPEAT] != 0.0
+    n_runs, n = q.shape
+    k = nn_joints.size
+    n_slots = centres.shape[1]
+    taken = np.zeros(n_slots, dtype=np.bool_)
+    delta = np.empty(4)
+    for b in range(n_runs):
+        for i in range(n):
+            e_p = q_r[b, i] - q[b, i]
+            e_v[b, i] = (dq_r[b, i] - dq[b, i]) + kp[i] * e_p
+            f_hat[b, i] = 0.0
+        for c in range(k):
+            i = nn_joints[c]
+            r = b * k + c
+            e_p = q_r[b, i] - q[b, i]
+            z = (q[b, i], dq[b, i], dq_r[b, i] + kp[i] * e_p,
+                 ddq_r[b, i] + kp[i] * (dq_r[b, i] - dq[b, i]))  # fmt: skip
+            for quantity in range(4):
+                u[r, quantity] = (z[quantity] - z_low[c, quantity]) / (
+                    z_high[c, quantity] - z_low[c, quantity]
+                )
+            e = e_v[b, i]
+            e_net[r, 0] = e
+            grow = step * e
+            acc = 0.0
+            for slot in range(n_slots):
+                if not active[r, slot]:
+                    s[r, slot] = 0.0
+                    d2[r, slot] = np.inf
+                    continue
+                dist = 0.0
+                for axis in range(4):
+                    diff = u[r, axis] - centres[r, slot, axis]
+                    dist += diff * diff
+                width = widths[r, slot]
+                act = np.exp(-dist / (width * width))
+                d2[r, slot] = dist
+                s[r, slot] = act
+                w = weights[r, slot, 0]
+                acc += act * w
+                weights[r, slot, 0] = w * decay + act * grow
+                # (75) for this node, as ``prune`` decides it after the step
+                if act > window_max[r, slot]:
+                    window_max[r, slot] = act
+                window_age[r, slot] += dt
+                if window_age[r, slot] < due:
+                    continue
+                if window_max[r, slot] < threshold:
+                    active[r, slot] = False
+                    weights[r, slot, 0] = 0.0
+                    pruned[r] += 1
+                    count[r] -= 1
+                    window_age[r, slot] = 0.0
+                else:
+                    window_age[r, slot] = 0.0 if repeat else -np.inf
+                window_max[r, slot] = 0.0
+            f_net[r, 0] = acc
+            f_hat[b, i] = acc
+            _add_row(r, u, d2, centres, widths, active, weights, window_max, window_age,
+                     counters[ADDED], counters[REFUSED], count, int(rule[N_CLOSEST]),
+                     rule[ADD_THRESHOLD], rule[GAMMA], rule[WIDTH0], delta, taken)  # fmt: skip
+        for i in range(n):
+            tau[b, i] = f_hat[b, i] + kv[i] * e_v[b, i] - tau_e[b, i]
+
+
+@numba.njit(cache=True)
 def adapt(
     u: np.ndarray, s: np.ndarray, d2: np.ndarray, dt: float, net: tuple,
     window: np.ndarray, counters: np.ndarray, rule: np.ndarray,
@@ -227,51 +310,66 @@ def add(
     delta = np.empty(dim)
     taken = np.zeros(n_slots, dtype=np.bool_)
     for b in range(n_runs):
-        nearest = -1
-        best = np.inf
-        for i in range(n_slots):
-            if active[b, i] and d2[b, i] < best:
-                nearest, best = i, d2[b, i]
-        if nearest < 0:
-            delta[:] = u[b]
-        elif n_closest == 1:
-            delta[:] = centres[b, nearest]
-        else:  # the mean of the m' nearest (fewer if fewer nodes are active)
-            taken[:] = False
-            delta[:] = 0.0
-            found = 0
-            for _ in range(min(n_closest, n_slots)):
-                pick = -1
-                best = np.inf
-                for i in range(n_slots):
-                    if active[b, i] and not taken[i] and d2[b, i] < best:
-                        pick, best = i, d2[b, i]
-                if pick < 0:
-                    break
-                taken[pick] = True
-                delta += centres[b, pick]
-                found += 1
-            delta /= found
-        dist = 0.0
-        for axis in range(dim):
-            diff = u[b, axis] - delta[axis]
-            dist += diff * diff
-        if nearest >= 0 and not np.sqrt(dist) > threshold:
-            continue
-        slot = -1
-        for i in range(n_slots):
-            if not active[b, i]:
-                slot = i
+        _add_row(b, u, d2, centres, widths, active, weights, window_max, window_age,
+                 nodes_added, adds_refused, count, n_closest, threshold, gamma, width0, delta,
+                 taken)  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _add_row(
+    b: int, u: np.ndarray, d2: np.ndarray, centres: np.ndarray, widths: np.ndarray,
+    active: np.ndarray, weights: np.ndarray, window_max: np.ndarray, window_age: np.ndarray,
+    nodes_added: np.ndarray, adds_refused: np.ndarray, count: np.ndarray,
+    n_closest: int, threshold: float, gamma: float, width0: float,
+    delta: np.ndarray, taken: np.ndarray,
+) -> None:  # fmt: skip
+    """``add`` for run (row) b; ``delta`` (L,) and ``taken`` (N,) are scratch."""
+    n_slots, dim = centres.shape[1:]
+    nearest = -1
+    best = np.inf
+    for i in range(n_slots):
+        if active[b, i] and d2[b, i] < best:
+            nearest, best = i, d2[b, i]
+    if nearest < 0:
+        delta[:] = u[b]
+    elif n_closest == 1:
+        delta[:] = centres[b, nearest]
+    else:  # the mean of the m' nearest (fewer if fewer nodes are active)
+        taken[:] = False
+        delta[:] = 0.0
+        found = 0
+        for _ in range(min(n_closest, n_slots)):
+            pick = -1
+            best = np.inf
+            for i in range(n_slots):
+                if active[b, i] and not taken[i] and d2[b, i] < best:
+                    pick, best = i, d2[b, i]
+            if pick < 0:
                 break
-        if slot < 0:
-            adds_refused[b] += 1
-            continue
-        for axis in range(dim):
-            centres[b, slot, axis] = delta[axis] + gamma * (u[b, axis] - delta[axis])
-        widths[b, slot] = widths[b, nearest] if nearest >= 0 else width0
-        weights[b, slot, :] = 0.0
-        active[b, slot] = True
-        window_max[b, slot] = 0.0
-        window_age[b, slot] = 0.0
-        nodes_added[b] += 1
-        count[b] += 1
+            taken[pick] = True
+            delta += centres[b, pick]
+            found += 1
+        delta /= found
+    dist = 0.0
+    for axis in range(dim):
+        diff = u[b, axis] - delta[axis]
+        dist += diff * diff
+    if nearest >= 0 and not np.sqrt(dist) > threshold:
+        return
+    slot = -1
+    for i in range(n_slots):
+        if not active[b, i]:
+            slot = i
+            break
+    if slot < 0:
+        adds_refused[b] += 1
+        return
+    for axis in range(dim):
+        centres[b, slot, axis] = delta[axis] + gamma * (u[b, axis] - delta[axis])
+    widths[b, slot] = widths[b, nearest] if nearest >= 0 else width0
+    weights[b, slot, :] = 0.0
+    active[b, slot] = True
+    window_max[b, slot] = 0.0
+    window_age[b, slot] = 0.0
+    nodes_added[b] += 1
+    count[b] += 1

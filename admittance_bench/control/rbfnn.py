@@ -350,15 +350,21 @@ class RbfnnController:
         arm = (_rows(q), _rows(dq), _rows(q_r), _rows(dq_r), _rows(ddq_r), _rows(tau_e))
         if self.per_joint:
             out = (tau, e_v, u, f_hat, s, d2, np.empty((r, 1)), np.empty((r, 1)))
-            rbf_kernels.joint_torque_step(arm, self._law, self._net, step, decay, out)
-        else:
-            rbf_kernels.torque_step(
-                arm, self._law, self._net, step, decay, (tau, e_v, u, f_hat, s, d2)
-            )
+            self._joint_step(arm, step, decay, out, dt)
+            self.estimate, self.regressor = f_hat, s
+            self.time += dt
+            return tau
+        rbf_kernels.torque_step(arm, self._law, self._net, step, decay, (tau, e_v, u, f_hat, s, d2))
         self.estimate, self.regressor = f_hat, s
         self.time += dt
         self._after_update(u, s, d2, dt)
         return tau
+
+    def _joint_step(self, arm: tuple, step: float, decay: float, out: tuple, dt: float) -> None:
+        """The per-joint law over all rows (compiled), then the structure step; ``out`` =
+        (τ, e_v, u, f_hat, s, d2, e_net, f_net) of ``rbf_kernels.joint_torque_step``."""
+        rbf_kernels.joint_torque_step(arm, self._law, self._net, step, decay, out)
+        self._after_update(out[2], out[4], out[5], dt)
 
     def diagnostics(self) -> dict[str, Any]:
         """Per-run values are (B,) arrays, over all the run's networks (``nodes_initial``: the

@@ -158,13 +158,16 @@ def bare_mj_step_us(model: mujoco.MjModel, keyframe: str, steps: int) -> tuple[f
 
 
 def stack_config(cfg: DictConfig, recorder_logging: bool) -> DictConfig:
-    """The config of the timed episode: the task's ``settle_s`` + ``duration_s`` set to the
-    benchmark's ``settle_s`` + ``episode_s``, logging on/off (a seven-joint task: its CLIK)."""
+    """The config of the timed episode: the task's ``duration_s`` set to the benchmark's
+    ``episode_s``, logging on/off; full_stack's ``settle_s`` set to the benchmark's, a
+    seven-joint task's kept (its arm sags while the networks first learn gravity, and the task
+    needs the time it gives itself), and its CLIK."""
     part, task = cfg.experiment.benchmark, timed_task(cfg)
     stack = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
     assert isinstance(stack, DictConfig)
     episode = stack.experiment[task]
-    episode.settle_s = float(part.settle_s)
+    if task == "full_stack":  # a seven-joint task settles as long as it does when it runs
+        episode.settle_s = float(part.settle_s)
     episode.duration_s = float(part.episode_s)
     episode.eval_start_s = float(part.episode_s) / 2  # (K_0 = 0: not at 0)
     if task != "full_stack":
