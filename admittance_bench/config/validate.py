@@ -124,8 +124,11 @@ RULES += [
     ("experiment.benchmark.steps", lambda v: _int(v) and v >= 1, "an integer >= 1"),
     ("experiment.benchmark.repeats", lambda v: _int(v) and v >= 1, "an integer >= 1"),
     ("experiment.benchmark.full_episode_repeats", lambda v: _int(v) and v >= 0, "an integer >= 0"),
-    ("experiment.benchmark.task", lambda v: v in ("full_stack", "press3d", "wipe"),
-     "full_stack, press3d or wipe"),
+    (
+        "experiment.benchmark.task",
+        lambda v: v in ("full_stack", "press3d", "wipe"),
+        "full_stack, press3d or wipe",
+    ),
 ]
 
 
