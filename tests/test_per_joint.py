@@ -21,7 +21,9 @@ from admittance_bench.run.compose import compose_config
 
 DT = 0.01
 # short pruning windows and a small lattice: both structure rules act within a few steps
-PRBFNN_FAST = {"nodes_initial": 81, "prune_window_s": 0.2, "max_nodes": 120}
+PRBFNN_FAST = {"nodes_initial": 81, "nodes_per_joint": 81, "prune_window_s": 0.2, "max_nodes": 120}
+# the paper's lattice for the fixed network, in both modes
+RBFNN_LATTICE = {"nodes_initial": 256, "nodes_per_joint": 256}
 # 7 rows of [q, dq, alpha, dalpha] boxes, different per joint
 ROWS_LOW = -np.outer(1.0 + 0.1 * np.arange(7), [1.2, 2.0, 25.0, 60.0])
 ROWS_HIGH = np.outer(1.0 + 0.05 * np.arange(7), [1.2, 2.0, 25.0, 60.0])
@@ -69,7 +71,7 @@ def per_joint(cls: type, **kwargs: Any) -> Any:
 
 
 def _extra(cls: type) -> dict[str, Any]:
-    return dict(PRBFNN_FAST) if cls is PrbfnnController else {}
+    return dict(PRBFNN_FAST) if cls is PrbfnnController else dict(RBFNN_LATTICE)
 
 
 @pytest.mark.parametrize(
@@ -126,7 +128,7 @@ def test_k_networks_equal_k_separate_one_joint_networks(cls: type) -> None:
     np.testing.assert_array_equal(together["nodes"], nodes)  # telemetry: the total
     for key, total in sums.items():
         np.testing.assert_array_equal(together["diag"][key], total)
-    assert together["diag"]["nodes_initial"] == len(joints) * (81 if extra else 256)
+    assert together["diag"]["nodes_initial"] == len(joints) * extra["nodes_per_joint"]
 
 
 @pytest.mark.parametrize("cls", [RbfnnController, PrbfnnController])
@@ -153,13 +155,13 @@ def test_batch_rows_equal_single_runs(cls: type) -> None:
 
 def test_network_step_per_joint_reads_each_joints_own_z() -> None:
     """The public step on (B, k, 4) inputs: network c on row c of z, with joint c's e_v."""
-    ctrl = per_joint(RbfnnController, nn_joints=[1, 5], nodes_initial=16)
+    ctrl = per_joint(RbfnnController, nn_joints=[1, 5], nodes_per_joint=16)
     ctrl.reset(2)
     rng = np.random.default_rng(3)
     z, e_v = rng.uniform(-1, 1, (2, 2, 4)), rng.normal(size=(2, 7))
     for _ in range(3):
         f_hat = ctrl.network_step(z, e_v, DT)
-    alone = per_joint(RbfnnController, nn_joints=[5], nodes_initial=16)
+    alone = per_joint(RbfnnController, nn_joints=[5], nodes_per_joint=16)
     alone.reset(2)
     for _ in range(3):
         f_alone = alone.network_step(z[:, 1:], e_v, DT)
@@ -187,7 +189,8 @@ def test_seven_rows_of_boxes_pick_the_network_joints_rows_in_both_modes() -> Non
           "z_high": [[1.0] * 4] * 6 + [[0.0] * 4]},
          r"^z_low=.* is invalid: allowed is finite z_low < z_high"),
         ({"networks": "per_joint", "z_low": "abc"}, r"^inner.z_low=\('abc', .* is invalid"),
-        ({"networks": "per_joint", "nodes_initial": 300}, r"^inner.nodes_initial=300 is invalid"),
+        ({"networks": "per_joint", "nodes_per_joint": 300},
+         r"^inner.nodes_per_joint=300 is invalid: allowed is p\^4 nodes"),
     ],
 )  # fmt: skip
 def test_bad_per_joint_configuration_names_the_key(kwargs: dict, match: str) -> None:
@@ -201,5 +204,5 @@ def test_the_config_key_selects_the_mode(option: str) -> None:
     ctrl = instantiate(cfg.inner, "inner", nn_joints=list(range(7)), joints=list(RIGHT_ARM))
     assert ctrl.per_joint and ctrl.n_networks == 7 and ctrl.input_dim == 4
     ctrl.reset(2)
-    assert ctrl.telemetry().nodes.tolist() == [7 * 256] * 2
+    assert ctrl.telemetry().nodes.tolist() == [7 * 81] * 2  # nodes_per_joint
     assert compose_config([f"inner={option}"]).inner.networks == "shared"

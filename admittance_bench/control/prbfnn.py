@@ -59,6 +59,7 @@ class PrbfnnController(RbfnnController):
         sigma_modification: float = 0.015,
         initial_weight: float = 0.0,
         networks: str = "shared",
+        nodes_per_joint: int = 81,
         prune_threshold: float = 0.1,
         prune_window_s: float = 10.0,
         prune_repeat: bool = True,
@@ -70,7 +71,7 @@ class PrbfnnController(RbfnnController):
         """The parameters of ``RbfnnController``, plus: ``prune_threshold`` π of (75);
         ``prune_window_s`` [s]; ``prune_repeat``; ``gamma`` γ ∈ (0, 1) and ``add_threshold`` μ
         (normalized units; default half the lattice spacing) of (13), (15); ``n_closest`` m' of
-        (14); ``max_nodes`` slot capacity (default 1.5 × nodes_initial)."""
+        (14); ``max_nodes`` slot capacity per network (default 1.5 × its lattice nodes)."""
         if not prune_threshold > 0:
             raise invalid("inner.prune_threshold", prune_threshold, "a number pi > 0")
         if not prune_window_s > 0:
@@ -89,6 +90,7 @@ class PrbfnnController(RbfnnController):
         super().__init__(
             kp, kv, z_low, z_high, nodes_initial, nn_joints, joints, width,
             learning_rate, gain_inverse, sigma_modification, initial_weight, networks,
+            nodes_per_joint,
         )  # fmt: skip
         self.add_threshold = 0.5 * self.spacing if add_threshold is None else float(add_threshold)
         if not self.add_threshold > 0:
@@ -109,7 +111,7 @@ class PrbfnnController(RbfnnController):
             raise invalid(
                 "inner.max_nodes",
                 self._max_nodes,
-                f"an integer >= nodes_initial={self.nodes_initial}",
+                f"an integer >= nodes_initial={self.nodes_initial} (the lattice's nodes)",
             )
         return int(cap)
 

@@ -20,9 +20,10 @@ defaults to the lattice spacing. State, batched over B runs: Ŵ (B, N, n).
 ``networks="per_joint"`` instead gives each of the k network joints a network of its own:
 network i reads Z_i = [q_i, q̇_i, α_i, α̇_i] (L = 4, in its own lattice box), learns from e_v,i
 alone and outputs F̂_i only; the joints without a network get F̂ = 0 (PD on e_v). Each network has
-``nodes_initial`` nodes; the k networks of a run are independent, so they compute what k
-one-joint networks compute, joint by joint, and with one joint F̂_i is the shared network's F̂_i
-to the bit. State: the R = B k networks in rows r = b k + c (``centres`` (R, N, 4), Ŵ (R, N, 1)).
+``nodes_per_joint`` = p⁴ nodes (81 by default: 3 per axis); the k networks of a run are
+independent, so they compute what k one-joint networks compute, joint by joint, and with one
+joint (and as many nodes) F̂_i is the shared network's F̂_i to the bit. State: the R = B k
+networks in rows r = b k + c (``centres`` (R, N, 4), Ŵ (R, N, 1)).
 """
 
 from __future__ import annotations
@@ -63,15 +64,15 @@ DEFAULT_Z_HIGH = (1.2, 2.0, 25.0, 60.0)
 NETWORKS = ("shared", "per_joint")  # one network on all nn_joints, or one per joint
 
 
-def _nodes_per_dim(nodes_initial: int, dim: int) -> int:
-    """p with p^dim = nodes_initial, or ConfigError."""
+def _nodes_per_dim(nodes_initial: int, dim: int, key: str = "inner.nodes_initial") -> int:
+    """p with p^dim = nodes_initial, or ConfigError naming ``key``."""
     if isinstance(nodes_initial, bool) or int(nodes_initial) != nodes_initial or nodes_initial < 1:
-        raise invalid("inner.nodes_initial", nodes_initial, "an integer >= 1")
+        raise invalid(key, nodes_initial, "an integer >= 1")
     p = int(round(nodes_initial ** (1.0 / dim)))
     if p**dim != nodes_initial:
         near = sorted({max(p - 1, 1) ** dim, p**dim, (p + 1) ** dim})
         raise invalid(
-            "inner.nodes_initial",
+            key,
             nodes_initial,
             f"p^{dim} nodes for a lattice on {dim} inputs, e.g. {near}",
         )
@@ -142,6 +143,7 @@ class RbfnnController:
         sigma_modification: float = 0.015,
         initial_weight: float = 0.0,
         networks: str = "shared",
+        nodes_per_joint: int = 81,
     ) -> None:
         """kp (n,) [1/s], kv (n,) [N m s/rad] (default: the paper's, n = 7).
 
@@ -152,8 +154,9 @@ class RbfnnController:
           rows of ``nn_joints`` are used), or (4 k,) (``shared`` only).
         - ``networks``: ``shared`` (one network on the 4 k inputs of all ``nn_joints``, output
           all n joints) or ``per_joint`` (one network per network joint on its own 4 inputs).
-        - ``nodes_initial`` = p^L lattice nodes per network, p per axis (256 = 4⁴); L = 4 k
-          (``shared``) or 4 (``per_joint``).
+        - ``nodes_initial`` = p^(4 k) lattice nodes of the ``shared`` network, p per axis
+          (256 = 4⁴ for one joint); ``nodes_per_joint`` = p⁴ nodes of each ``per_joint``
+          network (81 = 3⁴).
         - ``width``: σ in normalized units (default: the lattice spacing 1/(p − 1)).
         - ``learning_rate`` Γ, ``gain_inverse``, ``sigma_modification`` ϱ: weight law (63).
         - ``initial_weight``: Ŵ_0.
@@ -175,7 +178,10 @@ class RbfnnController:
         self.n_networks = k if self.per_joint else 1  # networks per run
         self.input_dim = 4 if self.per_joint else 4 * k
         self.z_low, self.z_high = self._boxes(z_low, z_high)
-        per_dim = _nodes_per_dim(nodes_initial, self.input_dim)
+        if self.per_joint:
+            per_dim = _nodes_per_dim(nodes_per_joint, 4, "inner.nodes_per_joint")
+        else:
+            per_dim = _nodes_per_dim(nodes_initial, self.input_dim)
         self.lattice = rbf.lattice(per_dim, self.input_dim)  # (N0, L)
         self.nodes_initial = self.lattice.shape[0]
         self.spacing = rbf.lattice_spacing(per_dim, self.input_dim)

@@ -76,7 +76,7 @@ TASKS = ("full_stack", "press3d", "wipe")  # the loops experiment.benchmark.task
 def _check(part: DictConfig) -> None:
     """Range checks of ``experiment.benchmark``; raise ``ConfigError`` naming the key."""
     if part.task not in TASKS:
-        raise invalid(f"{PREFIX}.task", part.task, " or ".join(TASKS))
+        raise invalid(f"{PREFIX}.task", part.task, "full_stack, press3d or wipe")
     for key in ("steps", "repeats"):
         value = part[key]
         if not (isinstance(value, int) and value >= 1):
