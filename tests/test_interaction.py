@@ -140,3 +140,21 @@ def test_wipe_follows_the_path_against_friction_that_opposes_the_slip() -> None:
 def test_press3d_without_friction_has_none() -> None:
     _, series = _run("press3d")
     assert np.all(series["press3d/lqr+computed_torque/friction_vec_N"] == 0.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", ["press3d", "wipe"])
+def test_default_task_runs_through_the_app_with_both_stacks(task: str, tmp_path) -> None:
+    """The task at its defaults (the proposed stack critic + prbfnn, one network per joint,
+    against lqr + rbfnn), as ``admittance-bench experiment=<task>`` runs it."""
+    from admittance_bench.run.app import run
+
+    metrics = run(compose_config([f"experiment={task}", "recorder=off"]), tmp_path)
+    assert metrics["status"] == "ok", metrics["reason"]
+    block = metrics[task]
+    assert sorted(block["tracking"]) == ["prbfnn", "rbfnn"] == sorted(metrics["tracking"])
+    assert sorted(block["admittance"]) == ["critic", "lqr"]
+    assert sorted(block["task"]) == ["critic+prbfnn", "lqr+rbfnn"]
+    for stack in block["task"].values():
+        assert stack["contact_loss_fraction"] < 1.0  # both press the surface
+    assert (tmp_path / "table.md").is_file() and (tmp_path / "trajectories.npz").is_file()
