@@ -54,13 +54,13 @@ def test_press3d_presses_along_the_normal_with_the_pose_held(surface: str) -> No
 
 
 def test_rows_equal_single_runs_bit_for_bit() -> None:
-    for task in ("press3d", "wipe"):
+    for task, sensor in (("press3d", "sensor=ideal"), ("wipe", "sensor.noise_std_N=0.5")):
         extras = [
             ["seed=0"],
             ["seed=1", "outer.noise_std=0.5"],
             ["seed=2", "inner.kv=[3,4,3,3,2,2,1]"],
         ]
-        cfgs = [compose_config(short(task, *e)) for e in extras]
+        cfgs = [compose_config(short(task, sensor, *e)) for e in extras]
         batched = interaction(task, cfgs, quiet)
         for cfg, result in zip(cfgs, batched, strict=True):
             (single,) = interaction(task, [cfg], quiet)
@@ -158,3 +158,19 @@ def test_default_task_runs_through_the_app_with_both_stacks(task: str, tmp_path)
     for stack in block["task"].values():
         assert stack["contact_loss_fraction"] < 1.0  # both press the surface
     assert (tmp_path / "table.md").is_file() and (tmp_path / "trajectories.npz").is_file()
+
+
+def test_the_controllers_read_the_sensor_and_the_series_keep_the_true_force() -> None:
+    bias = np.array([0.3, -0.2, -1.5])  # [N], world
+    _, series = _run("press3d", "sensor.bias_N=[0.3,-0.2,-1.5]")
+    label = "press3d/lqr+computed_torque"
+    u = -series[f"{label}/surface_normal"]
+    true = series[f"{label}/force_vec_N"] + series[f"{label}/friction_vec_N"]
+    np.testing.assert_allclose(series[f"{label}/force_measured_vec_N"], true + bias, atol=1e-12)
+    np.testing.assert_allclose(
+        series[f"{label}/force_measured_N"], series[f"{label}/force_N"] + u @ bias, atol=1e-12
+    )
+    # the true normal force is the plugin's own reading, along the normal
+    assert np.allclose(
+        np.sum(series[f"{label}/force_vec_N"] * u, axis=1), series[f"{label}/force_N"]
+    )

@@ -16,7 +16,9 @@ f* = iota chi bounded to ``force_limit_N``, and x_r follows (``reference``), bou
 limited. Per physics step x_r is smoothed, and CLIK (all seven joints, position and orientation
 with ``clik.orientation``) tracks the pose p_r = p_home + (x_f − x_r(0)) u + path(t), the start
 orientation held, with the velocity feedforward of both for ``clik=dls``; the inner loop gives
-all seven torques with tau_e = Jᵀ f_e (f_e: the normal force and the plugin's friction). The
+all seven torques with tau_e = Jᵀ f_e. f_e is the force on the hand (the normal force and the
+plugin's friction) as the ``sensor`` measures it, once per physics step; the series and metrics
+keep the true force (``force_N``, ``force_vec_N``, ``friction_vec_N``). The
 networks of ``inner=rbfnn`` and ``prbfnn`` are those of ``experiment.<task>.networks`` (it
 replaces ``inner.networks`` on the task: ``per_joint``, one network per joint of ``nn_joints``,
 by default). The path (``wipe``) is tangential: ``line`` or ``circle``
@@ -42,6 +44,7 @@ from admittance_bench.control.outer.seeding import run_seeds
 from admittance_bench.env.arm import ArmHold, InverseDynamics, PoseLog
 from admittance_bench.env.physics import physics
 from admittance_bench.env.presets import discrete_sequence, plugin_config
+from admittance_bench.env.sensor import ForceSensor
 from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
@@ -58,7 +61,8 @@ TASKS = ("press3d", "wipe")
 SERIES = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": (), "force_N": (),
           "force_target_N": (), "gain": (2,), "stiffness": (), "damping": (), "hand_pos": (3,),
           "path_ref": (3,), "surface_pos": (3,), "surface_normal": (3,), "force_vec_N": (3,),
-          "friction_vec_N": (3,), "orientation_error_rad": (), "q": (7,), "q_r": (7,),
+          "friction_vec_N": (3,), "force_measured_N": (), "force_measured_vec_N": (3,),
+          "orientation_error_rad": (), "q": (7,), "q_r": (7,),
           "joint_error": (7,), "F": (7,), "F_hat": (7,), "nodes": ()}  # fmt: skip
 StackResult = tuple[dict[str, Any], dict[str, Any], dict[str, Any], Episode]
 Outcome = Any
@@ -96,6 +100,8 @@ def task_pass(
     start = sim.one.data
 
     dt, period = float(model.opt.timestep), float(env.period_s)
+    # the controllers read the force through the sensor; the series and metrics keep the true one
+    sensor = ForceSensor.from_config(cfg.sensor, n, [int(c.seed) for c in cfgs], dt)
     substeps = int(round(period / dt))
     samples = int(round(part.duration_s / period))
     settle = int(round(part.settle_s / period))
@@ -164,8 +170,13 @@ def task_pass(
             died_at[new], died_poses[new] = k, poses.count
             marked[0] = sim.dead
 
-    def advance(x_r: np.ndarray, k: int, record: bool) -> None:
-        """One outer period toward x_r [m] (B,); at sample k when ``record``."""
+    def true_force() -> tuple[np.ndarray, np.ndarray]:
+        """The normal force and the friction on the hand [N] (B, 3) each."""
+        return sim.contact()[:, 0:1] * u, sim.friction()
+
+    def advance(x_r: np.ndarray, k: int, record: bool, measured: np.ndarray | None = None) -> None:
+        """One outer period toward x_r [m] (B,); at sample k when ``record``. ``measured``: the
+        sensor's reading of this first step, taken by the outer loop (B, 3) [N]."""
         for sub in range(substeps):
             x_f, v_f = smoother.step(x_r, dt)
             offset, v_path = path_offset(path, (k * substeps + sub) * dt - path_t0[0], speed,
@@ -176,9 +187,8 @@ def task_pass(
             q_r, dq_r, ddq_r = clik.step(p_r, dt, dx_r=dx if dls else None,
                                          quat_r=quat_home if oriented else None)  # fmt: skip
             q, dq = sim.q(), sim.dq()
-            f_n = sim.contact()[:, 0]
-            F_n, F_t = f_n[:, None] * u, sim.friction()  # normal and friction on the hand [N]
-            F_e = F_n + F_t  # (B, 3)
+            F_n, F_t = true_force()
+            F_e = measured if sub == 0 and measured is not None else sensor.read(F_n + F_t)
             J = sim.hand_jacobian()
             tau_e = np.matmul(J.transpose(0, 2, 1), F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
             for g in inners:
@@ -200,6 +210,7 @@ def task_pass(
                 out["x_f"][:, k] = x_f
                 out["path_ref"][:, k] = p_home + offset
                 out["force_vec_N"][:, k], out["friction_vec_N"][:, k] = F_n, F_t
+                out["force_measured_vec_N"][:, k] = F_e
             if record:
                 poses(k * substeps + sub, sim)
             ctrl[:, hold.actuator] = hold.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias)
@@ -239,14 +250,21 @@ def task_pass(
             phase = 0
             for k in range(samples if sim.alive.any() else 0):
                 reading = sim.contact()  # (B, 5)
-                f_norm = reading[:, 0] / scale
+                F_n, F_t = true_force()
+                F_true = F_n + F_t
+                F_meas = sensor.read(F_true)  # this step's reading, also the inner loop's
+                # the measured force along u: f + u . (F_meas - F_true) (f itself when ideal)
+                f_meas = reading[:, 0] if sensor.ideal else (
+                    reading[:, 0] + np.sum(u * (F_meas - F_true), axis=1)
+                )  # fmt: skip
+                f_norm = f_meas / scale
                 hand = sim.hand_position()
                 x = np.matmul((hand - p_s)[:, None, :], u[:, :, None])[:, 0, 0]
                 alive = sim.alive.copy()
                 chi = np.stack([x, np.full(n, x_d)], axis=1)
                 chi = np.where(alive[:, None], chi, 0.0)
                 f_now = np.where(alive, f_norm, 0.0)[:, None]
-                touching = reading[:, 0] < 0.0
+                touching = f_meas < 0.0
                 restarted = bool(restart) and k % restart == 0
                 in_model = (touching & touched) | (not part.learn_in_contact_only)
                 learn = in_model & alive & (chi_prev is not None) & (not restarted)
@@ -271,7 +289,8 @@ def task_pass(
                 )
                 out["time"][:, k], out["x"][:, k] = sim.time - t_start, x
                 out["x_d"][:, k], out["x_r"][:, k] = x_d, x_r
-                out["force"][:, k], out["force_N"][:, k] = f_norm, reading[:, 0]
+                out["force"][:, k], out["force_N"][:, k] = reading[:, 0] / scale, reading[:, 0]
+                out["force_measured_N"][:, k] = f_meas
                 out["force_target_N"][:, k] = f_clip * scale
                 out["gain"][:, k] = iota[:, 0]
                 out["stiffness"][:, k], out["damping"][:, k] = reading[:, 2], reading[:, 3]
@@ -279,7 +298,7 @@ def task_pass(
                 out["surface_pos"][:, k] = sim.site_xpos[:, surface]
                 out["surface_normal"][:, k] = -u
                 out["orientation_error_rad"][:, k] = _angle(sim.site_xmat[:, sim.site], rot_home)
-                advance(np.where(sim.alive, x_r, x_home), k, True)
+                advance(np.where(sim.alive, x_r, x_home), k, True, F_meas)
                 far = sim.alive & (np.linalg.norm(hand - p_home, axis=1) > part.workspace_m)
                 for b in np.flatnonzero(far).tolist():
                     sim.kill(b, f"hand left the workspace at t={float(sim.time[b]):.3f} s")

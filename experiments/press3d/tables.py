@@ -1,6 +1,6 @@
 """The inner-loop, outer-loop and task tables of press3d / wipe runs, mean ± std over seeds.
 
-    python experiments/press3d/tables.py DIR [DIR ...]
+    python experiments/press3d/tables.py [--tables inner,outer,task] DIR [DIR ...]
 
 reads every ``metrics.json`` under the folders (single runs or multiruns of ``experiment=press3d``
 or ``experiment=wipe``) and prints Markdown tables: per inner controller ``tracking.<inner>``,
@@ -61,13 +61,19 @@ def _table(rows: dict, keys: tuple[str, ...], title: str) -> str:
     return "\n".join(lines)
 
 
-def main(dirs: list[str]) -> None:
-    data, bad = _collect(dirs)
+SECTIONS = {"inner": ("tracking", INNER), "outer": ("admittance", OUTER), "task": ("task", TASK)}
+
+
+def main(args: list[str]) -> None:
+    tables = list(SECTIONS)
+    if args[:1] == ["--tables"]:
+        tables, args = args[1].split(","), args[2:]
+    data, bad = _collect(args)
     for task, sections in data.items():
         print(f"## {task}\n")
-        print(_table(sections["tracking"], INNER, "inner") + "\n")
-        print(_table(sections["admittance"], OUTER, "outer") + "\n")
-        print(_table(sections["task"], TASK, "stack") + "\n")
+        for name in tables:
+            section, keys = SECTIONS[name]
+            print(_table(sections[section], keys, "stack" if name == "task" else name) + "\n")
     for line in bad:
         print(f"- not ok: {line}")
 
