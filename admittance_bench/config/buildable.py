@@ -19,6 +19,7 @@ from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
 from admittance_bench.config.build import instantiate
+from admittance_bench.config.experiment import start_keyframe
 from admittance_bench.env.compliant import EnvironmentModel
 from admittance_bench.env.presets import discrete_sequence, plugin_config
 from admittance_bench.env.sim import CONTACT_SENSOR, load_model
@@ -166,8 +167,6 @@ def check_parts(cfg: DictConfig) -> None:
 def _check_task(cfg: DictConfig, part: str, keys: set[str]) -> None:
     """A seven-joint task's scene (with the contact plugin), start keyframe, CLIK and inner loops
     over the whole right arm."""
-    from admittance_bench.run.interaction import start_keyframe
-
     block = cfg.experiment[part]
     model = _scene(cfg, f"experiment.{part}.scene", block.scene, plugin_config(cfg.env))
     if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR) < 0:

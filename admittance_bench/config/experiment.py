@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 
 @dataclass
@@ -151,6 +152,15 @@ class InteractionPart:
     path_size_m: float = 0.1  # the line's length, the circle's radius [m]
     path_start_s: float = 1.0  # the path starts this long after the contact phase begins [s]
     path_ramp_s: float = 0.5  # the circle's speed ramps up over it [s]
+
+
+START_POSE = {"table": "table", "wall": "home"}  # InteractionPart.keyframe=auto
+
+
+def start_keyframe(part: Any) -> str:
+    """The keyframe a task starts from (``keyframe``, or the surface's own for ``auto``)."""
+    key = str(part.keyframe)
+    return START_POSE.get(str(part.surface), "home") if key == "auto" else key
 
 
 @dataclass

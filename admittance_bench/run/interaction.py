@@ -40,6 +40,7 @@ from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
 from admittance_bench.config.build import instantiate
+from admittance_bench.config.experiment import start_keyframe
 from admittance_bench.control.outer.seeding import run_seeds
 from admittance_bench.env.arm import ArmHold, InverseDynamics, PoseLog
 from admittance_bench.env.physics import physics
@@ -68,13 +69,6 @@ StackResult = tuple[dict[str, Any], dict[str, Any], dict[str, Any], Episode]
 Outcome = Any
 
 SETTLING = -2  # the sample a row diverged in while settling
-START_POSE = {"table": "table", "wall": "home"}  # keyframe=auto
-
-
-def start_keyframe(part: DictConfig) -> str:
-    """The keyframe a task starts from (``keyframe``, or the surface's own for ``auto``)."""
-    key = str(part.keyframe)
-    return START_POSE.get(str(part.surface), "home") if key == "auto" else key
 
 
 def task_pass(
