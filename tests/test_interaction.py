@@ -114,10 +114,12 @@ def test_bad_task_keys_are_one_line_errors(override: str, message: str) -> None:
     assert str(err.value).startswith(message) and "\n" not in str(err.value)
 
 
-def test_wipe_follows_the_path_against_friction_that_opposes_the_slip() -> None:
+@pytest.mark.parametrize(("path", "surface"), [("line", "table"), ("circle", "wall")])
+def test_wipe_follows_the_path_against_friction_that_opposes_the_slip(path: str, surface: str):
     at = "experiment.wipe."
     block, series = _run("wipe", at + "duration_s=2.0", at + "eval_start_s=0.5",
-                         at + "path_start_s=0.2", at + "path_speed_m_s=0.1")  # fmt: skip
+                         at + "path_start_s=0.2", at + "path_speed_m_s=0.1", at + f"path={path}",
+                         at + f"surface={surface}", at + "tilt_deg=-20")  # fmt: skip
     label = "wipe/lqr+computed_torque"
     n = series[f"{label}/surface_normal"][0]
     ref, hand = series[f"{label}/path_ref"], series[f"{label}/hand_pos"]
