@@ -11,6 +11,7 @@ import pytest
 from outer_loop_sim import augmented, eq76
 
 from admittance_bench.control.outer import (
+    CriticBankController,
     CriticController,
     FixedController,
     IdentifiedController,
@@ -27,6 +28,8 @@ LEARNERS = [
     (CriticController, {"time_order": 1, "forgetting": 0.9, "warmup": 8}),
     (CriticController, {}),  # default warm-up: improvements start at different samples per row
     (IdentifiedController, {}),
+    (CriticBankController, {"cycle": 40.0, "experts": 8, "warmup": 4}),
+    (CriticBankController, {"cycle": 30.0, "experts": 3, "kernel": "bin", "forgetting": 0.9}),
     (IdentifiedController, {"regressors": "full", "time_order": 0, "forgetting": 0.75}),
 ]
 

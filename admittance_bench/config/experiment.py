@@ -82,7 +82,7 @@ class BenchmarkPart:
 
 
 # the learners of the rate map (run.rate_map.LEARNERS, and the non-learner "dare")
-RATE_MAP_LEARNERS = ("critic", "critic_time_local", "identified", "dare")
+RATE_MAP_LEARNERS = ("critic", "critic_time_local", "critic_bank", "identified", "dare")
 
 
 @dataclass
@@ -91,7 +91,13 @@ class RateMapPart:
 
     rates: list[float] = field(default_factory=lambda: [1.0, 0.4, 0.2, 0.1, 0.05])  # env.rate
     learners: list[str] = field(
-        default_factory=lambda: ["critic", "critic_time_local", "identified", "dare"]
+        default_factory=lambda: [
+            "critic",
+            "critic_time_local",
+            "critic_bank",
+            "identified",
+            "dare",
+        ]
     )
     seeds: int = 3  # seeds seed, seed + 1, ..., one batch per (learner, rate)
     duration_s: float = 50.0

@@ -30,6 +30,7 @@ from admittance_bench.config.experiment import ExperimentSchema
 CONTROLLERS: dict[str, dict[str, str]] = {
     "outer": {
         "critic": "admittance_bench.control.outer.CriticController",
+        "critic_bank": "admittance_bench.control.outer.CriticBankController",
         "lqr": "admittance_bench.control.outer.LQRController",
         "identified": "admittance_bench.control.outer.IdentifiedController",
         "fixed": "admittance_bench.control.outer.FixedController",

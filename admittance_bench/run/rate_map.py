@@ -15,7 +15,8 @@ scored over [eval_start_s, end] by:
   the replay diverges).
 
 Learners (``LEARNERS``): ``critic`` (the paper's algorithm), ``critic_time_local`` (time-local
-critic of order 1, forgetting 0.9), ``identified`` (environment row, order 2); ``dare`` is the
+critic of order 1, forgetting 0.9), ``critic_bank`` (32 critics over the phase of eq. (76)'s
+cycle at that rate), ``identified`` (environment row, order 2); ``dare`` is the
 frozen-time DARE of each sample, a model-based non-learner. A row whose state diverges is
 reported with NaN scores and counted in ``diverged``. Files: ``rate_map.{csv,md,png}``.
 """
@@ -32,7 +33,11 @@ import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.control.admittance import greedy_rollout
-from admittance_bench.control.outer import CriticController, IdentifiedController
+from admittance_bench.control.outer import (
+    CriticBankController,
+    CriticController,
+    IdentifiedController,
+)
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
 from admittance_bench.run.admittance import (
@@ -42,10 +47,11 @@ from admittance_bench.run.admittance import (
 )
 from admittance_bench.run.io import write_text_atomic
 
-LEARNERS: dict[str, Callable[[float, float], Any]] = {
-    "critic": lambda S, R: CriticController(S, R),
-    "critic_time_local": lambda S, R: CriticController(S, R, time_order=1, forgetting=0.9),
-    "identified": lambda S, R: IdentifiedController(S, R),
+LEARNERS: dict[str, Callable[[float, float, float], Any]] = {
+    "critic": lambda S, R, rate: CriticController(S, R),
+    "critic_time_local": lambda S, R, rate: CriticController(S, R, time_order=1, forgetting=0.9),
+    "critic_bank": lambda S, R, rate: CriticBankController(S, R, rate=rate),
+    "identified": lambda S, R, rate: IdentifiedController(S, R),
 }
 NON_LEARNERS = ("dare",)
 SCORES = (
@@ -178,7 +184,7 @@ def run_rate_map(
                 alive = np.ones(len(seeds), dtype=bool)
             else:
                 traj = simulate_batch(
-                    LEARNERS[name](S, R), A_e, B_e, G, part.x0, part.xd0, seeds, restart, rnd
+                    LEARNERS[name](S, R, rate), A_e, B_e, G, part.x0, part.xd0, seeds, restart, rnd
                 )
                 x_d, gain, alive = traj["x_d"], traj["gain"], traj["alive"]
             diverged[name] = diverged.get(name, 0) + int((~alive).sum())

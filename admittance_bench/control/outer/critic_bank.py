@@ -81,7 +81,7 @@ class CriticBankController:
             ``CriticController``.
         initial_gain: iota_0 of every expert, (m, n) or (B, m, n) (default zero).
         gain_max: largest plausible |iota| entry (default 10 sqrt(lambda_max(Q) / lambda_min(R))).
-        warmup: weighted samples an expert needs before its fit is used (default 2 p).
+        warmup: samples (sum of weights) an expert needs before its fit is used (default 2 p).
         rcond: relative cut-off of the singular values in the (Jacobi-scaled) fit.
     """
 
@@ -168,7 +168,7 @@ class CriticBankController:
         self.M = np.zeros((Bn, M, p, p))
         self.b = np.zeros((Bn, M, p))
         self.C = np.zeros((Bn, M, len(self._residues), p, q))
-        self.weight = np.zeros((Bn, M))  # weighted samples per expert
+        self.weight = np.zeros((Bn, M))  # samples an expert received (sum of weights, not decayed)
         self.H = np.zeros((Bn, M, d, d))
         self.V = np.zeros((Bn, M, self.n, self.n))  # values; zero like P(0) = 0 of (27)
         self.iota = np.broadcast_to(self.initial_gain, (Bn, self.m, self.n)).copy()
@@ -237,7 +237,7 @@ class CriticBankController:
             for i, w_src in sources:
                 slot = self._residues.index((j - i) % self.experts)
                 self.C[:, j, slot] += w * w_src * cross
-            self.weight[:, j] = decay * self.weight[:, j] + w
+            self.weight[:, j] += w
         for j, _ in touched:
             self._refit(j)
 
@@ -261,9 +261,9 @@ class CriticBankController:
         H_ff_safe = np.where(ff_pd[:, None, None], H_ff_safe, np.eye(self.m))
         iota = -np.linalg.solve(H_ff_safe, np.where(finite[:, None, None], H_fx, 0.0))
         E = np.concatenate([np.broadcast_to(np.eye(n), (H.shape[0], n, n)), iota], axis=1)
-        P = np.ascontiguousarray(np.swapaxes(E, 1, 2)) @ np.where(
-            finite[:, None, None], H, 0.0
-        ) @ E  # (B, n, n)
+        P = (
+            np.ascontiguousarray(np.swapaxes(E, 1, 2)) @ np.where(finite[:, None, None], H, 0.0) @ E
+        )  # (B, n, n)
         valid = finite & ff_pd & (self.weight[:, j] >= self.warmup)
         P, clipped = psd_part(0.5 * (P + np.swapaxes(P, 1, 2)))
         self.target_projections += clipped & valid
