@@ -104,7 +104,11 @@ def test_critic_safeguard_gain_bound_keeps_initial_gain():
     ctrl = CriticController(gain_max=1e-9)
     gains, _, _ = simulate(ctrl, constant(A[0], B[0]), 100, 1, seed=0, restart_every=50)
     np.testing.assert_array_equal(gains, 0.0)
-    assert ctrl.diagnostics()["safeguard_rejections"][0] > 50
+    diag = ctrl.diagnostics()
+    assert diag["safeguard_rejections"][0] > 50
+    assert diag["gain_bound_rejections"] == diag["safeguard_rejections"]  # all for the bound
+    # held at the bound from the first improvement (sample warmup - 1) to the last sample
+    assert diag["samples_held_at_bound"] == [100 - ctrl.warmup + 1]
 
 
 def test_critic_batched_equals_single_runs_with_different_environments():

@@ -6,6 +6,9 @@ import numpy as np
 import pytest
 
 from admittance_bench.config.validate import validate
+from admittance_bench.control.admittance import augmented_system, augmented_weights
+from admittance_bench.control.lqr import solve_dare
+from admittance_bench.env.presets import discrete_sequence
 from admittance_bench.errors import ConfigError
 from admittance_bench.run.compose import compose_config
 from admittance_bench.run.full_stack import Smoother, stack_pass
@@ -64,3 +67,41 @@ def test_integral_reading_settles_on_the_admittance_model() -> None:
     assert force[-1] == pytest.approx(
         -float(cfg.env.force_scale) * stiffness * x_expected, rel=1e-3
     )
+
+
+def test_a_learners_full_loop_block_scores_it_against_the_recursion_the_dare_and_the_oracle():
+    """A fixed gain equal to the frozen DARE's on env=constant: zero error against the DARE, the
+    recursion's error, and cost_ratio: the gains replayed on model (4) over the loop's x_d,
+    against the recursion's (the forward recursion from P(0) = 0 is not the finite-horizon
+    optimum: its first gains are myopic, so a ratio below 1 is possible)."""
+    cfg0 = compose_config(["experiment=full_stack", "env=constant"])
+    A_e, B_e = discrete_sequence(cfg0.env, 1)
+    A, B = augmented_system(A_e[0], B_e[0], float(cfg0.admittance.G))
+    Q, R = augmented_weights(float(cfg0.admittance.S), float(cfg0.admittance.R))
+    K, _ = solve_dare(A.reshape(2, 2), B.reshape(2, 1), Q, R)
+    cfg = compose_config([
+        "experiment=full_stack", "recorder=off", "env=constant", "outer=fixed",
+        f"outer.gain=[{float(K[0, 0])!r},{float(K[0, 1])!r}]",
+        "inner=computed_torque", "experiment.full_stack.settle_s=0.2",
+        "experiment.full_stack.duration_s=1.0", "experiment.full_stack.eval_start_s=0.5",
+    ])  # fmt: skip
+    ((adm, _, series),) = stack_pass([cfg], "outer", "inner", lambda _: None)
+    assert adm["gain_rel_error_dare_mean"] == pytest.approx(0.0, abs=1e-12)
+    lqr = series["full_stack/fixed+computed_torque/gain_lqr"]
+    window = series["full_stack/fixed+computed_torque/time"] >= 0.5
+    expected = np.linalg.norm(K[0] - lqr[window], axis=1) / np.linalg.norm(lqr[window], axis=1)
+    assert adm["gain_rel_error_mean"] == pytest.approx(float(expected.mean()), rel=1e-12)
+    x_d = series["full_stack/fixed+computed_torque/x_d"]
+
+    def replay_cost(gains):
+        x, cost = 0.0, 0.0
+        for k, xd in enumerate(x_d):
+            f = gains[k][0] * x + gains[k][1] * xd
+            cost += (x - xd) ** 2 + f**2  # S = R = 1
+            x = A_e[0] * x + B_e[0] * f
+        return cost
+
+    ours, oracle = replay_cost([K[0]] * len(x_d)), replay_cost(lqr)
+    assert adm["greedy_cost"] == pytest.approx(ours, rel=1e-9)
+    assert adm["cost_ratio"] == pytest.approx(ours / oracle, rel=1e-9)
+    assert adm["gain_norm_max"] == pytest.approx(float(np.linalg.norm(K)), rel=1e-12)

@@ -240,3 +240,18 @@ def test_rms_keeps_its_precision_for_tiny_and_huge_values(scale):
     error = scale * np.array([3.0, -4.0])
     got = joint_error_metrics(np.arange(2, dtype=float), error, 0.0)["rms_error_rad"]
     assert got == pytest.approx(scale * np.sqrt(12.5), rel=1e-15)  # sqrt((9 + 16) / 2)
+
+
+def test_safeguard_metrics_sum_the_learners_counts_and_time_the_held_samples():
+    from admittance_bench.metrics.admittance import safeguard_metrics
+
+    diag = {
+        "safeguard_rejections": [7],
+        "gain_bound_rejections": [5],
+        "samples_held_at_bound": [40],
+    }
+    out = safeguard_metrics(diag | {"gain_final": [[0.1, 0.2]]}, 0.01)
+    assert out == {
+        "safeguard_rejections": 7, "gain_bound_rejections": 5, "time_held_at_gain_bound_s": 0.4,
+    }  # fmt: skip
+    assert safeguard_metrics({"gain_final": [[0.0, 0.0]]}, 0.01) == {}  # a learner without one

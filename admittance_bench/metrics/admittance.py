@@ -39,7 +39,8 @@ def gain_errors(
         ``gain_rel_error_final``: the same at the last sample;
         ``gain_rel_error_max``: its largest value;
         ``gain_norm_rel_error_mean``: mean of | ||iota_c|| - ||iota_lqr|| | / ||iota_lqr||;
-        ``gain_norm_rel_error_final``: the same at the last sample.
+        ``gain_norm_rel_error_final``: the same at the last sample;
+        ``gain_norm_max``: the largest ||iota_c|| (a gain that jumps far out shows here).
     """
     t = as_time(time)
     inside = window_mask(t, eval_start_s)
@@ -58,6 +59,7 @@ def gain_errors(
         "gain_rel_error_max": float(np.max(rel)),
         "gain_norm_rel_error_mean": float(np.mean(norm_rel)),
         "gain_norm_rel_error_final": float(norm_rel[-1]),
+        "gain_norm_max": float(np.max(np.linalg.norm(g, axis=1))),
     }
 
 
@@ -144,6 +146,25 @@ def greedy_metrics(
     out["greedy_cost"] = cost
     out["cost_ratio"] = cost / oracle_cost if oracle_cost > 0.0 else None
     return {k: v if v is not None and np.isfinite(v) else None for k, v in out.items()}
+
+
+def safeguard_metrics(diagnostics: dict[str, Any], period: float) -> dict[str, float | int]:
+    """The learner's safeguard in numbers, from its ``diagnostics()`` of one run.
+
+    ``safeguard_rejections``: learned gains refused (the last good one kept);
+    ``gain_bound_rejections``: those refused for an entry beyond the gain bound;
+    ``time_held_at_gain_bound_s``: learning time [s] (samples times ``period`` [s]) during which
+    the applied gain was one held since such a refusal; ``contraction_rejections``: target
+    advances the time-local critic refused. Only the keys the learner reports.
+    """
+    out: dict[str, float | int] = {}
+    for key in ("safeguard_rejections", "gain_bound_rejections", "contraction_rejections"):
+        if key in diagnostics:
+            out[key] = int(np.sum(diagnostics[key]))
+    if "samples_held_at_bound" in diagnostics:
+        held = int(np.sum(diagnostics["samples_held_at_bound"]))
+        out["time_held_at_gain_bound_s"] = held * float(period)
+    return out
 
 
 def admittance_block(

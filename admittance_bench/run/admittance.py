@@ -27,7 +27,11 @@ from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.env.presets import discrete_sequence
 from admittance_bench.episode import Episode
 from admittance_bench.errors import DivergenceError
-from admittance_bench.metrics.admittance import admittance_block, quadratic_cost
+from admittance_bench.metrics.admittance import (
+    admittance_block,
+    quadratic_cost,
+    safeguard_metrics,
+)
 from admittance_bench.run import status
 
 LEARN_ALL = np.ones(1, dtype=bool)  # the one run learns from every transition
@@ -155,6 +159,7 @@ def run_admittance(
                 "eval_start_s": float(part.eval_start_s)
             }
         metrics["diagnostics"] = controller.diagnostics()
+        metrics |= safeguard_metrics(metrics["diagnostics"], period)
         block[str(node.name)] = metrics
         episode[f"{group}/time"] = time
         episode.update({f"{group}/{k}": v for k, v in traj.items()})

@@ -38,6 +38,7 @@ from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
 from admittance_bench.config.build import instantiate
+from admittance_bench.control.admittance import greedy_rollout
 from admittance_bench.control.outer.seeding import run_seeds
 from admittance_bench.env.arm import ArmHold, InverseDynamics, PoseLog
 from admittance_bench.env.physics import physics
@@ -45,11 +46,11 @@ from admittance_bench.env.presets import discrete_sequence, plugin_config
 from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
-from admittance_bench.metrics.admittance import admittance_block
+from admittance_bench.metrics.admittance import admittance_block, quadratic_cost, safeguard_metrics
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run import status
-from admittance_bench.run.admittance import lqr_reference_gains
+from admittance_bench.run.admittance import frozen_dare_gains, lqr_reference_gains
 from admittance_bench.run.rows import group_rows, key_of, row_of
 
 STACKS = (("baseline_outer", "baseline_inner"), ("outer", "inner"))
@@ -60,6 +61,7 @@ StackResult = tuple[dict[str, Any], dict[str, Any], Episode]
 Outcome = Any  # a part's result for one run, or the BaseException that stopped it
 
 SETTLING = -2  # the sample a row diverged in while settling
+FORCE_KEYS = ("force_rms_N", "force_peak_abs_N", "force_final_abs_N")  # normalized -> N
 
 
 class Smoother:
@@ -146,6 +148,7 @@ def stack_pass(
     A_all, B_all = discrete_sequence(env, settle + samples)
     A_e, B_e = A_all[settle:], B_all[settle:]  # what the outer loop sees from its first sample
     gain_lqr = lqr_reference_gains(A_e, B_e, S, R, G)
+    gain_dare = frozen_dare_gains(A_e, B_e, S, R, G)
 
     def env_model(k: int) -> tuple[np.ndarray, np.ndarray]:
         return np.asarray(A_e[k]), np.asarray(B_e[k])
@@ -366,15 +369,25 @@ def stack_pass(
                 status.attach(diverged, kept, k_b, (k_b + 1) * period, label)
             results.append(diverged)
             continue
+        learner = c[outer_key].name != "lqr"
+        greedy = None
+        if learner:  # the gains replayed on model (4) without exploration, and the oracle's
+            x_g, f_g = greedy_rollout(A_e, B_e, rows_out["x_d"], rows_out["gain"], 0.0)
+            x_o, f_o = greedy_rollout(A_e, B_e, rows_out["x_d"], gain_lqr, 0.0)
+            greedy = (x_g, f_g, quadratic_cost(x_o, rows_out["x_d"], f_o, S, R))
         adm = admittance_block(
             rows_out["time"], rows_out["x"], rows_out["x_d"], rows_out["force"],
-            rows_out["gain"], S, R, gain_lqr=None if c[outer_key].name == "lqr" else gain_lqr,
-            eval_start_s=float(part.eval_start_s),
+            rows_out["gain"], S, R, gain_lqr=gain_lqr if learner else None,
+            eval_start_s=float(part.eval_start_s), gain_dare=gain_dare if learner else None,
+            greedy=greedy,
         )  # fmt: skip
-        for key in ("force_rms_N", "force_peak_abs_N", "force_final_abs_N"):
-            adm[key] = adm[key] * scale
+        for key in FORCE_KEYS:
+            for name in (key, f"greedy_{key}"):
+                if adm.get(name) is not None:
+                    adm[name] = adm[name] * scale
         go = next(g for g in outers if b in g.rows)
         adm["diagnostics"] = row_of(go.ctrl.diagnostics(), go.index(b), go.rows.size)
+        adm |= safeguard_metrics(adm["diagnostics"], period)
         gi = next(g for g in inners if b in g.rows)
         diag = row_of(gi.ctrl.diagnostics(), gi.index(b), gi.rows.size)
         us = 1e6 * spent[b] / (samples * substeps) if cfg.experiment.record_timings else None

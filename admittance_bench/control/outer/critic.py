@@ -25,7 +25,9 @@ is a valid Q-function (finite, H_uu > 0); it is the PSD part of P = [I iota^T] H
 (``target_projections`` counts clipped eigenvalues). The gain applied to the environment is the
 greedy one only if moreover max |iota| <= ``gain_max`` and, with ``rho_max`` set, the closed loop
 estimated from the observed transitions (``safeguard.TransitionStats``, a veto only) has spectral
-radius < rho_max; otherwise the last good gain is kept and ``safeguard_rejections`` counts it.
+radius < rho_max; otherwise the last good gain is kept and ``safeguard_rejections`` counts it
+(``gain_bound_rejections`` those with an entry beyond ``gain_max``; ``samples_held_at_bound``
+the learning samples at which the applied gain is one held since such a rejection).
 
 Shapes: B runs, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 regressors.
 """
@@ -182,6 +184,9 @@ class CriticController:
         self.target_projections = np.zeros(Bn, dtype=int)
         self._transitions = TransitionStats(Bn, self.n, self.m, self.beta_safeguard)
         self.contraction_rejections = np.zeros(Bn, dtype=int)
+        self.gain_bound_rejections = np.zeros(Bn, dtype=int)
+        self.samples_held_at_bound = np.zeros(Bn, dtype=int)
+        self._held_at_bound = np.zeros(Bn, dtype=bool)  # gain held since a bound rejection
         self._local = TimeLocalSums(Bn, p, q, self.time_order, self.beta)
 
     def admittance_gain(self, k: int) -> np.ndarray:
@@ -216,6 +221,7 @@ class CriticController:
         if due.any():
             self._since[due] = 0
             masked_call(self._policy_state(), None if due.all() else due, self._improve_all)
+        self.samples_held_at_bound += counted & self._held_at_bound
 
     def _absorb(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
         """One transition into the fit of every row (EWRLS, weighted sums, reset (41))."""
@@ -252,6 +258,9 @@ class CriticController:
     def diagnostics(self) -> dict[str, Any]:
         out = {
             "safeguard_rejections": self.safeguard_rejections.tolist(),
+            "gain_bound_rejections": self.gain_bound_rejections.tolist(),
+            "samples_held_at_bound": self.samples_held_at_bound.tolist(),
+            "gain_max": self.gain_max,
             "covariance_resets": self.covariance_resets.tolist(),
             "policy_improvements": self.improvements.tolist(),
             "target_projections": self.target_projections.tolist(),
@@ -282,7 +291,7 @@ class CriticController:
     def _policy_state(self) -> list[tuple[object, str]]:
         """The (B, ...) arrays a policy improvement changes."""
         own = ["P", "H", "iota", "improvements", "safeguard_rejections", "target_projections"]
-        own.append("contraction_rejections")
+        own += ["contraction_rejections", "gain_bound_rejections", "_held_at_bound"]
         return [(self, a) for a in own]
 
     def _improve_all(self) -> None:
@@ -332,10 +341,14 @@ class CriticController:
         self.target_projections += clipped & valid
         self.P = np.where(valid[:, None, None], P, self.P)
         self.H = np.where(valid[:, None, None], H, self.H)
-        ok = valid & np.all(np.abs(iota) <= self.gain_max, axis=(1, 2))
+        within = np.all(np.abs(iota) <= self.gain_max, axis=(1, 2))
+        ok = valid & within
+        self.gain_bound_rejections += valid & ~within
+        self._held_at_bound = (self._held_at_bound | (valid & ~within)) & ~ok
         if self.rho_max is not None:
             radius = self._transitions.closed_loop_radius(np.where(ok[:, None, None], iota, 0.0))
             ok &= radius < self.rho_max
         self.iota = np.where(ok[:, None, None], iota, self.iota)
+        self._held_at_bound &= ~ok
         self.improvements += ok
         self.safeguard_rejections += ~ok

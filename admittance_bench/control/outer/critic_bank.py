@@ -213,6 +213,8 @@ class CriticBankController:
     def diagnostics(self) -> dict[str, Any]:
         return {
             "safeguard_rejections": self.safeguard_rejections.tolist(),
+            "gain_bound_rejections": self.safeguard_rejections.tolist(),
+            "gain_max": self.gain_max,
             "policy_improvements": self.improvements.tolist(),
             "target_projections": self.target_projections.tolist(),
             "expert_samples_min": self.weight.min(axis=1).tolist(),
