@@ -67,15 +67,18 @@ def fig14_joint_space(ctrls: Controllers) -> Figure | None:
 
 
 def fig15_force(ctrls: Controllers) -> Figure | None:
-    """Fig. 15: interaction force."""
-    ctrls = having(ctrls, "time", "force")
+    """Fig. 15: interaction force, in N where the series has it (``force_N``, the full loop),
+    else in the normalized units of eq. (76) (``force``, the model-level experiment)."""
+    in_newtons = having(ctrls, "time", "force_N")
+    series, unit = ("force_N", "force [N]") if in_newtons else ("force", "force [eq. (76) units]")
+    ctrls = in_newtons or having(ctrls, "time", "force")
     if not ctrls:
         return None
 
     def draw(ax: Axes) -> None:
         for c in ctrls:
-            _outer_line(ax, ctrls, c, "force", c)
-        finish(ax, "force [N]", "Fig. 15: interaction force")
+            _outer_line(ax, ctrls, c, series, c)
+        finish(ax, unit, "Fig. 15: interaction force")
 
     return single(draw)
 
