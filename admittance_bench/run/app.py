@@ -314,7 +314,7 @@ def _write_outputs(
     if isinstance(metrics.get("rate_map"), dict):
         from admittance_bench.run.rate_map import write_rate_map
 
-        table += "\n" + write_rate_map(run_dir, metrics["rate_map"])
+        table += "\n" + write_rate_map(run_dir, metrics["rate_map"], cfg.recorder.enabled)
     stack = metrics.get("full_stack")
     if metrics["experiment"] == "paper" and isinstance(stack, dict):
         # the same comparisons inside the full loop of Fig. 1 (MuJoCo, contact plugin)

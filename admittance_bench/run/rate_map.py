@@ -18,7 +18,8 @@ Learners (``LEARNERS``): ``critic`` (the paper's algorithm), ``critic_time_local
 critic of order 1, forgetting 0.9), ``critic_bank`` (32 critics over the phase of eq. (76)'s
 cycle at that rate), ``identified`` (environment row, order 2); ``dare`` is the
 frozen-time DARE of each sample, a model-based non-learner. A row whose state diverges is
-reported with NaN scores and counted in ``diverged``. Files: ``rate_map.{csv,md,png}``.
+reported with NaN scores and counted in ``diverged``. Files: ``rate_map.{csv,md,png}`` and, with
+the recorder on, ``recording.rrd`` (``record.rate_map``).
 """
 
 from __future__ import annotations
@@ -271,10 +272,15 @@ def rate_map_plot(block: dict[str, Any], path: Path) -> None:
     plt.close(fig)
 
 
-def write_rate_map(run_dir: Path, block: dict[str, Any]) -> str:
-    """Write rate_map.csv, rate_map.md and rate_map.png into run_dir; returns the Markdown."""
+def write_rate_map(run_dir: Path, block: dict[str, Any], record: bool = False) -> str:
+    """Write rate_map.csv, rate_map.md and rate_map.png into run_dir, and with ``record`` the
+    recording.rrd of ``record.rate_map`` (a panel of the map); returns the Markdown."""
     table = rate_map_table(block)
     write_text_atomic(run_dir / "rate_map.csv", rate_map_csv(block["rows"]))
     write_text_atomic(run_dir / "rate_map.md", table)
     rate_map_plot(block, run_dir / "rate_map.png")
+    if record:
+        from admittance_bench.record.rate_map import record_rate_map
+
+        record_rate_map(run_dir / "recording.rrd", block, table, run_dir / "rate_map.png")
     return table
