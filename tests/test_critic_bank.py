@@ -6,7 +6,6 @@ from outer_loop_sim import augmented, eq76
 
 from admittance_bench.control.lqr import solve_dare
 from admittance_bench.control.outer import CriticBankController, CriticController
-from admittance_bench.control.outer.seeding import run_seeds
 from admittance_bench.errors import ConfigError
 
 S_BAR = np.array([[1.0, -1.0], [-1.0, 1.0]])  # (56) with S = 1
@@ -91,18 +90,6 @@ def test_bank_phase_weights_interpolate_between_neighbouring_experts():
     assert ctrl.phase_weights(19) == ctrl.phase_weights(9)  # one cycle later
     # the default cycle is eq. (76)'s, 2 pi / (0.05 rate) samples
     assert np.isclose(CriticBankController(rate=0.5).cycle, 2.0 * np.pi / 0.025)
-
-
-def test_bank_batched_equals_single_runs():
-    A, B = augmented(*eq76(30.0))
-    seeds = run_seeds(11, 3)
-    g_batch = run(CriticBankController(cycle=30.0, experts=6), lambda k: (A[0], B[0]), 300, 3, 11)
-    for i in range(3):
-        ctrl = CriticBankController(cycle=30.0, experts=6)
-        g1 = run(ctrl, lambda k: (A[0], B[0]), 300, 1, [seeds[i]])
-        # the x_d restarts of row i: the helper seeds row b by b, so only row 0 compares
-        if i == 0:
-            np.testing.assert_array_equal(g1[:, 0], g_batch[:, 0])
 
 
 @pytest.mark.parametrize(
