@@ -255,3 +255,12 @@ def test_safeguard_metrics_sum_the_learners_counts_and_time_the_held_samples():
         "safeguard_rejections": 7, "gain_bound_rejections": 5, "time_held_at_gain_bound_s": 0.4,
     }  # fmt: skip
     assert safeguard_metrics({"gain_final": [[0.0, 0.0]]}, 0.01) == {}  # a learner without one
+
+
+def test_gain_sign_agreement_is_the_fraction_of_the_window_with_the_lqr_signs():
+    from admittance_bench.metrics.admittance import gain_errors
+
+    lqr = np.tile([0.3, -0.5], (4, 1))
+    gain = np.array([[0.1, -0.2], [0.2, 0.1], [-0.1, -0.4], [0.4, -0.6]])  # signs: ok, no, no, ok
+    assert gain_errors(np.arange(4.0), gain, lqr, 0.0)["gain_sign_agreement"] == 0.5
+    assert gain_errors(np.arange(4.0), gain, lqr, 3.0)["gain_sign_agreement"] == 1.0

@@ -40,7 +40,9 @@ def gain_errors(
         ``gain_rel_error_max``: its largest value;
         ``gain_norm_rel_error_mean``: mean of | ||iota_c|| - ||iota_lqr|| | / ||iota_lqr||;
         ``gain_norm_rel_error_final``: the same at the last sample;
-        ``gain_norm_max``: the largest ||iota_c|| (a gain that jumps far out shows here).
+        ``gain_norm_max``: the largest ||iota_c|| (a gain that jumps far out shows here);
+        ``gain_sign_agreement``: the fraction of the window in which every entry of iota_c has
+        the sign of iota_lqr's.
     """
     t = as_time(time)
     inside = window_mask(t, eval_start_s)
@@ -60,6 +62,7 @@ def gain_errors(
         "gain_norm_rel_error_mean": float(np.mean(norm_rel)),
         "gain_norm_rel_error_final": float(norm_rel[-1]),
         "gain_norm_max": float(np.max(np.linalg.norm(g, axis=1))),
+        "gain_sign_agreement": float(np.mean(np.all(np.sign(g) == np.sign(g_lqr), axis=1))),
     }
 
 
