@@ -15,9 +15,11 @@ scored over [eval_start_s, end] by:
   the replay diverges).
 
 Learners (``LEARNERS``): ``critic`` (the paper's algorithm), ``critic_time_local`` (time-local
-critic of order 1, forgetting 0.9), ``identified`` (environment row, order 2); ``dare`` is the
+critic of order 1, forgetting 0.9), ``critic_bank`` (32 critics over the phase of eq. (76)'s
+cycle at that rate), ``identified`` (environment row, order 2); ``dare`` is the
 frozen-time DARE of each sample, a model-based non-learner. A row whose state diverges is
-reported with NaN scores and counted in ``diverged``. Files: ``rate_map.{csv,md,png}``.
+reported with NaN scores and counted in ``diverged``. Files: ``rate_map.{csv,md,png}`` and, with
+the recorder on, ``recording.rrd`` (``record.rate_map``).
 """
 
 from __future__ import annotations
@@ -32,7 +34,11 @@ import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.control.admittance import greedy_rollout
-from admittance_bench.control.outer import CriticController, IdentifiedController
+from admittance_bench.control.outer import (
+    CriticBankController,
+    CriticController,
+    IdentifiedController,
+)
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
 from admittance_bench.run.admittance import (
@@ -42,10 +48,11 @@ from admittance_bench.run.admittance import (
 )
 from admittance_bench.run.io import write_text_atomic
 
-LEARNERS: dict[str, Callable[[float, float], Any]] = {
-    "critic": lambda S, R: CriticController(S, R),
-    "critic_time_local": lambda S, R: CriticController(S, R, time_order=1, forgetting=0.9),
-    "identified": lambda S, R: IdentifiedController(S, R),
+LEARNERS: dict[str, Callable[[float, float, float], Any]] = {
+    "critic": lambda S, R, rate: CriticController(S, R),
+    "critic_time_local": lambda S, R, rate: CriticController(S, R, time_order=1, forgetting=0.9),
+    "critic_bank": lambda S, R, rate: CriticBankController(S, R, rate=rate),
+    "identified": lambda S, R, rate: IdentifiedController(S, R),
 }
 NON_LEARNERS = ("dare",)
 SCORES = (
@@ -178,7 +185,7 @@ def run_rate_map(
                 alive = np.ones(len(seeds), dtype=bool)
             else:
                 traj = simulate_batch(
-                    LEARNERS[name](S, R), A_e, B_e, G, part.x0, part.xd0, seeds, restart, rnd
+                    LEARNERS[name](S, R, rate), A_e, B_e, G, part.x0, part.xd0, seeds, restart, rnd
                 )
                 x_d, gain, alive = traj["x_d"], traj["gain"], traj["alive"]
             diverged[name] = diverged.get(name, 0) + int((~alive).sum())
@@ -265,10 +272,15 @@ def rate_map_plot(block: dict[str, Any], path: Path) -> None:
     plt.close(fig)
 
 
-def write_rate_map(run_dir: Path, block: dict[str, Any]) -> str:
-    """Write rate_map.csv, rate_map.md and rate_map.png into run_dir; returns the Markdown."""
+def write_rate_map(run_dir: Path, block: dict[str, Any], record: bool = False) -> str:
+    """Write rate_map.csv, rate_map.md and rate_map.png into run_dir, and with ``record`` the
+    recording.rrd of ``record.rate_map`` (a panel of the map); returns the Markdown."""
     table = rate_map_table(block)
     write_text_atomic(run_dir / "rate_map.csv", rate_map_csv(block["rows"]))
     write_text_atomic(run_dir / "rate_map.md", table)
     rate_map_plot(block, run_dir / "rate_map.png")
+    if record:
+        from admittance_bench.record.rate_map import record_rate_map
+
+        record_rate_map(run_dir / "recording.rrd", block, table, run_dir / "rate_map.png")
     return table
