@@ -73,12 +73,14 @@ def _hold_torque(
 
 
 class InverseDynamics:
-    """F = M(q) α̇ + C(q, q̇) q̇ + G(q) − (passive) for the arm's joints, on a private MjData."""
+    """F = M(q) α̇ + C(q, q̇) q̇ + G(q) − (joint passive forces) for the arm's joints, on a private
+    MjData whose contact surfaces are parked out of reach (the environment is not part of F)."""
 
     def __init__(self, model: mujoco.MjModel, qpos_adr: np.ndarray, dof_adr: np.ndarray):
         self.model = model
         self.data = mujoco.MjData(model)
         self.qpos_adr, self.dof_adr = qpos_adr, dof_adr
+        _park_surfaces(model, self.data)
 
     def __call__(self, qpos: np.ndarray, qvel: np.ndarray, dalpha: np.ndarray) -> np.ndarray:
         """Full qpos (nq,), qvel (nv,), α̇ of the arm (n,) -> F of the arm (n,) [N m]."""
@@ -89,6 +91,21 @@ class InverseDynamics:
         d.qacc[self.dof_adr] = dalpha
         mujoco.mj_inverse(self.model, d)
         return d.qfrc_inverse[self.dof_adr].copy()
+
+
+def _park_surfaces(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """Moves every mocap body 1 km back along the outward normal of the contact surface it
+    carries (the z-axis of its sites), so that the private MjData never touches the environment:
+    F is the arm's own dynamics, the environment's force enters the loop through τ_e = Jᵀ f_e."""
+    if not model.nmocap:
+        return
+    mujoco.mj_kinematics(model, data)
+    for site in range(model.nsite):
+        body = int(model.site_bodyid[site])
+        mocap = int(model.body_mocapid[body])
+        if mocap >= 0:
+            normal = data.site_xmat[site].reshape(3, 3)[:, 2]
+            data.mocap_pos[mocap] -= 1e3 * normal
 
 
 class PoseLog:
