@@ -37,6 +37,7 @@ from admittance_bench.suite.environment import (
     check_random,
     make_environment,
 )
+from admittance_bench.suite.gymnasium_env import AdmittanceBenchEnv, env_id, register_all
 from admittance_bench.suite.physics import BaxterPhysics
 from admittance_bench.suite.tasks import ContactTask, TrackingTask
 
@@ -123,13 +124,12 @@ BENCHMARKING: tuple[str, ...] = tuple(
 PAPER: tuple[str, ...] = tuple(name for name in SUITE if name in SUITE.tagged("paper"))
 
 
-def _parameters(task_name: str) -> list[str]:
-    factory = SUITE[task_name]
-    if task_name.startswith("contact_"):
-        factory = contact
-    return [
-        p for p in inspect.signature(factory).parameters if p not in ("environment_kwargs", "env")
-    ]
+def task_options(task_name: str) -> list[str]:
+    """The ``task_kwargs`` a registered task's factory takes (``contact_*``: ``contact``'s but
+    ``env``, which they fix)."""
+    factory = contact if task_name.startswith("contact_") else SUITE[task_name]
+    names = [p for p in inspect.signature(factory).parameters if p != "environment_kwargs"]
+    return [p for p in names if p != "env" or task_name == "contact"]
 
 
 def load(
@@ -152,7 +152,7 @@ def load(
                 f"{name}={given!r} is invalid: allowed is a dict of keyword arguments"
             )
     kwargs = dict(task_kwargs or {})
-    allowed = _parameters(task_name) + (["env"] if task_name == "contact" else [])
+    allowed = task_options(task_name)
     for key in kwargs:
         if key not in allowed:
             raise invalid("task_kwargs", key, f"one of {allowed} for {task_name!r}")
@@ -161,5 +161,7 @@ def load(
     return SUITE[task_name](environment_kwargs=environment_kwargs, **kwargs)
 
 
-__all__ = ["ALL_TASKS", "BENCHMARKING", "PAPER", "SUITE", "BaxterPhysics", "ContactTask",
-           "TrackingTask", "load"]  # fmt: skip
+register_all(ALL_TASKS)  # the Gymnasium ids admittance_bench/<Task>-v0
+
+__all__ = ["ALL_TASKS", "BENCHMARKING", "PAPER", "SUITE", "AdmittanceBenchEnv", "BaxterPhysics",
+           "ContactTask", "TrackingTask", "env_id", "load", "task_options"]  # fmt: skip
