@@ -138,9 +138,9 @@ BAD_SUITE_ARGUMENTS = [
     ("tracking", {"random": "x"}, None, "random='x' is invalid"),
     ("tracking", {"random": np.random.default_rng(0)}, None, "numpy.random.RandomState"),
     ("contact", {"env": "nope"}, None, "env='nope' is invalid: allowed is one of "
-     "['constant', 'paper', 'slow']"),
+     f"{suite.env_profiles()}"),
     ("contact", {"overrides": ["env=nope"]}, None, "overrides: env=nope is invalid: no such "
-     "option; allowed is one of ['constant', 'paper', 'slow']"),
+     f"option; allowed is one of {suite.env_profiles()}"),
     ("contact", {"overrides": ["outer=critic_schema"]}, None, "outer=critic_schema is invalid"),
     ("tracking", {"overrides": ["scene.timestep_s=abc"]}, None, "scene.timestep_s=abc is invalid"),
     ("tracking", {"overrides": ["admittance.S=1e-320"]}, None, "admittance.S=1e-320 is invalid"),
@@ -161,16 +161,21 @@ def test_bad_suite_arguments_raise_one_line_naming_them(task, kwargs, env_kwargs
     assert message in text and "\n" not in text and "_schema'" not in text, text
 
 
-# every configuration suite/README.md documents: each task, the env profiles, flat observations,
-# the legacy step, control_timestep or n_sub_steps, a random start
+# every configuration suite/README.md documents: each registered task, the contact task on every env
+# profile, flat observations, the legacy step, control_timestep or n_sub_steps, a random start
 CONFORMANCE = {
-    "tracking": ("tracking", {}, {}),
-    "contact": ("contact", {}, {}),
-    "contact_constant": ("contact_constant", {}, {}),
-    "contact_slow": ("contact_slow", {"init_noise_rad": 0.05}, {"n_sub_steps": 5}),
+    **{name: (name, {}, {}) for name in suite.ALL_TASKS},
+    **{f"contact_env_{p}": ("contact", {"env": p}, {}) for p in suite.env_profiles()},
+    "contact_slow_substeps": ("contact_slow", {"init_noise_rad": 0.05}, {"n_sub_steps": 5}),
     "tracking_flat": ("tracking", {"init_noise_rad": 0.05}, {"flat_observation": True}),
     "contact_flat": ("contact", {"env": "slow"}, {"flat_observation": True, "legacy_step": False}),
     "tracking_timestep": ("tracking", {}, {"control_timestep": 0.002, "legacy_step": False}),
+    "tracking_scaled": ("tracking", {"error_scale_rad": 0.1}, {}),
+    "contact_overrides": (
+        "contact",
+        {"cost_scale": 1e-2, "overrides": ["admittance.S=2", "experiment.full_stack.depth_m=0.01"]},
+        {},
+    ),
 }
 
 
@@ -299,9 +304,22 @@ def test_flat_observation() -> None:
     assert list(obs) == ["observations"] and obs["observations"].shape == (7 + 7 + 5,)
 
 
-def test_readme_example_runs(capsys: pytest.CaptureFixture[str]) -> None:
-    text = (Path(suite.__file__).parent / "README.md").read_text()
-    code = text.split("```python\n", 1)[1].split("```", 1)[0]
-    exec(compile(code, "suite/README.md", "exec"), {})
+README_EXAMPLES = [  # (README, what its block calls)
+    (Path(suite.__file__).parent / "README.md", "suite.load("),
+    (Path(suite.__file__).parent / "README.md", "gymnasium.make("),
+    (Path(suite.__file__).parents[2] / "README.md", "suite.load("),
+    (Path(suite.__file__).parents[2] / "README.md", "gymnasium.make("),
+]
+
+
+@pytest.mark.parametrize(("readme", "call"), README_EXAMPLES, ids=lambda x: str(x)[-24:])
+def test_readme_examples_run_verbatim(
+    readme: Path, call: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Each README's dm_env and Gymnasium examples, exactly as printed: 200 steps of 10 ms on the
+    slow profile, a return in [0, 200] (rewards in (0, 1]) and the episode's metrics."""
+    blocks = [b.split("```", 1)[0] for b in readme.read_text().split("```python\n")[1:]]
+    (code,) = [b for b in blocks if call in b]
+    exec(compile(code, str(readme), "exec"), {})
     ret, metrics = capsys.readouterr().out.split(" ", 1)
     assert 0.0 <= float(ret) <= 200.0 and "'steps': 200" in metrics

@@ -115,7 +115,7 @@ def test_episode_is_truncated_at_the_time_limit_with_the_metrics() -> None:
         (lambda: gymnasium.make("admittance_bench/Contact-v0", random=0),
          "random=0 is invalid: allowed is seeding through env.reset(seed=...)"),
         (lambda: gymnasium.make("admittance_bench/Contact-v0", env="nope"),
-         "env='nope' is invalid: allowed is one of ['constant', 'paper', 'slow'"),
+         f"env='nope' is invalid: allowed is one of {suite.env_profiles()}"),
         (lambda: gymnasium.make("admittance_bench/Tracking-v0", time_limit=-1.0),
          "time_limit=-1.0 is invalid"),
         (lambda: gymnasium.make("admittance_bench/Tracking-v0", overrides=["admittance.R=0"]),

@@ -1,4 +1,5 @@
-"""The paper's tasks as dm_control environments (``dm_env``), registered with tags as in the suite.
+"""The paper's tasks as dm_control environments (``dm_env``), registered with tags as in the suite,
+and as Gymnasium environments ``admittance_bench/<Task>-v0`` (registered on import).
 
 ```python
 from admittance_bench import suite
@@ -16,7 +17,8 @@ Every factory takes ``time_limit`` [s] (default: the app's experiment duration),
 ``overrides`` (Hydra overrides of the app's config, e.g. ``["admittance.S=2"]``), task options, and
 ``environment_kwargs`` (``control_timestep`` [s], default 0.01 s = 10 physics steps; or
 ``n_sub_steps``; ``flat_observation``; ``legacy_step``). ``env.task.episode_metrics()`` gives the
-episode's metrics.
+episode's metrics. ``gymnasium.make(env_id(name), **options)`` takes the same options as keywords
+(``suite/gymnasium_env.py``).
 """
 
 from __future__ import annotations
