@@ -1,8 +1,11 @@
 """``admittance-bench-report DIR [DIR ...] [--out OUTDIR]``: run folders -> tables and plots.
 
-Writes into OUTDIR (default ``./report``): ``report.md``, ``report.csv``, ``failed_runs.csv``,
-``report.tex`` and ``plots/<group>/*.png`` (Figs. 6-16 of one run per group: the lowest seed with
-status ok and a ``trajectories.npz``). A DIR that does not exist or holds no run is a user error:
+Prints, for every task in the runs, its inner-loop and outer-loop tables and the suite table across
+tasks × controllers (``report/suite_tables.py``). Writes into OUTDIR (default ``./report``):
+``report.md`` (those tables first, then every metric per experiment), ``report.csv``,
+``tasks.csv``, ``leaderboard.csv``, ``failed_runs.csv``, ``report.tex`` and
+``plots/<group>/*.png`` (Figs. 6-16 of one run per group: the lowest seed with status ok and a
+``trajectories.npz``). A DIR that does not exist or holds no run is a user error:
 one line on stderr and exit code 2, no traceback.
 """
 
@@ -16,9 +19,10 @@ from pathlib import Path
 
 from admittance_bench import episode
 from admittance_bench.errors import AdmittanceBenchError
-from admittance_bench.report import tables
+from admittance_bench.report import suite_tables, tables
 from admittance_bench.report.aggregate import Group, group_runs
 from admittance_bench.report.runs import Run, find_run_folders, read_run
+from admittance_bench.report.tasks import TaskRow, task_rows
 
 PROG = "admittance-bench-report"
 PROGRESS_EVERY = 50  # runs between progress lines
@@ -29,6 +33,7 @@ class ReportResult:
     """What :func:`write_report` read and wrote."""
 
     groups: list[Group]
+    rows: list[TaskRow] = field(default_factory=list)  # the per-task and suite tables' rows
     files: list[Path] = field(default_factory=list)
     plots: list[Path] = field(default_factory=list)
 
@@ -78,12 +83,15 @@ def write_report(
     groups = group_runs(runs)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    result = ReportResult(groups=groups)
+    rows = task_rows(groups)
+    result = ReportResult(groups=groups, rows=rows)
     texts = {
-        "report.md": tables.markdown(groups, [str(d) for d in dirs]),
+        "report.md": tables.markdown(groups, [str(d) for d in dirs], suite_tables.markdown(rows)),
         "report.csv": tables.csv_table(groups),
+        "tasks.csv": suite_tables.tasks_csv(rows),
+        "leaderboard.csv": suite_tables.leaderboard_csv(rows),
         "failed_runs.csv": tables.failed_csv(groups),
-        "report.tex": tables.latex(groups),
+        "report.tex": tables.latex(groups) + suite_tables.latex(rows),
     }
     for name, text in texts.items():
         (out / name).write_text(text, encoding="utf-8")
@@ -126,10 +134,11 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exit_:  # argparse has printed its usage line
         return int(exit_.code or 0)
     try:
-        write_report(args.dirs, args.out, plots=not args.no_plots, progress=not args.quiet)
+        result = write_report(args.dirs, args.out, plots=not args.no_plots, progress=not args.quiet)
     except AdmittanceBenchError as err:
         print(f"{PROG}: error: {err}", file=sys.stderr)
         return 2
+    print(suite_tables.markdown(result.rows), end="")
     return 0
 
 

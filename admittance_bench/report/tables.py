@@ -61,8 +61,9 @@ def unflatten(summaries: dict[str, Summary]) -> dict[str, Any]:
     return nested
 
 
-def markdown(groups: list[Group], sources: list[str]) -> str:
-    """report.md: groups, mean ± std per experiment, failed runs, and the paper comparison."""
+def markdown(groups: list[Group], sources: list[str], tasks: str = "") -> str:
+    """report.md: groups, the ``tasks`` sections (per-task tables and the suite table), mean ± std
+    of every metric per experiment, failed runs, and the paper comparison."""
     summaries = {g.id: g.summaries() for g in groups}
     n_runs = sum(len(g.runs) for g in groups)
     n_failed = sum(len(g.failed_runs) for g in groups)
@@ -82,8 +83,10 @@ def markdown(groups: list[Group], sources: list[str]) -> str:
         f"| {g.id} | `{g.label}` | {len(g.ok_runs)} | {_seeds_text(g)} | {len(g.failed_runs)} |"
         for g in groups
     ]
+    if tasks:
+        out += ["", tasks.rstrip()]
     for experiment, section in _by_experiment(groups).items():
-        out += ["", f"## {experiment}"]
+        out += ["", f"## {experiment}: every metric"]
         for chunk in _chunks(section):
             names = _metric_names(chunk, summaries)
             out += [
@@ -203,7 +206,7 @@ def _latex_number(text: str) -> str:
     return f"{match[1]}\\times 10^{{{exponent}}}"
 
 
-def _latex_value(s: Summary | None) -> str:
+def latex_value(s: Summary | None) -> str:
     if s is None:
         return "--"
     mean = _latex_number(format_value(s.mean))
@@ -212,7 +215,7 @@ def _latex_value(s: Summary | None) -> str:
     return f"${mean} \\pm {_latex_number(f'{s.std:.2g}')}$"
 
 
-def _latex_tabular(header: list[str], rows: list[list[str]], align: str) -> list[str]:
+def latex_tabular(header: list[str], rows: list[list[str]], align: str) -> list[str]:
     return [
         f"\\begin{{tabular}}{{{align}}}",
         r"\toprule",
@@ -232,7 +235,7 @@ def latex(groups: list[Group]) -> str:
         "",
         "% Groups (same config except the seed)",
     ]
-    out += _latex_tabular(
+    out += latex_tabular(
         ["group", "config", "ok runs", "seeds", "not ok"],
         [
             [
@@ -250,12 +253,12 @@ def latex(groups: list[Group]) -> str:
         for chunk in _chunks(section):
             names = _metric_names(chunk, summaries)
             out += ["", f"% {latex_escape(experiment)}: mean $\\pm$ sample std over seeds"]
-            out += _latex_tabular(
+            out += latex_tabular(
                 ["metric", *(g.id for g in chunk)],
                 [
                     [
                         r"\texttt{" + latex_escape(n) + "}",
-                        *(_latex_value(summaries[g.id].get(n)) for g in chunk),
+                        *(latex_value(summaries[g.id].get(n)) for g in chunk),
                     ]
                     for n in names
                 ],
@@ -263,7 +266,7 @@ def latex(groups: list[Group]) -> str:
             )
     failed = [(g, r) for g in groups for r in g.failed_runs]
     out += ["", "% Failed runs (status not ok), not averaged"]
-    out += _latex_tabular(
+    out += latex_tabular(
         ["run folder", "group", "seed", "status", "reason"],
         [
             [

@@ -1,0 +1,219 @@
+"""The tasks in the run folders and their numbers: per task the inner-loop, outer-loop and task
+rows, and the suite table (the leaderboard) across tasks × controllers, as mean ± std over seeds.
+
+A task is a block of ``metrics.json`` that holds the loops' controller blocks:
+
+- ``tracking`` (Sec. IV-A, joint tracking in MuJoCo): the top-level ``tracking.<inner>`` of
+  ``experiment=tracking`` and ``paper``;
+- ``admittance`` (Sec. IV-B, the exact discrete environment): the top-level ``admittance.<outer>``
+  of ``experiment=admittance`` and ``paper``;
+- every top-level block with ``admittance.<outer>`` and ``tracking.<inner>`` blocks of its own
+  (``full_stack``, ``press3d``, ``wipe``): both loops in MuJoCo, stacks run in the order written
+  (baseline outer + baseline inner, then outer + inner) and the task's own metrics in
+  ``task.<outer>+<inner>``. An experiment that copies its task's blocks to the top level
+  (``experiment=full_stack``) counts them once.
+
+Derived per run, then averaged: ``cost_vs_lqr``, an outer controller's cost (57) over the LQR's in
+the same run (1 for LQR itself).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from admittance_bench.report.aggregate import NOT_METRICS, Group, Summary, flatten_metrics
+from admittance_bench.report.aggregate import summarize as summarize_values
+
+LOOPS = ("inner", "outer", "task")
+SINGLE_LOOP = {"tracking": "inner", "admittance": "outer"}  # top-level blocks: (task, loop)
+# columns of the per-task tables, in this order, where a row has them
+INNER_COLUMNS = ("max_abs_error_rad", "rms_error_rad", "approx_error_mean", "approx_error_max_abs",
+                 "nodes_final", "nodes_pruned", "controller_us_per_step")  # fmt: skip
+OUTER_COLUMNS = ("gain_rel_error_mean", "gain_norm_rel_error_mean", "gain_rel_error_dare_mean",
+                 "cost_ratio", "force_rms_N", "force_peak_abs_N", "force_final_abs_N", "cost",
+                 "cost_vs_lqr")  # fmt: skip
+# the leaderboard's headline metrics per loop: every one an error or a cost, lower is better
+HEADLINE = {
+    "inner": ("rms_error_rad",),
+    "outer": ("force_rms_N", "cost_vs_lqr"),
+    "task": ("normal_force_error_rms_N", "path_error_rms_m", "contact_loss_fraction"),
+}
+NAMES = {"rbfnn": "RBFNN", "prbfnn": "PRBFNN", "lqr": "LQR", "critic": "critic"}
+REFERENCE = "lqr"  # the outer loop's reference
+
+
+def display(controller: str) -> str:
+    """``critic+prbfnn`` -> ``critic + PRBFNN``; single names through ``NAMES``."""
+    return " + ".join(NAMES.get(part, part) for part in controller.split("+"))
+
+
+def _controllers(block: Any) -> dict[str, dict[str, Any]]:
+    """The controller blocks (dict values) of a loop block; anything else is not a controller."""
+    if not isinstance(block, Mapping):
+        return {}
+    return {str(k): dict(v) for k, v in block.items() if isinstance(v, Mapping)}
+
+
+def task_blocks(metrics: Mapping[str, Any]) -> dict[str, dict[str, dict[str, dict[str, Any]]]]:
+    """``{task: {loop: {controller: block}}}`` of one run's metrics (loops ``inner``, ``outer``,
+    ``task``; a stack task also gets ``stack``: ``{"outer+inner": {"outer": o, "inner": i}}``)."""
+    out: dict[str, dict[str, dict[str, dict[str, Any]]]] = {}
+    for name, loop in SINGLE_LOOP.items():
+        controllers = _controllers(metrics.get(name))
+        if controllers:
+            out[name] = {loop: controllers}
+    for name, block in metrics.items():
+        if name in NOT_METRICS or name in SINGLE_LOOP or name == "config":
+            continue
+        if not isinstance(block, Mapping):
+            continue
+        inner, outer = _controllers(block.get("tracking")), _controllers(block.get("admittance"))
+        if not inner and not outer:
+            continue
+        own = _controllers(block.get("task"))
+        stacks = {f"{o}+{i}": {"outer": o, "inner": i} for o, i in zip(outer, inner, strict=False)}
+        tasks = {}
+        for n, stack in enumerate(stacks):
+            if stack in own:
+                tasks[stack] = own[stack]
+            elif len(own) == len(stacks):  # another naming of the stacks: by order
+                tasks[stack] = list(own.values())[n]
+        out[str(name)] = {"inner": inner, "outer": outer, "task": tasks, "stack": stacks}
+    experiment = metrics.get("experiment")
+    if experiment in out and experiment not in SINGLE_LOOP:  # the top level is the task's copy
+        for name in SINGLE_LOOP:
+            out.pop(name, None)
+    return out
+
+
+def _numbers(block: Mapping[str, Any]) -> dict[str, float]:
+    return {k: v for k, v in flatten_metrics(dict(block)).items() if "." not in k and "[" not in k}
+
+
+def _with_cost_vs_lqr(outer: dict[str, dict[str, Any]]) -> dict[str, dict[str, float]]:
+    rows = {c: _numbers(b) for c, b in outer.items()}
+    ref = rows.get(REFERENCE, {}).get("cost", math.nan)
+    if math.isfinite(ref) and ref > 0:
+        for values in rows.values():
+            if "cost" in values:
+                values["cost_vs_lqr"] = values["cost"] / ref
+    return rows
+
+
+def run_rows(metrics: Mapping[str, Any]) -> dict[tuple[str, str, str], dict[str, float]]:
+    """One run's numbers: ``(task, loop, controller) -> {metric: value}``, where the loop is
+    ``inner``, ``outer``, ``task`` or ``board`` (the leaderboard's headline metrics of a
+    controller: a stack's from its inner, outer and task blocks)."""
+    rows: dict[tuple[str, str, str], dict[str, float]] = {}
+    for task, loops in task_blocks(metrics).items():
+        numbers = {
+            "inner": {c: _numbers(b) for c, b in loops.get("inner", {}).items()},
+            "outer": _with_cost_vs_lqr(loops.get("outer", {})),
+            "task": {c: _numbers(b) for c, b in loops.get("task", {}).items()},
+        }
+        for loop in LOOPS:
+            for controller, values in numbers[loop].items():
+                rows[(task, loop, controller)] = values
+        stacks = loops.get("stack")
+        if stacks is None:  # one loop: each controller is a row of the leaderboard
+            for loop in LOOPS:
+                for controller, values in numbers[loop].items():
+                    rows[(task, "board", controller)] = _headline({loop: values})
+            continue
+        for stack, parts in stacks.items():
+            rows[(task, "board", stack)] = _headline(
+                {
+                    "inner": numbers["inner"][parts["inner"]],
+                    "outer": numbers["outer"][parts["outer"]],
+                    "task": numbers["task"].get(stack, {}),
+                }
+            )
+    return rows
+
+
+def _headline(by_loop: Mapping[str, Mapping[str, float]]) -> dict[str, float]:
+    return {
+        key: values[key]
+        for loop, values in by_loop.items()
+        for key in HEADLINE[loop]
+        if key in values
+    }
+
+
+@dataclass
+class TaskRow:
+    """mean ± std over a group's ok seeds of one controller on one task."""
+
+    task: str
+    loop: str  # inner, outer, task or board
+    controller: str
+    group: Group
+    metrics: dict[str, Summary] = field(default_factory=dict)
+
+    @property
+    def config(self) -> str:
+        """The group's config beyond the experiment (``env=slow``), or the experiment's name."""
+        label = self.group.label
+        rest = label[len(self.group.experiment) :].strip() if label.startswith(
+            self.group.experiment
+        ) else label  # fmt: skip
+        return rest or self.group.experiment
+
+
+def task_rows(groups: list[Group]) -> list[TaskRow]:
+    """Every (task, loop, controller) of every group with ok runs, in order of appearance."""
+    out: list[TaskRow] = []
+    for group in groups:
+        values: dict[tuple[str, str, str], dict[str, list[float]]] = {}
+        for run in group.ok_runs:
+            for key, numbers in run_rows(run.metrics).items():
+                row = values.setdefault(key, {})
+                for metric, value in numbers.items():
+                    row.setdefault(metric, []).append(value)
+        for (task, loop, controller), metrics in values.items():
+            summaries = {m: summarize_values(v) for m, v in metrics.items()}
+            out.append(TaskRow(task, loop, controller, group, summaries))
+    return out
+
+
+def columns(rows: list[TaskRow], loop: str) -> list[str]:
+    """The metrics a table of ``loop`` shows: the preferred ones first, where a row has them."""
+    present: dict[str, None] = {}
+    for row in rows:
+        present.update(dict.fromkeys(row.metrics))
+    preferred = {"inner": INNER_COLUMNS, "outer": OUTER_COLUMNS}.get(loop)
+    if preferred is None:  # the task's own metrics: all of them
+        return list(present)
+    return [c for c in preferred if c in present]
+
+
+def task_names(rows: list[TaskRow]) -> list[str]:
+    return list(dict.fromkeys(r.task for r in rows))
+
+
+def board_columns(rows: list[TaskRow]) -> list[tuple[str, Group, str, str]]:
+    """The leaderboard's columns ``(task, group, metric, title)``: per task and group, its
+    headline metrics; the title names the task, and the group where several groups have it."""
+    instances: dict[str, list[Group]] = {}
+    keys: dict[tuple[str, str], set[str]] = {}
+    for r in rows:
+        if r.loop != "board":
+            continue
+        groups = instances.setdefault(r.task, [])
+        if all(g.id != r.group.id for g in groups):
+            groups.append(r.group)
+        keys.setdefault((r.task, r.group.id), set()).update(r.metrics)
+    out = []
+    for task, groups in instances.items():
+        for group in groups:
+            title = task if len(groups) == 1 else f"{task} ({group.id})"
+            ordered = [m for m in _headline_order() if m in keys[(task, group.id)]]
+            out += [(task, group, m, f"{title}: {m}") for m in ordered]
+    return out
+
+
+def _headline_order() -> list[str]:
+    return [m for loop in LOOPS for m in HEADLINE[loop]]
