@@ -33,15 +33,8 @@ _LAST = {"inner": [], "outer": ["lqr"], "task": []}
 
 def _sorted(rows: list[TaskRow], loop: str) -> list[TaskRow]:
     """Within each group: the proposed controllers first, the reference last."""
-    first, last = _FIRST[loop], _LAST[loop]
-
-    def rank(r: TaskRow) -> tuple[int, int]:
-        if r.controller in first:
-            return (0, first.index(r.controller))
-        return (2, 0) if r.controller in last else (1, 0)
-
     groups = list(dict.fromkeys(r.group.id for r in rows))
-    return sorted(rows, key=lambda r: (groups.index(r.group.id), *rank(r)))
+    return sorted(rows, key=lambda r: (groups.index(r.group.id), _rank(r.controller, loop)))
 
 
 def loop_tables(rows: list[TaskRow]) -> list[tuple[str, str, list[TaskRow], list[str]]]:
@@ -67,11 +60,25 @@ def _md_table(header: list[str], body: list[list[str]]) -> list[str]:
     return [line(header), line(["---"] * len(header)), *(line(r) for r in body)]
 
 
+def _rank(controller: str, loop: str) -> int:
+    if controller in _FIRST[loop]:
+        return _FIRST[loop].index(controller)
+    return len(_FIRST[loop]) + (1 if controller in _LAST[loop] else 0)
+
+
 def _board(rows: list[TaskRow]) -> tuple[list[str], list[str], dict[tuple[str, str], Summary]]:
     """Controllers (rows), column titles and the cells ``(controller, title) -> Summary``."""
     board = [r for r in rows if r.loop == "board"]
     cols = board_columns(rows)
-    controllers = list(dict.fromkeys(r.controller for r in board))
+    loops = {r.controller: r.loop for r in rows if r.loop in ("inner", "outer")}
+
+    def rank(c: str) -> tuple[int, int]:  # inner, then outer, then stacks; LQR last
+        if "+" in c:
+            return (2, _rank(c.split("+")[0], "outer"))
+        loop = loops.get(c, "outer")
+        return (0 if loop == "inner" else 1, _rank(c, loop))
+
+    controllers = sorted(dict.fromkeys(r.controller for r in board), key=rank)
     cells = {}
     for task, group, metric, title in cols:
         for r in board:

@@ -41,7 +41,8 @@ HEADLINE = {
     "outer": ("force_rms_N", "cost_vs_lqr"),
     "task": ("normal_force_error_rms_N", "path_error_rms_m", "contact_loss_fraction"),
 }
-NAMES = {"rbfnn": "RBFNN", "prbfnn": "PRBFNN", "lqr": "LQR", "critic": "critic"}
+NAMES = {"rbfnn": "RBFNN", "prbfnn": "PRBFNN", "lqr": "LQR", "critic": "critic",
+         "pd": "PD + gravity", "computed_torque": "computed torque"}  # fmt: skip
 REFERENCE = "lqr"  # the outer loop's reference
 
 
