@@ -16,6 +16,9 @@ from admittance_bench.report.cli import main
 from admittance_bench.report.tasks import task_blocks
 
 SEEDS = (0, 1, 2)
+# what ran together in full_stack: the config says it (metrics.json sorts its keys)
+STACKS = {"baseline_outer": {"name": "lqr"}, "baseline_inner": {"name": "rbfnn"},
+          "outer": {"name": "critic"}, "inner": {"name": "prbfnn"}}  # fmt: skip
 
 
 def _inner(base: float, seed: int) -> dict:
@@ -76,7 +79,7 @@ def _write(folder: Path, metrics: dict, config: dict, overrides: list[str]) -> N
 def runs(tmp_path: Path) -> Path:
     root = tmp_path / "multirun"
     for seed in SEEDS:
-        _write(root / f"paper{seed}", paper_metrics(seed), {"experiment": "paper"}, [])
+        _write(root / f"paper{seed}", paper_metrics(seed), {"experiment": "paper", **STACKS}, [])
         _write(
             root / f"wipe{seed}", wipe_metrics(seed), {"experiment": "wipe", "env": "slow"},
             ["experiment=wipe", "env=slow"],
@@ -99,14 +102,34 @@ def _check(row: dict[str, str], values: list[float]) -> None:
     assert float(row["std"]) == pytest.approx(np.std(values, ddof=1), rel=1e-12)
 
 
+def _sorted(d):
+    """What metrics.json holds: every mapping's keys sorted."""
+    return {k: _sorted(d[k]) for k in sorted(d)} if isinstance(d, dict) else d
+
+
 def test_task_blocks_find_each_task_once() -> None:
     assert list(task_blocks(paper_metrics(0))) == ["tracking", "admittance", "full_stack"]
-    wipe = task_blocks(wipe_metrics(0))
+    wipe = task_blocks(_sorted(wipe_metrics(0)))
     assert list(wipe) == ["wipe"]  # the top-level blocks are its copy
+    # the stacks are the task blocks' names, not the (sorted) order of the loops' blocks
     assert wipe["wipe"]["stack"] == {
-        "lqr+computed_torque": {"outer": "lqr", "inner": "computed_torque"},
         "critic+prbfnn": {"outer": "critic", "inner": "prbfnn"},
+        "lqr+computed_torque": {"outer": "lqr", "inner": "computed_torque"},
     }
+    paper = _sorted(paper_metrics(0))
+    assert task_blocks(paper)["full_stack"]["stack"] == {}  # no names, no config: no stacks
+    flipped = {"baseline_outer": {"name": "critic"}, "baseline_inner": {"name": "rbfnn"},
+               "outer": {"name": "lqr"}, "inner": {"name": "prbfnn"}}  # fmt: skip
+    assert list(task_blocks(paper, STACKS)["full_stack"]["stack"]) == ["lqr+rbfnn", "critic+prbfnn"]
+    assert list(task_blocks(paper, flipped)["full_stack"]["stack"]) == [
+        "critic+rbfnn",
+        "lqr+prbfnn",
+    ]
+    recorded = paper | {"config": STACKS}  # the config metrics.json records comes first
+    assert list(task_blocks(recorded, flipped)["full_stack"]["stack"]) == [
+        "lqr+rbfnn",
+        "critic+prbfnn",
+    ]
     tracking_only = {"experiment": "tracking", "tracking": paper_metrics(0)["tracking"]}
     assert list(task_blocks(tracking_only)) == ["tracking"]
     config = {"experiment": "admittance", "config": {"admittance": {"S": 1.0}}}

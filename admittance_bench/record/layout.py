@@ -8,7 +8,9 @@ time axis ``<group>/time`` [s]:
 - a series of shape (T, n) is n lines at ``/<group>/<name>/<label>``, one entity per column, so
   that a view can show a single column (e.g. the tested joint of ``q``). Labels are the Baxter
   right-arm joint names for the joint-space series (``q``, ``q_d``, ``q_r`` with 7 columns),
-  ``iota_x``/``iota_d`` for gains, ``x``/``y``/``z`` for ``hand_pos``, else the column index;
+  ``iota_x``/``iota_d`` for gains, ``x``/``y``/``z`` for the world vectors (``hand_pos``,
+  ``path_ref``, ``surface_pos``, ``surface_normal``, ``force_vec_N``, ``friction_vec_N``), else the
+  column index;
 - deeper series (T, a, b, ...) are flattened to columns labelled ``i_j``.
 
 Derived series, added to the recording only (never to the episode), when their inputs exist and
@@ -44,6 +46,11 @@ COLUMN_LABELS: dict[str, tuple[str, ...]] = {
     "gain": ("iota_x", "iota_d"),
     "gain_lqr": ("iota_x", "iota_d"),
     "hand_pos": ("x", "y", "z"),
+    "path_ref": ("x", "y", "z"),
+    "surface_pos": ("x", "y", "z"),
+    "surface_normal": ("x", "y", "z"),
+    "force_vec_N": ("x", "y", "z"),
+    "friction_vec_N": ("x", "y", "z"),
 }
 
 

@@ -23,7 +23,7 @@ import numpy as np
 import rerun as rr
 
 from admittance_bench.errors import invalid
-from admittance_bench.record import geometry, scene3d
+from admittance_bench.record import geometry, scene3d, task3d
 from admittance_bench.record.blueprint import paper_blueprint
 from admittance_bench.record.layout import (
     ROBOT_GROUP,
@@ -141,6 +141,10 @@ def _log_scene(
         controller = group.replace("/", "_")
         time = group_time(episode, group)
         idx = scene3d.subsample_indices(time, rate_hz)
+        if task3d.has_task_surface(series):  # press3d, wipe: the surface, path, force vectors
+            _log_task(rec, controller, time[idx], series, idx, surface, contact, arrows)
+            arrows += 1
+            continue
         if "stiffness" in series:
             root = robot_root(group) if group in robots else robot_root(ROBOT_GROUP)
             scene3d.log_surface(
@@ -152,6 +156,27 @@ def _log_scene(
                 series["hand_pos"][idx], contact.force_scale, colour_index=arrows,
             )  # fmt: skip
             arrows += 1
+
+
+def _log_task(
+    rec: rr.RecordingStream, controller: str, time: np.ndarray,
+    series: Mapping[str, np.ndarray], idx: np.ndarray, surface: geometry.Surface,
+    contact: ContactView, colour: int,
+) -> None:  # fmt: skip
+    """One stack of a seven-joint task (``task3d``), at the samples ``idx``."""
+    at = {name: np.asarray(values)[idx] for name, values in series.items()}
+    task3d.log_task_surface(
+        rec, controller, time, at["surface_pos"], at["surface_normal"], at.get("stiffness"),
+        surface.half_sizes,
+    )  # fmt: skip
+    if "path_ref" in at:
+        task3d.log_path(rec, controller, time, at["path_ref"], at.get("hand_pos"), colour)
+    vectors = {name: at[name] for name in task3d.FORCE_SERIES if name in at}
+    if vectors and "hand_pos" in at:
+        # one scale over the whole episode (not the subsampled one): the peak is drawn 0.25 m
+        full = [np.asarray(series[name]) for name in vectors]
+        scale = contact.force_scale or task3d.vector_scale(*full)
+        task3d.log_force_vectors(rec, controller, time, at["hand_pos"], vectors, scale, colour)
 
 
 def record_episode(

@@ -8,10 +8,11 @@ A task is a block of ``metrics.json`` that holds the loops' controller blocks:
 - ``admittance`` (Sec. IV-B, the exact discrete environment): the top-level ``admittance.<outer>``
   of ``experiment=admittance`` and ``paper``;
 - every top-level block with ``admittance.<outer>`` and ``tracking.<inner>`` blocks of its own
-  (``full_stack``, ``press3d``, ``wipe``): both loops in MuJoCo, stacks run in the order written
-  (baseline outer + baseline inner, then outer + inner) and the task's own metrics in
-  ``task.<outer>+<inner>``. An experiment that copies its task's blocks to the top level
-  (``experiment=full_stack``) counts them once.
+  (``full_stack``, ``press3d``, ``wipe``): both loops in MuJoCo, two stacks (baseline outer +
+  baseline inner, then outer + inner) and the task's own metrics in ``task.<outer>+<inner>``.
+  An experiment that copies its task's blocks to the top level (``experiment=full_stack``) counts
+  them once. Which outer ran with which inner is read from the ``task.<outer>+<inner>`` names,
+  else from the run's config (``baseline_outer`` + ``baseline_inner``, ``outer`` + ``inner``).
 
 Derived per run, then averaged: ``cost_vs_lqr``, an outer controller's cost (57) over the LQR's in
 the same run (1 for LQR itself).
@@ -58,10 +59,39 @@ def _controllers(block: Any) -> dict[str, dict[str, Any]]:
     return {str(k): dict(v) for k, v in block.items() if isinstance(v, Mapping)}
 
 
-def task_blocks(metrics: Mapping[str, Any]) -> dict[str, dict[str, dict[str, dict[str, Any]]]]:
+def _name(config: Mapping[str, Any], key: str) -> str | None:
+    node = config.get(key)
+    return str(node["name"]) if isinstance(node, Mapping) and "name" in node else None
+
+
+def _stacks(own: Mapping[str, Any], config: Any) -> list[tuple[str, str]]:
+    """The (outer, inner) pairs that ran: named by the task's own ``outer+inner`` blocks, else by
+    the config's ``baseline_outer`` + ``baseline_inner`` and ``outer`` + ``inner``."""
+    pairs = [tuple(k.split("+", 1)) for k in own if "+" in k]
+    if pairs:
+        return [(o, i) for o, i in pairs]
+    if not isinstance(config, Mapping):
+        return []
+    out = []
+    for o, i in (("baseline_outer", "baseline_inner"), ("outer", "inner")):
+        outer, inner = _name(config, o), _name(config, i)
+        if outer is not None and inner is not None:
+            out.append((outer, inner))
+    return out
+
+
+def task_blocks(
+    metrics: Mapping[str, Any], config: Mapping[str, Any] | None = None
+) -> dict[str, dict[str, dict[str, dict[str, Any]]]]:
     """``{task: {loop: {controller: block}}}`` of one run's metrics (loops ``inner``, ``outer``,
-    ``task``; a stack task also gets ``stack``: ``{"outer+inner": {"outer": o, "inner": i}}``)."""
+    ``task``; a stack task also gets ``stack``: ``{"outer+inner": {"outer": o, "inner": i}}``).
+
+    The stacks are those of the task's ``task.<outer>+<inner>`` blocks, else of the ``config``
+    recorded in ``metrics``, else of ``config`` (the run folder's); without any a task has its
+    inner and outer rows but no stack in the suite table (metrics.json sorts its keys, so their
+    order does not say which ran together)."""
     out: dict[str, dict[str, dict[str, dict[str, Any]]]] = {}
+    recorded = metrics.get("config")
     for name, loop in SINGLE_LOOP.items():
         controllers = _controllers(metrics.get(name))
         if controllers:
@@ -75,13 +105,12 @@ def task_blocks(metrics: Mapping[str, Any]) -> dict[str, dict[str, dict[str, dic
         if not inner and not outer:
             continue
         own = _controllers(block.get("task"))
-        stacks = {f"{o}+{i}": {"outer": o, "inner": i} for o, i in zip(outer, inner, strict=False)}
-        tasks = {}
-        for n, stack in enumerate(stacks):
-            if stack in own:
-                tasks[stack] = own[stack]
-            elif len(own) == len(stacks):  # another naming of the stacks: by order
-                tasks[stack] = list(own.values())[n]
+        stacks = {
+            f"{o}+{i}": {"outer": o, "inner": i}
+            for o, i in _stacks(own, recorded if isinstance(recorded, Mapping) else config)
+            if o in outer and i in inner
+        }
+        tasks = {stack: own[stack] for stack in stacks if stack in own}
         out[str(name)] = {"inner": inner, "outer": outer, "task": tasks, "stack": stacks}
     experiment = metrics.get("experiment")
     if experiment in out and experiment not in SINGLE_LOOP:  # the top level is the task's copy
@@ -104,12 +133,14 @@ def _with_cost_vs_lqr(outer: dict[str, dict[str, Any]]) -> dict[str, dict[str, f
     return rows
 
 
-def run_rows(metrics: Mapping[str, Any]) -> dict[tuple[str, str, str], dict[str, float]]:
+def run_rows(
+    metrics: Mapping[str, Any], config: Mapping[str, Any] | None = None
+) -> dict[tuple[str, str, str], dict[str, float]]:
     """One run's numbers: ``(task, loop, controller) -> {metric: value}``, where the loop is
     ``inner``, ``outer``, ``task`` or ``board`` (the leaderboard's headline metrics of a
     controller: a stack's from its inner, outer and task blocks)."""
     rows: dict[tuple[str, str, str], dict[str, float]] = {}
-    for task, loops in task_blocks(metrics).items():
+    for task, loops in task_blocks(metrics, config).items():
         numbers = {
             "inner": {c: _numbers(b) for c, b in loops.get("inner", {}).items()},
             "outer": _with_cost_vs_lqr(loops.get("outer", {})),
@@ -170,7 +201,7 @@ def task_rows(groups: list[Group]) -> list[TaskRow]:
     for group in groups:
         values: dict[tuple[str, str, str], dict[str, list[float]]] = {}
         for run in group.ok_runs:
-            for key, numbers in run_rows(run.metrics).items():
+            for key, numbers in run_rows(run.metrics, run.config).items():
                 row = values.setdefault(key, {})
                 for metric, value in numbers.items():
                     row.setdefault(metric, []).append(value)
