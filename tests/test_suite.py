@@ -35,10 +35,15 @@ def run_random(env: dm_env.Environment, seed: int) -> list[dm_env.TimeStep]:
 
 
 def test_registry() -> None:
-    assert suite.ALL_TASKS == ("tracking", "contact", "contact_constant", "contact_slow")
+    assert suite.ALL_TASKS == (
+        "tracking", "contact", "contact_constant", "contact_slow", "press3d", "wipe"
+    )  # fmt: skip
     assert set(suite.SUITE.tagged("paper")) == {"tracking", "contact"}
     assert set(suite.SUITE.tagged("benchmarking")) == set(suite.ALL_TASKS)
-    assert set(suite.SUITE.tagged("contact")) == {"contact", "contact_constant", "contact_slow"}
+    assert set(suite.SUITE.tagged("contact")) == {
+        "contact", "contact_constant", "contact_slow", "press3d", "wipe"
+    }  # fmt: skip
+    assert set(suite.SUITE.tagged("seven_joint")) == {"press3d", "wipe"}
 
 
 @pytest.mark.parametrize("name", suite.ALL_TASKS)
@@ -161,11 +166,19 @@ def test_bad_suite_arguments_raise_one_line_naming_them(task, kwargs, env_kwargs
     assert message in text and "\n" not in text and "_schema'" not in text, text
 
 
-# every configuration suite/README.md documents: each registered task, the contact task on every env
-# profile, flat observations, the legacy step, control_timestep or n_sub_steps, a random start
+# every configuration suite/README.md documents: each registered task, contact and wipe on every env
+# profile, press3d on the wall, wipe on the circle, flat observations, the legacy step,
+# control_timestep or n_sub_steps, a random start
 CONFORMANCE = {
     **{name: (name, {}, {}) for name in suite.ALL_TASKS},
     **{f"contact_env_{p}": ("contact", {"env": p}, {}) for p in suite.env_profiles()},
+    **{f"wipe_env_{p}": ("wipe", {"env": p}, {}) for p in suite.env_profiles()},
+    "press3d_wall": ("press3d", {"overrides": ["experiment.press3d.surface=wall"]}, {}),
+    "wipe_circle_flat": (
+        "wipe",
+        {"init_noise_rad": 0.02, "overrides": ["experiment.wipe.path=circle"]},
+        {"flat_observation": True},
+    ),
     "contact_slow_substeps": ("contact_slow", {"init_noise_rad": 0.05}, {"n_sub_steps": 5}),
     "tracking_flat": ("tracking", {"init_noise_rad": 0.05}, {"flat_observation": True}),
     "contact_flat": ("contact", {"env": "slow"}, {"flat_observation": True, "legacy_step": False}),

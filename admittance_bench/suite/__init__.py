@@ -12,6 +12,9 @@ Tasks (``ALL_TASKS``; ``SUITE.tagged("paper")`` etc.):
 - ``contact`` (benchmarking, paper, contact): Fig. 1's interaction with the compliant plugin,
   ``env`` selectable (``paper``, ``constant``, ``slow``), reward from the cost (53).
 - ``contact_constant``, ``contact_slow`` (benchmarking, contact): ``contact`` on those profiles.
+- ``press3d``, ``wipe`` (benchmarking, contact, seven_joint): the app's ``experiment=press3d`` and
+  ``experiment=wipe``: all seven joints press a planar surface at its configured pose, ``wipe``
+  along a tangential path against friction (``suite/surface.py``).
 
 Every factory takes ``time_limit`` [s] (default: the app's experiment duration), ``random`` (seed),
 ``overrides`` (Hydra overrides of the app's config, e.g. ``["admittance.S=2"]``), task options, and
@@ -112,6 +115,65 @@ def contact_slow(**kwargs: Any) -> control.Environment:
     return contact(env="slow", **kwargs)
 
 
+def _surface_task(
+    task: str, time_limit: float | None, random: Any, env: str, overrides: Sequence[str],
+    cost_scale: float, init_noise_rad: float, environment_kwargs: Mapping[str, Any] | None,
+) -> control.Environment:  # fmt: skip
+    """``experiment=<task>`` of the app as a dm_control environment (``suite/surface.py``)."""
+    from admittance_bench.run.interaction import start_keyframe
+    from admittance_bench.run.surface_task import surface_normal
+    from admittance_bench.suite.surface import SurfaceTask
+
+    envs = env_profiles()
+    if not isinstance(env, str) or env not in envs:
+        raise ConfigError(f"env={env!r} is invalid: allowed is one of {envs}")
+    check_overrides(overrides)
+    cfg = app_config([f"experiment={task}", f"env={env}", *overrides])
+    part = cfg.experiment[task]
+    physics = BaxterPhysics.from_scene(
+        scene_path(part.scene), plugin_config=plugin_config(cfg.env),
+        timestep=cfg.scene.timestep_s,
+    )  # fmt: skip
+    if not physics.has_contact:
+        raise invalid(f"experiment.{task}.scene", part.scene, "a scene with the contact plugin")
+    surface = SurfaceTask(
+        normal=surface_normal(str(part.surface), float(part.tilt_deg)), gap_m=part.gap_m,
+        path=part.path, path_speed_m_s=part.path_speed_m_s, path_size_m=part.path_size_m,
+        path_start_s=part.path_start_s, path_ramp_s=part.path_ramp_s, period_s=cfg.env.period_s,
+        force_scale=cfg.env.force_scale, depth_m=part.depth_m, xd_restart_s=part.xd_restart_s,
+        G=cfg.admittance.G, S=cfg.admittance.S, R=cfg.admittance.R, cost_scale=cost_scale,
+        keyframe=start_keyframe(part), init_noise_rad=init_noise_rad,
+        eval_start_s=part.eval_start_s, random=random,
+    )  # fmt: skip
+    limit = float(part.duration_s) if time_limit is None else time_limit
+    return make_environment(physics, surface, limit, float(cfg.env.period_s), environment_kwargs)
+
+
+@SUITE.add("benchmarking", "contact", "seven_joint")
+def press3d(
+    time_limit: float | None = None, random: Any = None, env: str = "paper",
+    overrides: Sequence[str] = (), cost_scale: float = 1e-3, init_noise_rad: float = 0.0,
+    environment_kwargs: Mapping[str, Any] | None = None,
+) -> control.Environment:  # fmt: skip
+    """``experiment=press3d``: all seven joints press the configured surface (``surface``,
+    ``tilt_deg``, ``gap_m``, depth, duration from ``experiment.press3d``), the hand's tangential
+    position held; the ``env`` profile in the plugin."""
+    return _surface_task("press3d", time_limit, random, env, overrides, cost_scale,
+                         init_noise_rad, environment_kwargs)  # fmt: skip
+
+
+@SUITE.add("benchmarking", "contact", "seven_joint")
+def wipe(
+    time_limit: float | None = None, random: Any = None, env: str = "paper",
+    overrides: Sequence[str] = (), cost_scale: float = 1e-3, init_noise_rad: float = 0.0,
+    environment_kwargs: Mapping[str, Any] | None = None,
+) -> control.Environment:  # fmt: skip
+    """``experiment=wipe``: ``press3d`` plus a tangential path on the surface (``path``, speed,
+    size from ``experiment.wipe``) against the plugin's friction (``env.friction_*``)."""
+    return _surface_task("wipe", time_limit, random, env, overrides, cost_scale,
+                         init_noise_rad, environment_kwargs)  # fmt: skip
+
+
 def env_profiles() -> list[str]:
     """The ``env`` options of the app (``configs/env/*.yaml``)."""
     from admittance_bench.assets import config_dir
@@ -129,9 +191,10 @@ PAPER: tuple[str, ...] = tuple(name for name in SUITE if name in SUITE.tagged("p
 def task_options(task_name: str) -> list[str]:
     """The ``task_kwargs`` a registered task's factory takes (``contact_*``: ``contact``'s but
     ``env``, which they fix)."""
-    factory = contact if task_name.startswith("contact_") else SUITE[task_name]
+    fixed = task_name.startswith("contact_")
+    factory = contact if fixed else SUITE[task_name]
     names = [p for p in inspect.signature(factory).parameters if p != "environment_kwargs"]
-    return [p for p in names if p != "env" or task_name == "contact"]
+    return [p for p in names if not (fixed and p == "env")]
 
 
 def load(

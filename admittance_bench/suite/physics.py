@@ -73,6 +73,7 @@ class BaxterPhysics(dm_mujoco.Physics):
         self._surface = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, SURFACE_SITE)
         sensor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR)
         self._contact_adr = int(m.sensor_adr[sensor]) if sensor >= 0 else -1
+        self._contact_dim = int(m.sensor_dim[sensor]) if sensor >= 0 else 0
         self._hold: ArmHold | None = None
 
     def set_hold(self, hold: ArmHold | None) -> None:
@@ -144,6 +145,44 @@ class BaxterPhysics(dm_mujoco.Physics):
         return float(self.interaction_direction() @ (self.data.site_xpos[self._hand] - p_s))
 
     def contact(self) -> np.ndarray:
-        """The plugin sensor [f [N], δ [m], K [N/m], C [N s/m], δ̇ [m/s]] (5,); f < 0 pushes back."""
+        """The plugin sensor [f [N], δ [m], K [N/m], C [N s/m], δ̇ [m/s]] (5,); f < 0 pushes back
+        (the friction force, values 5..7 of the sensor, is ``friction``)."""
         self._require_contact()
         return self.data.sensordata[self._contact_adr : self._contact_adr + 5].copy()
+
+    def friction(self) -> np.ndarray:
+        """The plugin's tangential friction force on the hand, world frame [N] (3,)."""
+        self._require_contact()
+        if self._contact_dim < 8:
+            return np.zeros(3)
+        return self.data.sensordata[self._contact_adr + 5 : self._contact_adr + 8].copy()
+
+    def surface_normal(self) -> np.ndarray:
+        """The surface's outward unit normal, the surface site's z-axis (3,)."""
+        return -self.interaction_direction()
+
+    def place_surface(self, point: np.ndarray, normal: np.ndarray) -> None:
+        """Move the surface's mocap body so that the surface site sits at ``point`` [m] (3,) with
+        its z-axis along the outward ``normal`` (3,), by the shortest turn from its current one;
+        then ``mj_forward``. ``ModelError`` if the site is not on a mocap body."""
+        self._require_contact()
+        m, d = self.model.ptr, self.data.ptr
+        mocap = int(m.body_mocapid[m.site_bodyid[self._surface]])
+        if mocap < 0:
+            raise ModelError(f"site {SURFACE_SITE!r} is not on a mocap body: it cannot be moved")
+        mujoco.mj_kinematics(m, d)
+        n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
+        now = d.site_xmat[self._surface].reshape(3, 3)[:, 2].copy()
+        axis = np.cross(now, n)
+        turn = np.array([1.0, 0.0, 0.0, 0.0])
+        if np.linalg.norm(axis) > 1e-12:
+            angle = float(np.arctan2(np.linalg.norm(axis), now @ n))
+            mujoco.mju_axisAngle2Quat(turn, axis / np.linalg.norm(axis), angle)
+        elif now @ n < 0:  # opposite: half a turn about the site's x-axis
+            mujoco.mju_axisAngle2Quat(turn, d.site_xmat[self._surface].reshape(3, 3)[:, 0], np.pi)
+        quat = np.empty(4)
+        mujoco.mju_mulQuat(quat, turn, d.mocap_quat[mocap].copy())
+        d.mocap_quat[mocap] = quat
+        mujoco.mj_kinematics(m, d)
+        d.mocap_pos[mocap] += np.asarray(point, dtype=float) - d.site_xpos[self._surface]
+        mujoco.mj_forward(m, d)
