@@ -272,3 +272,30 @@ def test_real_short_paper_runs(tmp_path: Path, capsys) -> None:
         "PRBFNN", "RBFNN", "critic", "LQR", "critic + PRBFNN", "LQR + RBFNN"
     ]  # fmt: skip
     assert "## Suite table: tasks × controllers" in capsys.readouterr().out
+
+
+def test_real_short_press3d_run_pairs_each_stack(tmp_path: Path) -> None:
+    """A real press3d run whose stacks sort apart (lqr + computed_torque, critic + pd): the suite
+    table pairs each outer with the inner it ran with, and its cells are the run's numbers."""
+    from admittance_bench.run.app import run
+    from admittance_bench.run.compose import compose_config
+
+    at = "experiment.press3d."
+    overrides = ["experiment=press3d", "recorder=off", "experiment.record_timings=false",
+                 at + "settle_s=0.2", at + "duration_s=1.2", at + "eval_start_s=0.6",
+                 "inner=pd", "inner@baseline_inner=computed_torque"]  # fmt: skip
+    run(compose_config(overrides), tmp_path / "run")
+    m = json.loads((tmp_path / "run" / "metrics.json").read_text())["press3d"]
+    out = tmp_path / "out"
+    assert main([str(tmp_path / "run"), "--out", str(out), "--quiet", "--no-plots"]) == 0
+    rows = csv.DictReader(io.StringIO((out / "leaderboard.csv").read_text()))
+    board = {r["controller"]: r for r in rows}
+    assert set(board) == {"critic + PD + gravity", "LQR + computed torque"}  # no top-level copies
+    for name, outer, inner in [("critic + PD + gravity", "critic", "pd"),
+                               ("LQR + computed torque", "lqr", "computed_torque")]:  # fmt: skip
+        row, stack = board[name], f"{outer}+{inner}"
+        assert float(row["press3d: rms_error_rad mean"]) == m["tracking"][inner]["rms_error_rad"]
+        assert float(row["press3d: force_rms_N mean"]) == m["admittance"][outer]["force_rms_N"]
+        assert float(row["press3d: path_error_rms_m mean"]) == m["task"][stack]["path_error_rms_m"]
+        ratio = m["admittance"][outer]["cost"] / m["admittance"]["lqr"]["cost"]
+        assert float(row["press3d: cost_vs_lqr mean"]) == pytest.approx(ratio, rel=1e-15)
