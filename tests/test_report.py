@@ -381,3 +381,16 @@ def test_null_metric_counts_as_nan_not_as_a_dropped_seed(tmp_path):
     assert rows[("admittance", "admittance.lqr.cost")]["mean"] == ""  # NaN
     assert float(rows[("admittance", "admittance.lqr.gain_final[1]")]["mean"]) == 2.0
     assert float(rows[("admittance", "admittance.lqr.gain_final[1]")]["std"]) == 0.0
+
+
+def test_seven_joint_series_get_one_legend_entry_per_controller():
+    """A seven-joint task's joint_error (T, 7): seven lines per controller, one legend entry."""
+    from admittance_bench.report.plots import FIGURES
+
+    t = np.linspace(0.0, 1.0, 50)
+    ctrls = {c: {"time": t, "joint_error": np.outer(t, np.arange(7.0)) * k}
+             for k, c in ((1.0, "lqr+computed_torque"), (2.0, "critic+prbfnn"))}  # fmt: skip
+    fig = FIGURES["fig07_tracking_error"](ctrls)
+    (ax,) = fig.axes
+    assert len(ax.get_lines()) == 14
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == list(ctrls)

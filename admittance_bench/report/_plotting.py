@@ -46,7 +46,10 @@ def finish(ax: Axes, ylabel: str, title: str) -> None:
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    # one entry per label: a (T, 7) series (every joint of a seven-joint task) draws 7 lines
+    handles, labels = ax.get_legend_handles_labels()
+    first = dict(zip(labels, handles, strict=True))
+    ax.legend(list(first.values()), list(first), fontsize=8, loc="best")
 
 
 def single(draw: Callable[[Axes], None]) -> plt.Figure:
