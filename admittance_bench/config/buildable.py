@@ -19,6 +19,7 @@ from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
 from admittance_bench.config.build import instantiate
+from admittance_bench.config.experiment import start_keyframe
 from admittance_bench.env.compliant import EnvironmentModel
 from admittance_bench.env.presets import discrete_sequence, plugin_config
 from admittance_bench.env.sim import CONTACT_SENSOR, load_model
@@ -41,7 +42,13 @@ ENV_PARTS = ("admittance", "rate_map", *CONTACT_PARTS, *TASK_PARTS)
 
 # "config 'damping' = '-1000.0' is out of range; allowed: a number >= 0" (plugin and twin)
 _PLUGIN_MESSAGE = re.compile(r"config '(\w+)' = '([^']*)' (.*?); allowed: (.*?)(?= admittance_|$)")
-_ENV_KEY = {"scale": "force_scale", "period": "period_s"}  # plugin key -> env key
+_ENV_KEY = {
+    "scale": "force_scale",
+    "period": "period_s",
+    "step_start": "step_start_s",
+    "step_end": "step_end_s",
+    "horizon": "horizon_s",
+}  # plugin key -> env key; fmt: skip
 
 
 def _env_error(env: DictConfig, message: str) -> ConfigError:
@@ -160,8 +167,6 @@ def check_parts(cfg: DictConfig) -> None:
 def _check_task(cfg: DictConfig, part: str, keys: set[str]) -> None:
     """A seven-joint task's scene (with the contact plugin), start keyframe, CLIK and inner loops
     over the whole right arm."""
-    from admittance_bench.run.interaction import start_keyframe
-
     block = cfg.experiment[part]
     model = _scene(cfg, f"experiment.{part}.scene", block.scene, plugin_config(cfg.env))
     if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR) < 0:

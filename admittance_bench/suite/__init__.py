@@ -120,7 +120,7 @@ def _surface_task(
     cost_scale: float, init_noise_rad: float, environment_kwargs: Mapping[str, Any] | None,
 ) -> control.Environment:  # fmt: skip
     """``experiment=<task>`` of the app as a dm_control environment (``suite/surface.py``)."""
-    from admittance_bench.run.interaction import start_keyframe
+    from admittance_bench.config.experiment import start_keyframe
     from admittance_bench.run.surface_task import surface_normal
     from admittance_bench.suite.surface import SurfaceTask
 
