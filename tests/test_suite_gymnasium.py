@@ -18,7 +18,7 @@ from gymnasium.utils.env_checker import check_env
 
 from admittance_bench import suite
 from admittance_bench.errors import ConfigError
-from admittance_bench.suite.gymnasium_env import env_id
+from admittance_bench.suite.registration import env_id
 
 URDF_EFFORT = np.array([50.0, 100.0, 50.0, 50.0, 15.0, 15.0, 15.0])
 # check_env's advice on spaces: the torques stay in [N m] as in dm_env, the observations unbounded

@@ -34,16 +34,19 @@ from dm_control.rl import control
 from dm_control.utils import containers
 
 from admittance_bench.assets import scene_path
+from admittance_bench.config.experiment import start_keyframe
 from admittance_bench.env.presets import plugin_config
 from admittance_bench.errors import ConfigError, invalid
+from admittance_bench.run.surface_task import surface_normal
 from admittance_bench.suite.environment import (
     app_config,
     check_overrides,
     check_random,
     make_environment,
 )
-from admittance_bench.suite.gymnasium_env import AdmittanceBenchEnv, env_id, register_all
 from admittance_bench.suite.physics import BaxterPhysics
+from admittance_bench.suite.registration import env_id, register_all
+from admittance_bench.suite.surface import SurfaceTask
 from admittance_bench.suite.tasks import ContactTask, TrackingTask
 
 SUITE = containers.TaggedTasks()
@@ -120,10 +123,6 @@ def _surface_task(
     cost_scale: float, init_noise_rad: float, environment_kwargs: Mapping[str, Any] | None,
 ) -> control.Environment:  # fmt: skip
     """``experiment=<task>`` of the app as a dm_control environment (``suite/surface.py``)."""
-    from admittance_bench.config.experiment import start_keyframe
-    from admittance_bench.run.surface_task import surface_normal
-    from admittance_bench.suite.surface import SurfaceTask
-
     envs = env_profiles()
     if not isinstance(env, str) or env not in envs:
         raise ConfigError(f"env={env!r} is invalid: allowed is one of {envs}")
@@ -228,5 +227,5 @@ def load(
 
 register_all(ALL_TASKS)  # the Gymnasium ids admittance_bench/<Task>-v0
 
-__all__ = ["ALL_TASKS", "BENCHMARKING", "PAPER", "SUITE", "AdmittanceBenchEnv", "BaxterPhysics",
-           "ContactTask", "TrackingTask", "env_id", "load", "task_options"]  # fmt: skip
+__all__ = ["ALL_TASKS", "BENCHMARKING", "PAPER", "SUITE", "BaxterPhysics", "ContactTask",
+           "SurfaceTask", "TrackingTask", "env_id", "load", "task_options"]  # fmt: skip

@@ -37,16 +37,12 @@ import numpy as np
 from dm_env import specs
 from gymnasium import spaces
 
+from admittance_bench import suite
 from admittance_bench.errors import ConfigError, invalid
+from admittance_bench.suite.registration import env_id
 
-NAMESPACE = "admittance_bench"
 RENDER_SIZE = (240, 320)  # (height, width) [px] of ``render()``
 SEED_MAX = 2**32 - 1  # numpy.random.RandomState's seeds
-
-
-def env_id(task_name: str) -> str:
-    """The Gymnasium id of a suite task: ``contact_slow`` -> ``admittance_bench/ContactSlow-v0``."""
-    return f"{NAMESPACE}/{''.join(part.capitalize() for part in task_name.split('_'))}-v0"
 
 
 def space_of(spec: Any) -> spaces.Space[Any]:
@@ -79,8 +75,6 @@ class AdmittanceBenchEnv(gymnasium.Env[Any, np.ndarray]):
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 100}
 
     def __init__(self, task_name: str, render_mode: str | None = None, **options: Any):
-        from admittance_bench import suite
-
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise invalid(
                 "render_mode", render_mode, f"None or one of {self.metadata['render_modes']}"
@@ -161,22 +155,8 @@ class AdmittanceBenchEnv(gymnasium.Env[Any, np.ndarray]):
 
 def allowed_options(task_name: str) -> list[str]:
     """The keyword arguments ``gymnasium.make`` takes for ``task_name``."""
-    from admittance_bench import suite
-
     if not isinstance(task_name, str) or task_name not in suite.SUITE:
         raise ConfigError(
             f"task_name={task_name!r} is invalid: allowed is one of {list(suite.ALL_TASKS)}"
         )
     return [p for p in suite.task_options(task_name) if p != "random"] + ["environment_kwargs"]
-
-
-def register_all(task_names: tuple[str, ...]) -> None:
-    """Register every task with Gymnasium (once: importing again changes nothing)."""
-    for name in task_names:
-        if env_id(name) not in gymnasium.registry:
-            gymnasium.register(
-                id=env_id(name),
-                entry_point=f"{__name__}:AdmittanceBenchEnv",
-                kwargs={"task_name": name},
-                nondeterministic=False,
-            )
