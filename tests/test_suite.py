@@ -35,10 +35,15 @@ def run_random(env: dm_env.Environment, seed: int) -> list[dm_env.TimeStep]:
 
 
 def test_registry() -> None:
-    assert suite.ALL_TASKS == ("tracking", "contact", "contact_constant", "contact_slow")
+    assert suite.ALL_TASKS == (
+        "tracking", "contact", "contact_constant", "contact_slow", "press3d", "wipe"
+    )  # fmt: skip
     assert set(suite.SUITE.tagged("paper")) == {"tracking", "contact"}
     assert set(suite.SUITE.tagged("benchmarking")) == set(suite.ALL_TASKS)
-    assert set(suite.SUITE.tagged("contact")) == {"contact", "contact_constant", "contact_slow"}
+    assert set(suite.SUITE.tagged("contact")) == {
+        "contact", "contact_constant", "contact_slow", "press3d", "wipe"
+    }  # fmt: skip
+    assert set(suite.SUITE.tagged("seven_joint")) == {"press3d", "wipe"}
 
 
 @pytest.mark.parametrize("name", suite.ALL_TASKS)
@@ -161,16 +166,29 @@ def test_bad_suite_arguments_raise_one_line_naming_them(task, kwargs, env_kwargs
     assert message in text and "\n" not in text and "_schema'" not in text, text
 
 
-# every configuration suite/README.md documents: each task, the env profiles, flat observations,
-# the legacy step, control_timestep or n_sub_steps, a random start
+# every configuration suite/README.md documents: each registered task, contact and wipe on every env
+# profile, press3d on the wall, wipe on the circle, flat observations, the legacy step,
+# control_timestep or n_sub_steps, a random start
 CONFORMANCE = {
-    "tracking": ("tracking", {}, {}),
-    "contact": ("contact", {}, {}),
-    "contact_constant": ("contact_constant", {}, {}),
-    "contact_slow": ("contact_slow", {"init_noise_rad": 0.05}, {"n_sub_steps": 5}),
+    **{name: (name, {}, {}) for name in suite.ALL_TASKS},
+    **{f"contact_env_{p}": ("contact", {"env": p}, {}) for p in suite.env_profiles()},
+    **{f"wipe_env_{p}": ("wipe", {"env": p}, {}) for p in suite.env_profiles()},
+    "press3d_wall": ("press3d", {"overrides": ["experiment.press3d.surface=wall"]}, {}),
+    "wipe_circle_flat": (
+        "wipe",
+        {"init_noise_rad": 0.02, "overrides": ["experiment.wipe.path=circle"]},
+        {"flat_observation": True},
+    ),
+    "contact_slow_substeps": ("contact_slow", {"init_noise_rad": 0.05}, {"n_sub_steps": 5}),
     "tracking_flat": ("tracking", {"init_noise_rad": 0.05}, {"flat_observation": True}),
     "contact_flat": ("contact", {"env": "slow"}, {"flat_observation": True, "legacy_step": False}),
     "tracking_timestep": ("tracking", {}, {"control_timestep": 0.002, "legacy_step": False}),
+    "tracking_scaled": ("tracking", {"error_scale_rad": 0.1}, {}),
+    "contact_overrides": (
+        "contact",
+        {"cost_scale": 1e-2, "overrides": ["admittance.S=2", "experiment.full_stack.depth_m=0.01"]},
+        {},
+    ),
 }
 
 
@@ -299,9 +317,22 @@ def test_flat_observation() -> None:
     assert list(obs) == ["observations"] and obs["observations"].shape == (7 + 7 + 5,)
 
 
-def test_readme_example_runs(capsys: pytest.CaptureFixture[str]) -> None:
-    text = (Path(suite.__file__).parent / "README.md").read_text()
-    code = text.split("```python\n", 1)[1].split("```", 1)[0]
-    exec(compile(code, "suite/README.md", "exec"), {})
+README_EXAMPLES = [  # (README, what its block calls)
+    (Path(suite.__file__).parent / "README.md", "suite.load("),
+    (Path(suite.__file__).parent / "README.md", "gymnasium.make("),
+    (Path(suite.__file__).parents[2] / "README.md", "suite.load("),
+    (Path(suite.__file__).parents[2] / "README.md", "gymnasium.make("),
+]
+
+
+@pytest.mark.parametrize(("readme", "call"), README_EXAMPLES, ids=lambda x: str(x)[-24:])
+def test_readme_examples_run_verbatim(
+    readme: Path, call: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Each README's dm_env and Gymnasium examples, exactly as printed: 200 steps of 10 ms on the
+    slow profile, a return in [0, 200] (rewards in (0, 1]) and the episode's metrics."""
+    blocks = [b.split("```", 1)[0] for b in readme.read_text().split("```python\n")[1:]]
+    (code,) = [b for b in blocks if call in b]
+    exec(compile(code, str(readme), "exec"), {})
     ret, metrics = capsys.readouterr().out.split(" ", 1)
     assert 0.0 <= float(ret) <= 200.0 and "'steps': 200" in metrics
