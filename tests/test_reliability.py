@@ -919,3 +919,25 @@ def test_a_bad_suite_argument_is_rejected_in_one_line_naming_it(call) -> None:
     assert "\n" not in line and "is invalid" in line, line
     names = {"overrides": ("overrides",)}.get(argument, (argument,))
     assert any(n in line for n in names), line
+
+
+def test_the_memory_estimate_counts_the_series_the_loops_allocate() -> None:
+    """Ground truth: the series tables of the loops themselves, plus gain_lqr (2) per stack."""
+    import math
+
+    from admittance_bench.run import full_stack, interaction, resources
+
+    def width(series: dict[str, tuple[int, ...]]) -> int:
+        return sum(math.prod(shape) for shape in series.values()) + 2
+
+    assert resources.FULL_STACK_SERIES == width(full_stack.SERIES)
+    assert resources.SURFACE_TASK_SERIES == width(interaction.SERIES)
+    ideal = compose_config([*QUICK, "experiment=tracking"])
+    noisy = compose_config([*QUICK, "experiment=tracking", "sensor.noise_std_N=0.1"])
+    rows = ideal.experiment.tracking.duration_s / ideal.scene.timestep_s
+    extra = resources.series_bytes(noisy)["tracking"] - resources.series_bytes(ideal)["tracking"]
+    assert extra == rows * 3 * 8 * 2  # force_measured_N (3,) in both stacks
+    for task in ("press3d", "wipe"):
+        cfg = compose_config([*QUICK, f"experiment={task}"])
+        samples = cfg.experiment[task].duration_s / cfg.env.period_s
+        assert resources.series_bytes(cfg) == {task: samples * width(interaction.SERIES) * 8 * 2}

@@ -2,9 +2,9 @@
 
 Each part of an experiment preallocates its series (float64, one row per step or sample) for
 both stacks it compares (the proposed controller and its baseline): the tracking part one row
-per physics step, the admittance and full-stack parts one per outer-loop sample. A run whose
-series cannot fit is refused before it starts, naming the duration that sizes it, instead of
-failing with ``MemoryError`` after the folder is made.
+per physics step, the admittance, full-stack and surface-task parts one per outer-loop sample. A
+run whose series cannot fit is refused before it starts, naming the duration that sizes it,
+instead of failing with ``MemoryError`` after the folder is made.
 """
 
 from __future__ import annotations
@@ -20,12 +20,15 @@ from admittance_bench.errors import ConfigError
 STACKS = 2  # every part runs the proposed stack and its baseline
 BYTES = 8  # float64
 # series per step of each part: tracking's time, q (7), q_d (7), joint error, F, F_hat, nodes,
-# plus experiment.tracking.weights_logged; the admittance part's time, x, x_d, force, gain (2),
-# x_r, gain_lqr (2); the full stack's 34 (time ... nodes, gain_lqr), as their trajectories hold
+# plus experiment.tracking.weights_logged and, with a sensor other than ideal, the measured force
+# (3); the admittance part's time, x, x_d, force, gain (2), x_r, gain_lqr (2); the full stack's
+# and the surface tasks' ``SERIES`` plus gain_lqr (2), as their trajectories hold
 TRACKING_SERIES = 19
+SENSOR_SERIES = 3
 ADMITTANCE_SERIES = 9
-FULL_STACK_SERIES = 34
-PARTS = ("tracking", "admittance", "full_stack")  # the parts that preallocate series
+FULL_STACK_SERIES = 35
+SURFACE_TASK_SERIES = 73  # press3d, wipe
+PARTS = ("tracking", "admittance", "full_stack", "press3d", "wipe")  # parts that preallocate
 
 
 def _rows(duration: Any, step: Any) -> float:
@@ -34,6 +37,17 @@ def _rows(duration: Any, step: Any) -> float:
     except (TypeError, ValueError, ZeroDivisionError):
         return 0.0
     return rows if math.isfinite(rows) and rows > 0 else 0.0
+
+
+def _sensed(sensor: Any) -> bool:
+    """Whether the run's sensor changes the force (``ForceSensor.ideal`` is false)."""
+    try:
+        values = [sensor.get(key, 0) for key in ("noise_std_N", "lowpass_hz", "delay_samples")]
+        return any(float(v) != 0.0 for v in values) or any(
+            float(b) != 0.0 for b in sensor.get("bias_N", ())
+        )
+    except (TypeError, ValueError, AttributeError):
+        return False
 
 
 def series_bytes(cfg: DictConfig) -> dict[str, float]:
@@ -48,11 +62,15 @@ def series_bytes(cfg: DictConfig) -> dict[str, float]:
         if part == "tracking":
             logged = block.get("weights_logged", 0)
             logged = logged if isinstance(logged, int) and logged >= 0 else 0
-            rows, series = _rows(block.duration_s, dt), TRACKING_SERIES + logged
+            sensed = _sensed(cfg.get("sensor", {}))
+            series = TRACKING_SERIES + logged + (SENSOR_SERIES if sensed else 0)
+            rows = _rows(block.duration_s, dt)
         elif part == "admittance":
             rows, series = _rows(block.duration_s, period), ADMITTANCE_SERIES
-        else:
+        elif part == "full_stack":
             rows, series = _rows(block.duration_s, period), FULL_STACK_SERIES
+        else:
+            rows, series = _rows(block.duration_s, period), SURFACE_TASK_SERIES
         out[part] = rows * series * BYTES * STACKS
     return out
 
