@@ -9,17 +9,13 @@ diverged does not run the proposed stack.
 One pass (one outer period ``env.period_s`` per sample k, ``substeps`` physics steps per period):
 the inner loop first holds the start pose for ``settle_s`` (and learns gravity there); the surface
 is then placed ``surface_gap_m`` ahead of the hand along u (direction ``motion``: the hand's
-motion for the active joint). At every sample the outer controller reads the measured force and
-the penetration x_k = u · (p_hand − p_s), forms chi_k = [x_k; x_d,k] in scaled units (chi / ell,
-f / (force_scale ell), ell = ``length_scale_m``), learns from (chi_{k−1}, f_{k−1}) → chi_k on the
-rows of its mask (contact at both samples when ``learn_in_contact_only``, not across a restart of
-x_d, live rows), and gives f* = iota chi (+ exploration), bounded to ``force_limit_N``. The modified
-reference x_r follows from f* (``reference``: ``integral`` x_r += k_f (f_e − f*), or ``solve``
-f_e = iota_x x_r + iota_d x_d for x_r, low-passed by ``reference_lowpass_s``), kept within
-[min(x_r(0), min_depth_m), max_depth_m] and rate limited (``rate_limit_m_s``). Per physics step a
-critically damped filter (``smoothing_rad_s``) smooths x_r, CLIK turns p_r = p_home + (x_r −
-x_r(0)) u into q_r, the inner loop gives the torques with tau_e = Jᵀ f_e, and with
-``hold_others`` the right arm's inactive joints are held by PD + true bias (``ArmHold``) instead.
+motion for the active joint). At every sample the outer loop
+(``run.admittance_step.AdmittanceStep``: learning on its mask, f* = iota chi + exploration, the
+modified reference x_r) reads the penetration x_k = u · (p_hand − p_s) and the measured force.
+Per physics step a critically damped filter (``smoothing_rad_s``) smooths x_r, CLIK turns
+p_r = p_home + (x_r − x_r(0)) u into q_r, the inner loop gives the torques with tau_e = Jᵀ f_e,
+and with ``hold_others`` the right arm's inactive joints are held by PD + true bias
+(``ArmHold``) instead.
 
 Rows are independent: every controller is vectorized over its rows (one instance per group of
 equal configs), so each row computes what its run computes alone, to the bit. A row that diverges
@@ -52,6 +48,7 @@ from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run import status
 from admittance_bench.run.admittance import frozen_dare_gains, lqr_reference_gains
+from admittance_bench.run.admittance_step import AdmittanceStep
 from admittance_bench.run.rows import group_rows, key_of, row_of
 
 STACKS = (("baseline_outer", "baseline_inner"), ("outer", "inner"))
@@ -154,7 +151,7 @@ def stack_pass(
     samples = int(round(part.duration_s / period))
     settle = int(round(part.settle_s / period))
     restart = int(round(part.xd_restart_s / period))
-    scale, ell = float(env.force_scale), float(part.length_scale_m)
+    scale = float(env.force_scale)
     S, R, G = float(cfg.admittance.S), float(cfg.admittance.R), float(cfg.admittance.G)
     A_all, B_all = discrete_sequence(env, settle + samples)
     A_e, B_e = A_all[settle:], B_all[settle:]  # what the outer loop sees from its first sample
@@ -290,15 +287,9 @@ def stack_pass(
             x0[:] = x_home
             smoother.x[:], smoother.v[:] = x_home, 0.0  # at rest where CLIK holds: no jump
             spent[:] = 0.0  # time the inner loop takes during the episode only
-            x_r = x_home.copy()
-            x_lo = np.minimum(x_home, float(part.min_depth_m))  # x_r may retract behind
+            outer_step = AdmittanceStep(part, outers, x_home, period, scale)
+            x_r = outer_step.x_r
             x_d = float(part.depth_m)
-            step_max = float(part.rate_limit_m_s) * period if part.rate_limit_m_s > 0 else np.inf
-            lowpass = period / (period + float(part.reference_lowpass_s))
-            chi_prev = f_prev = None
-            touched = np.zeros(n, dtype=bool)
-            iota = np.zeros((n, 1, 2))
-            f_star = np.zeros(n)
             phase = 0
             for k in range(samples if sim.alive.any() else 0):
                 reading = sim.contact()  # (B, 5)
@@ -308,35 +299,11 @@ def stack_pass(
                 f_meas = reading[:, 0] if sensor.ideal else (
                     reading[:, 0] + np.sum(u * (F_meas - F_true), axis=1)
                 )  # fmt: skip
-                f_norm = f_meas / scale
                 x = np.matmul((sim.hand_position() - p_s)[:, None, :], u[:, :, None])[:, 0, 0]
                 alive = sim.alive.copy()
-                chi = np.stack([x, np.full(n, x_d)], axis=1)
-                chi = np.where(alive[:, None], chi, 0.0)  # dead rows: harmless zeros
-                f_now = np.where(alive, f_norm, 0.0)[:, None]
-                touching = f_meas < 0.0
                 restarted = bool(restart) and k % restart == 0  # x_d jumped
-                in_model = (touching & touched) | (not part.learn_in_contact_only)
-                learn = in_model & alive & (chi_prev is not None) & (not restarted)
-                for g in outers:
-                    t = g.take
-                    if chi_prev is not None and f_prev is not None:
-                        g.ctrl.update(t(chi_prev) / ell, t(f_prev) / ell, t(chi) / ell, k - 1,
-                                      t(learn))  # fmt: skip
-                    iota[g.rows] = g.ctrl.admittance_gain(k)
-                    f_star[g.rows] = ell * g.ctrl.act(t(chi) / ell, k)[:, 0]  # (58) + e
-                lim = part.force_limit_N / scale
-                f_clip = np.clip(f_star, -lim, lim)
-                if part.reference == "solve":
-                    i_x = iota[:, 0, 0]
-                    ok = np.abs(i_x) > part.iota_x_min
-                    target = np.where(ok, x + (f_norm - f_clip) / np.where(ok, i_x, 1.0), x_d)
-                    target = x_r + lowpass * (target - x_r)
-                else:
-                    target = x_r + part.integral_gain * (f_norm - f_clip)
-                x_r = np.clip(
-                    x_r + np.clip(target - x_r, -step_max, step_max), x_lo, part.max_depth_m
-                )
+                x_r = outer_step(k, x, x_d, f_meas, alive, restarted)
+                iota = outer_step.iota
                 out["time"][:, k], out["x"][:, k] = sim.time - t_start, x
                 out["x_d"][:, k], out["x_r"][:, k] = x_d, x_r
                 out["force"][:, k], out["force_N"][:, k] = reading[:, 0] / scale, reading[:, 0]
@@ -352,7 +319,6 @@ def stack_pass(
                 mark_dead(k)
                 if not sim.alive.any():
                     break
-                chi_prev, f_prev, touched = chi, f_now, touching
                 x_d = float(part.depth_m) if restart and (k + 1) % restart == 0 else G * x_d
                 if k and k % max(1, samples // 4) == 0:
                     size = f" ({n} rows)" if n > 1 else ""

@@ -9,7 +9,7 @@ One pass, on ``experiment.<task>.scene`` from its keyframe (``auto``: ``table`` 
 ``home`` for the wall): the inner loop holds the start pose for ``settle_s``; the surface is then
 placed ``gap_m`` ahead of the start pose (the pose CLIK holds, not the hand, which may have
 sagged into it) along u = −n, n the configured outward normal (``surface``, ``tilt_deg``:
-``run.surface_task``). The outer loop is full_stack's to the letter:
+``run.surface_task``). The outer loop is full_stack's (``run.admittance_step.AdmittanceStep``):
 at every sample the outer controller reads the force and the penetration x_k = u · (p_hand −
 p_s), learns from (chi_{k−1}, f_{k−1}) → chi_k in scaled units on the rows of its mask, gives
 f* = iota chi bounded to ``force_limit_N``, and x_r follows (``reference``), bounded and rate
@@ -53,6 +53,7 @@ from admittance_bench.metrics.admittance import admittance_block
 from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run import status
 from admittance_bench.run.admittance import lqr_reference_gains
+from admittance_bench.run.admittance_step import AdmittanceStep
 from admittance_bench.run.full_stack import STACKS, Smoother, _copy, _diag_int, _Rows
 from admittance_bench.run.interaction_metrics import seven_joint_tracking, task_block
 from admittance_bench.run.rows import group_rows, key_of, row_of
@@ -100,7 +101,7 @@ def task_pass(
     samples = int(round(part.duration_s / period))
     settle = int(round(part.settle_s / period))
     restart = int(round(part.xd_restart_s / period))
-    scale, ell = float(env.force_scale), float(part.length_scale_m)
+    scale = float(env.force_scale)
     S, R, G = float(cfg.admittance.S), float(cfg.admittance.R), float(cfg.admittance.G)
     A_all, B_all = discrete_sequence(env, settle + samples)
     A_e, B_e = A_all[settle:], B_all[settle:]
@@ -232,15 +233,9 @@ def task_pass(
             smoother.x[:], smoother.v[:] = x_home, 0.0
             spent[:] = 0.0
             path_t0[0] = float(part.path_start_s)
-            x_r = x_home.copy()
-            x_lo = np.minimum(x_home, float(part.min_depth_m))
+            outer_step = AdmittanceStep(part, outers, x_home, period, scale)
+            x_r = outer_step.x_r
             x_d = float(part.depth_m)
-            step_max = float(part.rate_limit_m_s) * period if part.rate_limit_m_s > 0 else np.inf
-            lowpass = period / (period + float(part.reference_lowpass_s))
-            chi_prev = f_prev = None
-            touched = np.zeros(n, dtype=bool)
-            iota = np.zeros((n, 1, 2))
-            f_star = np.zeros(n)
             phase = 0
             for k in range(samples if sim.alive.any() else 0):
                 reading = sim.contact()  # (B, 5)
@@ -251,36 +246,12 @@ def task_pass(
                 f_meas = reading[:, 0] if sensor.ideal else (
                     reading[:, 0] + np.sum(u * (F_meas - F_true), axis=1)
                 )  # fmt: skip
-                f_norm = f_meas / scale
                 hand = sim.hand_position()
                 x = np.matmul((hand - p_s)[:, None, :], u[:, :, None])[:, 0, 0]
                 alive = sim.alive.copy()
-                chi = np.stack([x, np.full(n, x_d)], axis=1)
-                chi = np.where(alive[:, None], chi, 0.0)
-                f_now = np.where(alive, f_norm, 0.0)[:, None]
-                touching = f_meas < 0.0
                 restarted = bool(restart) and k % restart == 0
-                in_model = (touching & touched) | (not part.learn_in_contact_only)
-                learn = in_model & alive & (chi_prev is not None) & (not restarted)
-                for g in outers:
-                    t = g.take
-                    if chi_prev is not None and f_prev is not None:
-                        g.ctrl.update(t(chi_prev) / ell, t(f_prev) / ell, t(chi) / ell, k - 1,
-                                      t(learn))  # fmt: skip
-                    iota[g.rows] = g.ctrl.admittance_gain(k)
-                    f_star[g.rows] = ell * g.ctrl.act(t(chi) / ell, k)[:, 0]  # (58) + e
-                lim = part.force_limit_N / scale
-                f_clip = np.clip(f_star, -lim, lim)
-                if part.reference == "solve":
-                    i_x = iota[:, 0, 0]
-                    ok = np.abs(i_x) > part.iota_x_min
-                    target = np.where(ok, x + (f_norm - f_clip) / np.where(ok, i_x, 1.0), x_d)
-                    target = x_r + lowpass * (target - x_r)
-                else:
-                    target = x_r + part.integral_gain * (f_norm - f_clip)
-                x_r = np.clip(
-                    x_r + np.clip(target - x_r, -step_max, step_max), x_lo, part.max_depth_m
-                )
+                x_r = outer_step(k, x, x_d, f_meas, alive, restarted)
+                iota, f_clip = outer_step.iota, outer_step.f_clip
                 out["time"][:, k], out["x"][:, k] = sim.time - t_start, x
                 out["x_d"][:, k], out["x_r"][:, k] = x_d, x_r
                 out["force"][:, k], out["force_N"][:, k] = reading[:, 0] / scale, reading[:, 0]
@@ -299,7 +270,6 @@ def task_pass(
                 mark_dead(k)
                 if not sim.alive.any():
                     break
-                chi_prev, f_prev, touched = chi, f_now, touching
                 x_d = float(part.depth_m) if restart and (k + 1) % restart == 0 else G * x_d
                 if k and k % max(1, samples // 4) == 0:
                     size_note = f" ({n} rows)" if n > 1 else ""

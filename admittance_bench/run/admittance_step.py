@@ -1,0 +1,81 @@
+"""The outer admittance loop of a contact task, one sample over B rows (full_stack, press3d, wipe).
+
+At sample k the outer controllers read chi_k = [x_k; x_d,k] and the measured force f_k in scaled
+units (chi / ell, f / (force_scale ell), ell = ``length_scale_m``), learn from
+(chi_{k−1}, f_{k−1}) → chi_k on the rows of their mask (contact at both samples when
+``learn_in_contact_only``, not across a restart of x_d, live rows), and give f* = iota chi
+(+ exploration), bounded to ``force_limit_N``. The modified reference x_r follows from f*
+(``reference``: ``integral`` x_r += k_f (f_e − f*), or ``solve`` f_e = iota_x x_r + iota_d x_d
+for x_r, low-passed by ``reference_lowpass_s``), kept within [min(x_r(0), min_depth_m),
+max_depth_m] and rate limited (``rate_limit_m_s``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+
+class AdmittanceStep:
+    """The outer loop's state over B rows: the last transition's start, the modified reference.
+
+    ``part`` is the task's config block (full_stack's keys), ``outers`` the controllers with the
+    rows they serve (``run.full_stack._Rows``), ``x_home`` (B,) [m] the penetration at the pose
+    held when the loop starts (x_r's start), ``period`` [s], ``scale`` [N per normalized unit].
+    """
+
+    def __init__(
+        self, part: Any, outers: Sequence[Any], x_home: np.ndarray, period: float, scale: float
+    ):
+        n = x_home.size
+        self.part, self.outers, self.n = part, outers, n
+        self.scale, self.ell = float(scale), float(part.length_scale_m)
+        self.x_r = x_home.copy()
+        self.x_lo = np.minimum(x_home, float(part.min_depth_m))  # x_r may retract behind
+        rate = float(part.rate_limit_m_s)
+        self.step_max = rate * period if rate > 0 else np.inf
+        self.lowpass = period / (period + float(part.reference_lowpass_s))
+        self.chi_prev: np.ndarray | None = None
+        self.f_prev: np.ndarray | None = None
+        self.touched = np.zeros(n, dtype=bool)
+        self.iota = np.zeros((n, 1, 2))  # the sample's admittance gain per row
+        self.f_star = np.zeros(n)
+        self.f_clip = np.zeros(n)  # f* bounded [normalized units]
+
+    def __call__(
+        self, k: int, x: np.ndarray, x_d: float, f_meas: np.ndarray, alive: np.ndarray,
+        restarted: bool,
+    ) -> np.ndarray:  # fmt: skip
+        """Sample k: penetration x [m] (B,), desired x_d [m], measured force along u [N] (B,),
+        live rows (B,) bool, whether x_d jumped at k; returns the new x_r [m] (B,)."""
+        part, ell, n = self.part, self.ell, self.n
+        f_norm = f_meas / self.scale
+        chi = np.stack([x, np.full(n, x_d)], axis=1)
+        chi = np.where(alive[:, None], chi, 0.0)  # dead rows: harmless zeros
+        f_now = np.where(alive, f_norm, 0.0)[:, None]
+        touching = f_meas < 0.0
+        in_model = (touching & self.touched) | (not part.learn_in_contact_only)
+        learn = in_model & alive & (self.chi_prev is not None) & (not restarted)
+        for g in self.outers:
+            t = g.take
+            if self.chi_prev is not None and self.f_prev is not None:
+                g.ctrl.update(t(self.chi_prev) / ell, t(self.f_prev) / ell, t(chi) / ell, k - 1,
+                              t(learn))  # fmt: skip
+            self.iota[g.rows] = g.ctrl.admittance_gain(k)
+            self.f_star[g.rows] = ell * g.ctrl.act(t(chi) / ell, k)[:, 0]  # (58) + e
+        lim = part.force_limit_N / self.scale
+        self.f_clip = f_clip = np.clip(self.f_star, -lim, lim)
+        x_r = self.x_r
+        if part.reference == "solve":
+            i_x = self.iota[:, 0, 0]
+            ok = np.abs(i_x) > part.iota_x_min
+            target = np.where(ok, x + (f_norm - f_clip) / np.where(ok, i_x, 1.0), x_d)
+            target = x_r + self.lowpass * (target - x_r)
+        else:
+            target = x_r + part.integral_gain * (f_norm - f_clip)
+        step = np.clip(target - x_r, -self.step_max, self.step_max)
+        self.x_r = np.clip(x_r + step, self.x_lo, part.max_depth_m)
+        self.chi_prev, self.f_prev, self.touched = chi, f_now, touching
+        return self.x_r
