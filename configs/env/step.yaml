@@ -6,6 +6,9 @@
 # 14 s of simulated time: experiment=full_stack settles 8 s first, so the outer loop has 3 s of
 # soft contact, 3 s of hard and 4 s of soft again. dt C / m = 0.001 * 500 / 3.4 = 0.15 at the
 # hard side: the explicit contact damping stays far from its stability bound.
+# The switch times suit experiment=full_stack. press3d and wipe (3 s settling + 6 s of contact)
+# end at 9 s, before the hard side: run them with env.step_start_s=5 env.step_end_s=7 (hard from
+# the 2nd to the 4th second of contact; experiments/press3d/README.md, experiments/wipe/README.md).
 defaults:
   - /env_schema@_here_
   - _self_
