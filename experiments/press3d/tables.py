@@ -5,8 +5,11 @@
 reads every ``metrics.json`` under the folders (single runs or multiruns of ``experiment=press3d``
 or ``experiment=wipe``) and prints Markdown tables: per inner controller ``tracking.<inner>``,
 per outer controller ``admittance.<outer>`` and per stack ``task.<outer>+<inner>``, each row the
-mean ± std over the runs (seeds) that hold it. A stack is scored once per run, so a controller
-that two sweeps both ran (e.g. the baseline) pools their seeds.
+mean ± sample std (ddof = 1, as ``admittance-bench-report``) over the seeds that hold it. Values
+are keyed by seed: a controller and seed found in several runs count once (the last run in path
+order). A run holds one block per controller name, so where both of its stacks use the same
+controller (lqr in both, or prbfnn in both) the block is the second stack's (``outer`` +
+``inner``): pick the folders of a table so that each name means one stack.
 """
 
 from __future__ import annotations
@@ -48,7 +51,8 @@ def _cell(values: dict[int, float]) -> str:
     if not values:
         return "—"
     a = np.array(list(values.values()))
-    return f"{a.mean():.4g} ± {a.std():.2g}"
+    std = a.std(ddof=1) if a.size > 1 else float("nan")  # sample std, as the report
+    return f"{a.mean():.4g} ± {std:.2g}"
 
 
 def _table(rows: dict, keys: tuple[str, ...], title: str) -> str:
