@@ -1,4 +1,4 @@
-"""experiment=benchmark: the CONTRACT keys, their consistency and the config checks (no timings)."""
+"""experiment=benchmark: the documented keys, their consistency, the config checks (no timings)."""
 
 from __future__ import annotations
 
@@ -37,7 +37,7 @@ TINY = [
     "experiment.full_stack.duration_s=0.2",
     "experiment.full_stack.eval_start_s=0.1",
 ]
-CONTRACT_KEYS = {
+DOCUMENTED_KEYS = {
     "scene", "bare_mj_step_us", "closed_loop_single_us_per_step", "batch_size",
     "closed_loop_batched_us_per_sim_step", "ratio_batched_to_bare", "ratio_single_to_bare",
 }  # fmt: skip
@@ -60,9 +60,9 @@ def metrics(tmp_path_factory: pytest.TempPathFactory) -> dict:
 
 def test_benchmark_block_has_the_contract_keys(metrics: dict) -> None:
     block = metrics["benchmark"]
-    assert CONTRACT_KEYS <= set(block)
+    assert DOCUMENTED_KEYS <= set(block)
     assert block["scene"] == "scene_contact.xml"
-    for key in CONTRACT_KEYS - BATCHED_KEYS - {"scene"}:
+    for key in DOCUMENTED_KEYS - BATCHED_KEYS - {"scene"}:
         assert _positive(block[key]), (key, block[key])
 
 
