@@ -66,6 +66,13 @@ class FullStackPart:
     smoothing_rad_s: float = 60.0  # x_r -> CLIK via a critically damped filter (0: off) [rad/s]
     learn_in_contact_only: bool = True  # outer.update only while model (4) holds (f < 0)
     length_scale_m: float = 0.02  # the outer loop sees x / ell, f / (force_scale ell) [m]
+    # where the outer controller's exploration e_k (in its normalized force units) enters the
+    # loop: "force" (f* = iota chi + e, eq. (42)), "reference" (f* = iota chi, x_r moved by
+    # exploration_reference_m e) or "torque" (f* = iota chi, the joints push the hand by
+    # exploration_torque_N e along u)
+    exploration: str = "force"
+    exploration_reference_m: float = 0.003  # [m per normalized force unit] (reference only)
+    exploration_torque_N: float = 5.0  # [N per normalized force unit] (torque only)
 
 
 @dataclass

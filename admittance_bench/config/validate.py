@@ -64,9 +64,15 @@ RULES: list[Rule] = [
     ("experiment.admittance.xd_restart", lambda v: v in ("random", "fixed"), "random or fixed"),
     ("experiment.full_stack.reference", lambda v: v in ("integral", "solve"), "integral or solve"),
     ("experiment.full_stack.direction", lambda v: v in ("motion", "scene"), "motion or scene"),
+    (
+        "experiment.full_stack.exploration",
+        lambda v: v in ("force", "reference", "torque"),
+        "force, reference or torque",
+    ),
 ]
 for _key in ("settle_s", "surface_gap_m", "reference_lowpass_s", "rate_limit_m_s",
-             "smoothing_rad_s", "xd_restart_s", "iota_x_min"):  # fmt: skip
+             "smoothing_rad_s", "xd_restart_s", "iota_x_min", "exploration_reference_m",
+             "exploration_torque_N"):  # fmt: skip
     RULES.append((f"experiment.full_stack.{_key}", lambda v: _num(v) and v >= 0, "a number >= 0"))
 for _key in ("length_scale_m", "integral_gain", "force_limit_N"):
     RULES.append((f"experiment.full_stack.{_key}", lambda v: _num(v) and v > 0, "a number > 0"))

@@ -8,6 +8,12 @@ units (chi / ell, f / (force_scale ell), ell = ``length_scale_m``), learn from
 (``reference``: ``integral`` x_r += k_f (f_e − f*), or ``solve`` f_e = iota_x x_r + iota_d x_d
 for x_r, low-passed by ``reference_lowpass_s``), kept within [min(x_r(0), min_depth_m),
 max_depth_m] and rate limited (``rate_limit_m_s``).
+
+Where the exploration enters (``exploration``, full_stack only; the others: ``force``): ``force``
+as above (e_k = act − iota chi is in f*); ``reference``: f* = iota chi and the returned x_r is
+moved by ``exploration_reference_m`` e_k (within the same bounds; the admittance's own state
+x_r carries no exploration); ``torque``: f* = iota chi, and ``push_N`` = ``exploration_torque_N``
+e_k [N] is the force along u the task's joint torques add at the hand.
 """
 
 from __future__ import annotations
@@ -43,6 +49,10 @@ class AdmittanceStep:
         self.iota = np.zeros((n, 1, 2))  # the sample's admittance gain per row
         self.f_star = np.zeros(n)
         self.f_clip = np.zeros(n)  # f* bounded [normalized units]
+        self.mode = str(part.get("exploration", "force"))
+        self.gain_m = float(part.get("exploration_reference_m", 0.0))
+        self.gain_N = float(part.get("exploration_torque_N", 0.0))
+        self.push_N = np.zeros(n)  # the hand's exploration push along u [N] (torque)
 
     def __call__(
         self, k: int, x: np.ndarray, x_d: float, f_meas: np.ndarray, alive: np.ndarray,
@@ -66,6 +76,12 @@ class AdmittanceStep:
             self.iota[g.rows] = g.ctrl.admittance_gain(k)
             self.f_star[g.rows] = ell * g.ctrl.act(t(chi) / ell, k)[:, 0]  # (58) + e
         lim = part.force_limit_N / self.scale
+        e = np.zeros(n)  # the exploration e_k [normalized force units]
+        if self.mode != "force":  # f* is the greedy admittance; e enters x_r or the torques
+            greedy = ell * np.einsum("bn,bn->b", self.iota[:, 0, :], chi / ell)
+            e = (self.f_star - greedy) / ell
+            self.f_star = greedy
+            self.push_N = self.gain_N * e if self.mode == "torque" else self.push_N
         self.f_clip = f_clip = np.clip(self.f_star, -lim, lim)
         x_r = self.x_r
         if part.reference == "solve":
@@ -78,4 +94,6 @@ class AdmittanceStep:
         step = np.clip(target - x_r, -self.step_max, self.step_max)
         self.x_r = np.clip(x_r + step, self.x_lo, part.max_depth_m)
         self.chi_prev, self.f_prev, self.touched = chi, f_now, touching
+        if self.mode == "reference":
+            return np.clip(self.x_r + self.gain_m * e, self.x_lo, part.max_depth_m)
         return self.x_r

@@ -201,6 +201,8 @@ def stack_pass(
     poses = PoseLog(model, n, part.duration_s, rate)
 
     u = np.zeros((n, 3))  # interaction direction per row
+    push = part.exploration == "torque"  # the outer loop's exploration enters the torques
+    push_N = np.zeros(n)  # its push at the hand along u [N], set every outer sample
     p0 = sim.hand_position()
     x0 = np.zeros(n)
     smoother = Smoother(float(part.smoothing_rad_s), n)
@@ -233,6 +235,9 @@ def stack_pass(
             F_e = measured if sub == 0 and measured is not None else sensor.read(true_force())
             J = sim.hand_jacobian()  # (B, 3, 7)
             tau_e = np.matmul(J.transpose(0, 2, 1), F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
+            if push:  # the exploration push at the hand, J^T (push_N u), with tau_e's sign
+                F_p = push_N[:, None] * u
+                tau_e = tau_e - np.matmul(J.transpose(0, 2, 1), F_p[:, :, None])[:, :, 0]
             for g in inners:
                 t0 = wallclock.perf_counter()
                 t = g.take
@@ -304,6 +309,7 @@ def stack_pass(
                 restarted = bool(restart) and k % restart == 0  # x_d jumped
                 x_r = outer_step(k, x, x_d, f_meas, alive, restarted)
                 iota = outer_step.iota
+                push_N[:] = outer_step.push_N
                 out["time"][:, k], out["x"][:, k] = sim.time - t_start, x
                 out["x_d"][:, k], out["x_r"][:, k] = x_d, x_r
                 out["force"][:, k], out["force_N"][:, k] = reading[:, 0] / scale, reading[:, 0]

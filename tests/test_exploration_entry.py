@@ -1,0 +1,107 @@
+"""Where the outer loop's exploration enters the full loop (``experiment.full_stack.exploration``):
+the admittance step's f*, x_r and push against their closed forms, and the config's checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from admittance_bench.config.experiment import FullStackPart
+from admittance_bench.config.validate import validate
+from admittance_bench.errors import ConfigError
+from admittance_bench.run.admittance_step import AdmittanceStep
+from admittance_bench.run.compose import compose_config
+from admittance_bench.run.full_stack import _Rows
+
+IOTA = np.array([0.3, -0.4])
+NOISE = np.array([[0.5, -1.0, 0.25], [-0.3, 0.8, 0.1]])  # e_k per row, normalized units
+
+
+class _Noisy:
+    """A fixed gain with a known exploration sequence (rows x samples)."""
+
+    def update(self, *args: object) -> None:
+        pass
+
+    def admittance_gain(self, k: int) -> np.ndarray:
+        return np.tile(IOTA, (2, 1, 1))
+
+    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
+        return (chi @ IOTA + NOISE[:, k])[:, None]
+
+
+def _steps(mode: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    part = OmegaConf.structured(FullStackPart(exploration=mode, max_depth_m=1.0))
+    step = AdmittanceStep(part, [_Rows(np.arange(2), 2, _Noisy())], np.zeros(2), 0.01, 1000.0)
+    x, f = np.array([0.004, 0.006]), np.array([-3.0, -5.0])  # [m], [N]
+    out = []
+    for k in range(3):
+        x_r = step(k, x, 0.02, f, np.ones(2, bool), False)
+        out.append((x_r.copy(), step.x_r.copy(), step.f_star.copy(), step.push_N.copy()))
+    return out
+
+
+def _greedy(ell: float = 0.02) -> np.ndarray:
+    chi = np.array([[0.004, 0.02], [0.006, 0.02]]) / ell
+    return chi @ IOTA  # normalized units
+
+
+def test_force_exploration_is_in_the_demanded_force() -> None:
+    part = FullStackPart()
+    f_norm = np.array([-3.0, -5.0]) / 1000.0  # [N] over force_scale
+    x_r = np.zeros(2)
+    for k, (returned, state, f_star, push) in enumerate(_steps("force")):
+        expected_f = 0.02 * (_greedy() + NOISE[:, k])  # f* = ell (iota chi / ell + e)
+        np.testing.assert_allclose(f_star, expected_f, rtol=1e-12)
+        x_r = np.maximum(x_r + part.integral_gain * (f_norm - expected_f), 0.0)
+        np.testing.assert_allclose(state, x_r, rtol=1e-12, atol=1e-15)
+        np.testing.assert_array_equal(returned, state)
+        assert not push.any()
+
+
+def test_reference_exploration_moves_x_r_and_leaves_the_admittance_greedy() -> None:
+    part = FullStackPart()
+    f_norm = np.array([-3.0, -5.0]) / 1000.0
+    x_adm = np.zeros(2)
+    for k, (returned, state, f_star, push) in enumerate(_steps("reference")):
+        greedy = 0.02 * _greedy()
+        np.testing.assert_allclose(f_star, greedy, rtol=1e-12)
+        x_adm = x_adm + part.integral_gain * (f_norm - greedy)
+        np.testing.assert_allclose(state, np.maximum(x_adm, 0.0), rtol=1e-12, atol=1e-15)
+        expected = np.clip(state + part.exploration_reference_m * NOISE[:, k], 0.0, 1.0)
+        np.testing.assert_allclose(returned, expected, rtol=1e-12, atol=1e-15)
+        assert not push.any()
+
+
+def test_torque_exploration_is_a_push_in_newtons_and_x_r_stays_greedy() -> None:
+    part = FullStackPart()
+    for k, (returned, state, f_star, push) in enumerate(_steps("torque")):
+        np.testing.assert_allclose(f_star, 0.02 * _greedy(), rtol=1e-12)
+        np.testing.assert_array_equal(returned, state)
+        np.testing.assert_allclose(push, part.exploration_torque_N * NOISE[:, k], rtol=1e-12)
+
+
+def test_reference_and_force_modes_share_the_greedy_admittance_state() -> None:
+    """The admittance's own x_r in reference mode is what force mode gives without noise."""
+    ref = _steps("reference")
+    f_norm = np.array([-3.0, -5.0]) / 1000.0
+    x_adm = np.zeros(2)
+    for _, state, _, _ in ref:
+        x_adm = np.maximum(x_adm + 0.01 * (f_norm - 0.02 * _greedy()), 0.0)
+        np.testing.assert_allclose(state, x_adm, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("experiment.full_stack.exploration=wrench", "exploration='wrench'"),
+        ("experiment.full_stack.exploration_torque_N=-1", "exploration_torque_N=-1"),
+        ("experiment.full_stack.exploration_reference_m=-0.1", "exploration_reference_m=-0.1"),
+    ],
+)
+def test_bad_exploration_settings_are_one_line_config_errors(override: str, key: str) -> None:
+    cfg = compose_config(["experiment=full_stack", override])
+    with pytest.raises(ConfigError, match=key) as err:
+        validate(cfg)
+    assert "\n" not in str(err.value)
