@@ -105,3 +105,47 @@ def test_bad_exploration_settings_are_one_line_config_errors(override: str, key:
     with pytest.raises(ConfigError, match=key) as err:
         validate(cfg)
     assert "\n" not in str(err.value)
+
+
+def _learned_transitions(
+    monkeypatch: pytest.MonkeyPatch, transitions: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """(residual, one-step change) of every transition the learner learned from, against the
+    environment's true model (4), in the learner's scaled units."""
+    from admittance_bench.control.outer.identified import IdentifiedController
+    from admittance_bench.env.presets import discrete_sequence
+    from admittance_bench.run.full_stack import stack_pass
+
+    seen: list[tuple[float, float, float, int]] = []
+    update = IdentifiedController.update
+
+    def spy(self, chi, f, chi_next, k, learn=None):  # type: ignore[no-untyped-def]
+        if learn is None or bool(np.asarray(learn)[0]):
+            seen.append((float(chi[0, 0]), float(f[0, 0]), float(chi_next[0, 0]), int(k)))
+        return update(self, chi, f, chi_next, k, learn)
+
+    monkeypatch.setattr(IdentifiedController, "update", spy)
+    cfg = compose_config([
+        "experiment=full_stack", "recorder=off", "env=paper", "outer=identified",
+        "inner=computed_torque", "experiment.full_stack.settle_s=0.3",
+        "experiment.full_stack.duration_s=1.5", "experiment.full_stack.eval_start_s=0.5",
+        f"experiment.full_stack.transitions={transitions}",
+    ])  # fmt: skip
+    stack_pass([cfg], "outer", "inner", lambda _: None)
+    part = cfg.experiment.full_stack
+    settle = int(round(part.settle_s / cfg.env.period_s))
+    A_e, B_e = discrete_sequence(cfg.env, settle + int(round(part.duration_s / cfg.env.period_s)))
+    x, f, x_next, k = (np.array(v) for v in zip(*seen, strict=True))
+    a, b = A_e[settle + k], B_e[settle + k]
+    return x_next - (a * x + b * f), x_next - x
+
+
+def test_averaged_transitions_satisfy_model_4_exactly(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The contact holds K, C over a period, so the period's means obey (4) to rounding; the
+    sample instants alone obey it only to first order in T (the hand's speed changes within
+    a period)."""
+    res, step = _learned_transitions(monkeypatch, "averaged")
+    assert res.size > 50
+    assert np.sqrt(np.mean(res**2)) < 1e-5 * np.sqrt(np.mean(step**2))
+    res_s, step_s = _learned_transitions(monkeypatch, "sampled")
+    assert np.sqrt(np.mean(res_s**2)) > 1e-2 * np.sqrt(np.mean(step_s**2))

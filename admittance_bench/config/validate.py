@@ -69,6 +69,11 @@ RULES: list[Rule] = [
         lambda v: v in ("force", "reference", "torque"),
         "force, reference or torque",
     ),
+    (
+        "experiment.full_stack.transitions",
+        lambda v: v in ("sampled", "averaged"),
+        "sampled or averaged",
+    ),
 ]
 for _key in ("settle_s", "surface_gap_m", "reference_lowpass_s", "rate_limit_m_s",
              "smoothing_rad_s", "xd_restart_s", "iota_x_min", "exploration_reference_m",

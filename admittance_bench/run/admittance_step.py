@@ -14,6 +14,13 @@ as above (e_k = act − iota chi is in f*); ``reference``: f* = iota chi and the
 moved by ``exploration_reference_m`` e_k (within the same bounds; the admittance's own state
 x_r carries no exploration); ``torque``: f* = iota chi, and ``push_N`` = ``exploration_torque_N``
 e_k [N] is the force along u the task's joint torques add at the hand.
+
+The transition a learner sees (``transitions``, full_stack only): ``sampled`` as above;
+``averaged``: the task passes the period's mean penetration x̄ and measured force f̄ (``mean``),
+and the transition is (x̄_{k−1}, f̄_{k−1}) → x̄_{k−1} + x_k − x_{k−1}. A contact
+C ẋ + K x = −f with K, C held over the period gives x_k − x_{k−1} = −(T/C) (K x̄ + f̄):
+model (4) holds for it exactly, where between the samples themselves it holds only to first
+order in T. It is learned from only when the hand touched at every physics step of the period.
 """
 
 from __future__ import annotations
@@ -56,10 +63,12 @@ class AdmittanceStep:
 
     def __call__(
         self, k: int, x: np.ndarray, x_d: float, f_meas: np.ndarray, alive: np.ndarray,
-        restarted: bool,
+        restarted: bool, mean: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     ) -> np.ndarray:  # fmt: skip
         """Sample k: penetration x [m] (B,), desired x_d [m], measured force along u [N] (B,),
-        live rows (B,) bool, whether x_d jumped at k; returns the new x_r [m] (B,)."""
+        live rows (B,) bool, whether x_d jumped at k; ``mean``: over the period that ended at k,
+        the mean penetration [m], mean measured force [N] and whether the hand touched
+        throughout (each (B,)), for ``transitions=averaged``; returns the new x_r [m] (B,)."""
         part, ell, n = self.part, self.ell, self.n
         f_norm = f_meas / self.scale
         chi = np.stack([x, np.full(n, x_d)], axis=1)
@@ -67,12 +76,19 @@ class AdmittanceStep:
         f_now = np.where(alive, f_norm, 0.0)[:, None]
         touching = f_meas < 0.0
         in_model = (touching & self.touched) | (not part.learn_in_contact_only)
+        prev = self.chi_prev
+        start, force, end = prev, self.f_prev, chi  # the transition learned from
+        if mean is not None and prev is not None:
+            x_mean, f_mean, held = mean
+            start = np.stack([np.where(alive, x_mean, 0.0), prev[:, 1]], axis=1)
+            force = np.where(alive, f_mean / self.scale, 0.0)[:, None]
+            end = np.stack([start[:, 0] + chi[:, 0] - prev[:, 0], chi[:, 1]], axis=1)
+            in_model = in_model & (held | (not part.learn_in_contact_only))
         learn = in_model & alive & (self.chi_prev is not None) & (not restarted)
         for g in self.outers:
             t = g.take
-            if self.chi_prev is not None and self.f_prev is not None:
-                g.ctrl.update(t(self.chi_prev) / ell, t(self.f_prev) / ell, t(chi) / ell, k - 1,
-                              t(learn))  # fmt: skip
+            if start is not None and force is not None:
+                g.ctrl.update(t(start) / ell, t(force) / ell, t(end) / ell, k - 1, t(learn))
             self.iota[g.rows] = g.ctrl.admittance_gain(k)
             self.f_star[g.rows] = ell * g.ctrl.act(t(chi) / ell, k)[:, 0]  # (58) + e
         lim = part.force_limit_N / self.scale

@@ -203,6 +203,10 @@ def stack_pass(
     u = np.zeros((n, 3))  # interaction direction per row
     push = part.exploration == "torque"  # the outer loop's exploration enters the torques
     push_N = np.zeros(n)  # its push at the hand along u [N], set every outer sample
+    averaged = part.transitions == "averaged"  # the learners see the period's means
+    p_s = np.zeros((n, 3))  # the surface's point once placed
+    sums = np.zeros((2, n))  # over the period: penetration [m], measured force along u [N]
+    held_contact = np.ones(n, dtype=bool)  # the hand touched at every step of the period
     p0 = sim.hand_position()
     x0 = np.zeros(n)
     smoother = Smoother(float(part.smoothing_rad_s), n)
@@ -233,6 +237,12 @@ def stack_pass(
             q_r[:, cols], dq_r[:, cols], ddq_r[:, cols] = qa, dqa, ddqa
             q, dq = sim.q(), sim.dq()
             F_e = measured if sub == 0 and measured is not None else sensor.read(true_force())
+            if averaged and record and sub > 0:  # steps 1 .. substeps - 1; the next sample
+                # adds its own reading: step i's state with the force its step applies
+                f_u = np.sum(u * F_e, axis=1)
+                sums[0] += np.sum((sim.hand_position() - p_s) * u, axis=1)
+                sums[1] += f_u
+                held_contact[:] &= f_u < 0.0
             J = sim.hand_jacobian()  # (B, 3, 7)
             tau_e = np.matmul(J.transpose(0, 2, 1), F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
             if push:  # the exploration push at the hand, J^T (push_N u), with tau_e's sign
@@ -285,7 +295,7 @@ def stack_pass(
                 points = p_now + part.surface_gap_m * motion / norm[:, None]
                 live = np.flatnonzero(sim.alive)
                 sim.place_surface(live, "compliant_surface", points[live], motion[live])
-            p_s = sim.site_xpos[:, surface].copy()
+            p_s[:] = sim.site_xpos[:, surface]
             u[:] = -sim.site_xmat[:, surface].reshape(n, 3, 3)[:, :, 2]  # into the environment
             x_home = np.matmul((p_home - p_s)[:, None, :], u[:, :, None])[:, 0, 0]
             p0[:] = p_home
@@ -307,7 +317,11 @@ def stack_pass(
                 x = np.matmul((sim.hand_position() - p_s)[:, None, :], u[:, :, None])[:, 0, 0]
                 alive = sim.alive.copy()
                 restarted = bool(restart) and k % restart == 0  # x_d jumped
-                x_r = outer_step(k, x, x_d, f_meas, alive, restarted)
+                f_u = np.sum(u * F_meas, axis=1)  # the last step of the period just ended
+                held_contact[:] &= f_u < 0.0
+                means = ((sums[0] + x) / substeps, (sums[1] + f_u) / substeps, held_contact.copy())
+                x_r = outer_step(k, x, x_d, f_meas, alive, restarted, means if averaged else None)
+                sums[:], held_contact[:] = 0.0, True
                 iota = outer_step.iota
                 push_N[:] = outer_step.push_N
                 out["time"][:, k], out["x"][:, k] = sim.time - t_start, x

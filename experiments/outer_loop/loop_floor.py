@@ -13,10 +13,12 @@ samples):
 - ``cond``: the median, over windows of 25 samples, of the smallest over the largest singular
   value of the column-normalized regressors [x, f] (1: independent, 0: collinear);
 - ``reach``: std of the sample-to-sample change of the measured force over the std of the
-  exploration e_k = f*_k − iota_k chi_k (f*_k recovered from the integral reading of x_r);
-- ``ident b``: rms relative error of b from an exponentially weighted least-squares fit of
-  x' = a x + b f on the loop's own data (order 0 in time), the best over the forgetting factors
-  0.8, 0.9, 0.95, 0.98 (the best any such fit of these data gets);
+  exploration e_k = f*_k − iota_k chi_k (f*_k recovered from the integral reading of x_r; only
+  for ``reference=integral`` with ``exploration=force``, blank otherwise);
+- ``ident b``: rms relative error of b from the time-local exponentially weighted least-squares
+  fit of x' = a x + b f of ``outer=identified`` on the loop's own data, the best over the time
+  orders 0, 1, 2 and the forgetting factors 0.5, 0.8, 0.9, 0.95, 0.98 (the best any such fit
+  of these data gets), scored from 2 s on;
 - ``contact``: fraction of the samples in contact.
 """
 
@@ -34,7 +36,7 @@ from admittance_bench.env.presets import discrete_sequence
 
 
 def floor(series: dict[str, np.ndarray], A_e: np.ndarray, B_e: np.ndarray, ell: float,
-          k_f: float, x_max: float) -> dict[str, float]:  # fmt: skip
+          k_f: float, x_max: float, integral: bool = True) -> dict[str, float]:  # fmt: skip
     x, f, f_n = series["x"] / ell, series["force"] / ell, series["force_N"]
     touch = f_n < 0.0
     both = touch[:-1] & touch[1:]
@@ -47,24 +49,30 @@ def floor(series: dict[str, np.ndarray], A_e: np.ndarray, B_e: np.ndarray, ell: 
             X = np.stack([x[s : s + 25][m], f[s : s + 25][m]], 1)
             sv = np.linalg.svd(X / np.linalg.norm(X, axis=0), compute_uv=False)
             ratios.append(sv[-1] / sv[0])
-    x_r, gain, x_d = series["x_r"], series["gain"], series["x_d"]
-    f_star = series["force"] - np.diff(x_r, prepend=x_r[0]) / k_f  # normalized units
-    e = f_star - (gain[:, 0] * series["x"] + gain[:, 1] * x_d)
-    free = (x_r > x_r.min() + 1e-9) & (x_r < x_max - 1e-9)  # x_r not at a bound
-    e, df = e[1:][free[1:]], np.diff(series["force"])[free[1:]]
+    reach = float("nan")  # lqr: no exploration; other readings: f* is not recoverable
+    if integral:
+        x_r, gain, x_d = series["x_r"], series["gain"], series["x_d"]
+        f_star = series["force"] - np.diff(x_r, prepend=x_r[0]) / k_f  # normalized units
+        e = f_star - (gain[:, 0] * series["x"] + gain[:, 1] * x_d)
+        free = (x_r > x_r.min() + 1e-9) & (x_r < x_max - 1e-9)  # x_r not at a bound
+        e, df = e[1:][free[1:]], np.diff(series["force"])[free[1:]]
+        reach = float(df.std() / e.std()) if e.std() > 1e-9 else reach
     best = np.inf
-    for beta in (0.8, 0.9, 0.95, 0.98):
-        fit, errs = EnvRowFit(1, 0, beta), []
-        for k in np.flatnonzero(both):
-            fit.add(x[k : k + 1], f[k : k + 1], x[k + 1 : k + 2])
-            if fit.samples[0] > 50:
-                b = fit.at(fit.theta(), 0.0)[1][0]
-                errs.append((b - B_e[k]) / abs(B_e[k]))
-        best = min(best, float(np.sqrt(np.mean(np.square(errs)))))
+    scored = series["time"] >= 2.0
+    for order in (0, 1, 2):
+        for beta in (0.5, 0.8, 0.9, 0.95, 0.98):
+            fit, errs = EnvRowFit(1, order, beta), []
+            for k in np.flatnonzero(both):
+                fit.add(x[k : k + 1], f[k : k + 1], x[k + 1 : k + 2])
+                if fit.samples[0] > 50 and scored[k]:
+                    b = fit.at(fit.theta(), 0.0)[1][0]
+                    errs.append((b - B_e[k]) / abs(B_e[k]))
+            if errs:
+                best = min(best, float(np.sqrt(np.mean(np.square(errs)))))
     return {
         "residual": float(np.sqrt(np.mean(res**2)) / np.sqrt(np.mean(step**2))),
         "cond": float(np.median(ratios)),
-        "reach": float(df.std() / e.std()) if e.std() > 1e-9 else float("nan"),  # lqr: none
+        "reach": reach,
         "ident b": best,
         "contact": float(touch.mean()),
     }
@@ -84,8 +92,12 @@ def main(dirs: list[str]) -> None:
             series = {k.split("/")[-1]: data[k] for k in data if k.split("/")[1] == stack}
             n = len(series["time"])
             A_all, B_all = discrete_sequence(cfg.env, settle + n)
+            integral = part.reference == "integral" and (
+                part.get("exploration", "force") == "force" or stack.startswith("lqr")
+            )
             out = floor(series, A_all[settle:], B_all[settle:], float(part.length_scale_m),
-                        float(part.integral_gain), float(part.max_depth_m))  # fmt: skip
+                        float(part.integral_gain), float(part.max_depth_m),
+                        integral)  # fmt: skip
             rows.setdefault(stack, []).append(out)
     keys = ("residual", "cond", "reach", "ident b", "contact")
     print("| stack | " + " | ".join(keys) + " |")
@@ -94,7 +106,7 @@ def main(dirs: list[str]) -> None:
         cells = []
         for key in keys:
             v = np.array([o[key] for o in outs])
-            cells.append(f"{v.mean():.3g} ± {v.std():.2g}")
+            cells.append("–" if np.isnan(v).all() else f"{v.mean():.3g} ± {v.std():.2g}")
         print(f"| {stack} ({len(outs)} runs) | " + " | ".join(cells) + " |")
 
 
