@@ -54,7 +54,9 @@ class FullStackPart:
     # ~50 mm after 2 s, ~7 mm from 8 s on (measured) [s]
     settle_s: float = 8.0
     depth_m: float = 0.02  # x_d(0): desired penetration into the surface [m]
-    xd_restart_s: float = 2.5  # x_d restarts from depth_m every xd_restart_s [s] (0: never)
+    xd_restart_s: float = 2.5  # x_d restarts every xd_restart_s [s] (0: never) ...
+    # ... from depth_m ("fixed") or from depth_m |z|, z ~ N(0, 1) from the run's seed ("random")
+    xd_restart: str = "fixed"
     reference: str = "integral"  # how x_r comes from the admittance model: integral | solve
     iota_x_min: float = 1e-3  # |iota_x| below it: x_r = x_d (the model fixes no position)
     integral_gain: float = 0.01  # k_f of reference=integral [m per normalized force unit]

@@ -69,6 +69,7 @@ RULES: list[Rule] = [
         lambda v: v in ("force", "reference", "torque"),
         "force, reference or torque",
     ),
+    ("experiment.full_stack.xd_restart", lambda v: v in ("fixed", "random"), "fixed or random"),
     (
         "experiment.full_stack.transitions",
         lambda v: v in ("sampled", "averaged"),

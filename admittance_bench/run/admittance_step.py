@@ -62,13 +62,15 @@ class AdmittanceStep:
         self.push_N = np.zeros(n)  # the hand's exploration push along u [N] (torque)
 
     def __call__(
-        self, k: int, x: np.ndarray, x_d: float, f_meas: np.ndarray, alive: np.ndarray,
-        restarted: bool, mean: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+        self, k: int, x: np.ndarray, x_d: float | np.ndarray, f_meas: np.ndarray,
+        alive: np.ndarray, restarted: bool,
+        mean: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     ) -> np.ndarray:  # fmt: skip
-        """Sample k: penetration x [m] (B,), desired x_d [m], measured force along u [N] (B,),
-        live rows (B,) bool, whether x_d jumped at k; ``mean``: over the period that ended at k,
-        the mean penetration [m], mean measured force [N] and whether the hand touched
-        throughout (each (B,)), for ``transitions=averaged``; returns the new x_r [m] (B,)."""
+        """Sample k: penetration x [m] (B,), desired x_d [m] (scalar or (B,)), measured force
+        along u [N] (B,), live rows (B,) bool, whether x_d jumped at k; ``mean``: over the
+        period that ended at k, the mean penetration [m], mean measured force [N] and whether
+        the hand touched throughout (each (B,)), for ``transitions=averaged``; returns the new
+        x_r [m] (B,)."""
         part, ell, n = self.part, self.ell, self.n
         f_norm = f_meas / self.scale
         chi = np.stack([x, np.full(n, x_d)], axis=1)

@@ -35,7 +35,7 @@ from omegaconf import DictConfig
 from admittance_bench.assets import scene_path
 from admittance_bench.config.build import instantiate
 from admittance_bench.control.admittance import greedy_rollout
-from admittance_bench.control.outer.seeding import run_seeds
+from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.env.arm import ArmHold, InverseDynamics, PoseLog
 from admittance_bench.env.physics import physics
 from admittance_bench.env.presets import discrete_sequence, plugin_config
@@ -277,6 +277,16 @@ def stack_pass(
             if sim.dead == n:
                 return
 
+    # x_d's restarts: depth_m, or depth_m |z| with z ~ N(0, 1) from each run's own stream
+    # (a child of its seed apart from the controllers')
+    restarts = [np.random.default_rng(child_seed(run_seeds(int(c.seed), 1)[0], 1)) for c in cfgs]
+
+    def restart_depths() -> np.ndarray:
+        depth = float(part.depth_m)
+        if part.xd_restart == "fixed":
+            return np.full(n, depth)
+        return np.array([depth * abs(float(r.standard_normal())) for r in restarts])
+
     labels = [f"full_stack/{c[outer_key].name}+{c[inner_key].name}" for c in cfgs]
     k, phase = 0, SETTLING
     p_home = sim.hand_position()
@@ -304,7 +314,7 @@ def stack_pass(
             spent[:] = 0.0  # time the inner loop takes during the episode only
             outer_step = AdmittanceStep(part, outers, x_home, period, scale)
             x_r = outer_step.x_r
-            x_d = float(part.depth_m)
+            x_d = np.full(n, float(part.depth_m))
             phase = 0
             for k in range(samples if sim.alive.any() else 0):
                 reading = sim.contact()  # (B, 5)
@@ -339,7 +349,7 @@ def stack_pass(
                 mark_dead(k)
                 if not sim.alive.any():
                     break
-                x_d = float(part.depth_m) if restart and (k + 1) % restart == 0 else G * x_d
+                x_d = restart_depths() if restart and (k + 1) % restart == 0 else G * x_d
                 if k and k % max(1, samples // 4) == 0:
                     size = f" ({n} rows)" if n > 1 else ""
                     progress(

@@ -1,5 +1,7 @@
-"""Where the outer loop's exploration enters the full loop (``experiment.full_stack.exploration``):
-the admittance step's f*, x_r and push against their closed forms, and the config's checks."""
+"""What the full loop gives its learners: where the exploration enters
+(``experiment.full_stack.exploration``: f*, x_r and the push against their closed forms), the
+transitions they learn from (``transitions``: averaged ones obey model (4) to rounding), the
+restarts of x_d (``xd_restart``), and the config's checks."""
 
 from __future__ import annotations
 
@@ -98,6 +100,8 @@ def test_reference_and_force_modes_share_the_greedy_admittance_state() -> None:
         ("experiment.full_stack.exploration=wrench", "exploration='wrench'"),
         ("experiment.full_stack.exploration_torque_N=-1", "exploration_torque_N=-1"),
         ("experiment.full_stack.exploration_reference_m=-0.1", "exploration_reference_m=-0.1"),
+        ("experiment.full_stack.transitions=mean", "transitions='mean'"),
+        ("experiment.full_stack.xd_restart=uniform", "xd_restart='uniform'"),
     ],
 )
 def test_bad_exploration_settings_are_one_line_config_errors(override: str, key: str) -> None:
@@ -149,3 +153,33 @@ def test_averaged_transitions_satisfy_model_4_exactly(monkeypatch: pytest.Monkey
     assert np.sqrt(np.mean(res**2)) < 1e-5 * np.sqrt(np.mean(step**2))
     res_s, step_s = _learned_transitions(monkeypatch, "sampled")
     assert np.sqrt(np.mean(res_s**2)) > 1e-2 * np.sqrt(np.mean(step_s**2))
+
+
+def test_random_restarts_draw_each_runs_depths_from_its_own_seed() -> None:
+    """x_d restarts at depth_m |z|, z from a child of the run's seed apart from the
+    controller's; rows of one batch draw what their runs draw alone."""
+    from admittance_bench.control.outer.seeding import child_seed, run_seeds
+    from admittance_bench.run.full_stack import stack_pass
+
+    def config(seed: int):  # type: ignore[no-untyped-def]
+        return compose_config([
+            "experiment=full_stack", "recorder=off", "outer=fixed", "outer.gain=[0.3,-0.4]",
+            "inner=computed_torque", f"seed={seed}", "experiment.full_stack.settle_s=0.2",
+            "experiment.full_stack.duration_s=0.5", "experiment.full_stack.eval_start_s=0.1",
+            "experiment.full_stack.xd_restart_s=0.1", "experiment.full_stack.xd_restart=random",
+        ])  # fmt: skip
+
+    both = stack_pass([config(3), config(4)], "outer", "inner", lambda _: None)
+    for seed, (_, _, series) in zip((3, 4), both, strict=True):
+        x_d = series["full_stack/fixed+computed_torque/x_d"]
+        rng = np.random.default_rng(child_seed(run_seeds(seed, 1)[0], 1))
+        depths = [0.02 * abs(rng.standard_normal()) for _ in range(4)]
+        np.testing.assert_array_equal(x_d[[10, 20, 30, 40]], depths)
+        assert x_d[0] == 0.02  # the episode starts at depth_m
+        G = float(config(seed).admittance.G)
+        assert x_d[11] == G * x_d[10]  # (54) between the restarts
+    ((_, _, alone),) = stack_pass([config(4)], "outer", "inner", lambda _: None)
+    np.testing.assert_array_equal(
+        alone["full_stack/fixed+computed_torque/x_d"],
+        both[1][2]["full_stack/fixed+computed_torque/x_d"],
+    )
