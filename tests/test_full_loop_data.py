@@ -33,8 +33,12 @@ class _Noisy:
         return (chi @ IOTA + NOISE[:, k])[:, None]
 
 
-def _steps(mode: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-    part = OmegaConf.structured(FullStackPart(exploration=mode, max_depth_m=1.0))
+def _steps(
+    mode: str, greedy_after_s: float = 0.0
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    part = OmegaConf.structured(
+        FullStackPart(exploration=mode, max_depth_m=1.0, greedy_after_s=greedy_after_s)
+    )
     step = AdmittanceStep(part, [_Rows(np.arange(2), 2, _Noisy())], np.zeros(2), 0.01, 1000.0)
     x, f = np.array([0.004, 0.006]), np.array([-3.0, -5.0])  # [m], [N]
     out = []
@@ -82,6 +86,19 @@ def test_torque_exploration_is_a_push_in_newtons_and_x_r_stays_greedy() -> None:
         np.testing.assert_allclose(f_star, 0.02 * _greedy(), rtol=1e-12)
         np.testing.assert_array_equal(returned, state)
         np.testing.assert_allclose(push, part.exploration_torque_N * NOISE[:, k], rtol=1e-12)
+
+
+@pytest.mark.parametrize("mode", ["force", "reference", "torque"])
+def test_after_greedy_after_s_the_loop_applies_the_greedy_force(mode: str) -> None:
+    """Samples 0 and 1 explore, sample 2 (t = 0.02 s at T = 0.01 s) on is greedy."""
+    explored, greedy = _steps(mode), _steps(mode, greedy_after_s=0.02)
+    for k in (0, 1):
+        for a, b in zip(explored[k], greedy[k], strict=True):
+            np.testing.assert_array_equal(a, b)
+    returned, state, f_star, push = greedy[2]
+    np.testing.assert_allclose(f_star, 0.02 * _greedy(), rtol=1e-12)
+    np.testing.assert_array_equal(returned, state)
+    assert not push.any()
 
 
 def test_reference_and_force_modes_share_the_greedy_admittance_state() -> None:

@@ -75,6 +75,10 @@ class FullStackPart:
     exploration: str = "force"
     exploration_reference_m: float = 0.003  # [m per normalized force unit] (reference only)
     exploration_torque_N: float = 5.0  # [N per normalized force unit] (torque only)
+    # from this time of the episode on [s] the loop applies the greedy f* = iota chi (no
+    # exploration, the learners still learn), so that the force shows the learned policy's
+    # settling; 0: exploration throughout
+    greedy_after_s: float = 0.0
     # the learners' transitions: "sampled" (x_k, f_k) -> x_{k+1}, model (4) at the sample
     # instants; "averaged": the period's mean penetration and measured force,
     # (mean x_k, mean f_k) -> mean x_k + x_{k+1} - x_k, which C x' + K x = -f with K, C held over

@@ -78,7 +78,7 @@ RULES: list[Rule] = [
 ]
 for _key in ("settle_s", "surface_gap_m", "reference_lowpass_s", "rate_limit_m_s",
              "smoothing_rad_s", "xd_restart_s", "iota_x_min", "exploration_reference_m",
-             "exploration_torque_N"):  # fmt: skip
+             "exploration_torque_N", "greedy_after_s"):  # fmt: skip
     RULES.append((f"experiment.full_stack.{_key}", lambda v: _num(v) and v >= 0, "a number >= 0"))
 for _key in ("length_scale_m", "integral_gain", "force_limit_N"):
     RULES.append((f"experiment.full_stack.{_key}", lambda v: _num(v) and v > 0, "a number > 0"))

@@ -13,7 +13,8 @@ Where the exploration enters (``exploration``, full_stack only; the others: ``fo
 as above (e_k = act − iota chi is in f*); ``reference``: f* = iota chi and the returned x_r is
 moved by ``exploration_reference_m`` e_k (within the same bounds; the admittance's own state
 x_r carries no exploration); ``torque``: f* = iota chi, and ``push_N`` = ``exploration_torque_N``
-e_k [N] is the force along u the task's joint torques add at the hand.
+e_k [N] is the force along u the task's joint torques add at the hand. From ``greedy_after_s``
+(> 0) on, e_k = 0 in every mode: the loop applies the greedy f* = iota chi.
 
 The transition a learner sees (``transitions``, full_stack only): ``sampled`` as above;
 ``averaged``: the task passes the period's mean penetration x̄ and measured force f̄ (``mean``),
@@ -60,6 +61,8 @@ class AdmittanceStep:
         self.gain_m = float(part.get("exploration_reference_m", 0.0))
         self.gain_N = float(part.get("exploration_torque_N", 0.0))
         self.push_N = np.zeros(n)  # the hand's exploration push along u [N] (torque)
+        after = float(part.get("greedy_after_s", 0.0))
+        self.greedy_from = int(round(after / period)) if after > 0.0 else None  # sample
 
     def __call__(
         self, k: int, x: np.ndarray, x_d: float | np.ndarray, f_meas: np.ndarray,
@@ -95,9 +98,10 @@ class AdmittanceStep:
             self.f_star[g.rows] = ell * g.ctrl.act(t(chi) / ell, k)[:, 0]  # (58) + e
         lim = part.force_limit_N / self.scale
         e = np.zeros(n)  # the exploration e_k [normalized force units]
-        if self.mode != "force":  # f* is the greedy admittance; e enters x_r or the torques
+        greedy_now = self.greedy_from is not None and k >= self.greedy_from
+        if self.mode != "force" or greedy_now:  # f* greedy; e enters x_r or the torques
             greedy = ell * np.einsum("bn,bn->b", self.iota[:, 0, :], chi / ell)
-            e = (self.f_star - greedy) / ell
+            e = np.zeros(n) if greedy_now else (self.f_star - greedy) / ell
             self.f_star = greedy
             self.push_N = self.gain_N * e if self.mode == "torque" else self.push_N
         self.f_clip = f_clip = np.clip(self.f_star, -lim, lim)
