@@ -50,7 +50,7 @@ def test_identified_time_local_fit_follows_the_recursion_27_exactly(order):
     T = 600
     A, B = augmented(*polynomial_env(np.arange(T)))
     K = riccati_recursion(A, B, S_BAR, np.eye(1))[:, 0]
-    ctrl = IdentifiedController(time_order=order)
+    ctrl = IdentifiedController(time_order=order, regressors="env_row")
     gains, _, _ = simulate(ctrl, lambda k: augmented(*polynomial_env(k)), T, 1, 4, 50)
     a, b = polynomial_env(T - 1)
     np.testing.assert_allclose(ctrl.A_hat[0], augmented(a, b)[0][0], atol=1e-9)
@@ -58,6 +58,45 @@ def test_identified_time_local_fit_follows_the_recursion_27_exactly(order):
     err = np.linalg.norm(gains[300:, 0, 0] - K[300:], axis=1) / np.linalg.norm(K[300:], axis=1)
     assert err.max() < 1e-7
     assert ctrl.diagnostics()["safeguard_rejections"] == [0]
+
+
+def impedance_env(k):
+    # the force row f = alpha x + gamma (x' - x) quadratic in time (a stiffness and a damping
+    # that drift): a = 1 - alpha / gamma, b = 1 / gamma are not polynomials
+    k = np.atleast_1d(np.asarray(k, dtype=float))
+    alpha, gamma = -1.2 - 1e-3 * k + 2e-6 * k**2, -20.0 + 2e-2 * k - 3e-5 * k**2
+    return 1.0 - alpha / gamma, 1.0 / gamma
+
+
+@pytest.mark.parametrize("order", [2, 3])
+def test_force_row_fit_follows_the_recursion_27_exactly_for_a_drifting_stiffness_and_damping(
+    order,
+):
+    T = 600
+    A, B = augmented(*impedance_env(np.arange(T)))
+    K = riccati_recursion(A, B, S_BAR, np.eye(1))[:, 0]
+    ctrl = IdentifiedController(time_order=order, regressors="env_force")
+    gains, _, _ = simulate(ctrl, lambda k: augmented(*impedance_env(k)), T, 1, 4, 50)
+    a, b = impedance_env(T - 1)
+    np.testing.assert_allclose(ctrl.A_hat[0], augmented(a, b)[0][0], atol=1e-9)
+    np.testing.assert_allclose(ctrl.B_hat[0], augmented(a, b)[1][0], atol=1e-9)
+    err = np.linalg.norm(gains[300:, 0, 0] - K[300:], axis=1) / np.linalg.norm(K[300:], axis=1)
+    assert err.max() < 1e-7
+    assert ctrl.diagnostics()["safeguard_rejections"] == [0]
+
+
+def test_the_environment_rows_quadratic_fit_is_not_exact_for_a_drifting_damping():
+    # the same environment through x' = a x + b f of order 2: a, b are not polynomials in time
+    T = 600
+    A, B = augmented(*impedance_env(np.arange(T)))
+    K = riccati_recursion(A, B, S_BAR, np.eye(1))[:, 0]
+    errs = {}
+    for regressors in ("env_force", "env_row"):
+        ctrl = IdentifiedController(time_order=2, regressors=regressors)
+        gains, _, _ = simulate(ctrl, lambda k: augmented(*impedance_env(k)), T, 1, 4, 50)
+        e = np.linalg.norm(gains[300:, 0, 0] - K[300:], axis=1) / np.linalg.norm(K[300:], axis=1)
+        errs[regressors] = e.max()
+    assert errs["env_row"] > 1e3 * errs["env_force"]
 
 
 def test_identified_order_0_lags_a_quadratic_environment():
@@ -84,10 +123,14 @@ def test_identified_tracks_eq76_at_the_papers_rate():
 @pytest.mark.parametrize(
     "kwargs,match",
     [
-        ({"regressors": "x"}, r"outer.regressors='x' is invalid: allowed is env_row or full"),
+        ({"regressors": "x"}, r"outer.regressors='x' is invalid: allowed is env_row, env_force"),
         ({"time_order": -1}, r"outer.time_order=-1 is invalid: allowed is 0 .. 4"),
         ({"regressors": "full", "time_order": 1}, r"outer.time_order=1 is invalid with"),
-        ({"state_weight": np.eye(3), "R": 1.0}, r"outer.regressors='env_row' is invalid for"),
+        ({"state_weight": np.eye(3), "R": 1.0}, r"outer.regressors='env_force' is invalid for"),
+        (
+            {"state_weight": np.eye(3), "R": 1.0, "regressors": "env_row"},
+            r"outer.regressors='env_row' is invalid for",
+        ),
     ],
 )
 def test_identified_rejects_bad_regressors_and_orders(kwargs, match):

@@ -9,6 +9,13 @@ regressors exciting. Two regressions (``regressors``):
   ``time_order`` in time, forgetting ``forgetting``); G of (54) by its own scalar least squares
   x_d' = G x_d over all samples. The augmented estimate (55) is A_hat = [[a, 0], [0, G]],
   B_hat = [[b], [0]].
+- ``"env_force"``: the same row solved for the force, f_k = alpha_k x_k + gamma_k (x_{k+1} − x_k),
+  fitted by the same time-local least squares with f as the output; then b = 1 / gamma and
+  a = 1 − alpha / gamma. For the damper-spring (4) alpha = −K and gamma = −C / T: the fit follows
+  the stiffness and the damping themselves, which vary smoothly where B_e = −T / C does not (it
+  peaks where C is smallest), and its regressors, the position and its change, stay apart where
+  a stiff contact makes f nearly −K x. A fit with gamma >= 0 (no damping) gives no gain: the
+  last one is kept (``safeguard_rejections``).
 - ``"full"``: chi_{k+1} = [A B] [chi_k; f_k] with the EWRLS (38)-(41) of the critic, one output
   per state (W = [A B]^T, shape (B, n + m, n)), order 0 in time; works for any (n, m) system.
 
@@ -69,7 +76,7 @@ class IdentifiedController:
         forgetting: float = 0.2,
         noise_std: float = 0.5,
         mode: str = "recursion",
-        regressors: str = "env_row",
+        regressors: str = "env_force",
         time_order: int = 2,
         K_beta: float = 100.0,
         K_beta_min: float = 1e-8,
@@ -86,14 +93,15 @@ class IdentifiedController:
         if mode not in ("recursion", "dare"):
             raise invalid("outer.mode", mode, "recursion or dare")
         self.mode = mode
-        if regressors not in ("env_row", "full"):
+        if regressors not in ("env_row", "env_force", "full"):
             raise ConfigError(
-                f"outer.regressors={regressors!r} is invalid: allowed is env_row or full"
+                f"outer.regressors={regressors!r} is invalid: allowed is env_row, env_force or full"
             )
-        if regressors == "env_row" and (self.n, self.m) != (2, 1):
+        if regressors != "full" and (self.n, self.m) != (2, 1):
             raise ConfigError(
                 f"outer.regressors={regressors!r} is invalid for a state of size {self.n} and "
-                f"{self.m} inputs: allowed is full (env_row needs chi = [x, x_d] and a scalar f)"
+                f"{self.m} inputs: allowed is full ({regressors} needs chi = [x, x_d] and a "
+                "scalar f)"
             )
         if not (isinstance(time_order, int | np.integer) and 0 <= time_order <= 4):
             raise ConfigError(f"outer.time_order={time_order!r} is invalid: allowed is 0 .. 4")
@@ -116,14 +124,14 @@ class IdentifiedController:
     @property
     def A_hat(self) -> np.ndarray:
         """Estimated A (B, n, n) at the newest sample."""
-        if self.regressors == "env_row":
+        if self.regressors != "full":
             return self._A.copy()
         return np.ascontiguousarray(np.swapaxes(self.W[:, : self.n, :], 1, 2))
 
     @property
     def B_hat(self) -> np.ndarray:
         """Estimated B (B, n, m) at the newest sample."""
-        if self.regressors == "env_row":
+        if self.regressors != "full":
             return self._B.copy()
         return np.ascontiguousarray(np.swapaxes(self.W[:, self.n :, :], 1, 2))
 
@@ -170,26 +178,41 @@ class IdentifiedController:
         own = ["W", "omega", "P", "iota", "safeguard_rejections", "covariance_resets"]
         own += ["_g_sums", "_A", "_B"]
         state = [(self, a) for a in own] + [(self._fit, a) for a in ("M", "c", "samples")]
-        learn_step = self._learn_row if self.regressors == "env_row" else self._learn
+        learn_step = self._learn if self.regressors == "full" else self._learn_row
         masked_call(state, rows, lambda: learn_step(chi, f, chi_next))
 
     def _learn_row(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
         """One transition into every row's environment-row fit, then the gain of (25) on it."""
-        self._fit.add(chi[:, 0], f[:, 0], chi_next[:, 0])
+        x, x_next = chi[:, 0], chi_next[:, 0]
+        if self.regressors == "env_force":
+            self._fit.add(x, x_next - x, f[:, 0])  # f = alpha x + gamma (x' - x)
+        else:
+            self._fit.add(x, f[:, 0], x_next)  # x' = a x + b f
         self._g_sums += np.stack([chi_next[:, 1] * chi[:, 1], chi[:, 1] ** 2], axis=1)
         num, den = self._g_sums[:, 0], self._g_sums[:, 1]
         G = np.divide(num, den, out=np.zeros_like(num), where=den > 0.0)  # (B,)
         theta = self._fit.theta()
         now, ahead = self._fit.at(theta, 0.0), self._fit.at(theta, 1.0)
+        ready = self._fit.samples >= self._fit.d  # (B,)
+        valid = np.ones_like(ready)
+        if self.regressors == "env_force":
+            now, ahead = self._row_of(*now), self._row_of(*ahead)
+            valid = (now[1] < 0.0) & (ahead[1] < 0.0)  # damped: b = 1 / gamma < 0
         self._A, self._B = self._augmented(now[0], now[1], G)
         A_next, B_next = self._augmented(ahead[0], ahead[1], G)
-        ready = self._fit.samples >= self._fit.d  # (B,)
         if self.mode == "recursion":
             _, P = riccati_step(self._A, self._B, self.Q, self.R, self.P)
             K, _ = riccati_step(A_next, B_next, self.Q, self.R, P)
         else:
             K, P = self._dare(A_next, B_next)
-        self._accept(K, P, ready)
+        self._accept(K, P, ready, valid)
+
+    @staticmethod
+    def _row_of(alpha: np.ndarray, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(a, b) of x' = a x + b f from f = alpha x + gamma (x' − x); (1, 0) where gamma >= 0."""
+        damped = gamma < 0.0
+        g = np.where(damped, gamma, -1.0)
+        return np.where(damped, 1.0 - alpha / g, 1.0), np.where(damped, 1.0 / g, 0.0)
 
     def _augmented(
         self, a: np.ndarray, b: np.ndarray, G: np.ndarray
@@ -216,9 +239,14 @@ class IdentifiedController:
             K, P = self._dare(A, B)
         self._accept(K, P, np.ones(self.n_runs, dtype=bool))
 
-    def _accept(self, K: np.ndarray, P: np.ndarray, ready: np.ndarray) -> None:
-        """Apply the gains that pass the safeguard in the rows that are ``ready`` (B,) bool."""
+    def _accept(
+        self, K: np.ndarray, P: np.ndarray, ready: np.ndarray, valid: np.ndarray | None = None
+    ) -> None:
+        """Apply the gains that pass the safeguard in the rows that are ``ready`` (B,) bool;
+        ``valid`` (B,) bool: the estimate the gain comes from is admissible (None: all)."""
         ok = np.all(np.isfinite(K), axis=(1, 2)) & np.all(np.isfinite(P), axis=(1, 2))
+        if valid is not None:
+            ok &= valid
         ok &= np.all(np.abs(np.nan_to_num(K, nan=np.inf)) <= self.gain_max, axis=(1, 2))
         ok &= np.all(np.abs(np.nan_to_num(P, nan=np.inf)) <= self.p_max, axis=(1, 2))
         self.iota = np.where((ok & ready)[:, None, None], K, self.iota)
