@@ -1,16 +1,17 @@
 """Indirect adaptive baseline: identify the environment by least squares, then LQR on it.
 
 Model-free in the sense of no prior knowledge of the environment; exploration (42) keeps the
-regressors exciting. Two regressions (``regressors``):
+regressors exciting. Three regressions (``regressors``):
 
-- ``"env_row"`` (default, the admittance problem chi = [x; x_d], f scalar): only the environment
+- ``"env_row"`` (the admittance problem chi = [x; x_d], f scalar): only the environment
   row x_{k+1} = a_k x_k + b_k f_k (4) is identified, with x_d not a regressor, by the time-local
   exponentially weighted least squares of ``env_row.EnvRowFit`` (a(i), b(i) polynomials of order
   ``time_order`` in time, forgetting ``forgetting``); G of (54) by its own scalar least squares
   x_d' = G x_d over all samples. The augmented estimate (55) is A_hat = [[a, 0], [0, G]],
   B_hat = [[b], [0]].
-- ``"env_force"``: the same row solved for the force, f_k = alpha_k x_k + gamma_k (x_{k+1} − x_k),
-  fitted by the same time-local least squares with f as the output; then b = 1 / gamma and
+- ``"env_force"`` (default): the same row solved for the force,
+  f_k = alpha_k x_k + gamma_k (x_{k+1} − x_k), fitted by the same time-local least squares with
+  f as the output (alpha, gamma polynomials in time); then b = 1 / gamma and
   a = 1 − alpha / gamma. For the damper-spring (4) alpha = −K and gamma = −C / T: the fit follows
   the stiffness and the damping themselves, which vary smoothly where B_e = −T / C does not (it
   peaks where C is smallest), and its regressors, the position and its change, stay apart where
@@ -62,8 +63,8 @@ class IdentifiedController:
     K_beta_min, max_covariance, initial_covariance, initial_gain, gain_max), plus
     noise_halflife, noise_floor (the exploration schedule of ``CriticController``),
     mode: "recursion" or "dare"; p_max: largest plausible |P| entry;
-    regressors: "env_row" or "full" (see module doc); time_order: polynomial order in time of
-    the ``"env_row"`` fit (0 = constant over the forgetting window; ``"full"`` needs 0).
+    regressors: "env_force", "env_row" or "full" (see module doc); time_order: polynomial
+    order in time of the row's fit (0 = constant over the forgetting window; ``"full"`` needs 0).
     ``regressors="full", time_order=0, forgetting=0.75`` is the EWRLS of the whole augmented model.
     """
 
