@@ -69,12 +69,13 @@ class FullStackPart:
     learn_in_contact_only: bool = True  # outer.update only while model (4) holds (f < 0)
     length_scale_m: float = 0.02  # the outer loop sees x / ell, f / (force_scale ell) [m]
     # where the outer controller's exploration e_k (in its normalized force units) enters the
-    # loop: "force" (f* = iota chi + e, eq. (42)), "reference" (f* = iota chi, x_r moved by
-    # exploration_reference_m e) or "torque" (f* = iota chi, the joints push the hand by
-    # exploration_torque_N e along u)
-    exploration: str = "force"
+    # loop: "torque" (f* = iota chi; the joints push the hand by exploration_torque_N e along u:
+    # the exploratory force of eq. (42) applied by the actuators), "force" (f* = iota chi + e,
+    # through the integral admittance and the position loop) or "reference" (f* = iota chi,
+    # x_r moved by exploration_reference_m e); experiments/full_stack/README.md compares them
+    exploration: str = "torque"
     exploration_reference_m: float = 0.003  # [m per normalized force unit] (reference only)
-    exploration_torque_N: float = 5.0  # [N per normalized force unit] (torque only)
+    exploration_torque_N: float = 1.0  # [N per normalized force unit] (torque only)
     # from this time of the episode on [s] the loop applies the greedy f* = iota chi (no
     # exploration, the learners still learn), so that the force shows the learned policy's
     # settling; 0: exploration throughout

@@ -3,6 +3,7 @@
 Usage (run from the repository root, on folders of `experiment=full_stack` runs on env=paper):
 
     PYTHONPATH=. python experiments/outer_loop/loop_floor.py RUN_DIR [RUN_DIR ...]
+    PYTHONPATH=. python experiments/outer_loop/loop_floor.py --model RUN_DIR [RUN_DIR ...]
 
 For every stack of every run (its trajectories.npz), in the outer loop's scaled units
 (x / ell, f / (force_scale ell)), over the transitions it learns from (in contact at both
@@ -19,7 +20,15 @@ samples):
   fit of x' = a x + b f of ``outer=identified`` on the loop's own data, the best over the time
   orders 0, 1, 2 and the forgetting factors 0.5, 0.8, 0.9, 0.95, 0.98 (the best any such fit
   of these data gets), scored from 2 s on;
+- ``excitation``: how much the force varies apart from the position, the quantity a Q-function's
+  H_ff and H_xf are fitted from: the median, over windows of 25 samples, of the std of f after
+  its least-squares fit on [x, 1] (at the model level, where f is the learner's own choice, it
+  is about the exploration's std: ``--model`` reads `experiment=admittance` runs instead);
 - ``contact``: fraction of the samples in contact.
+
+Note that the learners of `experiment.full_stack.transitions=averaged` (the default) learn from
+the period's means, for which model (4) holds to rounding; ``residual`` and ``ident b`` describe
+the transitions between the sample instants (``transitions=sampled``).
 """
 
 from __future__ import annotations
@@ -70,6 +79,7 @@ def floor(series: dict[str, np.ndarray], A_e: np.ndarray, B_e: np.ndarray, ell: 
             if errs:
                 best = min(best, float(np.sqrt(np.mean(np.square(errs)))))
     return {
+        "excitation": excitation(x, f),
         "residual": float(np.sqrt(np.mean(res**2)) / np.sqrt(np.mean(step**2))),
         "cond": float(np.median(ratios)),
         "reach": reach,
@@ -78,7 +88,38 @@ def floor(series: dict[str, np.ndarray], A_e: np.ndarray, B_e: np.ndarray, ell: 
     }
 
 
+def excitation(x: np.ndarray, f: np.ndarray, width: int = 25) -> float:
+    """Median over windows of the std of f beyond its least-squares fit on [x, 1]."""
+    spread = []
+    for s in range(0, len(x) - width, width):
+        X = np.stack([x[s : s + width], np.ones(width)], axis=1)
+        coef, *_ = np.linalg.lstsq(X, f[s : s + width], rcond=None)
+        spread.append(float(np.std(f[s : s + width] - X @ coef)))
+    return float(np.median(spread))
+
+
+def model_level(dirs: list[str]) -> None:
+    """The excitation column for `experiment=admittance` runs, from their evaluation window."""
+    rows: dict[str, list[float]] = {}
+    for d in dirs:
+        run = Path(d)
+        cfg = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
+        start = float(cfg["experiment"]["admittance"]["eval_start_s"])
+        data = np.load(run / "trajectories.npz")
+        for stack in sorted({k.split("/")[1] for k in data if k.startswith("admittance/")}):
+            x, f, t = (data[f"admittance/{stack}/{key}"] for key in ("x", "force", "time"))
+            window = t >= start
+            rows.setdefault(stack, []).append(excitation(x[window], f[window]))
+    print("| stack | excitation |")
+    print("|---|---|")
+    for stack, v in rows.items():
+        print(f"| {stack} ({len(v)} runs) | {np.mean(v):.3g} ± {np.std(v):.2g} |")
+
+
 def main(dirs: list[str]) -> None:
+    if dirs and dirs[0] == "--model":
+        model_level(dirs[1:])
+        return
     rows: dict[str, list[dict[str, float]]] = {}
     for d in dirs:
         run = Path(d)
@@ -99,7 +140,7 @@ def main(dirs: list[str]) -> None:
                         float(part.integral_gain), float(part.max_depth_m),
                         integral)  # fmt: skip
             rows.setdefault(stack, []).append(out)
-    keys = ("residual", "cond", "reach", "ident b", "contact")
+    keys = ("excitation", "residual", "cond", "reach", "ident b", "contact")
     print("| stack | " + " | ".join(keys) + " |")
     print("|---" * (len(keys) + 1) + "|")
     for stack, outs in rows.items():
