@@ -188,30 +188,3 @@ def test_identified_same_seed_same_numbers():
 def test_identified_rejects_bad_config(kwargs, match):
     with pytest.raises(ConfigError, match=match):
         IdentifiedController(**kwargs)
-
-
-@pytest.mark.parametrize("regressors", ["env_force", "env_row"])
-def test_samples_not_learned_from_still_pass_in_the_fits_time(regressors):
-    """A time-local fit of a drifting environment stays exact across samples it does not learn
-    from (a loss of contact, a restart of x_d): its time is the sample index. Fed the same data
-    as if they were consecutive samples, it is not."""
-    env = impedance_env if regressors == "env_force" else polynomial_env
-    rng = np.random.default_rng(3)
-    learn = rng.random(400) < 0.7
-    learn[:10] = True
-    fits = []
-    for spaced in (True, False):
-        ctrl = IdentifiedController(time_order=2, regressors=regressors)
-        ctrl.reset(1, 0)
-        j = 0
-        for k in np.flatnonzero(learn):
-            chi = rng.standard_normal((1, 2))
-            f = rng.standard_normal((1, 1))
-            A, B = augmented(*env(k))
-            chi_next = np.einsum("bij,bj->bi", A, chi) + np.einsum("bij,bj->bi", B, f)
-            ctrl.update(chi, f, chi_next, int(k) if spaced else j)
-            j += 1
-        fits.append((ctrl.A_hat[0, 0, 0], ctrl.B_hat[0, 0, 0]))
-    a, b = env(np.flatnonzero(learn)[-1])
-    np.testing.assert_allclose(fits[0], [a[0], b[0]], rtol=1e-9)
-    assert abs(fits[1][1] - b[0]) > 1e-6 * abs(b[0])

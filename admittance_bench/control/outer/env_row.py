@@ -21,12 +21,12 @@ from math import comb
 import numpy as np
 
 
-def shift_matrix(order: int, steps: int = 1) -> np.ndarray:
-    """L (q+1, q+1) with [1, t-s, .., (t-s)^q] = L [1, t, .., t^q], s = ``steps`` (binomial)."""
+def shift_matrix(order: int) -> np.ndarray:
+    """L (q+1, q+1) with [1, t-1, .., (t-1)^q] = L [1, t, .., t^q] (binomial expansion)."""
     L = np.zeros((order + 1, order + 1))
     for j in range(order + 1):
         for i in range(j + 1):
-            L[j, i] = comb(j, i) * float(-steps) ** (j - i)
+            L[j, i] = comb(j, i) * (-1.0) ** (j - i)
     return L
 
 
@@ -50,25 +50,15 @@ class EnvRowFit:
         self.c = np.zeros((n_runs, self.d))
         self.samples = np.zeros(n_runs, dtype=int)
 
-    def add(
-        self, x: np.ndarray, f: np.ndarray, x_next: np.ndarray, steps: np.ndarray | None = None
-    ) -> None:
-        """Absorb (x, f) -> x_next, each (B,), as the new newest sample, ``steps`` (B,) int >= 1
-        samples after the previous one (None: 1; a gap of samples without data shifts the time
-        origin and the weights beta^steps as the samples would have)."""
+    def add(self, x: np.ndarray, f: np.ndarray, x_next: np.ndarray) -> None:
+        """Absorb (x, f) -> x_next, each (B,), as the new newest sample."""
         phi = np.zeros((x.shape[0], self.d))  # tau = 0: only the constant monomials
         phi[:, 0], phi[:, self.order + 1] = x, f
-        gaps = np.ones(x.shape[0], dtype=int) if steps is None else np.asarray(steps, dtype=int)
-        M, c = np.empty_like(self.M), np.empty_like(self.c)
-        for gap in np.unique(gaps).tolist():  # rows with the same gap share one shift
-            rows = np.flatnonzero(gaps == gap)
-            T = self.T if gap == 1 else np.kron(np.eye(2), shift_matrix(self.order, gap))
-            w = self.beta**gap
-            TM = np.einsum("ij,bjk->bik", T, self.M[rows])
-            M[rows] = w * np.einsum("bik,lk->bil", TM, T)
-            c[rows] = w * np.einsum("ij,bj->bi", T, self.c[rows])
-        self.M = M + phi[:, :, None] * phi[:, None, :]
-        self.c = c + phi * x_next[:, None]
+        TM = np.einsum("ij,bjk->bik", self.T, self.M)
+        self.M = (
+            self.beta * np.einsum("bik,lk->bil", TM, self.T) + phi[:, :, None] * phi[:, None, :]
+        )
+        self.c = self.beta * np.einsum("ij,bj->bi", self.T, self.c) + phi * x_next[:, None]
         self.samples += 1
 
     def theta(self) -> np.ndarray:

@@ -148,7 +148,6 @@ class IdentifiedController:
         self.safeguard_rejections = np.zeros(n_runs, dtype=int)
         self.covariance_resets = np.zeros(n_runs, dtype=int)
         self._fit = EnvRowFit(n_runs, self.time_order, self.beta)
-        self._last_k = np.full(n_runs, -1)  # the sample each row learned from last
         self._g_sums = np.zeros((n_runs, 2))  # sum x_d' x_d, sum x_d^2
         self._A = np.zeros((n_runs, self.n, self.n))
         self._B = np.zeros((n_runs, self.n, self.m))
@@ -178,25 +177,18 @@ class IdentifiedController:
         if rows is not None and not rows.any():
             return
         own = ["W", "omega", "P", "iota", "safeguard_rejections", "covariance_resets"]
-        own += ["_g_sums", "_A", "_B", "_last_k"]
+        own += ["_g_sums", "_A", "_B"]
         state = [(self, a) for a in own] + [(self._fit, a) for a in ("M", "c", "samples")]
-        if self.regressors == "full":
-            masked_call(state, rows, lambda: self._learn(chi, f, chi_next))
-        else:
-            masked_call(state, rows, lambda: self._learn_row(chi, f, chi_next, k))
+        learn_step = self._learn if self.regressors == "full" else self._learn_row
+        masked_call(state, rows, lambda: learn_step(chi, f, chi_next))
 
-    def _learn_row(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
-        """Transition k into every row's environment-row fit, then the gain of (25) on it.
-
-        The fit's time is the sample index: a row that learned last at k' < k − 1 (samples it
-        did not learn from) shifts its fit by k − k' samples."""
+    def _learn_row(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
+        """One transition into every row's environment-row fit, then the gain of (25) on it."""
         x, x_next = chi[:, 0], chi_next[:, 0]
-        steps = np.where(self._last_k >= 0, np.maximum(k - self._last_k, 1), 1)
-        self._last_k = np.full(self.n_runs, int(k))
         if self.regressors == "env_force":
-            self._fit.add(x, x_next - x, f[:, 0], steps)  # f = alpha x + gamma (x' - x)
+            self._fit.add(x, x_next - x, f[:, 0])  # f = alpha x + gamma (x' - x)
         else:
-            self._fit.add(x, f[:, 0], x_next, steps)  # x' = a x + b f
+            self._fit.add(x, f[:, 0], x_next)  # x' = a x + b f
         self._g_sums += np.stack([chi_next[:, 1] * chi[:, 1], chi[:, 1] ** 2], axis=1)
         num, den = self._g_sums[:, 0], self._g_sums[:, 1]
         G = np.divide(num, den, out=np.zeros_like(num), where=den > 0.0)  # (B,)
