@@ -43,23 +43,6 @@ def polynomial_env(k):
     return 0.9 + 1e-4 * k - 1e-7 * k**2, -0.05 - 2e-4 * k + 1e-7 * k**2
 
 
-@pytest.mark.parametrize("order", [2, 3])
-def test_identified_time_local_fit_follows_the_recursion_27_exactly(order):
-    # a, b quadratic in time: an order >= 2 fit is exact, its one-step extrapolation too, so the
-    # gains equal the Riccati recursion (27) on the true sequence once P(0) is forgotten.
-    T = 600
-    A, B = augmented(*polynomial_env(np.arange(T)))
-    K = riccati_recursion(A, B, S_BAR, np.eye(1))[:, 0]
-    ctrl = IdentifiedController(time_order=order, regressors="env_row")
-    gains, _, _ = simulate(ctrl, lambda k: augmented(*polynomial_env(k)), T, 1, 4, 50)
-    a, b = polynomial_env(T - 1)
-    np.testing.assert_allclose(ctrl.A_hat[0], augmented(a, b)[0][0], atol=1e-9)
-    np.testing.assert_allclose(ctrl.B_hat[0], augmented(a, b)[1][0], atol=1e-9)
-    err = np.linalg.norm(gains[300:, 0, 0] - K[300:], axis=1) / np.linalg.norm(K[300:], axis=1)
-    assert err.max() < 1e-7
-    assert ctrl.diagnostics()["safeguard_rejections"] == [0]
-
-
 def impedance_env(k):
     # the force row f = alpha x + gamma (x' - x) quadratic in time (a stiffness and a damping
     # that drift): a = 1 - alpha / gamma, b = 1 / gamma are not polynomials
@@ -69,15 +52,19 @@ def impedance_env(k):
 
 
 @pytest.mark.parametrize("order", [2, 3])
-def test_force_row_fit_follows_the_recursion_27_exactly_for_a_drifting_stiffness_and_damping(
-    order,
-):
+@pytest.mark.parametrize(
+    ("regressors", "env"), [("env_row", polynomial_env), ("env_force", impedance_env)]
+)
+def test_identified_time_local_fit_follows_the_recursion_27_exactly(order, regressors, env):
+    # the fitted row quadratic in time (env_row: a, b; env_force: the stiffness and damping
+    # terms alpha, gamma): an order >= 2 fit is exact, its one-step extrapolation too, so the
+    # gains equal the Riccati recursion (27) on the true sequence once P(0) is forgotten.
     T = 600
-    A, B = augmented(*impedance_env(np.arange(T)))
+    A, B = augmented(*env(np.arange(T)))
     K = riccati_recursion(A, B, S_BAR, np.eye(1))[:, 0]
-    ctrl = IdentifiedController(time_order=order, regressors="env_force")
-    gains, _, _ = simulate(ctrl, lambda k: augmented(*impedance_env(k)), T, 1, 4, 50)
-    a, b = impedance_env(T - 1)
+    ctrl = IdentifiedController(time_order=order, regressors=regressors)
+    gains, _, _ = simulate(ctrl, lambda k: augmented(*env(k)), T, 1, 4, 50)
+    a, b = env(T - 1)
     np.testing.assert_allclose(ctrl.A_hat[0], augmented(a, b)[0][0], atol=1e-9)
     np.testing.assert_allclose(ctrl.B_hat[0], augmented(a, b)[1][0], atol=1e-9)
     err = np.linalg.norm(gains[300:, 0, 0] - K[300:], axis=1) / np.linalg.norm(K[300:], axis=1)
