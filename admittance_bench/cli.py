@@ -69,6 +69,7 @@ def _unlock(lock: RunLock | None) -> None:
 def _hydra_task(cfg: DictConfig) -> None:
     from hydra.types import RunMode
 
+    from admittance_bench.report import sweep
     from admittance_bench.run import status, workers
     from admittance_bench.run.app import run  # imported here so `--help` stays fast
 
@@ -83,7 +84,13 @@ def _hydra_task(cfg: DictConfig) -> None:
     lock = None
     try:
         lock = _lock(run_dir, key)  # held until the run's files are written
-        metrics = run(cfg, run_dir)
+        # in a sweep run job by job, the header names the job's own overrides
+        label = (
+            sweep.job_label(list(hydra_cfg.overrides.task))
+            if hydra_cfg.mode == RunMode.MULTIRUN
+            else ""
+        )
+        metrics = run(cfg, run_dir, label)
     except KeyboardInterrupt as err:
         if not in_worker:
             raise

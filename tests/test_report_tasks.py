@@ -217,10 +217,11 @@ def test_suite_table_cells_and_best(runs: Path, tmp_path: Path, capsys) -> None:
     assert column["wipe: path_error_rms_m"].startswith(
         "**"
     )  # 0.0093 < LQR + computed torque's 0.02
-    assert column["wipe: normal_force_error_rms_N"] == "**2 ± 0**"  # below 4 + s
+    # 2 for every seed: said so, not "± 0"; below 4 + s
+    assert column["wipe: normal_force_error_rms_N"] == "**2 (same for every seed)**"
     assert column["full_stack: force_rms_N"] == "6 ± 3"  # 3 (1 + s): not below LQR's 3 N
     lqr = next(r for r in table.splitlines() if r.startswith("| LQR + RBFNN |"))
-    assert "| **3 ± 0** |" in lqr
+    assert "| **3 (same for every seed)** |" in lqr
     for task in ("### tracking", "### admittance", "### full_stack", "### wipe"):
         assert task in printed
     assert r"{\boldmath $" in (out / "report.tex").read_text()

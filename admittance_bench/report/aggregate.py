@@ -18,7 +18,7 @@ import numpy as np
 from admittance_bench.report.runs import Run
 
 # Keys of metrics.json that describe the run rather than measure it.
-NOT_METRICS = frozenset({"experiment", "status", "reason", "seed"})
+NOT_METRICS = frozenset({"experiment", "status", "reason", "seed", "config", "metrics_version"})
 
 
 @dataclass(frozen=True)
@@ -28,6 +28,11 @@ class Summary:
     mean: float
     std: float
     n: int
+
+    @property
+    def same_every_seed(self) -> bool:
+        """Several seeds, one value: printed as such, not as ``± 0``."""
+        return self.n > 1 and self.std == 0.0
 
 
 @dataclass
@@ -58,10 +63,25 @@ class Group:
     def seeds(self) -> list[int | None]:
         return [r.seed for r in self.ok_runs]
 
+    def ignores_seed(self) -> bool:
+        """Whether the group has several ok seeds and every metric is the same in each: the
+        experiment, as configured, does not use the seed."""
+        flats = [flatten_metrics(r.metrics) for r in self.ok_runs]
+        if len(flats) < 2:
+            return False
+        first = flats[0]
+        return all(
+            f.keys() == first.keys()
+            and all(f[k] == first[k] or (math.isnan(f[k]) and math.isnan(first[k])) for k in f)
+            for f in flats[1:]
+        )
+
 
 def summarize(values: list[float]) -> Summary:
-    """Mean and sample std (ddof = 1; NaN when n = 1) of ``values``."""
+    """Mean and sample std (ddof = 1; NaN when n = 1) of ``values``; 0 when they are equal."""
     arr = np.asarray(values, dtype=float)
+    if arr.size > 1 and np.all(arr == arr[0]):  # exactly, not np.std's rounding of equal values
+        return Summary(mean=float(arr[0]), std=0.0, n=int(arr.size))
     std = float(np.std(arr, ddof=1)) if arr.size > 1 else math.nan
     return Summary(mean=float(np.mean(arr)), std=std, n=int(arr.size))
 

@@ -60,16 +60,18 @@ def _slug(text: str) -> str:
 
 
 def _plot_groups(groups: list[Group], out: Path, progress: bool) -> list[Path]:
-    from admittance_bench.report.plots import plot_episode  # matplotlib only when plotting
+    from admittance_bench.report.plots import plot_seeds  # matplotlib only when plotting
 
     written = []
     for i, g in enumerate(groups, start=1):
         candidates = [r for r in g.ok_runs if (r.path / episode.FILENAME).is_file()]
         if not candidates:
             continue
-        run = min(candidates, key=lambda r: (r.seed is None, r.seed or 0))
-        title = f"{g.id}: {g.label}, seed {run.seed} (run folder {run.path.name})"
-        written += plot_episode(episode.load(run.path), out / f"{g.id}_{_slug(g.label)}", title)
+        runs = sorted(candidates, key=lambda r: (r.seed is None, r.seed or 0))
+        seeds = ", ".join(str(r.seed) for r in runs)
+        title = f"{g.id}: {g.label}, seed{'s' * (len(runs) > 1)} {seeds}"
+        episodes = [episode.load(r.path) for r in runs]
+        written += plot_seeds(episodes, out / f"{g.id}_{_slug(g.label)}", title)
         if progress and len(groups) > 1:
             _say(f"plotted group {i}/{len(groups)}")
     return written

@@ -60,6 +60,8 @@ def format_value(value: Any) -> str:
     if isinstance(value, Summary):
         if math.isnan(value.std):
             return format_value(value.mean)
+        if value.same_every_seed:
+            return f"{format_value(value.mean)} (same for every seed)"
         return f"{format_value(value.mean)} ± {value.std:.2g}"
     if isinstance(value, list | tuple):
         return "[" + ", ".join(format_value(v) for v in value) + "]"
@@ -124,20 +126,25 @@ def _admittance_table(block: Mapping[str, Mapping[str, Any]]) -> list[str]:
     return _table(header, rows)
 
 
-def comparison_tables(metrics: Mapping[str, Any], heading_level: int = 3) -> str:
+def comparison_tables(
+    metrics: Mapping[str, Any], heading_level: int = 3, run_label: str = ""
+) -> str:
     """Markdown: the Sec. IV-A and Sec. IV-B comparisons of one run beside the paper's numbers.
 
     Args:
         metrics: a ``metrics.json`` dict (schema in the README); values may also be :class:`Summary`
             (mean ± std over seeds). Blocks that are absent are skipped.
         heading_level: Markdown level of the two section headings (3: ``###``).
+        run_label: what tells this run apart from the others of its sweep (``env=slow``), put
+            in the status line after the experiment.
 
     Returns:
         Markdown text: a status line, then one table per present block (``tracking``,
         ``admittance``), each followed by the paper's claim for the figures concerned.
     """
+    label = f"  {run_label}" if run_label else ""
     lines = [
-        f"experiment={metrics.get('experiment', '?')}  seed={metrics.get('seed', '?')}  "
+        f"experiment={metrics.get('experiment', '?')}{label}  seed={metrics.get('seed', '?')}  "
         f"status={metrics.get('status', '?')}"
     ]
     if metrics.get("status", "ok") != "ok" and metrics.get("reason"):

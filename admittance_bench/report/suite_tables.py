@@ -17,10 +17,11 @@ import csv
 import io
 import math
 
-from admittance_bench.report.aggregate import Summary
+from admittance_bench.report import sweep
+from admittance_bench.report.aggregate import Group, Summary
 from admittance_bench.report.comparison import format_value
 from admittance_bench.report.tables import latex_escape, latex_tabular, latex_value
-from admittance_bench.report.tasks import TaskRow, board_columns, columns, display, task_names
+from admittance_bench.report.tasks import TaskRow, board_columns, columns, task_names
 
 TITLES = {
     "inner": "Inner loop: PRBFNN vs RBFNN and the baselines",
@@ -32,9 +33,12 @@ _LAST = {"inner": [], "outer": ["lqr"], "task": []}
 
 
 def _sorted(rows: list[TaskRow], loop: str) -> list[TaskRow]:
-    """Within each group: the proposed controllers first, the reference last."""
-    groups = list(dict.fromkeys(r.group.id for r in rows))
-    return sorted(rows, key=lambda r: (groups.index(r.group.id), _rank(r.controller, loop)))
+    """Per set of conditions (in order of appearance): the proposed controllers first, the
+    reference last."""
+    places = list(dict.fromkeys(sweep.label(r.conditions) for r in rows))
+    return sorted(
+        rows, key=lambda r: (places.index(sweep.label(r.conditions)), _rank(r.controller, loop))
+    )
 
 
 def loop_tables(rows: list[TaskRow]) -> list[tuple[str, str, list[TaskRow], list[str]]]:
@@ -47,6 +51,19 @@ def loop_tables(rows: list[TaskRow]) -> list[tuple[str, str, list[TaskRow], list
             if chosen and cols:
                 out.append((task, loop, chosen, cols))
     return out
+
+
+def row_keys(chosen: list[TaskRow]) -> tuple[list[str], bool]:
+    """The leading columns of a table: the conditions its rows ran under, and whether a group
+    column is needed too (two rows that the conditions and names do not tell apart)."""
+    keys = list(dict.fromkeys(k for r in chosen for k in r.conditions))
+    places = [(sweep.label(r.conditions), r.name) for r in chosen]
+    return keys, len(set(places)) < len(places)
+
+
+def _lead(r: TaskRow, keys: list[str], with_group: bool) -> list[str]:
+    groups = [" ".join(g.id for g in r.groups)] if with_group else []
+    return groups + [r.conditions.get(k, "—") for k in keys] + [r.name]
 
 
 def _cell(s: Summary | None) -> str:
@@ -67,23 +84,24 @@ def _rank(controller: str, loop: str) -> int:
 
 
 def _board(rows: list[TaskRow]) -> tuple[list[str], list[str], dict[tuple[str, str], Summary]]:
-    """Controllers (rows), column titles and the cells ``(controller, title) -> Summary``."""
+    """Controllers (rows, as printed), column titles and the cells ``(controller, title) ->
+    Summary``."""
     board = [r for r in rows if r.loop == "board"]
     cols = board_columns(rows)
     loops = {r.controller: r.loop for r in rows if r.loop in ("inner", "outer")}
 
-    def rank(c: str) -> tuple[int, int]:  # inner, then outer, then stacks; LQR last
-        if "+" in c:
-            return (2, _rank(c.split("+")[0], "outer"))
-        loop = loops.get(c, "outer")
-        return (0 if loop == "inner" else 1, _rank(c, loop))
+    def rank(r: TaskRow) -> tuple[int, int]:  # inner, then outer, then stacks; LQR last
+        if "+" in r.controller:
+            return (2, _rank(r.controller.split("+")[0], "outer"))
+        loop = loops.get(r.controller, "outer")
+        return (0 if loop == "inner" else 1, _rank(r.controller, loop))
 
-    controllers = sorted(dict.fromkeys(r.controller for r in board), key=rank)
+    controllers = list(dict.fromkeys(r.name for r in sorted(board, key=rank)))
     cells = {}
-    for task, group, metric, title in cols:
+    for task, where, metric, title in cols:
         for r in board:
-            if r.task == task and r.group is group and metric in r.metrics:
-                cells[(r.controller, title)] = r.metrics[metric]
+            if r.task == task and sweep.label(r.conditions) == where and metric in r.metrics:
+                cells[(r.name, title)] = r.metrics[metric]
     return controllers, [c[3] for c in cols], cells
 
 
@@ -91,6 +109,12 @@ def _best(controllers: list[str], title: str, cells: dict[tuple[str, str], Summa
     means = {c: cells[(c, title)].mean for c in controllers if (c, title) in cells}
     finite = [m for m in means.values() if math.isfinite(m)]
     return {c for c, m in means.items() if finite and m == min(finite)}
+
+
+def _ignores_seed(group: Group) -> str:
+    if not group.ignores_seed():
+        return ""
+    return "; every metric is the same for each seed: this experiment does not use the seed"
 
 
 def markdown(rows: list[TaskRow]) -> str:
@@ -102,17 +126,18 @@ def markdown(rows: list[TaskRow]) -> str:
     out.append("")
     for group in {r.group.id: r.group for r in rows}.values():
         seeds = ", ".join(str(s) for s in group.seeds())
-        out.append(f"- {group.id}: `{group.label}` (seeds {seeds})")
+        out.append(f"- {group.id}: `{group.label}` (seeds {seeds}{_ignores_seed(group)})")
     current = None
     for task, loop, chosen, cols in loop_tables(rows):
         if task != current:
             out += ["", f"### {task}"]
             current = task
+        keys, with_group = row_keys(chosen)
         body = [
-            [r.group.id, display(r.controller)] + [_cell(r.metrics.get(c)) for c in cols]
-            for r in chosen
+            _lead(r, keys, with_group) + [_cell(r.metrics.get(c)) for c in cols] for r in chosen
         ]
-        out += ["", f"{TITLES[loop]}:", "", *_md_table(["group", "controller", *cols], body)]
+        header = ["group"] * with_group + keys + ["controller", *cols]
+        out += ["", f"{TITLES[loop]}:", "", *_md_table(header, body)]
     controllers, titles, cells = _board(rows)
     if controllers:
         out += ["", "## Suite table: tasks × controllers", ""]
@@ -124,7 +149,7 @@ def markdown(rows: list[TaskRow]) -> str:
         best = {t: _best(controllers, t, cells) for t in titles}
         body = []
         for c in controllers:
-            line = [display(c)]
+            line = [c]
             for t in titles:
                 text = _cell(cells.get((c, t)))
                 line.append(f"**{text}**" if c in best[t] else text)
@@ -139,18 +164,21 @@ def _csv_number(value: float) -> str:
 
 def tasks_csv(rows: list[TaskRow]) -> str:
     """tasks.csv, long format: one line per (task, loop, config, controller, metric); the loop
-    ``board`` holds the suite table's cells."""
+    ``board`` holds the suite table's cells. ``group`` lists the groups a row pools, ``variant``
+    the controller's own swept keys (``outer.forgetting=0.9``)."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(
-        ["task", "loop", "group", "config", "controller", "metric", "n", "mean", "std", "seeds"]
-    )
+        ["task", "loop", "group", "config", "controller", "metric", "n", "mean", "std", "seeds",
+         "variant"]
+    )  # fmt: skip
     for r in rows:
-        seeds = " ".join(str(s) for s in r.group.seeds())
+        seeds = " ".join(str(s) for s in r.seeds)
         for metric, s in r.metrics.items():
             writer.writerow(
-                [r.task, r.loop, r.group.id, r.config, r.controller, metric, s.n,
-                 _csv_number(s.mean), _csv_number(s.std), seeds]
+                [r.task, r.loop, " ".join(g.id for g in r.groups), r.config, r.controller,
+                 metric, s.n, _csv_number(s.mean), _csv_number(s.std), seeds,
+                 sweep.label(r.variant)]
             )  # fmt: skip
     return buf.getvalue()
 
@@ -163,7 +191,7 @@ def leaderboard_csv(rows: list[TaskRow]) -> str:
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(["controller", *(f"{t} {part}" for t in titles for part in ("mean", "std"))])
     for c in controllers:
-        line = [display(c)]
+        line = [c]
         for t in titles:
             s = cells.get((c, t))
             line += ["", ""] if s is None else [_csv_number(s.mean), _csv_number(s.std)]
@@ -176,14 +204,19 @@ def latex(rows: list[TaskRow]) -> str:
     out: list[str] = []
     for task, loop, chosen, cols in loop_tables(rows):
         out += ["", f"% {latex_escape(task)}: {latex_escape(TITLES[loop])}"]
+        keys, with_group = row_keys(chosen)
+        lead = ["group"] * with_group + keys + ["controller"]
         out += latex_tabular(
-            ["group", "controller", *(r"\texttt{" + latex_escape(c) + "}" for c in cols)],
             [
-                [r.group.id, latex_escape(display(r.controller))]
+                *(latex_escape(k) for k in lead),
+                *(r"\texttt{" + latex_escape(c) + "}" for c in cols),
+            ],
+            [
+                [latex_escape(x) for x in _lead(r, keys, with_group)]
                 + [latex_value(r.metrics.get(c)) for c in cols]
                 for r in chosen
             ],
-            "ll" + "r" * len(cols),
+            "l" * len(lead) + "r" * len(cols),
         )
     controllers, titles, cells = _board(rows)
     if controllers:
@@ -191,7 +224,7 @@ def latex(rows: list[TaskRow]) -> str:
         best = {t: _best(controllers, t, cells) for t in titles}
         body = []
         for c in controllers:
-            line = [latex_escape(display(c))]
+            line = [latex_escape(c)]
             for t in titles:
                 text = latex_value(cells.get((c, t)))
                 line.append(r"{\boldmath " + text + "}" if c in best[t] else text)

@@ -40,7 +40,8 @@ def _metric_names(groups: list[Group], summaries: dict[str, dict[str, Summary]])
 
 
 def _seeds_text(group: Group) -> str:
-    return ", ".join("?" if s is None else str(s) for s in group.seeds()) or "—"
+    seeds = ", ".join("?" if s is None else str(s) for s in group.seeds()) or "—"
+    return seeds + (" (the seed changes no metric)" if group.ignores_seed() else "")
 
 
 def unflatten(summaries: dict[str, Summary]) -> dict[str, Any]:
@@ -212,6 +213,8 @@ def latex_value(s: Summary | None) -> str:
     mean = _latex_number(format_value(s.mean))
     if math.isnan(s.std):
         return f"${mean}$"
+    if s.same_every_seed:
+        return f"${mean}$ (same for every seed)"
     return f"${mean} \\pm {_latex_number(f'{s.std:.2g}')}$"
 
 

@@ -25,6 +25,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from admittance_bench.report import sweep
 from admittance_bench.report.aggregate import NOT_METRICS, Group, Summary, flatten_metrics
 from admittance_bench.report.aggregate import summarize as summarize_values
 
@@ -177,38 +178,161 @@ def _headline(by_loop: Mapping[str, Mapping[str, float]]) -> dict[str, float]:
 
 @dataclass
 class TaskRow:
-    """mean ± std over a group's ok seeds of one controller on one task."""
+    """mean ± std over the ok seeds of one controller on one task, under one set of conditions.
+
+    A row pools the groups that ran the same controller under the same conditions and wrote the
+    same numbers for the seeds they share (the LQR reference of a sweep over learners: once)."""
 
     task: str
     loop: str  # inner, outer, task or board
     controller: str
-    group: Group
+    group: Group  # the first of ``groups``
     metrics: dict[str, Summary] = field(default_factory=dict)
+    groups: list[Group] = field(default_factory=list)
+    seeds: list[int | None] = field(default_factory=list)
+    conditions: dict[str, str] = field(default_factory=dict)  # e.g. {"env": "slow"}
+    variant: dict[str, str] = field(default_factory=dict)  # e.g. {"outer.forgetting": "0.9"}
+
+    def __post_init__(self) -> None:
+        if not self.groups:
+            self.groups = [self.group]
+        if not self.seeds:
+            self.seeds = self.group.seeds()
+
+    @property
+    def name(self) -> str:
+        """The controller as printed, with the config keys that tell its variants apart."""
+        extra = sweep.label(self.variant)
+        return f"{display(self.controller)} ({extra})" if extra else display(self.controller)
 
     @property
     def config(self) -> str:
-        """The group's config beyond the experiment (``env=slow``), or the experiment's name."""
+        """The conditions (``env=slow``); for a row of one group without swept conditions, the
+        group's config beyond the experiment; else the experiment's name."""
+        if self.conditions:
+            return sweep.label(self.conditions)
         label = self.group.label
-        rest = label[len(self.group.experiment) :].strip() if label.startswith(
-            self.group.experiment
-        ) else label  # fmt: skip
-        return rest or self.group.experiment
+        if len(self.groups) == 1:
+            rest = label[len(self.group.experiment) :].strip() if label.startswith(
+                self.group.experiment
+            ) else label  # fmt: skip
+            return rest or self.group.experiment
+        return self.group.experiment
+
+
+def group_config(group: Group) -> dict[str, str]:
+    """The group's config, flat (``sweep.flat_config``): its runs' ``.hydra/config.yaml``, else
+    the config ``metrics.json`` records, else its overrides."""
+    run = group.runs[0]
+    config = run.config if run.config is not None else run.metrics.get("config")
+    if isinstance(config, Mapping):
+        flat = sweep.flat_config(config)
+        if "experiment" not in flat:
+            flat["experiment"] = group.experiment
+        return flat
+    return {"experiment": group.experiment, **sweep.overrides_config(run.overrides)}
+
+
+_Seeds = dict[int | None, dict[str, float]]  # seed -> {metric: value} of one run
+
+
+def _same(a: Mapping[str, float], b: Mapping[str, float]) -> bool:
+    return a.keys() == b.keys() and all(
+        a[k] == b[k] or (math.isnan(a[k]) and math.isnan(b[k])) for k in a
+    )
+
+
+def _consistent(entries: list[tuple[Group, _Seeds]]) -> bool:
+    """Whether each entry after the first shares a seed with those before it, and every seed
+    that several entries share has the same numbers in each."""
+    seen: _Seeds = {}
+    for i, (_, by_seed) in enumerate(entries):
+        if i and not seen.keys() & by_seed.keys():
+            return False
+        for seed, numbers in by_seed.items():
+            if seed in seen and (seed is None or not _same(seen[seed], numbers)):
+                return False
+            seen.setdefault(seed, numbers)
+    return True
 
 
 def task_rows(groups: list[Group]) -> list[TaskRow]:
-    """Every (task, loop, controller) of every group with ok runs, in order of appearance."""
-    out: list[TaskRow] = []
+    """Every (task, loop, controller) of the groups with ok runs, in order of appearance.
+
+    Per task, the config keys that differ between its groups (``sweep.varying_keys``) place each
+    row: the keys of the controller's own config nodes name its variant, the keys outside every
+    controller's nodes (``env``, ``sensor``, ...) are its conditions. The rows of groups that
+    agree on both are one row when their numbers agree seed by seed (a controller the sweep did
+    not touch); otherwise one row per group, its variant also naming the other swept keys."""
+    per_group: dict[tuple[str, str, str], list[tuple[Group, _Seeds]]] = {}
     for group in groups:
-        values: dict[tuple[str, str, str], dict[str, list[float]]] = {}
         for run in group.ok_runs:
             for key, numbers in run_rows(run.metrics, run.config).items():
-                row = values.setdefault(key, {})
-                for metric, value in numbers.items():
-                    row.setdefault(metric, []).append(value)
-        for (task, loop, controller), metrics in values.items():
-            summaries = {m: summarize_values(v) for m, v in metrics.items()}
-            out.append(TaskRow(task, loop, controller, group, summaries))
+                entries = per_group.setdefault(key, [])
+                if not entries or entries[-1][0] is not group:
+                    entries.append((group, {}))
+                entries[-1][1][run.seed] = numbers
+    configs = {g.id: group_config(g) for g in groups}
+    varying: dict[str, list[str]] = {}
+    for task, _, _ in per_group:
+        if task not in varying:
+            ids = {g.id for (t, _, _), es in per_group.items() if t == task for g, _ in es}
+            varying[task] = sweep.varying_keys([configs[g.id] for g in groups if g.id in ids])
+    out: list[TaskRow] = []
+    for (task, loop, controller), entries in per_group.items():
+        out += _placed(task, loop, controller, entries, configs, varying[task])
     return out
+
+
+def _placed(
+    task: str, loop: str, controller: str, entries: list[tuple[Group, _Seeds]],
+    configs: Mapping[str, Mapping[str, str]], keys: list[str],
+) -> list[TaskRow]:  # fmt: skip
+    """The rows of one (task, loop, controller) over the groups that have it."""
+    by_place: dict[str, list[tuple[Group, _Seeds, dict[str, str], dict[str, str]]]] = {}
+    for group, by_seed in entries:
+        config = configs[group.id]
+        nodes = sweep.controller_nodes(config, loop, controller)
+        own = [k for k in keys if k.split(".", 1)[0] in nodes and k not in nodes]
+        conditions = [k for k in keys if k.split(".", 1)[0] not in sweep.CONTROLLER_NODES]
+        variant, where = sweep.describe(config, own), sweep.describe(config, conditions)
+        place = sweep.label(where) + "|" + sweep.label(variant)
+        by_place.setdefault(place, []).append((group, by_seed, where, variant))
+    rows = []
+    for members in by_place.values():
+        pairs = [(g, s) for g, s, _, _ in members]
+        if _consistent(pairs):
+            parts = [members]
+        else:  # the controller's numbers depend on another swept key: one row per group
+            parts = [[m] for m in members]
+        for part in parts:
+            merged: _Seeds = {}
+            for _, by_seed, _, _ in part:
+                for seed, numbers in by_seed.items():
+                    merged.setdefault(seed, numbers)
+            group, _, where, variant = part[0]
+            if len(parts) > 1:
+                config = configs[group.id]
+                others = [k for k in keys if k not in where and k not in variant]
+                variant = {**variant, **sweep.describe(config, others)}
+            values: dict[str, list[float]] = {}
+            for numbers in merged.values():
+                for metric, value in numbers.items():
+                    values.setdefault(metric, []).append(value)
+            rows.append(
+                TaskRow(
+                    task,
+                    loop,
+                    controller,
+                    group,
+                    {m: summarize_values(v) for m, v in values.items()},
+                    groups=[g for g, _, _, _ in part],
+                    seeds=list(merged),
+                    conditions=where,
+                    variant=variant,
+                )  # fmt: skip
+            )
+    return rows
 
 
 def columns(rows: list[TaskRow], loop: str) -> list[str]:
@@ -226,24 +350,26 @@ def task_names(rows: list[TaskRow]) -> list[str]:
     return list(dict.fromkeys(r.task for r in rows))
 
 
-def board_columns(rows: list[TaskRow]) -> list[tuple[str, Group, str, str]]:
-    """The leaderboard's columns ``(task, group, metric, title)``: per task and group, its
-    headline metrics; the title names the task, and the group where several groups have it."""
-    instances: dict[str, list[Group]] = {}
+def board_columns(rows: list[TaskRow]) -> list[tuple[str, str, str, str]]:
+    """The leaderboard's columns ``(task, conditions, metric, title)``: per task and set of
+    conditions (``env=slow``), its headline metrics; the title names the task, and the
+    conditions where the task ran under several."""
+    instances: dict[str, list[str]] = {}
     keys: dict[tuple[str, str], set[str]] = {}
     for r in rows:
         if r.loop != "board":
             continue
-        groups = instances.setdefault(r.task, [])
-        if all(g.id != r.group.id for g in groups):
-            groups.append(r.group)
-        keys.setdefault((r.task, r.group.id), set()).update(r.metrics)
+        where = sweep.label(r.conditions)
+        conditions = instances.setdefault(r.task, [])
+        if where not in conditions:
+            conditions.append(where)
+        keys.setdefault((r.task, where), set()).update(r.metrics)
     out = []
-    for task, groups in instances.items():
-        for group in groups:
-            title = task if len(groups) == 1 else f"{task} ({group.id})"
-            ordered = [m for m in _headline_order() if m in keys[(task, group.id)]]
-            out += [(task, group, m, f"{title}: {m}") for m in ordered]
+    for task, conditions in instances.items():
+        for where in conditions:
+            title = f"{task} ({where})" if where else task
+            ordered = [m for m in _headline_order() if m in keys[(task, where)]]
+            out += [(task, where, m, f"{title}: {m}") for m in ordered]
     return out
 
 

@@ -85,7 +85,7 @@ def progress(message: str) -> None:
     print(f"[admittance-bench] {message}", file=sys.stderr, flush=True)
 
 
-def run(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
+def run(cfg: DictConfig, run_dir: str | Path, label: str = "") -> dict[str, Any]:
     """Run the experiment ``cfg.experiment.name`` and write its files into ``run_dir``.
 
     Returns the metrics dictionary that was written to ``metrics.json``. A run folder whose
@@ -93,38 +93,45 @@ def run(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     ``cfg.rerun``. A part that diverges ends the run with status diverged (returned); an
     interruption (Ctrl-C, SIGTERM) or a bug ends it with status interrupted or failed and is
     re-raised after the files are written. Either way the episode recorded until the stop is
-    kept, and ``stopped_at`` holds the part, episode, step and time.
+    kept, and ``stopped_at`` holds the part, episode, step and time. ``label`` (the keys that
+    tell the run apart in its sweep, ``env=slow``) goes into the printed table's status line.
     """
-    return run_all([cfg], [run_dir])[0]
+    return run_all([cfg], [run_dir], labels=[label])[0]
 
 
 def run_all(
     cfgs: Sequence[DictConfig], run_dirs: Sequence[str | Path], nthread: int = 1,
-    max_batch: int = 256, say: Progress = progress,
+    max_batch: int = 256, say: Progress = progress, labels: Sequence[str] | None = None,
 ) -> list[dict[str, Any]]:  # fmt: skip
     """``run(cfgs[i], run_dirs[i])`` for every i: runs that may share a batch (``plan``, at most
     ``max_batch``) run each part over their rows together (the physics on ``nthread`` threads).
 
     Every run writes exactly the files it writes alone. Every config is validated first; a stop
-    that is not a divergence is re-raised once its group's files are written.
+    that is not a divergence is re-raised once its group's files are written. ``labels[i]``
+    names what tells run i apart in its sweep, for its table's status line.
     """
-    if len(cfgs) != len(run_dirs):
-        raise ValueError(f"run_all: {len(cfgs)} configs for {len(run_dirs)} run folders")
+    labels = list(labels) if labels is not None else [""] * len(cfgs)
+    if len(cfgs) != len(run_dirs) or len(labels) != len(cfgs):
+        raise ValueError(
+            f"run_all: {len(cfgs)} configs for {len(run_dirs)} run folders, {len(labels)} labels"
+        )
     for cfg in cfgs:
         validate(cfg)
     metrics: list[dict[str, Any]] = [{} for _ in cfgs]
     for group in plan(cfgs, max_batch):
         done = _run_group(
-            [cfgs[i] for i in group], [Path(run_dirs[i]) for i in group], nthread, say
-        )
+            [cfgs[i] for i in group], [Path(run_dirs[i]) for i in group], nthread, say,
+            [labels[i] for i in group],
+        )  # fmt: skip
         for i, m in zip(group, done, strict=True):
             metrics[i] = m
     return metrics
 
 
 def _run_group(
-    cfgs: Sequence[DictConfig], run_dirs: Sequence[Path], nthread: int, say: Progress
-) -> list[dict[str, Any]]:
+    cfgs: Sequence[DictConfig], run_dirs: Sequence[Path], nthread: int, say: Progress,
+    labels: Sequence[str],
+) -> list[dict[str, Any]]:  # fmt: skip
     """The runs of one batch: skip the finished ones, run the parts, write every run's files."""
     n = len(cfgs)
     metrics: list[dict[str, Any]] = [{} for _ in range(n)]
@@ -195,7 +202,9 @@ def _run_group(
     try:
         for r in written:
             metrics[r]["wall_time_s"] = wall
-            _write_outputs(cfgs[r], run_dirs[r], metrics[r], episodes[r], pose_parts[r], say)
+            _write_outputs(
+                cfgs[r], run_dirs[r], metrics[r], episodes[r], pose_parts[r], say, labels[r]
+            )
     finally:
         deferred.finish()
     for stop in stops:
@@ -307,13 +316,13 @@ def _nonempty(episode: Episode) -> Episode:
 
 def _write_outputs(
     cfg: DictConfig, run_dir: Path, metrics: dict[str, Any], episode: Episode,
-    pose_part: str | None, say: Progress,
+    pose_part: str | None, say: Progress, label: str = "",
 ) -> None:  # fmt: skip
     from admittance_bench.report.tables import comparison_tables
 
     # wall time varies between runs: keep it out of the reproducible metrics file
     wall = metrics.pop("wall_time_s")
-    table = comparison_tables(metrics)
+    table = comparison_tables(metrics, run_label=label)
     if isinstance(metrics.get("benchmark"), dict):
         from admittance_bench.run.benchmark import benchmark_table
 

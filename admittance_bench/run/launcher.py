@@ -32,6 +32,7 @@ from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, OmegaConf, open_dict
 
+from admittance_bench.report import sweep
 from admittance_bench.run import status, workers
 from admittance_bench.run.app import run_all
 from admittance_bench.run.folders import RunLock
@@ -108,6 +109,7 @@ class BatchedLauncher(Launcher):
         for i, overrides in enumerate(job_overrides):
             log.info(f"\t#{initial_job_idx + i} : {' '.join(filter_overrides(overrides))}")
         self.kept.clear()  # nothing of it goes to the workers
+        self.swept = sweep.swept_keys(job_overrides)  # named in each run's printed header
         jobs = [[(sweep_configs[i], tasks[i]) for i in chunk] for chunk in chunks]
         if self.n_jobs == 1:
             done = [self._run_chunk(chunk) for chunk in jobs]
@@ -146,13 +148,17 @@ class BatchedLauncher(Launcher):
             configure_log(self.config.hydra.hydra_logging, self.config.hydra.verbose)
         cfgs = [task for _, task in chunk]
         folders = [str(ret.return_value) for ret in runs]
+        swept: set[str] = getattr(self, "swept", set())
+        labels = [sweep.job_label(list(c.hydra.overrides.task), swept) for c, _ in chunk]
         try:
             if in_worker:
                 workers.handle_signals_in_worker()  # raises if the sweep is stopping: no new run
             with ExitStack() as locks:
                 for folder in folders:
                     locks.enter_context(RunLock(folder, "hydra.sweep.dir"))
-                metrics = run_all(cfgs, folders, nthread=self.nthread, max_batch=len(cfgs))
+                metrics = run_all(
+                    cfgs, folders, nthread=self.nthread, max_batch=len(cfgs), labels=labels
+                )
         except KeyboardInterrupt as err:  # the runs' files say interrupted
             if not in_worker:
                 raise
