@@ -43,7 +43,9 @@ def flat_config(config: Mapping[str, Any]) -> dict[str, str]:
             continue
         if isinstance(value, Mapping) and "name" in value:
             flat[key] = _text(value["name"])
-            _leaves({k: v for k, v in value.items() if k != "name"}, key, flat)
+            for field, sub in value.items():
+                if field != "name":
+                    _leaves(sub, f"{key}.{field}", flat)
         else:
             _leaves(value, key, flat)
     return flat
@@ -74,8 +76,7 @@ def varying_keys(configs: list[Mapping[str, str]]) -> list[str]:
     out = []
     for key in keys:
         node = _node(key)
-        named = key != node and all(node in c for c in configs if key in c)
-        if named and any(node in c for c in configs):
+        if key != node and any(node in c for c in configs):  # a field of a named node
             by_name: dict[str | None, set[str | None]] = {}
             for c in configs:
                 by_name.setdefault(c.get(node), set()).add(c.get(key))
