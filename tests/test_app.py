@@ -94,14 +94,17 @@ def test_short_run_writes_the_documented_files_and_keys(experiment: str, tmp_pat
     assert on_disk["experiment"] == experiment and on_disk["seed"] == 0
     assert (tmp_path / "table.md").read_text().strip()
     assert not (tmp_path / "recording.rrd").exists()  # recorder=off
+    assert on_disk["metrics_version"] == 2
     if experiment in ("tracking", "full_stack"):
-        assert set(on_disk["tracking"]) == {"rbfnn", "prbfnn"}
+        assert {r: b["controller"] for r, b in on_disk["tracking"].items()} == {
+            "baseline": "rbfnn", "proposed": "prbfnn"}  # fmt: skip
         for block in on_disk["tracking"].values():
             _check_keys(block, TRACKING_KEYS)
     if experiment in ("admittance", "full_stack"):
-        assert set(on_disk["admittance"]) == {"lqr", "critic"}
-        _check_keys(on_disk["admittance"]["lqr"], LQR_KEYS)
-        _check_keys(on_disk["admittance"]["critic"], CRITIC_KEYS)
+        assert {r: b["controller"] for r, b in on_disk["admittance"].items()} == {
+            "baseline": "lqr", "proposed": "critic"}  # fmt: skip
+        _check_keys(on_disk["admittance"]["baseline"], LQR_KEYS)
+        _check_keys(on_disk["admittance"]["proposed"], CRITIC_KEYS)
     assert metrics["experiment"] == experiment
 
 
@@ -191,7 +194,7 @@ def test_a_users_controller_runs_by_target_from_the_command_line(tmp_path: Path)
     assert done.returncode == 0, done.stderr
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["status"] == "ok"
-    np.testing.assert_allclose(metrics["admittance"]["custom"]["gain_final"], [-0.3, 0.3])
+    np.testing.assert_allclose(metrics["admittance"]["proposed"]["gain_final"], [-0.3, 0.3])
 
 
 def test_a_users_inner_controller_runs_and_its_telemetry_is_recorded(tmp_path: Path) -> None:
@@ -213,7 +216,8 @@ def test_a_users_inner_controller_runs_and_its_telemetry_is_recorded(tmp_path: P
         ((block, episode),) = tracking([cfg], lambda _: None)
     finally:
         sys.path.pop(0)
-    assert block["tracking"]["custom"]["nodes_initial"] == 0
+    assert block["tracking"]["proposed"]["controller"] == "custom"
+    assert block["tracking"]["proposed"]["nodes_initial"] == 0
     assert np.isnan(episode["tracking/custom/F_hat"]).all()
     assert not episode["tracking/custom/nodes"].any()
     assert np.isfinite(episode["tracking/custom/F"]).all() and episode["tracking/custom/F"].any()

@@ -107,7 +107,7 @@ def test_full_stack_rows_equal_their_single_runs_including_diverging_rows() -> N
             assert_same_outcome(single, result)
         assert all(isinstance(r, BaseException) for r in batched) == (extras is diverging)
     # the seeds matter: the critic's exploration differs, so do its metrics
-    critic = [r[0]["admittance"]["critic"] for r in full_stack(
+    critic = [r[0]["admittance"]["proposed"] for r in full_stack(
         [compose_config(SHORT_STACK + extra) for extra in ok[:2]], quiet)]  # fmt: skip
     assert not same_json(critic[0], critic[1])
 
@@ -136,7 +136,7 @@ def test_tracking_rows_equal_their_single_runs_including_a_diverging_row() -> No
         assert_same_outcome(single, result)
     assert [isinstance(r, BaseException) for r in batched] == [False, False, False, True]
     assert "beyond the limit 3 rad/s" in str(batched[3])
-    pruned = [int(r[0]["tracking"]["prbfnn"]["nodes_pruned"]) for r in batched[:2]]
+    pruned = [int(r[0]["tracking"]["proposed"]["nodes_pruned"]) for r in batched[:2]]
     assert pruned[1] > 0 == pruned[0]  # the short prune window of run 1 did act
 
 

@@ -9,6 +9,7 @@ from admittance_bench.control.admittance import augmented_system, greedy_rollout
 from admittance_bench.control.lqr import dare_doubling, solve_dare
 from admittance_bench.metrics._checks import MetricsInputError
 from admittance_bench.metrics.admittance import greedy_metrics, quadratic_cost
+from admittance_bench.report.runs import controller_view
 from admittance_bench.run.app import run
 from admittance_bench.run.compose import compose_config
 
@@ -81,7 +82,7 @@ def test_cost_ratio_is_null_where_undefined():
 def test_the_lqrs_greedy_replay_is_its_own_episode(tmp_path):
     overrides = ["experiment=admittance", "recorder=off", "experiment.admittance.duration_s=12"]
     run(compose_config(overrides), tmp_path)
-    block = json.loads((tmp_path / "metrics.json").read_text())["admittance"]
+    block = controller_view(json.loads((tmp_path / "metrics.json").read_text()))["admittance"]
     assert block["lqr"]["cost_ratio"] == pytest.approx(1.0, rel=1e-12)
     assert block["lqr"]["greedy_cost"] == pytest.approx(block["lqr"]["cost"], rel=1e-12)
     critic = block["critic"]

@@ -8,6 +8,7 @@ import pytest
 from test_batched import assert_same_outcome, quiet
 
 from admittance_bench.errors import ConfigError
+from admittance_bench.report.runs import controller_view
 from admittance_bench.run.compose import compose_config
 from admittance_bench.run.interaction import interaction
 from admittance_bench.run.surface_task import path_offset, surface_normal, tangents
@@ -26,7 +27,7 @@ def short(task: str, *extra: str) -> list[str]:
 def _run(task: str, *extra: str) -> tuple[dict, dict]:
     (result,) = interaction(task, [compose_config(short(task, *extra))], quiet)
     assert not isinstance(result, BaseException), result
-    return result[0][task], result[1]
+    return controller_view(result[0])[task], result[1]
 
 
 @pytest.mark.parametrize("surface", ["table", "wall"])
@@ -154,9 +155,14 @@ def test_default_task_runs_through_the_app_with_both_stacks(task: str, tmp_path)
     metrics = run(compose_config([f"experiment={task}", "recorder=off"]), tmp_path)
     assert metrics["status"] == "ok", metrics["reason"]
     block = metrics[task]
-    assert sorted(block["tracking"]) == ["prbfnn", "rbfnn"] == sorted(metrics["tracking"])
-    assert sorted(block["admittance"]) == ["critic", "lqr"]
-    assert sorted(block["task"]) == ["critic+prbfnn", "lqr+rbfnn"]
+    assert block["tracking"] == metrics["tracking"]
+    assert {r: b["controller"] for r, b in block["tracking"].items()} == {
+        "baseline": "rbfnn", "proposed": "prbfnn"}  # fmt: skip
+    assert {r: b["controller"] for r, b in block["admittance"].items()} == {
+        "baseline": "lqr", "proposed": "critic"}  # fmt: skip
+    assert {r: (b["outer"], b["inner"]) for r, b in block["task"].items()} == {
+        "baseline": ("lqr", "rbfnn"), "proposed": ("critic", "prbfnn")}  # fmt: skip
+    assert sorted(controller_view(metrics)[task]["task"]) == ["critic+prbfnn", "lqr+rbfnn"]
     for stack in block["task"].values():
         assert stack["contact_loss_fraction"] < 1.0  # both press the surface
     assert (tmp_path / "table.md").is_file() and (tmp_path / "trajectories.npz").is_file()

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from admittance_bench.report.runs import controller_view
 from admittance_bench.run.app import run
 from admittance_bench.run.compose import compose_config
 
@@ -34,7 +35,7 @@ def test_prbfnn_tracks_better_than_rbfnn_over_a_whole_period(tmp_path: Path) -> 
         ["experiment=tracking", "experiment.tracking.duration_s=63", "recorder=off", "seed=0"]
     )
     run(cfg, tmp_path)
-    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    metrics = controller_view(json.loads((tmp_path / "metrics.json").read_text()))
     assert metrics["status"] == "ok", metrics.get("reason")
     rbfnn, prbfnn = metrics["tracking"]["rbfnn"], metrics["tracking"]["prbfnn"]
     assert prbfnn["max_abs_error_rad"] < rbfnn["max_abs_error_rad"]

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from admittance_bench.errors import ConfigError
+from admittance_bench.report.runs import controller_view
 from admittance_bench.run.app import run
 from admittance_bench.run.compose import compose_config
 
@@ -54,7 +55,9 @@ def test_a_rate_map_row_equals_the_admittance_run_of_its_seed(
         "experiment.admittance.duration_s=4.0", "experiment.admittance.eval_start_s=1.0", *SHORT,
     ]  # fmt: skip
     run(compose_config(single), tmp_path)
-    block = json.loads((tmp_path / "metrics.json").read_text())["admittance"][learner]
+    block = controller_view(json.loads((tmp_path / "metrics.json").read_text()))["admittance"][
+        learner
+    ]
     rows = json.loads((rate_map_dir / "metrics.json").read_text())["rate_map"]["rows"]
     (row,) = [r for r in rows if (r["learner"], r["rate"], r["seed"]) == (learner, rate, seed)]
     for key in ("gain_rel_error_mean", "gain_rel_error_dare_mean", "gain_norm_rel_error_mean"):

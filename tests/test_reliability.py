@@ -300,7 +300,7 @@ def test_unstable_admittance_run_stops_at_once_with_step_time_and_partial_record
     assert episode["admittance/fixed/x"].shape == (at["step"],)  # every sample before the stop
     assert np.isfinite(episode["admittance/fixed/x"]).all()
     assert episode["admittance/lqr/x"].shape == (300,)  # the baseline finished before it
-    assert on_disk["admittance"]["lqr"]["force_rms_N"] >= 0  # and its metrics are kept
+    assert on_disk["admittance"]["baseline"]["force_rms_N"] >= 0  # and its metrics are kept
     last = _recorded_until(tmp_path / "recording.rrd", "/admittance/fixed")
     assert last == pytest.approx((at["step"] - 1) * 0.01)
 
@@ -389,7 +389,7 @@ def test_a_bug_in_a_run_is_status_failed_with_its_partial_episode_and_is_raised(
     }  # fmt: skip
     episode = np.load(tmp_path / "trajectories.npz")
     assert episode["admittance/custom/x"].shape == (50,)
-    assert "lqr" in on_disk["admittance"]  # the episode before it is kept
+    assert on_disk["admittance"]["baseline"]["controller"] == "lqr"  # the episode before it
 
 
 FULL_STACK_QUICK = [
@@ -411,7 +411,7 @@ def test_full_stack_stopped_by_a_bug_keeps_both_stacks_records(tmp_path: Path) -
     episode = np.load(tmp_path / "trajectories.npz")
     assert episode["full_stack/custom+prbfnn/x"].shape == (20,)
     assert episode["full_stack/lqr+rbfnn/x"].shape == (60,)  # the baseline stack finished
-    assert set(on_disk["full_stack"]["admittance"]) == {"lqr"}  # and its metrics are kept
+    assert set(on_disk["full_stack"]["admittance"]) == {"baseline"}  # its metrics are kept
 
 
 def test_full_stack_joint_speed_bound(tmp_path: Path) -> None:
@@ -590,7 +590,7 @@ def test_same_config_and_seed_give_identical_metrics_in_one_process_and_in_two(
     assert texts[0] == texts[1] == texts[2] == texts[3]
     metrics = json.loads(texts[0])
     assert metrics["status"] == "ok"
-    assert metrics["tracking"]["prbfnn"]["controller_us_per_step"] is None  # no timing
+    assert metrics["tracking"]["proposed"]["controller_us_per_step"] is None  # no timing
 
 
 # --- entry points, folders, resources, launchers (the real `admittance-bench` command) --------

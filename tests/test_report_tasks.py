@@ -13,6 +13,7 @@ import pytest
 import yaml
 
 from admittance_bench.report.cli import main
+from admittance_bench.report.runs import controller_view
 from admittance_bench.report.tasks import task_blocks
 
 SEEDS = (0, 1, 2)
@@ -244,7 +245,7 @@ def test_real_short_paper_runs(tmp_path: Path, capsys) -> None:
     dirs = [tmp_path / "runs" / str(s) for s in (0, 1)]
     cfgs = [compose_config(["experiment=paper", *SHORT, f"seed={s}"]) for s in (0, 1)]
     run_all(cfgs, dirs, say=lambda _: None)
-    written = [json.loads((d / "metrics.json").read_text()) for d in dirs]
+    written = [controller_view(json.loads((d / "metrics.json").read_text())) for d in dirs]
     assert [m["status"] for m in written] == ["ok", "ok"]
     capsys.readouterr()
     out = tmp_path / "out"
@@ -285,7 +286,7 @@ def test_real_short_press3d_run_pairs_each_stack(tmp_path: Path) -> None:
                  at + "settle_s=0.2", at + "duration_s=1.2", at + "eval_start_s=0.6",
                  "inner=pd", "inner@baseline_inner=computed_torque"]  # fmt: skip
     run(compose_config(overrides), tmp_path / "run")
-    m = json.loads((tmp_path / "run" / "metrics.json").read_text())["press3d"]
+    m = controller_view(json.loads((tmp_path / "run" / "metrics.json").read_text()))["press3d"]
     out = tmp_path / "out"
     assert main([str(tmp_path / "run"), "--out", str(out), "--quiet", "--no-plots"]) == 0
     rows = csv.DictReader(io.StringIO((out / "leaderboard.csv").read_text()))

@@ -18,7 +18,7 @@ import numpy as np
 from admittance_bench.report.runs import Run
 
 # Keys of metrics.json that describe the run rather than measure it.
-NOT_METRICS = frozenset({"experiment", "status", "reason", "seed"})
+NOT_METRICS = frozenset({"experiment", "status", "reason", "seed", "metrics_version"})
 
 
 @dataclass(frozen=True)

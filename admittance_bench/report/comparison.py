@@ -12,6 +12,7 @@ from typing import Any
 
 from admittance_bench.report import paper_values as paper
 from admittance_bench.report.aggregate import Summary
+from admittance_bench.report.runs import controller_view
 
 # (metrics key, row title, where the paper shows it)
 _TRACKING_ROWS = [
@@ -136,6 +137,7 @@ def comparison_tables(metrics: Mapping[str, Any], heading_level: int = 3) -> str
         Markdown text: a status line, then one table per present block (``tracking``,
         ``admittance``), each followed by the paper's claim for the figures concerned.
     """
+    metrics = controller_view(metrics)
     lines = [
         f"experiment={metrics.get('experiment', '?')}  seed={metrics.get('seed', '?')}  "
         f"status={metrics.get('status', '?')}"

@@ -25,8 +25,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from admittance_bench.metrics.layout import ROLES
 from admittance_bench.report.aggregate import NOT_METRICS, Group, Summary, flatten_metrics
 from admittance_bench.report.aggregate import summarize as summarize_values
+from admittance_bench.report.runs import controller_view
 
 LOOPS = ("inner", "outer", "task")
 SINGLE_LOOP = {"tracking": "inner", "admittance": "outer"}  # top-level blocks: (task, loop)
@@ -64,19 +66,35 @@ def _name(config: Mapping[str, Any], key: str) -> str | None:
     return str(node["name"]) if isinstance(node, Mapping) and "name" in node else None
 
 
-def _stacks(own: Mapping[str, Any], config: Any) -> list[tuple[str, str]]:
+def _stacks(
+    own: Mapping[str, Any],
+    config: Any,
+    outer: Mapping[str, Any] | None = None,
+    inner: Mapping[str, Any] | None = None,
+) -> list[tuple[str, str]]:
     """The (outer, inner) pairs that ran: named by the task's own ``outer+inner`` blocks, else by
-    the config's ``baseline_outer`` + ``baseline_inner`` and ``outer`` + ``inner``."""
+    the blocks' roles (the view's ``role``), else by the config's ``baseline_outer`` +
+    ``baseline_inner`` and ``outer`` + ``inner``."""
     pairs = [tuple(k.split("+", 1)) for k in own if "+" in k]
     if pairs:
         return [(o, i) for o, i in pairs]
+    by_role: dict[str, dict[str, str]] = {}
+    for loop, blocks in (("outer", outer or {}), ("inner", inner or {})):
+        for label, block in blocks.items():
+            if isinstance(block, Mapping) and block.get("role") is not None:
+                by_role.setdefault(str(block["role"]), {})[loop] = label
+    paired = [
+        (by_role[r]["outer"], by_role[r]["inner"]) for r in ROLES if len(by_role.get(r, {})) == 2
+    ]
+    if paired:
+        return paired
     if not isinstance(config, Mapping):
         return []
     out = []
     for o, i in (("baseline_outer", "baseline_inner"), ("outer", "inner")):
-        outer, inner = _name(config, o), _name(config, i)
-        if outer is not None and inner is not None:
-            out.append((outer, inner))
+        outer_name, inner_name = _name(config, o), _name(config, i)
+        if outer_name is not None and inner_name is not None:
+            out.append((outer_name, inner_name))
     return out
 
 
@@ -91,6 +109,7 @@ def task_blocks(
     inner and outer rows but no stack in the suite table (metrics.json sorts its keys, so their
     order does not say which ran together)."""
     out: dict[str, dict[str, dict[str, dict[str, Any]]]] = {}
+    metrics = controller_view(metrics, config)
     recorded = metrics.get("config")
     for name, loop in SINGLE_LOOP.items():
         controllers = _controllers(metrics.get(name))
@@ -107,7 +126,9 @@ def task_blocks(
         own = _controllers(block.get("task"))
         stacks = {
             f"{o}+{i}": {"outer": o, "inner": i}
-            for o, i in _stacks(own, recorded if isinstance(recorded, Mapping) else config)
+            for o, i in _stacks(
+                own, recorded if isinstance(recorded, Mapping) else config, outer, inner
+            )
             if o in outer and i in inner
         }
         tasks = {stack: own[stack] for stack in stacks if stack in own}

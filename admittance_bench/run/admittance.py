@@ -32,6 +32,7 @@ from admittance_bench.metrics.admittance import (
     quadratic_cost,
     safeguard_metrics,
 )
+from admittance_bench.metrics.layout import ROLE_OF_KEY, named
 from admittance_bench.run import status
 
 LEARN_ALL = np.ones(1, dtype=bool)  # the one run learns from every transition
@@ -160,7 +161,7 @@ def run_admittance(
             }
         metrics["diagnostics"] = controller.diagnostics()
         metrics |= safeguard_metrics(metrics["diagnostics"], period)
-        block[str(node.name)] = metrics
+        block[ROLE_OF_KEY[key]] = named(str(node.name), metrics)
         episode[f"{group}/time"] = time
         episode.update({f"{group}/{k}": v for k, v in traj.items()})
         episode[f"{group}/x_r"] = x_r

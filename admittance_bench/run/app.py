@@ -26,6 +26,7 @@ from admittance_bench import episode as trajectory
 from admittance_bench.config.validate import validate
 from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
+from admittance_bench.metrics.layout import METRICS_VERSION
 from admittance_bench.run import io, status
 from admittance_bench.run.plan import plan
 
@@ -140,6 +141,7 @@ def _run_group(
         for name in OUTPUTS:  # a rerun replaces everything; a hard kill leaves no stale metrics
             (run_dir / name).unlink(missing_ok=True)
         metrics[r] = {
+            "metrics_version": METRICS_VERSION,
             "experiment": cfg.experiment.name,
             "status": "ok",
             "reason": "",

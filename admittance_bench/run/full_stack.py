@@ -44,6 +44,7 @@ from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
 from admittance_bench.metrics.admittance import admittance_block, quadratic_cost, safeguard_metrics
+from admittance_bench.metrics.layout import ROLE_OF_KEY, named
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run import status
@@ -463,7 +464,9 @@ def full_stack(
                 )
                 outcomes[r] = res
                 continue
-            adm[r][str(cfgs[r][outer_key].name)], trk[r][str(cfgs[r][inner_key].name)] = res[:2]
+            role = ROLE_OF_KEY[outer_key]
+            adm[r][role] = named(str(cfgs[r][outer_key].name), res[0])
+            trk[r][role] = named(str(cfgs[r][inner_key].name), res[1])
             episodes[r].update(res[2])
             still.append(r)
         going = still

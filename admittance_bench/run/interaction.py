@@ -50,6 +50,7 @@ from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
 from admittance_bench.metrics.admittance import admittance_block
+from admittance_bench.metrics.layout import ROLE_OF_KEY, named, named_stack
 from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run import status
 from admittance_bench.run.admittance import lqr_reference_gains
@@ -368,8 +369,9 @@ def interaction(
                 outcomes[r] = res
                 continue
             outer_name, inner_name = str(cfgs[r][outer_key].name), str(cfgs[r][inner_key].name)
-            adm[r][outer_name], trk[r][inner_name] = res[0], res[1]
-            job[r][f"{outer_name}+{inner_name}"] = res[2]
+            role = ROLE_OF_KEY[outer_key]
+            adm[r][role], trk[r][role] = named(outer_name, res[0]), named(inner_name, res[1])
+            job[r][role] = named_stack(outer_name, inner_name, res[2])
             episodes[r].update(res[3])
             still.append(r)
         going = still

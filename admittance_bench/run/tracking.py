@@ -26,6 +26,7 @@ from admittance_bench.env.sensor import ForceSensor
 from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
+from admittance_bench.metrics.layout import ROLE_OF_KEY, named
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run import status
@@ -211,7 +212,7 @@ def tracking(
                 status.attach(res, episodes[r], None, None, metrics=block)
                 outcomes[r] = res
                 continue
-            blocks[r][str(cfgs[r][key].name)] = res[0]
+            blocks[r][ROLE_OF_KEY[key]] = named(str(cfgs[r][key].name), res[0])
             episodes[r].update(res[1])
             still.append(r)
         going = still

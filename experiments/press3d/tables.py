@@ -7,9 +7,9 @@ or ``experiment=wipe``) and prints Markdown tables: per inner controller ``track
 per outer controller ``admittance.<outer>`` and per stack ``task.<outer>+<inner>``, each row the
 mean ± sample std (ddof = 1, as ``admittance-bench-report``) over the seeds that hold it. Values
 are keyed by seed: a controller and seed found in several runs count once (the last run in path
-order). A run holds one block per controller name, so where both of its stacks use the same
-controller (lqr in both, or prbfnn in both) the block is the second stack's (``outer`` +
-``inner``): pick the folders of a table so that each name means one stack.
+order). Where both stacks of a run use one controller, its rows are ``name (baseline)`` and
+``name (proposed)`` (``controller_view``; a run folder written before the blocks were keyed by
+role holds the proposed stack's block only).
 """
 
 from __future__ import annotations
@@ -20,6 +20,8 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
+
+from admittance_bench.report.runs import controller_view
 
 INNER = ("max_abs_error_rad", "rms_error_rad", "approx_error_rms", "nodes_final")
 OUTER = ("force_rms_N", "force_peak_abs_N", "cost", "gain_rel_error_mean")
@@ -33,7 +35,7 @@ def _collect(dirs: list[str]) -> tuple[dict, list[str]]:
     bad = []
     for d in dirs:
         for path in sorted(Path(d).rglob("metrics.json")):
-            m = json.loads(path.read_text())
+            m = controller_view(json.loads(path.read_text()))
             task = m.get("experiment")
             if m.get("status") != "ok":
                 bad.append(f"{path.parent}: {m.get('status')} ({m.get('reason')})")
