@@ -12,6 +12,7 @@ from typing import Any
 
 from admittance_bench.report import paper_values as paper
 from admittance_bench.report.aggregate import Summary
+from admittance_bench.report.runs import controller_view
 
 # (metrics key, row title, where the paper shows it)
 _TRACKING_ROWS = [
@@ -143,6 +144,7 @@ def comparison_tables(
         ``admittance``), each followed by the paper's claim for the figures concerned.
     """
     label = f"  {run_label}" if run_label else ""
+    metrics = controller_view(metrics)
     lines = [
         f"experiment={metrics.get('experiment', '?')}{label}  seed={metrics.get('seed', '?')}  "
         f"status={metrics.get('status', '?')}"

@@ -78,6 +78,7 @@ def _md_table(header: list[str], body: list[list[str]]) -> list[str]:
 
 
 def _rank(controller: str, loop: str) -> int:
+    controller = controller.split(" (", 1)[0]  # a view's label: "lqr (baseline)"
     if controller in _FIRST[loop]:
         return _FIRST[loop].index(controller)
     return len(_FIRST[loop]) + (1 if controller in _LAST[loop] else 0)

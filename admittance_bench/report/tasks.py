@@ -25,9 +25,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from admittance_bench.metrics.layout import ROLES
 from admittance_bench.report import sweep
 from admittance_bench.report.aggregate import NOT_METRICS, Group, Summary, flatten_metrics
 from admittance_bench.report.aggregate import summarize as summarize_values
+from admittance_bench.report.runs import controller_view
 
 LOOPS = ("inner", "outer", "task")
 SINGLE_LOOP = {"tracking": "inner", "admittance": "outer"}  # top-level blocks: (task, loop)
@@ -65,19 +67,35 @@ def _name(config: Mapping[str, Any], key: str) -> str | None:
     return str(node["name"]) if isinstance(node, Mapping) and "name" in node else None
 
 
-def _stacks(own: Mapping[str, Any], config: Any) -> list[tuple[str, str]]:
+def _stacks(
+    own: Mapping[str, Any],
+    config: Any,
+    outer: Mapping[str, Any] | None = None,
+    inner: Mapping[str, Any] | None = None,
+) -> list[tuple[str, str]]:
     """The (outer, inner) pairs that ran: named by the task's own ``outer+inner`` blocks, else by
-    the config's ``baseline_outer`` + ``baseline_inner`` and ``outer`` + ``inner``."""
+    the blocks' roles (the view's ``role``), else by the config's ``baseline_outer`` +
+    ``baseline_inner`` and ``outer`` + ``inner``."""
     pairs = [tuple(k.split("+", 1)) for k in own if "+" in k]
     if pairs:
         return [(o, i) for o, i in pairs]
+    by_role: dict[str, dict[str, str]] = {}
+    for loop, blocks in (("outer", outer or {}), ("inner", inner or {})):
+        for label, block in blocks.items():
+            if isinstance(block, Mapping) and block.get("role") is not None:
+                by_role.setdefault(str(block["role"]), {})[loop] = label
+    paired = [
+        (by_role[r]["outer"], by_role[r]["inner"]) for r in ROLES if len(by_role.get(r, {})) == 2
+    ]
+    if paired:
+        return paired
     if not isinstance(config, Mapping):
         return []
     out = []
     for o, i in (("baseline_outer", "baseline_inner"), ("outer", "inner")):
-        outer, inner = _name(config, o), _name(config, i)
-        if outer is not None and inner is not None:
-            out.append((outer, inner))
+        outer_name, inner_name = _name(config, o), _name(config, i)
+        if outer_name is not None and inner_name is not None:
+            out.append((outer_name, inner_name))
     return out
 
 
@@ -92,6 +110,7 @@ def task_blocks(
     inner and outer rows but no stack in the suite table (metrics.json sorts its keys, so their
     order does not say which ran together)."""
     out: dict[str, dict[str, dict[str, dict[str, Any]]]] = {}
+    metrics = controller_view(metrics, config)
     recorded = metrics.get("config")
     for name, loop in SINGLE_LOOP.items():
         controllers = _controllers(metrics.get(name))
@@ -108,7 +127,9 @@ def task_blocks(
         own = _controllers(block.get("task"))
         stacks = {
             f"{o}+{i}": {"outer": o, "inner": i}
-            for o, i in _stacks(own, recorded if isinstance(recorded, Mapping) else config)
+            for o, i in _stacks(
+                own, recorded if isinstance(recorded, Mapping) else config, outer, inner
+            )
             if o in outer and i in inner
         }
         tasks = {stack: own[stack] for stack in stacks if stack in own}
@@ -165,6 +186,36 @@ def run_rows(
                 }
             )
     return rows
+
+
+_NODE = {("baseline", "outer"): "baseline_outer", ("proposed", "outer"): "outer",
+         ("baseline", "inner"): "baseline_inner", ("proposed", "inner"): "inner"}  # fmt: skip
+
+
+def run_nodes(
+    metrics: Mapping[str, Any], config: Mapping[str, Any] | None = None
+) -> dict[tuple[str, str, str], set[str]]:
+    """The config nodes (``outer``, ``baseline_inner``, ...) of each row of :func:`run_rows`,
+    from the blocks' roles; a row whose blocks say no role is absent."""
+    out: dict[tuple[str, str, str], set[str]] = {}
+    for task, loops in task_blocks(metrics, config).items():
+        found: dict[tuple[str, str], set[str]] = {}
+        for loop in ("inner", "outer"):
+            for controller, block in loops.get(loop, {}).items():
+                role = str(block.get("role"))
+                if (role, loop) in _NODE:
+                    found[(loop, controller)] = {_NODE[(role, loop)]}
+        for key, nodes in found.items():
+            out[(task, *key)] = nodes
+            if "stack" not in loops:
+                out[(task, "board", key[1])] = nodes
+        for stack, parts in loops.get("stack", {}).items():
+            nodes = found.get(("outer", parts["outer"]), set()) | found.get(
+                ("inner", parts["inner"]), set()
+            )
+            if nodes:
+                out[(task, "task", stack)] = out[(task, "board", stack)] = nodes
+    return out
 
 
 def _headline(by_loop: Mapping[str, Mapping[str, float]]) -> dict[str, float]:
@@ -265,6 +316,7 @@ def task_rows(groups: list[Group]) -> list[TaskRow]:
     agree on both are one row when their numbers agree seed by seed (a controller the sweep did
     not touch); otherwise one row per group, its variant also naming the other swept keys."""
     per_group: dict[tuple[str, str, str], list[tuple[Group, _Seeds]]] = {}
+    nodes: dict[tuple[str, str, str, str], set[str]] = {}  # (group, task, loop, controller)
     for group in groups:
         for run in group.ok_runs:
             for key, numbers in run_rows(run.metrics, run.config).items():
@@ -272,6 +324,8 @@ def task_rows(groups: list[Group]) -> list[TaskRow]:
                 if not entries or entries[-1][0] is not group:
                     entries.append((group, {}))
                 entries[-1][1][run.seed] = numbers
+            for key, found in run_nodes(run.metrics, run.config).items():
+                nodes.setdefault((group.id, *key), found)
     configs = {g.id: group_config(g) for g in groups}
     varying: dict[str, list[str]] = {}
     for task, _, _ in per_group:
@@ -280,19 +334,22 @@ def task_rows(groups: list[Group]) -> list[TaskRow]:
             varying[task] = sweep.varying_keys([configs[g.id] for g in groups if g.id in ids])
     out: list[TaskRow] = []
     for (task, loop, controller), entries in per_group.items():
-        out += _placed(task, loop, controller, entries, configs, varying[task])
+        known = {g.id: nodes.get((g.id, task, loop, controller)) for g, _ in entries}
+        out += _placed(task, loop, controller, entries, configs, varying[task], known)
     return out
 
 
 def _placed(
     task: str, loop: str, controller: str, entries: list[tuple[Group, _Seeds]],
     configs: Mapping[str, Mapping[str, str]], keys: list[str],
+    known: Mapping[str, set[str] | None],
 ) -> list[TaskRow]:  # fmt: skip
-    """The rows of one (task, loop, controller) over the groups that have it."""
+    """The rows of one (task, loop, controller) over the groups that have it; ``known``: per
+    group, the controller's config nodes by its blocks' roles (None: by its name)."""
     by_place: dict[str, list[tuple[Group, _Seeds, dict[str, str], dict[str, str]]]] = {}
     for group, by_seed in entries:
         config = configs[group.id]
-        nodes = sweep.controller_nodes(config, loop, controller)
+        nodes = known.get(group.id) or sweep.controller_nodes(config, loop, controller)
         own = [k for k in keys if k.split(".", 1)[0] in nodes and k not in nodes]
         conditions = [k for k in keys if k.split(".", 1)[0] not in sweep.CONTROLLER_NODES]
         variant, where = sweep.describe(config, own), sweep.describe(config, conditions)
