@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from admittance_bench.report import sweep
 from admittance_bench.report.runs import Run
 
 # Keys of metrics.json that describe the run rather than measure it.
@@ -151,3 +153,16 @@ def group_runs(runs: list[Run]) -> list[Group]:
         if seen[group.label] > 1:  # same overrides, different config (e.g. changed defaults)
             group.label = f"{group.label} (config variant {seen[group.label]})"
     return list(groups.values())
+
+
+def group_config(group: Group) -> dict[str, str]:
+    """The group's config, flat (``sweep.flat_config``): its runs' ``.hydra/config.yaml``, else
+    the config ``metrics.json`` records, else its overrides."""
+    run = group.runs[0]
+    config = run.config if run.config is not None else run.metrics.get("config")
+    if isinstance(config, Mapping):
+        flat = sweep.flat_config(config)
+        if "experiment" not in flat:
+            flat["experiment"] = group.experiment
+        return flat
+    return {"experiment": group.experiment, **sweep.overrides_config(run.overrides)}

@@ -13,7 +13,8 @@ import re
 from collections.abc import Iterable
 from typing import Any
 
-from admittance_bench.report.aggregate import Group, Summary
+from admittance_bench.report import sweep
+from admittance_bench.report.aggregate import Group, Summary, group_config
 from admittance_bench.report.comparison import comparison_tables, format_value
 
 COLUMNS_PER_TABLE = 4
@@ -120,15 +121,18 @@ def markdown(groups: list[Group], sources: list[str], tasks: str = "") -> str:
     else:
         out.append("None.")
     out += ["", "## Beside the paper (group means)"]
+    configs = {g.id: group_config(g) for g in groups}
+    swept = sweep.varying_keys(list(configs.values()))
     for g in groups:
         nested = unflatten(summaries[g.id])
+        label = sweep.label(sweep.describe(configs[g.id], [k for k in swept if k != "experiment"]))
         if g.ok_runs and ("tracking" in nested or "admittance" in nested):
             nested |= {"experiment": g.experiment, "seed": _seeds_text(g), "status": "ok"}
             out += [
                 "",
                 f"### {g.id}: `{g.label}`",
                 "",
-                comparison_tables(nested, heading_level=4).rstrip(),
+                comparison_tables(nested, heading_level=4, run_label=label).rstrip(),
             ]
     return "\n".join(out) + "\n"
 

@@ -27,7 +27,13 @@ from typing import Any
 
 from admittance_bench.metrics.layout import ROLES
 from admittance_bench.report import sweep
-from admittance_bench.report.aggregate import NOT_METRICS, Group, Summary, flatten_metrics
+from admittance_bench.report.aggregate import (
+    NOT_METRICS,
+    Group,
+    Summary,
+    flatten_metrics,
+    group_config,
+)
 from admittance_bench.report.aggregate import summarize as summarize_values
 from admittance_bench.report.runs import controller_view
 
@@ -269,19 +275,6 @@ class TaskRow:
             ) else label  # fmt: skip
             return rest or self.group.experiment
         return self.group.experiment
-
-
-def group_config(group: Group) -> dict[str, str]:
-    """The group's config, flat (``sweep.flat_config``): its runs' ``.hydra/config.yaml``, else
-    the config ``metrics.json`` records, else its overrides."""
-    run = group.runs[0]
-    config = run.config if run.config is not None else run.metrics.get("config")
-    if isinstance(config, Mapping):
-        flat = sweep.flat_config(config)
-        if "experiment" not in flat:
-            flat["experiment"] = group.experiment
-        return flat
-    return {"experiment": group.experiment, **sweep.overrides_config(run.overrides)}
 
 
 _Seeds = dict[int | None, dict[str, float]]  # seed -> {metric: value} of one run
