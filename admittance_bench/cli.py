@@ -12,7 +12,7 @@ import os
 import sys
 import warnings
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
@@ -66,10 +66,29 @@ def _unlock(lock: RunLock | None) -> None:
         _LOCKS.pop(lock.run_dir, None)
 
 
+def _swept_label(hydra_cfg: Any) -> str:
+    """A job's overrides of the keys its sweep varies (``env=slow``), read from the sweep's
+    ``multirun.yaml``; every override of the job where that cannot be read."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+    from omegaconf import OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
+    from admittance_bench.report import sweep
+
+    task = [str(o) for o in hydra_cfg.overrides.task]
+    try:
+        typed = OmegaConf.load(Path(hydra_cfg.sweep.dir) / "multirun.yaml").hydra.overrides.task
+        parsed = OverridesParser.create().parse_overrides([str(o) for o in typed])
+    except (OSError, OmegaConfBaseException, HydraException):
+        return sweep.job_label(task, None)
+    keys = {o.get_key_element().lstrip("+~") for o in parsed if o.is_sweep_override()}
+    return sweep.job_label(task, keys - {"seed"})
+
+
 def _hydra_task(cfg: DictConfig) -> None:
     from hydra.types import RunMode
 
-    from admittance_bench.report import sweep
     from admittance_bench.run import status, workers
     from admittance_bench.run.app import run  # imported here so `--help` stays fast
 
@@ -84,12 +103,7 @@ def _hydra_task(cfg: DictConfig) -> None:
     lock = None
     try:
         lock = _lock(run_dir, key)  # held until the run's files are written
-        # in a sweep run job by job, the header names the job's own overrides
-        label = (
-            sweep.job_label(list(hydra_cfg.overrides.task))
-            if hydra_cfg.mode == RunMode.MULTIRUN
-            else ""
-        )
+        label = _swept_label(hydra_cfg) if hydra_cfg.mode == RunMode.MULTIRUN else ""
         metrics = run(cfg, run_dir, label)
     except KeyboardInterrupt as err:
         if not in_worker:

@@ -232,7 +232,7 @@ def test_run_headers_name_the_swept_keys(tmp_path) -> None:
     keys = sweep.swept_keys(jobs)
     assert keys == {"env"}  # not the seed (the header names it), nor what every job shares
     assert sweep.job_label(jobs[2], keys) == "env=slow"
-    assert sweep.job_label(jobs[2]) == "experiment=admittance env=slow recorder=off"
+    assert sweep.job_label(jobs[2]) == "env=slow recorder=off"  # the header names the rest
     header = comparison_tables(_admittance(1, "critic"), run_label="env=slow").splitlines()[0]
     assert header.split() == ["experiment=admittance", "env=slow", "seed=1", "status=ok"]
 
@@ -254,4 +254,22 @@ def test_a_real_sweep_prints_headers_that_tell_its_runs_apart(tmp_path) -> None:
     assert [h.split()[:3] for h in headers] == [
         ["experiment=admittance", "env=paper", "seed=0"],
         ["experiment=admittance", "env=slow", "seed=0"],
+    ]
+
+
+def test_a_sweep_run_job_by_job_names_its_swept_keys_too(tmp_path) -> None:
+    """hydra/launcher=basic: each job reads the sweep's keys from its multirun.yaml."""
+    import subprocess
+    import sys
+
+    short = ["experiment.admittance.duration_s=2.0", "experiment.admittance.eval_start_s=1.0"]
+    cmd = [sys.executable, "-m", "admittance_bench.cli", "-m", "hydra/launcher=basic",
+           "experiment=admittance", "env=paper,slow", "seed=0", "recorder=off", *short,
+           f"hydra.sweep.dir={tmp_path / 'sweep'}"]  # fmt: skip
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    headers = [h for h in done.stdout.splitlines() if h.startswith("experiment=")]
+    assert [h.split() for h in headers] == [
+        ["experiment=admittance", "env=paper", "seed=0", "status=ok"],
+        ["experiment=admittance", "env=slow", "seed=0", "status=ok"],
     ]

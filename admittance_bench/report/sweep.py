@@ -129,13 +129,9 @@ def swept_keys(job_overrides: Sequence[Sequence[str]]) -> set[str]:
 
 
 def job_label(overrides: Sequence[str], keys: set[str] | None = None) -> str:
-    """The overrides of one job that name ``keys`` (all but the seed and Hydra's own when
-    ``keys`` is None): ``env=slow``."""
-    return " ".join(
-        o
-        for o in overrides
-        if (
-            keys is None and _override_key(o) != "seed" and not _override_key(o).startswith("hydra")
-        )
-        or (keys is not None and _override_key(o) in keys)
-    )
+    """The overrides of one job that name ``keys`` (when ``keys`` is None, all but the seed, the
+    experiment and Hydra's own, which a run's header names or does not need): ``env=slow``."""
+    if keys is None:
+        kept = [o for o in overrides if _override_key(o) not in ("seed", "experiment")]
+        return " ".join(o for o in kept if not _override_key(o).startswith("hydra"))
+    return " ".join(o for o in overrides if _override_key(o) in keys)
