@@ -125,7 +125,8 @@ def markdown(rows: list[TaskRow]) -> str:
     out = ["## Tasks: the inner and outer loop of every task", ""]
     out.append("Mean ± sample std (ddof = 1) over the ok seeds of each group:")
     out.append("")
-    for group in {r.group.id: r.group for r in rows}.values():
+    pooled = {g.id: g for r in rows for g in r.groups}
+    for group in sorted(pooled.values(), key=lambda g: int(g.id[1:]) if g.id[1:].isdigit() else 0):
         seeds = ", ".join(str(s) for s in group.seeds())
         out.append(f"- {group.id}: `{group.label}` (seeds {seeds}{_ignores_seed(group)})")
     current = None
