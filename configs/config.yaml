@@ -6,6 +6,7 @@ defaults:
   - scene: contact
   - env: paper
   - sensor: ideal                      # the force the controllers read: exact
+  - bounds: default                    # a finite run that crosses one has diverged
   - outer: critic                      # the proposed admittance adaptation
   - outer@baseline_outer: lqr          # what it is compared against
   - clik: transpose

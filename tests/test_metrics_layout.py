@@ -60,7 +60,7 @@ def test_both_layouts_give_one_view() -> None:
     }  # fmt: skip
     assert new["task"]["critic+prbfnn"] == {"role": "proposed", "path_error_rms_m": 0.01}
     assert run_rows(OLD) == run_rows(NEW)
-    assert run_rows(NEW)[("press3d", "outer", "critic")]["cost_vs_lqr"] == 1.5
+    assert run_rows(NEW)[("press3d", "outer", "critic")]["cost_as_run_vs_lqr"] == 1.5
 
 
 def test_the_view_of_a_view_is_itself() -> None:

@@ -281,21 +281,31 @@ def _recorded_until(path: Path, entity_prefix: str) -> float:
     return last
 
 
-def test_unstable_admittance_run_stops_at_once_with_step_time_and_partial_recording(
+def test_unstable_admittance_run_stops_at_its_bound_with_step_time_and_partial_recording(
     tmp_path: Path,
 ) -> None:
+    from admittance_bench.control.admittance import greedy_rollout
+    from admittance_bench.env.presets import discrete_sequence
+    from admittance_bench.run.admittance import desired_realizations, lqr_reference_gains
+
     cfg = compose_config(["experiment=admittance", *QUICK, "recorder=rerun", "outer=fixed",
-                          UNSTABLE_GAIN])  # fmt: skip
+                          "outer.gain=[-2.0,2.0]"])  # fmt: skip
     metrics = run(cfg, tmp_path)
     on_disk = json.loads((tmp_path / "metrics.json").read_text())
     assert on_disk["status"] == metrics["status"] == "diverged"
     at = on_disk["stopped_at"]
     assert at["part"] == "admittance" and at["episode"] == "admittance/fixed"
-    # ground truth: x_{k+1} = (A_e + B_e iota_x) x_k + B_e iota_d x_d grows by ~61 per sample
-    # from x_1 = O(60): a float64 overflows (1.8e308) after about 308 / log10(61) = 172 samples
-    assert 150 < at["step"] < 200
+    # ground truth: the first sample whose force passes 100 x the LQR's peak on the same x_d
+    # (at least 100 x |x_d(0)| = 100: the floor)
+    samples = int(round(cfg.experiment.admittance.duration_s / 0.01))
+    A_e, B_e = discrete_sequence(cfg.env, samples)
+    x_d = desired_realizations(samples, 0.98, 1.0, [0], 50, True)[:, 0]
+    _, f = greedy_rollout(A_e, B_e, x_d, np.tile([-2.0, 2.0], (samples, 1)), 0.0)
+    _, f_lqr = greedy_rollout(A_e, B_e, x_d, lqr_reference_gains(A_e, B_e, 1, 1, 0.98), 0.0)
+    bound = 100 * max(np.abs(f_lqr).max(), 1.0)
+    assert at["step"] == int(np.flatnonzero(np.abs(f) > bound)[0]) > 10
     assert at["time_s"] == pytest.approx(at["step"] * 0.01)
-    assert "non-finite" in on_disk["reason"] and f"sample {at['step']}" in on_disk["reason"]
+    assert "bounds.force_N" in on_disk["reason"] and f"sample {at['step']}" in on_disk["reason"]
     episode = np.load(tmp_path / "trajectories.npz")
     assert episode["admittance/fixed/x"].shape == (at["step"],)  # every sample before the stop
     assert np.isfinite(episode["admittance/fixed/x"]).all()

@@ -154,11 +154,11 @@ def test_task_tables_are_mean_and_std_of_the_numbers_written(runs: Path, tmp_pat
     )
     # outer loop: cost over LQR's per run, then averaged (not the ratio of the means)
     ratios = [3.0 * (2.0 + s) / (1.0 + s**2) for s in SEEDS]
-    _check(rows[("full_stack", "outer", "critic", "cost_vs_lqr")], ratios)
+    _check(rows[("full_stack", "outer", "critic", "cost_as_run_vs_lqr")], ratios)
     assert np.mean(ratios) != pytest.approx(
         3.0 * np.mean([2.0 + s for s in SEEDS]) / np.mean([1.0 + s**2 for s in SEEDS])
     )
-    _check(rows[("admittance", "outer", "lqr", "cost_vs_lqr")], [1.0, 1.0, 1.0])
+    _check(rows[("admittance", "outer", "lqr", "cost_as_run_vs_lqr")], [1.0, 1.0, 1.0])
     _check(rows[("admittance", "outer", "critic", "force_rms_N")], [1.0 + s for s in SEEDS])
     assert ("admittance", "outer", "critic", "gain_final") not in rows  # lists: not a column
     # the task's own metrics, per stack
@@ -265,7 +265,7 @@ def test_real_short_paper_runs(tmp_path: Path, capsys) -> None:
     for task, block in [("admittance", "admittance"), ("full_stack", "full_stack")]:
         ratio = [(m[block] if task == "admittance" else m[block]["admittance"]) for m in written]
         _check(
-            rows[(task, "outer", "critic", "cost_vs_lqr")],
+            rows[(task, "outer", "critic", "cost_as_run_vs_lqr")],
             [a["critic"]["cost"] / a["lqr"]["cost"] for a in ratio],
         )
     board = list(csv.DictReader(io.StringIO((out / "leaderboard.csv").read_text())))
@@ -299,4 +299,4 @@ def test_real_short_press3d_run_pairs_each_stack(tmp_path: Path) -> None:
         assert float(row["press3d: force_rms_N mean"]) == m["admittance"][outer]["force_rms_N"]
         assert float(row["press3d: path_error_rms_m mean"]) == m["task"][stack]["path_error_rms_m"]
         ratio = m["admittance"][outer]["cost"] / m["admittance"]["lqr"]["cost"]
-        assert float(row["press3d: cost_vs_lqr mean"]) == pytest.approx(ratio, rel=1e-15)
+        assert float(row["press3d: cost_as_run_vs_lqr mean"]) == pytest.approx(ratio, rel=1e-15)

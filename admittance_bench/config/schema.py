@@ -73,6 +73,20 @@ class SceneSchema:
 
 
 @dataclass
+class BoundsSchema:
+    """When a finite run has diverged (``admittance_bench.run.bounds``); None: derived."""
+
+    name: str = "default"
+    factor: float = 100.0
+    force_N: float | None = None
+    position: float | None = None
+    workspace_m: float = 0.5
+    cost: float | None = None
+    gain: float | None = None
+    torque_hold_s: float = 1.0
+
+
+@dataclass
 class RecorderSchema:
     """``rerun`` writes ``recording.rrd``; ``off`` writes none."""
 
@@ -168,6 +182,7 @@ def register_schemas() -> None:
     cs.store(name="experiment_schema", node=ExperimentSchema)
     cs.store(name="env_schema", node=EnvSchema)
     cs.store(name="sensor_schema", node=SensorSchema)
+    cs.store(name="bounds_schema", node=BoundsSchema)
     for group, options in CONTROLLERS.items():
         for option, target in options.items():
             schema = schema_from_target(target, option, RUNTIME[group])

@@ -37,6 +37,13 @@ def _int(v: Any) -> bool:
 # the controller or experiment that has it.
 RULES: list[Rule] = [
     ("seed", lambda v: _int(v) and v >= 0, "an integer >= 0"),
+    ("bounds.factor", lambda v: _num(v) and v > 0, "a number > 0"),
+    ("bounds.force_N", lambda v: v is None or (_num(v) and v > 0), "null or a number > 0"),
+    ("bounds.position", lambda v: v is None or (_num(v) and v > 0), "null or a number > 0"),
+    ("bounds.workspace_m", lambda v: _num(v) and v > 0, "a number > 0"),
+    ("bounds.cost", lambda v: v is None or (_num(v) and v > 0), "null or a number > 0"),
+    ("bounds.gain", lambda v: v is None or (_num(v) and v > 0), "null or a number > 0"),
+    ("bounds.torque_hold_s", lambda v: _num(v) and v > 0, "a number > 0 [s]"),
     ("admittance.S", lambda v: _num(v) and v >= 0, "a number S >= 0"),
     ("admittance.R", lambda v: _num(v) and v > 0, "a number R > 0"),
     ("admittance.G", _num, "a finite number"),

@@ -4,7 +4,8 @@
 fields the experiment loops read as (B, ...) arrays that the physics updates in place (views of
 the MjData's or the batch's buffers), and the same operations: ``reset``, ``forward``, ``step``,
 ``place_surface`` per row, ``kill``. A row diverges (non-finite state, any MuJoCo warning, a joint
-speed beyond ``qvel_limit``, or an error MuJoCo raised): it is marked dead (``alive``) with its
+speed beyond ``qvel_limit``, an arm torque at its motor's ctrlrange limit for more than
+``torque_hold_s``, or an error MuJoCo raised): it is marked dead (``alive``) with its
 message (``reasons``) and is not stepped again; the other rows go on. Both backends compute the
 same numbers to the bit: ``mujoco.batch`` steps each row as ``mj_step`` steps an MjData.
 """
@@ -48,6 +49,13 @@ class Physics:
         sensor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR)
         self._contact_adr = int(model.sensor_adr[sensor]) if sensor >= 0 else -1
         self.qvel_limit = np.inf  # a joint speed beyond it is a divergence [rad/s]
+        # an arm torque at its ctrlrange limit for longer than this is a divergence [s]
+        self.torque_hold_s = np.inf
+        limited = model.actuator_ctrllimited[self.actuator].astype(bool)
+        ranges = model.actuator_ctrlrange[self.actuator]  # (n_arm, 2)
+        self._torque_low = np.where(limited, ranges[:, 0], -np.inf)
+        self._torque_high = np.where(limited, ranges[:, 1], np.inf)
+        self._at_limit = np.zeros((self.n, len(self.actuator)), dtype=int)  # steps held there
         self.alive = np.ones(self.n, dtype=bool)
         self.dead = 0  # rows not alive
         self.reasons: list[str] = [""] * self.n
@@ -102,6 +110,26 @@ class Physics:
             self.alive[row] = False
             self.reasons[row] = reason
             self.dead += 1
+
+    def _check_torques(self, arm_torque: np.ndarray, t: np.ndarray) -> None:
+        """Count the steps each arm torque (B, n_arm) [N m] has been at its ctrlrange limit (MuJoCo
+        clamps it there); kill the live rows that held one there longer than ``torque_hold_s``."""
+        if not np.isfinite(self.torque_hold_s):
+            return
+        at = (arm_torque <= self._torque_low) | (arm_torque >= self._torque_high)
+        self._at_limit = np.where(at, self._at_limit + 1, 0)
+        held = self._at_limit * float(self.model.opt.timestep)
+        for i in np.flatnonzero(self.alive & (held > self.torque_hold_s).any(axis=1)).tolist():
+            a = int(held[i].argmax())
+            name = mujoco.mj_id2name(
+                self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, int(self.actuator[a])
+            )
+            limit = self._torque_high[a] if arm_torque[i, a] > 0 else self._torque_low[a]
+            self.kill(
+                i,
+                f"joint {name} torque held at its limit {limit:g} N m for {held[i, a]:.3g} s "
+                f"(bounds.torque_hold_s={self.torque_hold_s:g}) at t={float(t[i]):.4f} s",
+            )
 
     def _reason(self, qpos: np.ndarray, qvel: np.ndarray, warnings: np.ndarray, t: float) -> str:
         """What is wrong with one row's state, as ``Simulation.check`` words it."""
@@ -160,6 +188,7 @@ class DataPhysics(Physics):
         self.alive[:] = True
         self.dead = 0
         self.reasons = [""]
+        self._at_limit[:] = 0
         self._jac = None
 
     def forward(self) -> None:
@@ -179,6 +208,7 @@ class DataPhysics(Physics):
         self._jac = None
         if not state_ok(d.qpos, d.qvel, d.warning.number, self.qvel_limit):
             self.kill(0, self._reason(d.qpos, d.qvel, d.warning.number, t_next))
+        self._check_torques(arm_torque, np.array([t_next]))
 
     def place_surface(
         self, rows: np.ndarray, site: str, points: np.ndarray, dirs: np.ndarray
@@ -217,6 +247,7 @@ class BatchPhysics(Physics):
         self.alive[:] = True
         self.dead = 0
         self.reasons = [""] * self.n
+        self._at_limit[:] = 0
         self._jac = None
 
     def _live(self) -> np.ndarray | None:
@@ -243,6 +274,7 @@ class BatchPhysics(Physics):
         fast = np.abs(self.qvel).max(axis=1) > self.qvel_limit
         for i in np.flatnonzero(self.alive & (~finite | warnings.any(axis=1) | fast)).tolist():
             self.kill(i, self._reason(self.qpos[i], self.qvel[i], warnings[i], t_next[i]))
+        self._check_torques(arm_torque, t_next)
 
     def place_surface(
         self, rows: np.ndarray, site: str, points: np.ndarray, dirs: np.ndarray

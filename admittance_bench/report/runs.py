@@ -62,6 +62,11 @@ class Run:
         return str(experiment or "unknown")
 
 
+# the experiments whose top-level loop blocks are the MuJoCo loop's (copies of their task's)
+MUJOCO_LOOPS = ("full_stack", "press3d", "wipe")
+# in the MuJoCo loops, metrics keys renamed since: old -> new. The full loop's cost_ratio is its
+# gains replayed on model (4), not on the loop's environment, which cost_ratio means elsewhere
+RENAMED_IN_MUJOCO = {"cost_ratio": "model_replay_cost_ratio"}
 # loop block -> the config keys of its (baseline, proposed) controllers
 LOOPS = {"tracking": ("baseline_inner", "inner"), "admittance": ("baseline_outer", "outer")}
 
@@ -83,20 +88,24 @@ def controller_view(
       without a config they are None. Where both stacks used one controller, layout 1 kept the
       proposed stack's block only: it is read as the proposed one.
 
+    In the MuJoCo loops (``full_stack``, ``press3d``, ``wipe``), a layout-1 ``cost_ratio`` (the
+    gains replayed on model (4)) is read as ``model_replay_cost_ratio``, its name since.
+
     The view of a view is itself, so readers may apply it to what they are given.
     """
     recorded = metrics.get("config")
     cfg = recorded if isinstance(recorded, Mapping) else config
     out = dict(metrics)
+    in_mujoco = metrics.get("experiment") in MUJOCO_LOOPS  # its top level copies the task's
     for name, block in metrics.items():
         if name in LOOPS:
-            out[name] = _loop_view(name, block, cfg)[0]
+            out[name] = _loop_view(name, block, cfg, in_mujoco)[0]
         elif isinstance(block, Mapping) and any(loop in block for loop in LOOPS):
             task = dict(block)
             labels: dict[str, dict[str, str]] = {}
             for loop in LOOPS:
                 if loop in block:
-                    task[loop], labels[loop] = _loop_view(loop, block[loop], cfg)
+                    task[loop], labels[loop] = _loop_view(loop, block[loop], cfg, True)
             if isinstance(block.get("task"), Mapping):
                 task["task"] = _task_view(block["task"], labels, cfg)
             out[name] = task
@@ -123,10 +132,23 @@ def _config_names(cfg: Mapping[str, Any] | None, keys: tuple[str, ...]) -> list[
     return out
 
 
-def _loop_view(loop: str, block: Any, cfg: Mapping[str, Any] | None) -> tuple[Any, dict[str, str]]:
+def _renamed(values: Mapping[str, Any], in_mujoco: bool) -> dict[str, Any]:
+    """A controller's block with the keys renamed since (``RENAMED_IN_MUJOCO``)."""
+    out = dict(values)
+    if in_mujoco:
+        for old, new in RENAMED_IN_MUJOCO.items():
+            if old in out and new not in out:
+                out[new] = out.pop(old)
+    return out
+
+
+def _loop_view(
+    loop: str, block: Any, cfg: Mapping[str, Any] | None, in_mujoco: bool = False
+) -> tuple[Any, dict[str, str]]:
     """(``{label: block}``, ``{role: label}``) of one loop block."""
     if not isinstance(block, Mapping):
         return block, {}
+    block = {k: _renamed(v, in_mujoco) if isinstance(v, Mapping) else v for k, v in block.items()}
     if _by_role(block):
         names = [str(v["controller"]) for v in block.values()]
         view, labels = {}, {}

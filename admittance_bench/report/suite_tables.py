@@ -119,7 +119,8 @@ def markdown(rows: list[TaskRow]) -> str:
         out.append(
             "Headline metrics per task, mean ± std over seeds; every column is an error or a cost "
             "(lower is better), the best mean of a column in bold, — where a controller does not "
-            "run. `cost_vs_lqr` is the cost (57) over LQR's in the same run."
+            "run. `cost_as_run_vs_lqr` is the cost (57) as run (exploration included) over LQR's "
+            "in the same run."
         )
         best = {t: _best(controllers, t, cells) for t in titles}
         body = []

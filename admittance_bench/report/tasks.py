@@ -14,8 +14,9 @@ A task is a block of ``metrics.json`` that holds the loops' controller blocks:
   them once. Which outer ran with which inner is read from the ``task.<outer>+<inner>`` names,
   else from the run's config (``baseline_outer`` + ``baseline_inner``, ``outer`` + ``inner``).
 
-Derived per run, then averaged: ``cost_vs_lqr``, an outer controller's cost (57) over the LQR's in
-the same run (1 for LQR itself).
+Derived per run, then averaged: ``cost_as_run_vs_lqr``, an outer controller's cost (57) of the
+episode as run (its exploration included) over the LQR's in the same run (1 for LQR itself;
+``as_run_vs_lqr``).
 """
 
 from __future__ import annotations
@@ -36,12 +37,12 @@ SINGLE_LOOP = {"tracking": "inner", "admittance": "outer"}  # top-level blocks: 
 INNER_COLUMNS = ("max_abs_error_rad", "rms_error_rad", "approx_error_mean", "approx_error_max_abs",
                  "nodes_final", "nodes_pruned", "controller_us_per_step")  # fmt: skip
 OUTER_COLUMNS = ("gain_rel_error_mean", "gain_norm_rel_error_mean", "gain_rel_error_dare_mean",
-                 "cost_ratio", "force_rms_N", "force_peak_abs_N", "force_final_abs_N", "cost",
-                 "cost_vs_lqr")  # fmt: skip
+                 "cost_ratio", "model_replay_cost_ratio", "force_rms_N", "force_peak_abs_N",
+                 "force_final_abs_N", "cost", "cost_as_run_vs_lqr")  # fmt: skip
 # the leaderboard's headline metrics per loop: every one an error or a cost, lower is better
 HEADLINE = {
     "inner": ("rms_error_rad",),
-    "outer": ("force_rms_N", "cost_vs_lqr"),
+    "outer": ("force_rms_N", "cost_as_run_vs_lqr"),
     "task": ("normal_force_error_rms_N", "path_error_rms_m", "contact_loss_fraction"),
 }
 NAMES = {"rbfnn": "RBFNN", "prbfnn": "PRBFNN", "lqr": "LQR", "critic": "critic",
@@ -144,13 +145,36 @@ def _numbers(block: Mapping[str, Any]) -> dict[str, float]:
     return {k: v for k, v in flatten_metrics(dict(block)).items() if "." not in k and "[" not in k}
 
 
+def lqr_reference(outer: Mapping[str, Any]) -> str | None:
+    """The label of the LQR block the others are compared with: the baseline's if it is LQR,
+    else the one LQR block, else None."""
+    lqr = [
+        label for label, b in outer.items()
+        if isinstance(b, Mapping) and b.get("controller", label) == REFERENCE
+    ]  # fmt: skip
+    baseline = [label for label in lqr if outer[label].get("role") == "baseline"]
+    chosen = baseline or lqr
+    return chosen[0] if chosen else None
+
+
+def as_run_vs_lqr(outer: Mapping[str, Any]) -> dict[str, float]:
+    """``cost_as_run_vs_lqr`` of every controller block: its cost (57) as run (exploration
+    included) over the reference LQR's (``lqr_reference``) in the same run."""
+    ref_label = lqr_reference(outer)
+    ref = outer[ref_label].get("cost") if ref_label is not None else None
+    if not isinstance(ref, int | float) or not math.isfinite(ref) or ref <= 0:
+        return {}
+    return {
+        label: b["cost"] / ref
+        for label, b in outer.items()
+        if isinstance(b, Mapping) and isinstance(b.get("cost"), int | float)
+    }
+
+
 def _with_cost_vs_lqr(outer: dict[str, dict[str, Any]]) -> dict[str, dict[str, float]]:
     rows = {c: _numbers(b) for c, b in outer.items()}
-    ref = rows.get(REFERENCE, {}).get("cost", math.nan)
-    if math.isfinite(ref) and ref > 0:
-        for values in rows.values():
-            if "cost" in values:
-                values["cost_vs_lqr"] = values["cost"] / ref
+    for label, ratio in as_run_vs_lqr(outer).items():
+        rows[label]["cost_as_run_vs_lqr"] = ratio
     return rows
 
 

@@ -9,7 +9,7 @@ This environment is the paper's model: bilateral (it may pull), unlike the MuJoC
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -34,6 +34,7 @@ from admittance_bench.metrics.admittance import (
 )
 from admittance_bench.metrics.layout import ROLE_OF_KEY, named
 from admittance_bench.run import status
+from admittance_bench.run.bounds import Monitor, derive, located
 
 LEARN_ALL = np.ones(1, dtype=bool)  # the one run learns from every transition
 UNDEFINED_WITH_ZERO_LQR_GAIN = (
@@ -57,6 +58,22 @@ def frozen_dare_gains(A_e: np.ndarray, B_e: np.ndarray, S: float, R: float, G: f
     return dare_doubling(A_bar, B_bar, Q, R_bar)[0][:, 0, :]
 
 
+def desired_realizations(
+    samples: int, G: float, xd0: float, seeds: Sequence[int], restart: int, random: bool
+) -> np.ndarray:
+    """The x_d realization (K, B) of each seed: what ``simulate`` draws for it (restarts every
+    ``restart`` > 0 samples from the seed's own stream when ``random``, else at xd0)."""
+    xd = np.zeros((samples, len(seeds)))
+    rngs = [np.random.default_rng(child_seed(run_seeds(int(s), 1)[0], 1)) for s in seeds]
+    cur = np.full(len(seeds), float(xd0))
+    for k in range(samples):
+        if restart and k and k % restart == 0:
+            cur = np.array([xd0 * r.standard_normal() if random else xd0 for r in rngs])
+        xd[k] = cur
+        cur = G * cur
+    return xd
+
+
 def simulate(
     controller: Any,
     A_e: np.ndarray,
@@ -69,6 +86,7 @@ def simulate(
     restart_random: bool = True,
     group: str = "admittance",
     period: float = 1.0,
+    monitor: Monitor | None = None,
 ) -> dict[str, np.ndarray]:
     """One closed-loop episode of an outer controller on the discrete model (one run).
 
@@ -76,7 +94,8 @@ def simulate(
     the run's own stream (``restart_random``) or x_d = xd0. The restart is not a transition:
     the controller learns from chi_{k+1} = A_bar chi_k + B_bar f_k, then x_d jumps. The
     controller's noise and the restarts come from two children of ``seed``, as in
-    experiments/outer_loop, so the same seed gives the same episode there and here.
+    experiments/outer_loop, so the same seed gives the same episode there and here. A
+    ``monitor`` (``run.bounds``) stops the episode as diverged at the first bound it crosses.
     """
     samples = A_e.shape[0]
     run_seed = run_seeds(seed, 1)[0]
@@ -99,6 +118,12 @@ def simulate(
                 raise DivergenceError(
                     f"non-finite force, gain or state at sample {k} (t={k * period:.4f} s)"
                 )
+            if monitor is not None:
+                crossed = monitor(
+                    np.array([k * period]), chi[:, 0], chi[:, 1], f[:, 0], f[:, 0], gains[k : k + 1]
+                )
+                if crossed:
+                    raise DivergenceError(located(crossed[0][1], group, k))
             controller.update(chi, f, chi_next, k, LEARN_ALL)
             xs[k], xds[k], fs[k] = chi[0, 0], chi[0, 1], f[0, 0]
             chi = chi_next
@@ -124,18 +149,23 @@ def run_admittance(
     def env_model(k: int) -> tuple[np.ndarray, np.ndarray]:
         return np.asarray(A_e[k]), np.asarray(B_e[k])
 
+    restart = int(round(part.xd_restart_s / period))
+    x_d = desired_realizations(
+        samples, G, part.xd0, [int(cfg.seed)], restart, part.xd_restart == "random"
+    )[:, 0]
+    bounds = derive(cfg.bounds, A_e, B_e, gain_lqr, x_d, S, R, part.x0, restart)
     block: dict[str, Any] = {}
     episode: Episode = {}
     for key in ("baseline_outer", "outer"):
         node = cfg[key]
         controller = instantiate(node, key, env_model=env_model, S=S, R=R, G=G, period=period)
         progress(f"admittance: {node.name} over {samples} samples")
-        restart = int(round(part.xd_restart_s / period))
         group = f"admittance/{node.name}"
         try:
             traj = simulate(
                 controller, A_e, B_e, G, part.x0, part.xd0, int(cfg.seed), restart,
                 part.xd_restart == "random", group=group, period=period,
+                monitor=Monitor(bounds, 1, S, R),
             )  # fmt: skip
         except BaseException as err:  # keep the episodes that finished
             status.attach(

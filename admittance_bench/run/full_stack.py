@@ -50,6 +50,7 @@ from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run import status
 from admittance_bench.run.admittance import frozen_dare_gains, lqr_reference_gains
 from admittance_bench.run.admittance_step import AdmittanceStep
+from admittance_bench.run.bounds import Monitor, derive, located, nominal_desired, replay_crosses
 from admittance_bench.run.rows import group_rows, key_of, row_of
 
 STACKS = (("baseline_outer", "baseline_inner"), ("outer", "inner"))
@@ -135,6 +136,7 @@ def stack_pass(
             "allowed is a scene with the contact plugin"
         )
     sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)
+    sim.torque_hold_s = float(cfg.bounds.torque_hold_s)
     sim.reset(cfg.scene.keyframe)
     start = sim.one.data  # the start state every row shares
 
@@ -158,6 +160,11 @@ def stack_pass(
     A_e, B_e = A_all[settle:], B_all[settle:]  # what the outer loop sees from its first sample
     gain_lqr = lqr_reference_gains(A_e, B_e, S, R, G)
     gain_dare = frozen_dare_gains(A_e, B_e, S, R, G)
+    bounds = derive(
+        cfg.bounds, A_e, B_e, gain_lqr, nominal_desired(samples, G, float(part.depth_m), restart),
+        S, R, 0.0, restart, scale, workspace=True,
+    )  # fmt: skip
+    monitor = Monitor(bounds, n, S, R, " m")
 
     def env_model(k: int) -> tuple[np.ndarray, np.ndarray]:
         return np.asarray(A_e[k]), np.asarray(B_e[k])
@@ -343,10 +350,11 @@ def stack_pass(
                 out["stiffness"][:, k], out["damping"][:, k] = reading[:, 2], reading[:, 3]
                 out["hand_pos"][:, k], out["q"][:, k] = sim.hand_position(), sim.q()
                 advance(np.where(sim.alive, x_r, x_home), k, True, F_meas)
-                far = sim.alive & (np.abs(x) > 0.5)
-                for b in np.flatnonzero(far).tolist():
-                    t_b = float(sim.time[b])
-                    sim.kill(b, f"hand left the workspace (x = {x[b]:.3f} m) at t={t_b:.3f} s")
+                t_k = sim.time - t_start
+                crossed = monitor(t_k, x, out["x_d"][:, k], out["force"][:, k], reading[:, 0],
+                                  out["gain"][:, k], sim.alive)  # fmt: skip
+                for b, why in crossed:
+                    sim.kill(b, why)
                 mark_dead(k)
                 if not sim.alive.any():
                     break
@@ -376,8 +384,8 @@ def stack_pass(
         label = labels[b]
         rows_out = {name: values[b] for name, values in out.items()}
         if not sim.alive[b]:  # rows 0 .. k-1 of the sample k it stopped in, or settling
-            diverged = DivergenceError(sim.reasons[b])
             k_b = int(died_at[b])
+            diverged = DivergenceError(located(sim.reasons[b], label, k_b))
             if k_b == SETTLING:
                 status.attach(diverged, {}, None, None, f"{label} (settling)")
             else:
@@ -387,10 +395,15 @@ def stack_pass(
             continue
         learner = c[outer_key].name != "lqr"
         greedy = None
+        stable = True
         if learner:  # the gains replayed on model (4) without exploration, and the oracle's
             x_g, f_g = greedy_rollout(A_e, B_e, rows_out["x_d"], rows_out["gain"], 0.0)
             x_o, f_o = greedy_rollout(A_e, B_e, rows_out["x_d"], gain_lqr, 0.0)
             greedy = (x_g, f_g, quadratic_cost(x_o, rows_out["x_d"], f_o, S, R))
+            # unstable: the replay would itself have crossed the model's bounds
+            model_bounds = derive(cfg.bounds, A_e, B_e, gain_lqr, rows_out["x_d"], S, R, 0.0,
+                                  restart)  # fmt: skip
+            stable = not replay_crosses(model_bounds, x_g, rows_out["x_d"], f_g, S, R)
         adm = admittance_block(
             rows_out["time"], rows_out["x"], rows_out["x_d"], rows_out["force"],
             rows_out["gain"], S, R, gain_lqr=gain_lqr if learner else None,
@@ -401,6 +414,10 @@ def stack_pass(
             for name in (key, f"greedy_{key}"):
                 if adm.get(name) is not None:
                     adm[name] = adm[name] * scale
+        # the replay on model (4), not on the loop's environment: named apart from cost_ratio
+        ratio = adm.pop("cost_ratio", None)
+        adm["model_replay"] = None if not learner else "stable" if stable else "unstable"
+        adm["model_replay_cost_ratio"] = ratio if stable else None
         go = next(g for g in outers if b in g.rows)
         adm["diagnostics"] = row_of(go.ctrl.diagnostics(), go.index(b), go.rows.size)
         adm |= safeguard_metrics(adm["diagnostics"], period)

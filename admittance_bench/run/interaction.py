@@ -55,6 +55,7 @@ from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run import status
 from admittance_bench.run.admittance import lqr_reference_gains
 from admittance_bench.run.admittance_step import AdmittanceStep
+from admittance_bench.run.bounds import Monitor, derive, located, nominal_desired
 from admittance_bench.run.full_stack import STACKS, Smoother, _copy, _diag_int, _Rows
 from admittance_bench.run.interaction_metrics import seven_joint_tracking, task_block
 from admittance_bench.run.rows import group_rows, key_of, row_of
@@ -92,6 +93,7 @@ def task_pass(
             "contact plugin"
         )
     sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)
+    sim.torque_hold_s = float(cfg.bounds.torque_hold_s)
     sim.reset(start_keyframe(part))
     start = sim.one.data
 
@@ -107,6 +109,11 @@ def task_pass(
     A_all, B_all = discrete_sequence(env, settle + samples)
     A_e, B_e = A_all[settle:], B_all[settle:]
     gain_lqr = lqr_reference_gains(A_e, B_e, S, R, G)
+    bounds = derive(
+        cfg.bounds, A_e, B_e, gain_lqr, nominal_desired(samples, G, float(part.depth_m), restart),
+        S, R, 0.0, restart, scale, workspace=True,
+    )  # fmt: skip
+    monitor = Monitor(bounds, n, S, R, " m")
 
     def env_model(k: int) -> tuple[np.ndarray, np.ndarray]:
         return np.asarray(A_e[k]), np.asarray(B_e[k])
@@ -268,6 +275,10 @@ def task_pass(
                 far = sim.alive & (np.linalg.norm(hand - p_home, axis=1) > part.workspace_m)
                 for b in np.flatnonzero(far).tolist():
                     sim.kill(b, f"hand left the workspace at t={float(sim.time[b]):.3f} s")
+                crossed = monitor(sim.time - t_start, x, out["x_d"][:, k], out["force"][:, k],
+                                  reading[:, 0], out["gain"][:, k], sim.alive)  # fmt: skip
+                for b, why in crossed:
+                    sim.kill(b, why)
                 mark_dead(k)
                 if not sim.alive.any():
                     break
@@ -298,8 +309,8 @@ def task_pass(
         label = labels[b]
         rows_out = {name: values[b] for name, values in out.items()}
         if not sim.alive[b]:
-            diverged = DivergenceError(sim.reasons[b])
             k_b = int(died_at[b])
+            diverged = DivergenceError(located(sim.reasons[b], label, k_b))
             if k_b == SETTLING:
                 status.attach(diverged, {}, None, None, f"{label} (settling)")
             else:

@@ -42,6 +42,7 @@ from admittance_bench.control.outer import (
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
 from admittance_bench.run.admittance import (
+    desired_realizations,
     discrete_sequence,
     frozen_dare_gains,
     lqr_reference_gains,
@@ -145,15 +146,7 @@ def _desired_only(
     samples: int, G: float, x0: float, xd0: float, seeds: Sequence[int], restart: int, rnd: bool
 ) -> np.ndarray:
     """The x_d realization (K, B) of each seed (what ``simulate_batch`` draws for it)."""
-    xd = np.zeros((samples, len(seeds)))
-    rngs = [np.random.default_rng(child_seed(run_seeds(int(s), 1)[0], 1)) for s in seeds]
-    cur = np.full(len(seeds), float(xd0))
-    for k in range(samples):
-        if restart and k and k % restart == 0:
-            cur = np.array([xd0 * r.standard_normal() if rnd else xd0 for r in rngs])
-        xd[k] = cur
-        cur = G * cur
-    return xd
+    return desired_realizations(samples, G, xd0, seeds, restart, rnd)
 
 
 def run_rate_map(

@@ -30,6 +30,7 @@ from admittance_bench.metrics.layout import ROLE_OF_KEY, named
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run import status
+from admittance_bench.run.bounds import located
 from admittance_bench.run.full_stack import Outcome, _copy, _diag_int, _Rows
 from admittance_bench.run.rows import group_rows, key_of, row_of
 
@@ -57,6 +58,7 @@ def episode_pass(
     model = load_model(scene_path(part.scene), timestep=cfg.scene.timestep_s)
     sim = physics(model, n, RIGHT_ARM, nthread)
     sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)
+    sim.torque_hold_s = float(cfg.bounds.torque_hold_s)
     sim.reset(part.keyframe)
     start = sim.one.data
     hold = ArmHold(model, LEFT_ARM)
@@ -162,8 +164,8 @@ def episode_pass(
         group = labels[b]
         series = {name: values[b] for name, values in out.items()}
         if not sim.alive[b]:  # rows 0 .. i-1 of the step i it stopped in
-            diverged = DivergenceError(sim.reasons[b])
             i_b = int(died_at[b])
+            diverged = DivergenceError(located(sim.reasons[b], group, i_b))
             kept = status.rows(series, i_b, group) | poses.series(b, int(died_poses[b]))
             status.attach(diverged, kept, i_b, (i_b + 1) * dt, group)
             results.append(diverged)

@@ -26,7 +26,7 @@ from collections import defaultdict
 COLUMNS = {
     "rms_error_rad": "inner",
     "force_rms_N": "outer",
-    "cost_vs_lqr": "outer",
+    "cost_as_run_vs_lqr": "outer",
     "normal_force_error_rms_N": "task",
     "path_error_rms_m": "task",
     "contact_loss_fraction": "task",

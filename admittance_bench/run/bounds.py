@@ -1,0 +1,148 @@
+"""When a run has diverged although every number stays finite: the bounds of the ``bounds`` group.
+
+Every outer sample, each row (run) is checked against four bounds; the first it crosses ends it
+``diverged``, its reason naming the quantity, its value, the bound and its key, the time, the
+episode (the stack's row of the part) and the sample:
+
+- the interaction force, |f| > ``force_N``;
+- the position, |x| > ``position`` on model (4), or the hand farther than ``workspace_m`` from the
+  surface in MuJoCo;
+- the running cost (57), sum_k S (x_k - x_d,k)^2 + R f_k^2 > ``cost``;
+- the outer gain, max |iota| entry > ``gain``.
+
+The fifth, an arm torque held at its motor's limit for ``torque_hold_s``, is checked at every
+physics step by ``env.physics``. A bound left null is derived from the task: ``factor`` times the
+LQR's own episode on model (4) (the gains (27) along the environment's sequence and the run's
+x_d; ``derive``), so a run is stopped only orders of magnitude beyond
+what the task asks for.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from admittance_bench.control.admittance import greedy_rollout
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """The bounds of one part, in its loop's units (``key``: the config key each comes from)."""
+
+    force_N: float  # |f| [N] (model (4): its normalized force)
+    position: float  # |x| (model (4): normalized; MuJoCo: [m])
+    cost: float  # running cost (57)
+    gain: float  # largest |iota| entry
+    position_key: str = "bounds.position"
+
+
+def nominal_desired(samples: int, G: float, xd0: float, restart_every: int) -> np.ndarray:
+    """x_d(k) = G^k x_d(0), restarting at x_d(0) every ``restart_every`` > 0 samples. (K,)"""
+    k = np.arange(samples)
+    since = k % restart_every if restart_every > 0 else k
+    return xd0 * np.power(G, since.astype(float))
+
+
+def derive(
+    node: Any, A_e: np.ndarray, B_e: np.ndarray, gain_lqr: np.ndarray, x_d: np.ndarray,
+    S: float, R: float, x0: float, restart_every: int, force_scale: float = 1.0,
+    workspace: bool = False,
+) -> Bounds:  # fmt: skip
+    """The bounds of the ``bounds`` config ``node``, each null one derived from the LQR's
+    episode on model (4) (A_e, B_e (K,), its gains (K, 2)) from x0 along x_d (K,): the run's
+    realization on model (4), the nominal one (``nominal_desired``) in MuJoCo.
+
+    Floors keep a derived bound positive where the LQR does nothing (S = 0): the force
+    |x_d(0)|, the position max(|x0|, |x_d(0)|), the gain 1, the cost R f² + S x² per restart of
+    these. ``force_scale`` turns the model's force into the loop's [N]; ``workspace``: MuJoCo's
+    position bound is ``workspace_m`` [m]."""
+    factor = float(node.factor)
+    samples = len(A_e)
+    xd0 = float(x_d[0])
+    x, f = greedy_rollout(A_e, B_e, x_d, gain_lqr, x0)
+    f_ref = max(float(np.abs(f).max(initial=0.0)), abs(xd0))
+    x_ref = max(abs(x0), abs(xd0), float(np.abs(x).max(initial=0.0)))
+    cost_lqr = float(np.sum(S * (x - x_d) ** 2 + R * f**2))
+    restarts = math.ceil(samples / restart_every) if restart_every > 0 else 1
+    cost_ref = max(cost_lqr, restarts * (R * f_ref**2 + S * x_ref**2))
+    gain_ref = max(1.0, float(np.abs(gain_lqr).max(initial=0.0)))
+
+    def pick(key: str, derived: float) -> float:
+        value = node.get(key)
+        return derived if value is None else float(value)
+
+    if workspace:
+        position, position_key = float(node.workspace_m), "bounds.workspace_m"
+    else:
+        position, position_key = pick("position", factor * x_ref), "bounds.position"
+    return Bounds(
+        force_N=pick("force_N", factor * f_ref * force_scale),
+        position=position,
+        cost=pick("cost", factor**2 * cost_ref),
+        gain=pick("gain", factor * gain_ref),
+        position_key=position_key,
+    )
+
+
+def replay_crosses(
+    bounds: Bounds, x: np.ndarray, x_d: np.ndarray, f: np.ndarray, S: float, R: float
+) -> bool:
+    """Whether a replay on model (4) (x, x_d, f (K,), the model's units) crosses ``bounds`` (its
+    force, position or cost): the replayed gains do not stabilize the model."""
+    cost = float(np.sum(S * (x - x_d) ** 2 + R * f**2))
+    return not (
+        np.abs(f).max(initial=0.0) <= bounds.force_N
+        and np.abs(x).max(initial=0.0) <= bounds.position
+        and cost <= bounds.cost
+    )
+
+
+def _crossed(name: str, value: float, bound: float, key: str, unit: str, t: float) -> str:
+    text = f"{value:.4g}{unit}" if math.isfinite(value) else "non-finite"
+    return f"{name} {text} beyond the bound {bound:.4g}{unit} ({key}) at t={t:.4f} s"
+
+
+class Monitor:
+    """The running checks of B rows: call it once per outer sample with that sample's values."""
+
+    def __init__(self, bounds: Bounds, n: int, S: float, R: float, position_unit: str = ""):
+        self.bounds, self.S, self.R = bounds, float(S), float(R)
+        self.unit = position_unit
+        self.cost = np.zeros(n)  # the running cost (57) of each row
+
+    def __call__(
+        self, t: np.ndarray, x: np.ndarray, x_d: np.ndarray, f: np.ndarray, force_N: np.ndarray,
+        gain: np.ndarray, alive: np.ndarray | None = None,
+    ) -> list[tuple[int, str]]:  # fmt: skip
+        """(row, reason) of every live row that crossed a bound at this sample.
+
+        t [s], x, x_d, f (the cost's force, normalized), force_N [N] (B,); gain (B, 2)."""
+        b = self.bounds
+        self.cost += self.S * (x - x_d) ** 2 + self.R * f**2
+        g = np.abs(gain).max(axis=1)
+        checks = (
+            ("force", np.abs(force_N), b.force_N, "bounds.force_N", " N"),
+            ("position", np.abs(x), b.position, b.position_key, self.unit),
+            ("gain max |iota|", g, b.gain, "bounds.gain", ""),
+            ("running cost (57)", self.cost, b.cost, "bounds.cost", ""),
+        )
+        out: list[tuple[int, str]] = []
+        rows = np.arange(len(x)) if alive is None else np.flatnonzero(alive)
+        for r in rows.tolist():
+            for name, values, bound, key, unit in checks:
+                if not values[r] <= bound:  # NaN crosses too
+                    out.append((r, _crossed(name, float(values[r]), bound, key, unit, t[r])))
+                    break
+        return out
+
+
+def located(reason: str, episode: str, sample: int) -> str:
+    """A divergence's reason with the episode (the stack's row of the part, e.g.
+    ``full_stack/critic+prbfnn``) and the sample it happened in (negative: while settling).
+
+    The row of a batch is left out on purpose: a run's ``metrics.json`` is the same whether it ran
+    alone or in a batch."""
+    return f"{reason}; {episode}, " + (f"sample {sample}" if sample >= 0 else "while settling")
