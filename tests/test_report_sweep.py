@@ -119,12 +119,12 @@ def test_learners_sweep_one_row_per_learner_lqr_once_dense_suite(learners, tmp_p
     assert float(cost["std"]) == pytest.approx(np.std([10.0 + s for s in SEEDS], ddof=1))
     # the suite table: 4 controllers x 2 headline columns, every cell filled
     suite = _table(text, "## Suite table: tasks × controllers")
-    assert suite[0] == ["controller", "admittance: force_rms_N", "admittance: cost_vs_lqr"]
+    assert suite[0] == ["controller", "admittance: force_rms_N", "admittance: cost_as_run_vs_lqr"]
     assert len(suite) == 5 and all(c != "—" for r in suite[1:] for c in r)
     board = list(csv.DictReader(io.StringIO((out / "leaderboard.csv").read_text())))
     assert [r["controller"] for r in board] == ["critic", "identified", "critic_bank", "LQR"]
     ratio = [_learner("identified", s)["cost"] / _lqr(s)["cost"] for s in SEEDS]
-    assert float(board[1]["admittance: cost_vs_lqr mean"]) == pytest.approx(np.mean(ratio))
+    assert float(board[1]["admittance: cost_as_run_vs_lqr mean"]) == pytest.approx(np.mean(ratio))
 
 
 def test_a_controller_whose_numbers_depend_on_another_swept_key_keeps_a_row_per_value(
@@ -165,9 +165,9 @@ def test_an_environment_sweep_gets_a_column_and_suite_blocks_by_env(tmp_path) ->
                                           ["slow", "critic"], ["slow", "LQR"]]  # fmt: skip
     suite = _table(text, "## Suite table: tasks × controllers")
     assert suite[0][1:] == ["admittance (env=paper): force_rms_N",
-                            "admittance (env=paper): cost_vs_lqr",
+                            "admittance (env=paper): cost_as_run_vs_lqr",
                             "admittance (env=slow): force_rms_N",
-                            "admittance (env=slow): cost_vs_lqr"]  # fmt: skip
+                            "admittance (env=slow): cost_as_run_vs_lqr"]  # fmt: skip
     slow = [r for r in _tasks(out) if r["config"] == "env=slow" and r["controller"] == "lqr"]
     cost = next(r for r in slow if r["metric"] == "cost" and r["loop"] == "outer")
     assert float(cost["mean"]) == pytest.approx(np.mean([2 * (10.0 + s) for s in SEEDS]))
