@@ -132,7 +132,7 @@ def test_a_controller_whose_numbers_depend_on_another_swept_key_keeps_a_row_per_
 ) -> None:
     """LQR's numbers differ between two groups (as an inner loop's do when the outer loop it ran
     under is swept): not pooled, each row named by the key that tells them apart."""
-    folder = learners / "2"  # critic_bank, seed 2: its LQR cost changed
+    folder = learners / "2"  # critic, seed 2: its LQR cost changed, and critic_bank's below
     metrics = json.loads((folder / "metrics.json").read_text())
     metrics["admittance"]["lqr"]["cost"] += 1.0
     (folder / "metrics.json").write_text(json.dumps(metrics))
@@ -147,6 +147,12 @@ def test_a_controller_whose_numbers_depend_on_another_swept_key_keeps_a_row_per_
     assert names[:3] == ["critic", "identified", "critic_bank"]
     assert sorted(names[3:]) == ["LQR (outer=critic)", "LQR (outer=critic_bank)",
                                  "LQR (outer=identified)"]  # fmt: skip
+    costs = {r["variant"]: r for r in _tasks(out)
+             if (r["loop"], r["controller"], r["metric"]) == ("outer", "lqr", "cost")}  # fmt: skip
+    assert set(costs) == {"outer=critic", "outer=identified", "outer=critic_bank"}
+    bank = costs["outer=critic_bank"]
+    assert (bank["group"], bank["config"]) == ("G3", "outer=critic_bank")
+    assert float(bank["mean"]) == pytest.approx(np.mean([10.0, 11.0, 13.0]))  # seed 2: +1
 
 
 def test_an_environment_sweep_gets_a_column_and_suite_blocks_by_env(tmp_path) -> None:
@@ -168,7 +174,7 @@ def test_an_environment_sweep_gets_a_column_and_suite_blocks_by_env(tmp_path) ->
                             "admittance (env=paper): cost_as_run_vs_lqr",
                             "admittance (env=slow): force_rms_N",
                             "admittance (env=slow): cost_as_run_vs_lqr"]  # fmt: skip
-    slow = [r for r in _tasks(out) if r["config"] == "env=slow" and r["controller"] == "lqr"]
+    slow = [r for r in _tasks(out) if r["conditions"] == "env=slow" and r["controller"] == "lqr"]
     cost = next(r for r in slow if r["metric"] == "cost" and r["loop"] == "outer")
     assert float(cost["mean"]) == pytest.approx(np.mean([2 * (10.0 + s) for s in SEEDS]))
 

@@ -167,13 +167,14 @@ def _csv_number(value: float) -> str:
 
 def tasks_csv(rows: list[TaskRow]) -> str:
     """tasks.csv, long format: one line per (task, loop, config, controller, metric); the loop
-    ``board`` holds the suite table's cells. ``group`` lists the groups a row pools, ``variant``
-    the controller's own swept keys (``outer.forgetting=0.9``)."""
+    ``board`` holds the suite table's cells. ``group`` lists the groups a row pools (``config``
+    is the first one's), ``conditions`` the swept keys it ran under (``env=slow``) and
+    ``variant`` the controller's own (``outer.forgetting=0.9``)."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(
         ["task", "loop", "group", "config", "controller", "metric", "n", "mean", "std", "seeds",
-         "variant"]
+         "conditions", "variant"]
     )  # fmt: skip
     for r in rows:
         seeds = " ".join(str(s) for s in r.seeds)
@@ -181,7 +182,7 @@ def tasks_csv(rows: list[TaskRow]) -> str:
             writer.writerow(
                 [r.task, r.loop, " ".join(g.id for g in r.groups), r.config, r.controller,
                  metric, s.n, _csv_number(s.mean), _csv_number(s.std), seeds,
-                 sweep.label(r.variant)]
+                 sweep.label(r.conditions), sweep.label(r.variant)]
             )  # fmt: skip
     return buf.getvalue()
 

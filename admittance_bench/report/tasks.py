@@ -288,17 +288,13 @@ class TaskRow:
 
     @property
     def config(self) -> str:
-        """The conditions (``env=slow``); for a row of one group without swept conditions, the
-        group's config beyond the experiment; else the experiment's name."""
-        if self.conditions:
-            return sweep.label(self.conditions)
+        """The config of its (first) group beyond the experiment (``env=slow``), or the
+        experiment's name; ``conditions`` and ``variant`` place the row in a sweep."""
         label = self.group.label
-        if len(self.groups) == 1:
-            rest = label[len(self.group.experiment) :].strip() if label.startswith(
-                self.group.experiment
-            ) else label  # fmt: skip
-            return rest or self.group.experiment
-        return self.group.experiment
+        rest = label[len(self.group.experiment) :].strip() if label.startswith(
+            self.group.experiment
+        ) else label  # fmt: skip
+        return rest or self.group.experiment
 
 
 _Seeds = dict[int | None, dict[str, float]]  # seed -> {metric: value} of one run
