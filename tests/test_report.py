@@ -287,16 +287,16 @@ def test_comparison_tables_put_ours_beside_the_paper():
 
 def test_comparison_headings_name_the_controllers_compared():
     default = comparison_tables(_metrics("gamma05", 0))
-    assert "### Sec. IV-A: inner loop, PRBFNN vs conventional RBFNN (joint s1" in default
-    assert "### Sec. IV-B: outer loop, critic learning vs LQR\n" in default
+    assert "### Sec. IV-A: inner loop in MuJoCo, PRBFNN vs conventional RBFNN, joint s1" in default
+    assert "### Sec. IV-B: outer loop on model (4), critic learning vs LQR\n" in default
     custom = comparison_tables(
         {
             "tracking": {"prbfnn": {"max_abs_error_rad": 0.2}, "pd": {"max_abs_error_rad": 0.1}},
             "admittance": {"custom": {"cost": 1.0}, "lqr": {"cost": 2.0}},
         }
     )
-    assert "inner loop, PRBFNN vs pd (joint s1" in custom
-    assert "### Sec. IV-B: outer loop, custom vs LQR\n" in custom
+    assert "inner loop in MuJoCo, PRBFNN vs pd, joint s1" in custom
+    assert "### Sec. IV-B: outer loop on model (4), custom vs LQR\n" in custom
     assert "critic learning" not in custom
 
 

@@ -127,7 +127,7 @@ def markdown(groups: list[Group], sources: list[str], tasks: str = "") -> str:
                 "",
                 f"### {g.id}: `{g.label}`",
                 "",
-                comparison_tables(nested, heading_level=4).rstrip(),
+                comparison_tables(nested, heading_level=4, config=g.ok_runs[0].config).rstrip(),
             ]
     return "\n".join(out) + "\n"
 

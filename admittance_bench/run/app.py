@@ -324,11 +324,6 @@ def _write_outputs(
         from admittance_bench.run.rate_map import write_rate_map
 
         table += "\n" + write_rate_map(run_dir, metrics["rate_map"], cfg.recorder.enabled)
-    stack = metrics.get("full_stack")
-    if metrics["experiment"] == "paper" and isinstance(stack, dict):
-        # the same comparisons inside the full loop of Fig. 1 (MuJoCo, contact plugin)
-        body = comparison_tables({"status": metrics["status"], **stack}).split("\n", 1)[1]
-        table += "\n## Fig. 1, the full loop in MuJoCo (contact plugin, CLIK)\n" + body
     io.write_text_atomic(run_dir / "table.md", table)
     episode = _nonempty(episode)
     if episode:

@@ -52,6 +52,7 @@ from admittance_bench.run.admittance import frozen_dare_gains, lqr_reference_gai
 from admittance_bench.run.admittance_step import AdmittanceStep
 from admittance_bench.run.bounds import Monitor, derive, located, nominal_desired, replay_crosses
 from admittance_bench.run.rows import group_rows, key_of, row_of
+from admittance_bench.run.timing import compile_seconds
 
 STACKS = (("baseline_outer", "baseline_inner"), ("outer", "inner"))
 SERIES = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": (), "force_N": (),
@@ -257,10 +258,11 @@ def stack_pass(
                 F_p = push_N[:, None] * u
                 tau_e = tau_e - np.matmul(J.transpose(0, 2, 1), F_p[:, :, None])[:, :, 0]
             for g in inners:
-                t0 = wallclock.perf_counter()
+                c0, t0 = compile_seconds(), wallclock.perf_counter()
                 t = g.take
                 tau[g.sel] = g.ctrl.torque(t(q), t(dq), t(q_r), t(dq_r), t(ddq_r), t(tau_e), dt)
-                spent[g.sel] += (wallclock.perf_counter() - t0) / g.rows.size
+                took = wallclock.perf_counter() - t0 - (compile_seconds() - c0)  # no compiling
+                spent[g.sel] += took / g.rows.size
             if held_idx.size:
                 tau[:, held_idx] = (
                     hold_right.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias) - tau_e[:, held_idx]

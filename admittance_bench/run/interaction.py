@@ -60,6 +60,7 @@ from admittance_bench.run.full_stack import STACKS, Smoother, _copy, _diag_int, 
 from admittance_bench.run.interaction_metrics import seven_joint_tracking, task_block
 from admittance_bench.run.rows import group_rows, key_of, row_of
 from admittance_bench.run.surface_task import path_offset, surface_normal, tangents
+from admittance_bench.run.timing import compile_seconds
 
 TASKS = ("press3d", "wipe")
 SERIES = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": (), "force_N": (),
@@ -195,10 +196,11 @@ def task_pass(
             J = sim.hand_jacobian()
             tau_e = np.matmul(J.transpose(0, 2, 1), F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
             for g in inners:
-                t0 = wallclock.perf_counter()
+                c0, t0 = compile_seconds(), wallclock.perf_counter()
                 t = g.take
                 tau[g.sel] = g.ctrl.torque(t(q), t(dq), t(q_r), t(dq_r), t(ddq_r), t(tau_e), dt)
-                spent[g.sel] += (wallclock.perf_counter() - t0) / g.rows.size
+                took = wallclock.perf_counter() - t0 - (compile_seconds() - c0)  # no compiling
+                spent[g.sel] += took / g.rows.size
             if record and sub == 0:
                 dalpha = ddq_r + kp * (dq_r - dq)
                 for b in np.flatnonzero(sim.alive).tolist():

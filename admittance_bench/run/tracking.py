@@ -33,6 +33,7 @@ from admittance_bench.run import status
 from admittance_bench.run.bounds import located
 from admittance_bench.run.full_stack import Outcome, _copy, _diag_int, _Rows
 from admittance_bench.run.rows import group_rows, key_of, row_of
+from admittance_bench.run.timing import compile_seconds
 
 KEYS = ("baseline_inner", "inner")
 EpisodeResult = tuple[dict[str, Any], Episode]
@@ -117,11 +118,13 @@ def episode_pass(
                     tau_e = np.matmul(J.transpose(0, 2, 1), F_meas[:, :, None])[:, :, 0]
                     out["force_measured_N"][:, i] = F_meas
                 for g in groups:
-                    t0 = wallclock.perf_counter()
+                    c0, t0 = compile_seconds(), wallclock.perf_counter()
                     r = g.take
                     tau[g.sel] = g.ctrl.torque(r(q), r(dq), r(q_r), r(dq_r), r(ddq_r),
                                                 r(tau_e), dt)  # fmt: skip
-                    spent[g.sel] += (wallclock.perf_counter() - t0) / g.rows.size
+                    took = wallclock.perf_counter() - t0 - (compile_seconds() - c0)
+                    if i:  # the first call is the warm-up (first touch of the kernels' data)
+                        spent[g.sel] += took / g.rows.size
                 dalpha = ddq_r + kp * (dq_r - dq)
                 for b in alive.tolist():
                     out["F"][b, i] = oracle(sim.qpos[b], sim.qvel[b], dalpha[b])[j]
@@ -172,7 +175,7 @@ def episode_pass(
             continue
         g = next(g for g in groups if b in g.rows)
         diag = row_of(g.ctrl.diagnostics(), g.index(b), g.rows.size)
-        us = 1e6 * spent[b] / steps if record else float("nan")
+        us = 1e6 * spent[b] / max(steps - 1, 1) if record else float("nan")
         F_hat = series["F_hat"] if np.isfinite(series["F_hat"]).all() else np.zeros(steps)
         block = tracking_block(
             series["time"], series["q_d"][:, j], series["q"][:, j], series["F"], F_hat,
