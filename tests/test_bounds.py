@@ -196,3 +196,44 @@ def test_a_torque_held_at_its_limit_kills_its_row_after_the_hold_time(rows: int)
     assert "joint right_s1 torque held at its limit 100 N m" in sim.reasons[0]
     assert "bounds.torque_hold_s=0.01" in sim.reasons[0]
     assert sim.alive[1:].all()  # a row below its limit goes on
+
+
+class RowGains:
+    """Fixed gains, one per row (the first rows' of ``gains``)."""
+
+    def __init__(self, gains: list[list[float]]):
+        self.all = np.array(gains, dtype=float)
+
+    def reset(self, n_runs: int, seed: object) -> None:
+        self.gain = self.all[:n_runs, None, :]  # (B, 1, 2)
+
+    def admittance_gain(self, k: int) -> np.ndarray:
+        return self.gain
+
+    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
+        return np.einsum("bmn,bn->bm", self.gain, chi)
+
+    def update(self, chi, f, chi_next, k, learn=None) -> None:  # type: ignore[no-untyped-def]
+        pass
+
+
+def test_model_level_batch_freezes_a_row_that_crosses_a_bound_and_not_the_others() -> None:
+    from admittance_bench.run.rate_map import simulate_batch
+
+    cfg = compose_config(["experiment=admittance"])
+    samples = 400
+    A_e, B_e = discrete_sequence(cfg.env, samples)
+    K = lqr_reference_gains(A_e, B_e, 1.0, 1.0, 0.98)
+    x_d = desired_realizations(samples, 0.98, 1.0, [0, 0], 50, True)
+    bounds = [derive(NODE, A_e, B_e, K, x_d[:, b], 1.0, 1.0, 0.0, 50) for b in range(2)]
+    both = simulate_batch(RowGains([[0.3, -0.5], [-2.0, 2.0]]), A_e, B_e, 0.98, 0.0, 1.0,
+                          [0, 0], 50, True, Monitor(bounds, 2, 1.0, 1.0))  # fmt: skip
+    alone = simulate_batch(RowGains([[0.3, -0.5]]), A_e, B_e, 0.98, 0.0, 1.0, [0], 50, True,
+                           Monitor(bounds[:1], 1, 1.0, 1.0))  # fmt: skip
+    assert both["alive"].tolist() == [True, False]
+    np.testing.assert_array_equal(both["force"][:, 0], alone["force"][:, 0])
+    # the unstable row stops at the sample its force passes its bound; NaN after it
+    k = int(np.flatnonzero(np.isnan(both["force"][:, 1]))[0])
+    assert abs(both["force"][k - 1, 1]) <= bounds[1].force_N
+    _, f = greedy_rollout(A_e, B_e, x_d[:, 1], np.tile([-2.0, 2.0], (samples, 1)), 0.0)
+    assert abs(f[k]) > bounds[1].force_N

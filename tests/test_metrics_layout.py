@@ -112,3 +112,19 @@ def test_a_run_with_lqr_in_both_stacks_writes_both_blocks(tmp_path: Path) -> Non
     assert block["baseline"]["cost"] == block["proposed"]["cost"] > 0
     view = read_run(tmp_path).metrics["admittance"]
     assert sorted(view) == ["lqr (baseline)", "lqr (proposed)"]
+
+
+def test_the_full_loop_with_lqr_in_both_stacks_keeps_both_outer_blocks() -> None:
+    """outer=lqr beside its baseline lqr, the inner loops differing (prbfnn, rbfnn): both
+    stacks' blocks, and the table pairs each with its own inner loop."""
+    from test_batched import SHORT_STACK, quiet
+
+    from admittance_bench.report.comparison import comparison_tables
+    from admittance_bench.run.full_stack import full_stack
+
+    ((block, _),) = full_stack([compose_config([*SHORT_STACK, "outer=lqr"])], quiet)
+    outer = block["full_stack"]["admittance"]
+    assert {r: b["controller"] for r, b in outer.items()} == {"baseline": "lqr", "proposed": "lqr"}
+    assert outer["baseline"]["force_rms_N"] != outer["proposed"]["force_rms_N"]  # two inner loops
+    text = comparison_tables({"experiment": "full_stack", "status": "ok", **block})
+    assert "lqr (proposed) + PRBFNN vs lqr (baseline) + RBFNN" in text

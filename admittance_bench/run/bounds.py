@@ -108,8 +108,12 @@ def _crossed(name: str, value: float, bound: float, key: str, unit: str, t: floa
 class Monitor:
     """The running checks of B rows: call it once per outer sample with that sample's values."""
 
-    def __init__(self, bounds: Bounds, n: int, S: float, R: float, position_unit: str = ""):
-        self.bounds, self.S, self.R = bounds, float(S), float(R)
+    def __init__(
+        self, bounds: Bounds | list[Bounds], n: int, S: float, R: float, position_unit: str = ""
+    ):
+        """``bounds``: one for every row, or one per row."""
+        self.rows = bounds if isinstance(bounds, list) else [bounds] * n
+        self.S, self.R = float(S), float(R)
         self.unit = position_unit
         self.cost = np.zeros(n)  # the running cost (57) of each row
 
@@ -120,21 +124,21 @@ class Monitor:
         """(row, reason) of every live row that crossed a bound at this sample.
 
         t [s], x, x_d, f (the cost's force, normalized), force_N [N] (B,); gain (B, 2)."""
-        b = self.bounds
         self.cost += self.S * (x - x_d) ** 2 + self.R * f**2
         g = np.abs(gain).max(axis=1)
-        checks = (
-            ("force", np.abs(force_N), b.force_N, "bounds.force_N", " N"),
-            ("position", np.abs(x), b.position, b.position_key, self.unit),
-            ("gain max |iota|", g, b.gain, "bounds.gain", ""),
-            ("running cost (57)", self.cost, b.cost, "bounds.cost", ""),
-        )
         out: list[tuple[int, str]] = []
         rows = np.arange(len(x)) if alive is None else np.flatnonzero(alive)
         for r in rows.tolist():
-            for name, values, bound, key, unit in checks:
-                if not values[r] <= bound:  # NaN crosses too
-                    out.append((r, _crossed(name, float(values[r]), bound, key, unit, t[r])))
+            b = self.rows[r]
+            checks = (
+                ("force", abs(force_N[r]), b.force_N, "bounds.force_N", " N"),
+                ("position", abs(x[r]), b.position, b.position_key, self.unit),
+                ("gain max |iota|", g[r], b.gain, "bounds.gain", ""),
+                ("running cost (57)", self.cost[r], b.cost, "bounds.cost", ""),
+            )
+            for name, value, bound, key, unit in checks:
+                if not value <= bound:  # NaN crosses too
+                    out.append((r, _crossed(name, float(value), bound, key, unit, t[r])))
                     break
         return out
 

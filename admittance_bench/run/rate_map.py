@@ -47,6 +47,7 @@ from admittance_bench.run.admittance import (
     frozen_dare_gains,
     lqr_reference_gains,
 )
+from admittance_bench.run.bounds import Monitor, derive
 from admittance_bench.run.io import write_text_atomic
 
 LEARNERS: dict[str, Callable[[float, float, float], Any]] = {
@@ -73,12 +74,14 @@ def simulate_batch(
     seeds: Sequence[int],
     restart_every: int,
     restart_random: bool,
+    monitor: Monitor | None = None,
 ) -> dict[str, np.ndarray]:
     """``run.admittance.simulate`` for B = len(seeds) rows at once.
 
     A_e, B_e (K,) are shared by the rows. Returns x, x_d, force (K, B), gain (K, B, 2) and
-    alive (B,) bool; a row whose force, gain or state stops being finite is frozen (it learns
-    nothing more, its later samples are NaN) and marked not alive.
+    alive (B,) bool; a row whose force, gain or state stops being finite, or that crosses a
+    bound of ``monitor`` (``run.bounds``), is frozen (it learns nothing more, its later samples
+    are NaN) and marked not alive.
     """
     samples, n = A_e.shape[0], len(seeds)
     run_seed = [run_seeds(int(s), 1)[0] for s in seeds]
@@ -97,6 +100,10 @@ def simulate_batch(
         chi_next = np.stack([A_e[k] * chi[:, 0] + B_e[k] * f[:, 0], G * chi[:, 1]], axis=1)
         finite = np.isfinite(f[:, 0]) & np.isfinite(chi_next).all(1) & np.isfinite(gain).all(1)
         alive &= finite
+        if monitor is not None:
+            t = np.full(n, float(k))
+            for r, _ in monitor(t, chi[:, 0], chi[:, 1], f[:, 0], f[:, 0], gain, alive):
+                alive[r] = False
         controller.update(chi, f, chi_next, k, alive.copy())
         xs[k, alive], xds[k, alive], fs[k, alive] = chi[alive, 0], chi[alive, 1], f[alive, 0]
         gains[k, alive] = gain[alive]
@@ -177,9 +184,15 @@ def run_rate_map(
                 gain = np.broadcast_to(refs[1][:, None, :], (samples, len(seeds), 2))
                 alive = np.ones(len(seeds), dtype=bool)
             else:
+                x_d = _desired_only(samples, G, part.x0, part.xd0, seeds, restart, rnd)
+                bounds = [
+                    derive(cfg.bounds, A_e, B_e, refs[0], x_d[:, b], S, R, part.x0, restart)
+                    for b in range(len(seeds))
+                ]
                 traj = simulate_batch(
-                    LEARNERS[name](S, R, rate), A_e, B_e, G, part.x0, part.xd0, seeds, restart, rnd
-                )
+                    LEARNERS[name](S, R, rate), A_e, B_e, G, part.x0, part.xd0, seeds, restart,
+                    rnd, Monitor(bounds, len(seeds), S, R),
+                )  # fmt: skip
                 x_d, gain, alive = traj["x_d"], traj["gain"], traj["alive"]
             diverged[name] = diverged.get(name, 0) + int((~alive).sum())
             scores = score_rows(
