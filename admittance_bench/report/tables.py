@@ -132,7 +132,9 @@ def markdown(groups: list[Group], sources: list[str], tasks: str = "") -> str:
                 "",
                 f"### {g.id}: `{g.label}`",
                 "",
-                comparison_tables(nested, heading_level=4, run_label=label).rstrip(),
+                comparison_tables(
+                    nested, heading_level=4, config=g.ok_runs[0].config, run_label=label
+                ).rstrip(),
             ]
     return "\n".join(out) + "\n"
 
