@@ -237,3 +237,18 @@ def test_model_level_batch_freezes_a_row_that_crosses_a_bound_and_not_the_others
     assert abs(both["force"][k - 1, 1]) <= bounds[1].force_N
     _, f = greedy_rollout(A_e, B_e, x_d[:, 1], np.tile([-2.0, 2.0], (samples, 1)), 0.0)
     assert abs(f[k]) > bounds[1].force_N
+
+
+def test_the_full_loops_replay_of_gains_that_do_not_stabilize_model_4_is_unstable() -> None:
+    """iota = [-40, 40] on eq. (76): the replay's closed loop a_k + b_k iota_x has modulus > 2 at
+    every sample (ground truth: over 60 samples it grows by more than 2^59, far beyond every
+    bound), so the replay is unstable and no ratio is written; the loop itself, whose reference
+    is clamped (max_depth_m), ends ok."""
+    from admittance_bench.run.full_stack import stack_pass
+
+    cfg = compose_config(SHORT_STACK + ["outer=fixed", "outer.gain=[-40,40]"])
+    ((adm, _, series),) = stack_pass([cfg], "outer", "inner", quiet)
+    A_e, B_e = discrete_sequence(cfg.env, 1000)
+    assert (np.abs(A_e - 40.0 * B_e) > 2.0).all()
+    assert adm["model_replay"] == "unstable" and adm["model_replay_cost_ratio"] is None
+    assert "cost_ratio" not in adm

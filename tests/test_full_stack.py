@@ -71,7 +71,8 @@ def test_integral_reading_settles_on_the_admittance_model() -> None:
 
 def test_a_learners_full_loop_block_scores_it_against_the_recursion_the_dare_and_the_oracle():
     """A fixed gain equal to the frozen DARE's on env=constant: zero error against the DARE, the
-    recursion's error, and cost_ratio: the gains replayed on model (4) over the loop's x_d,
+    recursion's error, and model_replay_cost_ratio: the gains replayed on model (4) over the
+    loop's x_d,
     against the recursion's (the forward recursion from P(0) = 0 is not the finite-horizon
     optimum: its first gains are myopic, so a ratio below 1 is possible)."""
     cfg0 = compose_config(["experiment=full_stack", "env=constant"])
@@ -103,5 +104,6 @@ def test_a_learners_full_loop_block_scores_it_against_the_recursion_the_dare_and
 
     ours, oracle = replay_cost([K[0]] * len(x_d)), replay_cost(lqr)
     assert adm["greedy_cost"] == pytest.approx(ours, rel=1e-9)
-    assert adm["cost_ratio"] == pytest.approx(ours / oracle, rel=1e-9)
+    assert adm["model_replay"] == "stable" and "cost_ratio" not in adm
+    assert adm["model_replay_cost_ratio"] == pytest.approx(ours / oracle, rel=1e-9)
     assert adm["gain_norm_max"] == pytest.approx(float(np.linalg.norm(K)), rel=1e-12)
