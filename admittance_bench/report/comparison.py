@@ -167,6 +167,9 @@ def _setting(config: Mapping[str, Any] | None, loop: str) -> str:
         return ""
     env, sensor = _node(config, "env"), _node(config, "sensor")
     parts = []
+    surface = _node(_node(config, "experiment"), loop).get("surface")
+    if loop in ("press3d", "wipe") and isinstance(surface, str):
+        parts.append(f"surface={surface}")
     if loop != "tracking" and env.get("name") is not None:
         name = str(env["name"])
         parts.append(f"env={name}" + (" (eq. (76))" if name == "paper" else ""))
