@@ -184,7 +184,7 @@ def test_every_series_has_an_entity_mirroring_its_name(recorded):
         if not k.startswith("robot/") and not k.endswith("/time")
     )
     n_derived = 2 + 2 * 2  # approx_error per tracking group; two gain norms per admittance group
-    plotted = {e for e in entities if not e.startswith("/world")}
+    plotted = {e for e in entities if not e.startswith(("/world", "/marks"))}  # marks: spikes
     assert len(plotted) == n_columns + n_derived
 
 
@@ -234,7 +234,7 @@ def test_blueprint_is_embedded_with_the_paper_tabs(recorded):
         "Nodes", "x_d, x_r (Figs. 13-14)", "Force (Fig. 15)", "Gains (Fig. 16)",
     }  # fmt: skip
     assert tabs <= names
-    assert "tracking/prbfnn: q, q_d [right_s1]" in names
+    assert any(n.startswith("tracking/prbfnn: joint right_s1 [rad]") for n in names)
 
 
 def test_body_poses_subsampled_to_50_hz_and_equal_mujoco(recorded, arm):

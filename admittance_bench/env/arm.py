@@ -127,13 +127,17 @@ class PoseLog:
             self.time[:, i], self.xpos[:, i], self.xquat[:, i] = sim.time, sim.xpos, sim.xquat
             self.count += 1
 
-    def series(self, b: int, count: int | None = None) -> dict[str, np.ndarray]:
-        """Row b's poses (the first ``count`` only, if given)."""
+    def series(
+        self, b: int, count: int | None = None, group: str | None = None
+    ) -> dict[str, np.ndarray]:
+        """Row b's poses (the first ``count`` only, if given), as ``robot/*`` or, for a row that
+        is the stack ``group``, as ``<group>/robot/*`` (each stack's own robot)."""
         n = self.count if count is None else min(count, self.count)
         if n == 0:
             return {}
+        prefix = "robot" if group is None else f"{group}/robot"
         return {
-            "robot/time": self.time[b, :n],
-            "robot/xpos": self.xpos[b, :n],
-            "robot/xquat": self.xquat[b, :n],
+            f"{prefix}/time": self.time[b, :n],
+            f"{prefix}/xpos": self.xpos[b, :n],
+            f"{prefix}/xquat": self.xquat[b, :n],
         }

@@ -17,8 +17,10 @@ Derived series, added to the recording only (never to the episode), when their i
 the episode has no series of that name: ``approx_error`` = F - F_hat [N m] (Fig. 10),
 ``gain_norm`` = ||gain|| and ``gain_lqr_norm`` = ||gain_lqr|| (Fig. 16).
 
-Body poses are not plotted: neither the group ``robot`` nor the series ``xpos``/``xquat`` of any
-group (a group may carry its own robot's poses, e.g. each stack of ``full_stack``).
+Not plotted: body poses (the group ``robot``, a group's ``<group>/robot`` subgroup, and the
+series ``xpos``/``xquat`` of any group: each stack may carry its own robot's poses), and a
+group's ``force`` where it has ``force_N`` (the full loop's ``force`` is ``force_N`` over the
+force scale; plots are in N).
 """
 
 from __future__ import annotations
@@ -32,6 +34,8 @@ import rerun as rr
 from admittance_bench.errors import AdmittanceBenchError
 
 ROBOT_GROUP = "robot"
+# a series not plotted where the group has the other one: {hidden: shown instead}
+SHOWN_INSTEAD = {"force": "force_N"}
 POSE_SERIES = ("xpos", "xquat")  # (T, nbody, 3) [m], (T, nbody, 4) wxyz
 
 BAXTER_RIGHT_ARM = (
@@ -96,10 +100,22 @@ def pose_groups(episode: Mapping[str, np.ndarray]) -> list[str]:
     return sorted(found, key=lambda g: (g != ROBOT_GROUP, g))
 
 
+def robot_of(episode: Mapping[str, np.ndarray], group: str) -> str | None:
+    """The pose group whose robot ``group``'s series belong to: the group itself or its
+    ``<group>/robot`` subgroup if it carries poses, else ``robot`` if present, else None."""
+    posed = set(pose_groups(episode))
+    for candidate in (group, f"{group}/robot", ROBOT_GROUP):
+        if candidate in posed:
+            return candidate
+    return None
+
+
 def robot_root(group: str) -> str:
     """Entity under which the bodies of ``group``'s robot sit (``/world/bodies`` for ``robot``)."""
     if group == ROBOT_GROUP:
         return "/world/bodies"
+    if group.endswith("/" + ROBOT_GROUP):  # a stack's own robot: named by the stack
+        group = group[: -len(ROBOT_GROUP) - 1]
     return entity_path("world", "robots", group.replace("/", "_"))
 
 
@@ -146,16 +162,23 @@ def derived_series(series: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     return out
 
 
-def scalar_series(episode: Mapping[str, np.ndarray]) -> list[ScalarSeries]:
-    """Every plot line of the episode, derived series included, in a stable order."""
-    lines: list[ScalarSeries] = []
+def plotted_series(
+    episode: Mapping[str, np.ndarray],
+) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, np.ndarray]]:
+    """({group: {short name: array}}, {group: time [s]}) of every plotted series (module
+    docstring), derived series included, each checked to have its group's length."""
+    by_group: dict[str, dict[str, np.ndarray]] = {}
+    times: dict[str, np.ndarray] = {}
     for group in groups(episode):
-        if group == ROBOT_GROUP:
+        if group == ROBOT_GROUP or group.endswith("/" + ROBOT_GROUP):
             continue
         time = group_time(episode, group)
         series = group_series(episode, group)
         for name in POSE_SERIES:
             series.pop(name, None)
+        for hidden, shown in SHOWN_INSTEAD.items():
+            if shown in series:
+                series.pop(hidden, None)
         for name, values in series.items():
             if values.ndim == 0 or values.shape[0] != time.shape[0]:
                 raise RecordingError(
@@ -163,6 +186,17 @@ def scalar_series(episode: Mapping[str, np.ndarray]) -> list[ScalarSeries]:
                     f"{time.shape[0]} (the length of {group}/time)"
                 )
         series.update(derived_series(series))
+        if series:
+            by_group[group], times[group] = series, time
+    return by_group, times
+
+
+def scalar_series(episode: Mapping[str, np.ndarray]) -> list[ScalarSeries]:
+    """Every plot line of the episode, derived series included, in a stable order."""
+    lines: list[ScalarSeries] = []
+    by_group, times = plotted_series(episode)
+    for group, series in by_group.items():
+        time = times[group]
         for name in sorted(series):
             for label, column in _columns(name, series[name]):
                 entity = (

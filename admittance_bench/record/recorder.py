@@ -24,7 +24,7 @@ import rerun as rr
 
 from admittance_bench.errors import invalid
 from admittance_bench.record import geometry, scene3d, task3d
-from admittance_bench.record.blueprint import paper_blueprint
+from admittance_bench.record.blueprint import build
 from admittance_bench.record.layout import (
     ROBOT_GROUP,
     RecordingError,
@@ -32,6 +32,7 @@ from admittance_bench.record.layout import (
     group_time,
     groups,
     pose_groups,
+    robot_of,
     robot_root,
     scalar_series,
 )
@@ -90,6 +91,14 @@ def _log_scalars(
         rec.log(line.entity, rr.SeriesLines(names=line.label), static=True)
 
 
+def _log_marks(rec: rr.RecordingStream, marks: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> None:
+    """The spike marks of the layout's views: points on the edge of a view's range."""
+    for entity, (time, values) in marks.items():
+        rec.send_columns(
+            entity, indexes=[scene3d.sim_time(time)], columns=rr.Scalars.columns(scalars=values)
+        )
+
+
 def _poses(
     episode: Mapping[str, np.ndarray], group: str, nbody: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -122,7 +131,9 @@ def _log_scene(
         root = robot_root(group)
         scene3d.log_geometry(rec, names, geoms, root)
         scene3d.log_body_poses(rec, names, time[idx], xpos[idx], xquat[idx], root)
-    unposed = [g for g in groups(episode) if g not in robots and f"{g}/stiffness" in episode]
+    unposed = [
+        g for g in groups(episode) if robot_of(episode, g) is None and f"{g}/stiffness" in episode
+    ]
     if ROBOT_GROUP not in robots and (unposed or not robots):
         # the model at its reference pose: drawn if nothing moves it, else only the frames on
         # which the surfaces of groups without poses of their own sit
@@ -146,13 +157,15 @@ def _log_scene(
             arrows += 1
             continue
         if "stiffness" in series:
-            root = robot_root(group) if group in robots else robot_root(ROBOT_GROUP)
+            robot = robot_of(episode, group)
+            root = robot_root(robot) if robot is not None else robot_root(ROBOT_GROUP)
             scene3d.log_surface(
                 rec, names, controller, surface, time[idx], series["stiffness"][idx], root
             )
-        if "force" in series and "hand_pos" in series:
+        force = "force_N" if "force_N" in series else "force"  # [N]
+        if force in series and "hand_pos" in series:
             scene3d.log_force_arrow(
-                rec, controller, surface.direction, time[idx], series["force"][idx],
+                rec, controller, surface.direction, time[idx], series[force][idx],
                 series["hand_pos"][idx], contact.force_scale, colour_index=arrows,
             )  # fmt: skip
             arrows += 1
@@ -190,6 +203,7 @@ def record_episode(
     plot_rate_hz: float | None = None,
     contact: ContactView | None = None,
     tested_joint: str = "right_s1",
+    experiment: str | None = None,
 ) -> Path:
     """Write ``episode`` (and the 3D scene of ``model``) to a Rerun recording; return its path.
 
@@ -197,7 +211,7 @@ def record_episode(
     ``recording_name``: shown in the viewer (default: the run directory's name).
     ``pose_rate_hz`` [Hz]: rate of the 3D view (None: every sample); ``plot_rate_hz`` [Hz]: rate
     of the scalar plots (None, the default: every sample; a lower rate makes smaller files for
-    sweeps).
+    sweeps). ``experiment``: the layout it opens on (``blueprint.LAYOUTS``; None: every tab).
     Raises RecordingError (a ValueError) naming the series if the episode is malformed; then no
     file is written.
     """
@@ -206,7 +220,9 @@ def record_episode(
             raise invalid(f"recorder.{key}", rate, "a rate > 0 [Hz] or None")
     target = _target(path)
     scalar_series(episode)  # validates every series before anything is written
-    blueprint = paper_blueprint(episode, tested_joint=tested_joint, scene=model is not None)
+    blueprint, marks = build(
+        episode, experiment, tested_joint=tested_joint, scene=model is not None
+    )
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".recording.", suffix=".rrd.tmp")
     os.close(fd)
     rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
@@ -216,6 +232,7 @@ def record_episode(
         rec.save(tmp, default_blueprint=blueprint)
         rec.send_recording_name(recording_name or target.parent.resolve().name)
         _log_scalars(rec, episode, plot_rate_hz)
+        _log_marks(rec, marks)
         if model is not None:
             _log_scene(rec, episode, model, pose_rate_hz, contact or ContactView())
         rec.flush()

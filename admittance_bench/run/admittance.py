@@ -165,4 +165,9 @@ def run_admittance(
         episode.update({f"{group}/{k}": v for k, v in traj.items()})
         episode[f"{group}/x_r"] = x_r
         episode[f"{group}/gain_lqr"] = gain_lqr
+        # the replays the metrics score (greedy_*, cost_ratio), for the recording's Figs. 13-16
+        episode[f"{group}/greedy_force"], episode[f"{group}/oracle_force"] = f_g, f_o
+        episode[f"{group}/greedy_x_r"] = modified_reference(
+            f_g, traj["x_d"], traj["gain"][:, None, :]
+        )[0]
     return {"admittance": block}, episode

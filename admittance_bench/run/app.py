@@ -16,7 +16,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -173,13 +173,13 @@ def _run_group(
                     deferred.start()  # first: a second Ctrl-C waits until the files are written
                     stops[r] = outcome
                     _stopped(metrics[r], episodes[r], part, outcome, say)
-                    if "robot/xpos" in status.partial(outcome):
+                    if _has_poses(status.partial(outcome)):
                         pose_parts[r] = part
                     continue
                 block, part_episode = outcome
                 metrics[r].update(block)
                 episodes[r].update(part_episode)
-                pose_parts[r] = part if "robot/xpos" in part_episode else pose_parts[r]
+                pose_parts[r] = part if _has_poses(part_episode) else pose_parts[r]
                 still.append(r)
             going = still
             say(f"{name}: {part} done in {time.perf_counter() - t0:.1f} s")
@@ -299,6 +299,19 @@ def _scene_model(scene: str, config: tuple[tuple[str, str], ...] | None) -> Any:
     return load_model(scene_path(scene), plugin_config=None if config is None else dict(config))
 
 
+def _has_poses(episode: Mapping[str, Any]) -> bool:
+    """Whether an episode holds body poses: ``robot/xpos`` or a stack's ``<group>/robot/xpos``."""
+    return any(k == "robot/xpos" or k.endswith("/robot/xpos") for k in episode)
+
+
+def _poses_of(episode: Episode, part: str | None) -> Episode:
+    """The episode with the body poses of ``part`` only (the scene the recorder draws): a run
+    of several parts (``paper``) holds each part's stacks' poses, on different scenes."""
+    if part is None:
+        return episode
+    return {k: v for k, v in episode.items() if "/robot/" not in k or k.startswith(part + "/")}
+
+
 def _nonempty(episode: Episode) -> Episode:
     """Without the groups that have no sample (a part stopped at its first step)."""
     empty = [g for g in trajectory.groups(episode) if len(episode[g + "/time"]) == 0]
@@ -332,7 +345,7 @@ def _write_outputs(
     if episode:
         trajectory.save(episode, run_dir)
         if cfg.recorder.enabled:
-            _record(cfg, run_dir, metrics, episode, pose_part if "robot/xpos" in episode else None)
+            _record(cfg, run_dir, metrics, episode, pose_part if _has_poses(episode) else None)
     io.write_json_atomic(run_dir / "metrics.json", metrics)
     print(table)
     say(f"wrote {run_dir} in {wall:.1f} s")
@@ -348,10 +361,11 @@ def _record(
     try:
         record_episode(
             run_dir / "recording.rrd",
-            episode,
+            _poses_of(episode, pose_part),
             _recorded_model(cfg, pose_part),
             pose_rate_hz=float(cfg.recorder.robot_rate_hz),
             tested_joint=str(cfg.experiment.tracking.joint),
+            experiment=str(cfg.experiment.name),
         )
     except Exception as err:
         if metrics["status"] == "ok":

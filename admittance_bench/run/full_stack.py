@@ -34,7 +34,7 @@ from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
 from admittance_bench.config.build import instantiate
-from admittance_bench.control.admittance import greedy_rollout
+from admittance_bench.control.admittance import greedy_rollout, modified_reference
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.env.arm import ArmHold, InverseDynamics, PoseLog
 from admittance_bench.env.physics import physics
@@ -366,7 +366,9 @@ def stack_pass(
                 status.attach(e, {}, None, None, f"{labels[b]} (settling)")
             else:
                 kept = status.rows({name: v[b] for name, v in out.items()}, k, labels[b])
-                status.attach(e, kept | poses.series(b), k, (k + 1) * period, labels[b])
+                status.attach(
+                    e, kept | poses.series(b, group=labels[b]), k, (k + 1) * period, labels[b]
+                )
             stopped.append(e)
         return stopped
 
@@ -380,7 +382,9 @@ def stack_pass(
             if k_b == SETTLING:
                 status.attach(diverged, {}, None, None, f"{label} (settling)")
             else:
-                kept = status.rows(rows_out, k_b, label) | poses.series(b, int(died_poses[b]))
+                kept = status.rows(rows_out, k_b, label) | poses.series(
+                    b, int(died_poses[b]), labels[b]
+                )
                 status.attach(diverged, kept, k_b, (k_b + 1) * period, label)
             results.append(diverged)
             continue
@@ -418,7 +422,12 @@ def stack_pass(
             trk["controller_us_per_step"] = None
         series = {f"{label}/{name}": values for name, values in rows_out.items()}
         series[f"{label}/gain_lqr"] = gain_lqr
-        results.append((adm, trk, series | poses.series(b)))
+        if learner:  # the replays the metrics score (greedy_*, cost_ratio), in N, for the recording
+            series[f"{label}/greedy_force_N"] = f_g * scale
+            series[f"{label}/oracle_force_N"] = f_o * scale
+            iota = rows_out["gain"][:, None, :]
+            series[f"{label}/greedy_x_r"] = modified_reference(f_g, rows_out["x_d"], iota)[0]
+        results.append((adm, trk, series | poses.series(b, group=labels[b])))
     return results
 
 

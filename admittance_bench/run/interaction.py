@@ -287,7 +287,9 @@ def task_pass(
                 status.attach(e, {}, None, None, f"{labels[b]} (settling)")
             else:
                 kept = status.rows({name: v[b] for name, v in out.items()}, k, labels[b])
-                status.attach(e, kept | poses.series(b), k, (k + 1) * period, labels[b])
+                status.attach(
+                    e, kept | poses.series(b, group=labels[b]), k, (k + 1) * period, labels[b]
+                )
             stopped.append(e)
         return stopped
 
@@ -302,7 +304,9 @@ def task_pass(
             if k_b == SETTLING:
                 status.attach(diverged, {}, None, None, f"{label} (settling)")
             else:
-                kept = status.rows(rows_out, k_b, label) | poses.series(b, int(died_poses[b]))
+                kept = status.rows(rows_out, k_b, label) | poses.series(
+                    b, int(died_poses[b]), labels[b]
+                )
                 status.attach(diverged, kept, k_b, (k_b + 1) * period, label)
             results.append(diverged)
             continue
@@ -326,7 +330,7 @@ def task_pass(
         job = task_block(rows_out, eval_start)
         series = {f"{label}/{name}": values for name, values in rows_out.items()}
         series[f"{label}/gain_lqr"] = gain_lqr
-        results.append((adm, trk, job, series | poses.series(b)))
+        results.append((adm, trk, job, series | poses.series(b, group=labels[b])))
     return results
 
 

@@ -151,7 +151,7 @@ def episode_pass(
         for b in range(n):
             e = err if b == 0 else _copy(err)
             kept = status.rows({name: v[b] for name, v in out.items()}, i, labels[b])
-            status.attach(e, kept | poses.series(b), i, (i + 1) * dt, labels[b])
+            status.attach(e, kept | poses.series(b, group=labels[b]), i, (i + 1) * dt, labels[b])
             stopped.append(e)
         return stopped
 
@@ -163,7 +163,7 @@ def episode_pass(
         if not sim.alive[b]:  # rows 0 .. i-1 of the step i it stopped in
             diverged = DivergenceError(sim.reasons[b])
             i_b = int(died_at[b])
-            kept = status.rows(series, i_b, group) | poses.series(b, int(died_poses[b]))
+            kept = status.rows(series, i_b, group) | poses.series(b, int(died_poses[b]), labels[b])
             status.attach(diverged, kept, i_b, (i_b + 1) * dt, group)
             results.append(diverged)
             continue
@@ -181,7 +181,7 @@ def episode_pass(
         if not record:
             block["controller_us_per_step"] = None
         named = {f"{group}/{name}": values for name, values in series.items()}
-        results.append((block, named | poses.series(b)))
+        results.append((block, named | poses.series(b, group=labels[b])))
     return results
 
 
