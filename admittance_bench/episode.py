@@ -15,8 +15,12 @@ Series names used by the experiments (``<c>`` is a controller name):
   ``gain`` (K, 2) admittance gain iota; ``gain_lqr`` (K, 2) the LQR gain of the same step.
 - ``full_stack/<c>/...``: the union of the above plus ``q_r`` (T, 7), ``stiffness`` (T,),
   ``damping`` (T,), ``hand_pos`` (T, 3).
-- ``robot/time`` (T,), ``robot/xpos`` (T, nbody, 3), ``robot/xquat`` (T, nbody, 4): body poses for
-  the 3D view (optional).
+- ``<group>/robot/time`` (T,), ``<group>/robot/xpos`` (T, nbody, 3), ``<group>/robot/xquat``
+  (T, nbody, 4): the body poses of each stack's robot for the 3D view (optional; ``robot/*``, one
+  robot for the whole episode, is read too).
+- ``<group>/greedy_force`` (or ``greedy_force_N``), ``oracle_force`` (``oracle_force_N``) [N],
+  ``greedy_x_r`` [m]: the replays the metrics score, the learned gains without exploration and
+  the LQR gains, on the environment model.
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ Needs a Chromium and Playwright's Python package (not part of the project's depe
     python experiments/screenshot_recording.py outputs/DATE/TIME -o shots/ --prefix default_
 
 The browser runs on the CPU (SwiftShader); allow about two minutes for a 30 MB recording to
-stream in (``--wait``).
+stream in (``--wait``). Each tab is taken once the page has changed and then stopped changing.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import rerun as rr
 import rerun.blueprint as rrb
@@ -32,7 +33,9 @@ from rerun.chunk import RrdReader
 
 from admittance_bench.episode import load
 from admittance_bench.record.blueprint import build
+from admittance_bench.record.layout import poses_of
 from admittance_bench.record.rate_map import rate_map_blueprint
+from admittance_bench.run.app import EXPERIMENTS
 
 CHROMIUM = "/usr/bin/chromium"
 FLAGS = [
@@ -61,6 +64,11 @@ def layout_of(run_dir: Path) -> tuple[str, str, list[rrb.Container], str]:
         timeline = "rate_index"
     else:
         episode = load(run_dir)
+        # the scene of the last part that logged body poses, as the run recorded it
+        posed = [p for p in EXPERIMENTS.get(experiment, ()) if any(
+            k.startswith(p + "/") and k.endswith("/robot/xpos") for k in episode
+        )]  # fmt: skip
+        episode = poses_of(episode, posed[-1] if posed else None)
         scene = any(k.endswith("xpos") for k in episode)
         joint = metrics.get("config", {}).get("experiment", {}).get("tracking", {}).get("joint")
         layout, _ = build(episode, experiment, tested_joint=joint or "right_s1", scene=scene)
@@ -76,10 +84,25 @@ def showing(tabs: list[rrb.Container], active: int, timeline: str) -> rrb.Bluepr
         rrb.Tabs(*tabs, active_tab=active),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(timeline=timeline, state="collapsed"),
+        rrb.TimePanel(timeline=timeline, state="collapsed", play_state="paused"),
         auto_views=False,
         auto_layout=False,
     )
+
+
+def settled(page: Any, before: bytes, every: float, limit: float = 300.0) -> bytes:
+    """A screenshot once the page differs from ``before`` and has stopped changing (two shots
+    ``every`` [s] apart alike), or the last one after ``limit`` [s]."""
+    shot = page.screenshot()
+    waited = 0.0
+    while waited < limit:
+        page.wait_for_timeout(every * 1000)
+        waited += every
+        again = page.screenshot()
+        if again == shot and again != before:
+            return bytes(again)
+        shot = again
+    return bytes(shot)
 
 
 def compress(png: Path) -> None:
@@ -97,7 +120,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("-o", "--output", type=Path, default=Path("screenshots"))
     parser.add_argument("--prefix", default="", help="file name prefix, e.g. default_")
     parser.add_argument("--wait", type=float, default=120.0, help="[s] for the data to stream in")
-    parser.add_argument("--settle", type=float, default=15.0, help="[s] per tab to draw")
+    parser.add_argument("--settle", type=float, default=10.0, help="[s] between checks")
     parser.add_argument("--size", default="1280x800", help="viewport WIDTHxHEIGHT [px]")
     args = parser.parse_args(argv)
     rrd = args.run_dir / "recording.rrd"
@@ -126,16 +149,17 @@ def main(argv: list[str] | None = None) -> None:
             browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
             page = browser.new_page(viewport={"width": width, "height": height})
             page.goto(url)
-            print(f"loading {rrd} ({rrd.stat().st_size / 1e6:.0f} MB) for {args.wait:.0f} s")
+            print(f"loading {rrd} ({rrd.stat().st_size / 1e6:.0f} MB), at least {args.wait:.0f} s")
             page.wait_for_timeout(args.wait * 1000)
+            last = settled(page, b"", args.settle)  # the recording streamed in and drawn
             for i, tab in enumerate(tabs):
                 stream.send_blueprint(
                     showing(tabs, i, timeline), make_active=True, make_default=False
                 )
-                page.wait_for_timeout(args.settle * 1000)
+                last = settled(page, last, args.settle)
                 name = re.sub(r"[^A-Za-z0-9]+", "_", str(tab.name or f"tab{i}")).strip("_")
                 out = args.output / f"{args.prefix}{i}_{name.lower()}.png"
-                page.screenshot(path=str(out))
+                out.write_bytes(last)
                 compress(out)
                 print(f"{out} ({out.stat().st_size / 1e3:.0f} kB)")
             browser.close()

@@ -233,7 +233,8 @@ def test_full_stack_runs_that_diverge_in_a_batch_write_what_they_write_alone(
             np.load(tmp_path / f"s{i}" / "trajectories.npz") as a,
             np.load(tmp_path / f"b{i}" / "trajectories.npz") as b,
         ):  # the body poses until the divergence
-            assert sorted(a.files) == sorted(b.files) and "robot/xpos" in a.files
+            assert sorted(a.files) == sorted(b.files)
+            assert any(k.endswith("/robot/xpos") for k in a.files)  # each stack's own robot
             assert all(np.array_equal(a[k], b[k], equal_nan=True) for k in a.files)
 
 

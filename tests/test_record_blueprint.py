@@ -223,3 +223,37 @@ def test_rate_map_views_state_their_unit_and_have_few_lines():
         f"/rate_map/{s}/{n}" for s in ("gain_rel_error_mean", "gain_rel_error_dare_mean",
                                        "cost_ratio") for n in learners
     )  # fmt: skip
+
+
+def test_the_admittance_loop_records_the_replays_the_metrics_score():
+    from admittance_bench.env.presets import discrete_sequence
+    from admittance_bench.run.admittance import run_admittance
+    from admittance_bench.run.compose import compose_config
+
+    cfg = compose_config([
+        "experiment=admittance", "recorder=off", "experiment.admittance.duration_s=3.0",
+        "experiment.admittance.eval_start_s=1.0",
+    ])  # fmt: skip
+    metrics, ep = run_admittance(cfg, lambda _: None)
+    period = float(cfg.env.period_s)
+    A_e, B_e = discrete_sequence(cfg.env, int(round(3.0 / period)))
+    for c in ("lqr", "critic"):
+        g = f"admittance/{c}"
+        x, f = ep[f"{g}/greedy_x_r"], ep[f"{g}/greedy_force"]
+        iota, xd = ep[f"{g}/gain"], ep[f"{g}/x_d"]
+        # where iota_x != 0 (x_r is x_d where it is 0, as in the run), x_r is the replay's own
+        # state: f_k = iota_k [x_k, x_d,k] and x_{k+1} = a_k x_k + b_k f_k
+        live = np.abs(iota[:, 0]) >= 1e-9
+        assert live.sum() > 100
+        np.testing.assert_allclose(f[live], (iota[:, 0] * x + iota[:, 1] * xd)[live], atol=1e-9)
+        step = live[1:] & live[:-1]
+        predicted = A_e[:-1] * x[:-1] + B_e[:-1] * f[:-1]
+        np.testing.assert_allclose(x[1:][step], predicted[step], rtol=1e-9, atol=1e-9)
+        # what the metrics score is this replay's force (over the whole episode, as force_rms_N)
+        block = metrics["admittance"][c]
+        assert block["greedy_force_rms_N"] == pytest.approx(np.sqrt(np.mean(f**2)), rel=1e-9)
+        assert block["greedy_force_peak_abs_N"] == pytest.approx(np.abs(f).max(), rel=1e-9)
+    # the LQR explores nothing: its run is its own greedy replay and the oracle's
+    lqr = "admittance/lqr"
+    np.testing.assert_allclose(ep[f"{lqr}/greedy_force"], ep[f"{lqr}/force"], atol=1e-9)
+    np.testing.assert_allclose(ep[f"{lqr}/oracle_force"], ep[f"{lqr}/force"], atol=1e-9)

@@ -129,7 +129,7 @@ def view(d: _Data, p: Panel) -> rrb.TimeSeriesView:
             d.marks[marks] = at
             contents.append(marks)
             overrides[marks] = rr.SeriesPoints(
-                colors=[rgb], names=[f"{line.label}: beyond the range"],
+                colors=[rgb], names=["spike"],
                 markers=["up" if side == "high" else "down"], marker_sizes=[5.0],
             ).visualizer()  # fmt: skip
     return rrb.TimeSeriesView(
@@ -190,7 +190,10 @@ def scene_tab(episode: Mapping[str, np.ndarray], d: _Data) -> rrb.Container:
     if not side:
         return rrb.Horizontal(*views, name="3D scene")
     return rrb.Horizontal(
-        *views, rrb.Vertical(*side), column_shares=[3] * len(views) + [2], name="3D scene"
+        *views,
+        rrb.Vertical(*side),
+        column_shares=[3] * len(views) + [2 + len(views)],
+        name="3D scene",
     )
 
 

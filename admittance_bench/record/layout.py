@@ -110,6 +110,15 @@ def robot_of(episode: Mapping[str, np.ndarray], group: str) -> str | None:
     return None
 
 
+def poses_of(episode: Mapping[str, np.ndarray], part: str | None) -> dict[str, np.ndarray]:
+    """The episode with the body poses of ``part``'s stacks only (``<part>/<c>/robot/*``), the
+    scene the recording draws: a run of several parts (``paper``) holds each part's poses, on
+    different scenes. ``part`` None: the episode as it is."""
+    if part is None:
+        return dict(episode)
+    return {k: v for k, v in episode.items() if "/robot/" not in k or k.startswith(part + "/")}
+
+
 def robot_root(group: str) -> str:
     """Entity under which the bodies of ``group``'s robot sit (``/world/bodies`` for ``robot``)."""
     if group == ROBOT_GROUP:

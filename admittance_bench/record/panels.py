@@ -5,14 +5,13 @@ brackets in its title (``"critic+prbfnn: force [N]"``). Lines that are the same 
 LQR's force as run and in its replay) are drawn once, named together (``"as run = greedy
 replay"``). Pure numpy: ``blueprint`` turns panels into Rerun views, ``recorder`` logs the marks.
 
-Legend: drawn in the corner of the plot that the lines cross least (none of their samples, or
-fewest); where every corner holds more than ``LEGEND_MAX_COVERED`` of the samples, the legend is
-hidden and the lines are named, with their colours, in the title instead.
+Legend: drawn in a corner of the plot that no sample of the lines falls in; where every corner
+holds some, the legend is hidden and the lines are named, with their colours, in the title.
 
-Axis range: where a line has spikes (samples far outside the band holding 99 % of its samples),
-the panel's y range is the union of its lines' bulk bands, so that one spike does not flatten
-the rest; each spike is drawn as a mark on the edge of that range at its time
-(``/marks/<series>/high`` above, ``/marks/<series>/low`` below).
+Axis range: where a line has spikes (samples beyond the band of the middle 90 % of its samples
+by more than that band's width), the panel's y range is the union of its lines' bulk bands, so
+that a spike does not flatten the rest; each spike is drawn as a mark on the edge of that range
+at its time (``/marks/<series>/high`` above, ``/marks/<series>/low`` below).
 """
 
 from __future__ import annotations
@@ -24,9 +23,9 @@ import numpy as np
 
 MAX_LINES = 4  # lines per panel, spike marks not counted
 MARKS = "/marks"  # root of the spike marks
-BULK_PERCENTILES = (0.5, 99.5)  # the band of the bulk of a line's samples
-SPIKE_MARGIN = 0.5  # beyond the band by more than this fraction of its width: a spike (6 sigma)
-LEGEND_MAX_COVERED = 0.005  # of the samples, at most, under the legend
+BULK_PERCENTILES = (5.0, 95.0)  # the band of the bulk of a line's samples
+SPIKE_MARGIN = 1.0  # beyond the band by more than its width: a spike (about 5 sigma)
+LEGEND_MAX_COVERED = 0.0  # of the samples, at most, under the legend
 CORNERS = ("LeftTop", "RightTop", "LeftBottom", "RightBottom")
 
 # Colours by position in a panel (matplotlib's tab10), and their names for the titles.
@@ -145,7 +144,8 @@ class Panel:
         t = _extent([line.time for line in self.lines])
         if y is None or t is None:
             return None
-        width, height = 0.4, 0.06 + 0.07 * len(self.lines)  # of the plot, a legend's box
+        # a legend's box, as fractions of the plot (generous: a panel may be short)
+        width, height = 0.35, min(0.9, 0.1 + 0.12 * len(self.lines))
         covered = dict.fromkeys(CORNERS, 0)
         total = 0
         for line in self.lines:

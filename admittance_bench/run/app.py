@@ -304,14 +304,6 @@ def _has_poses(episode: Mapping[str, Any]) -> bool:
     return any(k == "robot/xpos" or k.endswith("/robot/xpos") for k in episode)
 
 
-def _poses_of(episode: Episode, part: str | None) -> Episode:
-    """The episode with the body poses of ``part`` only (the scene the recorder draws): a run
-    of several parts (``paper``) holds each part's stacks' poses, on different scenes."""
-    if part is None:
-        return episode
-    return {k: v for k, v in episode.items() if "/robot/" not in k or k.startswith(part + "/")}
-
-
 def _nonempty(episode: Episode) -> Episode:
     """Without the groups that have no sample (a part stopped at its first step)."""
     empty = [g for g in trajectory.groups(episode) if len(episode[g + "/time"]) == 0]
@@ -357,11 +349,12 @@ def _record(
 ) -> None:  # fmt: skip
     """``recording.rrd``; for a run that stopped early a failure to record is noted, not raised."""
     from admittance_bench.record import record_episode
+    from admittance_bench.record.layout import poses_of
 
     try:
         record_episode(
             run_dir / "recording.rrd",
-            _poses_of(episode, pose_part),
+            poses_of(episode, pose_part),
             _recorded_model(cfg, pose_part),
             pose_rate_hz=float(cfg.recorder.robot_rate_hz),
             tested_joint=str(cfg.experiment.tracking.joint),
