@@ -94,11 +94,8 @@ def test_every_experiment_has_its_layout():
         "3D scene", "Tracking (Figs. 6-7)", "Approximation (Figs. 8-10)", "Weights (Figs. 11-12)",
         "Nodes", "x_d, x_r (Figs. 13-14)", "Force (Fig. 15)", "Gains (Fig. 16)",
     ]  # fmt: skip
-    assert tabs(bp.blueprint(episode("press3d"), "press3d"))[:3] == [
-        "3D scene",
-        "Contact force",
-        "Friction",
-    ]
+    assert tabs(bp.blueprint(episode("press3d"), "press3d"))[:2] == ["3D scene", "Contact force"]
+    assert "Friction" in tabs(bp.blueprint(episode("wipe"), "wipe"))
     assert "Tracking (Figs. 6-7)" not in tabs(bp.blueprint(episode("admittance"), "admittance"))
 
 
@@ -151,11 +148,15 @@ def test_gains_per_learner_norm_against_the_lqr_then_components():
         if t.name == "Gains (Fig. 16)"
     ]  # fmt: skip
     names = [v.name for v in views(gains)]
-    assert names == [
-        "admittance/critic: gain norm [model units]: learner (blue), LQR (orange)",
-        "admittance/critic: gain components [model units]: learner iota_x (blue), "
-        "learner iota_d (orange), LQR iota_x (green), LQR iota_d (grey)",
+    assert [n.split(" [")[0] for n in names] == [
+        "admittance/critic: gain norm",
+        "admittance/critic: gains",
     ]
+    (components,) = [v for v in views(gains) if "gains" in v.name]
+    assert components.contents == [
+        entity_path("admittance/critic", n, c) for n in ("gain", "gain_lqr")
+        for c in ("iota_x", "iota_d")
+    ]  # fmt: skip
 
 
 def test_a_spike_does_not_set_the_range_and_is_marked_where_it_happens():
@@ -168,11 +169,12 @@ def test_a_spike_does_not_set_the_range_and_is_marked_where_it_happens():
           "admittance/critic/gain_lqr": gain_lqr}  # fmt: skip
     layout, marks = bp.build(ep, "admittance")
     (components,) = [
-        v for v in views(layout.root_container) if v.name.startswith("admittance/critic: gain comp")
+        v for v in views(layout.root_container) if v.name.startswith("admittance/critic: gains")
     ]
     lo, hi = components.properties["ScalarAxis"].range.as_arrow_array().to_pylist()[0]
-    assert hi < 2.0 and lo > -2.0  # the bulk: -0.8 ... 0.45 plus noise
-    assert lo < np.percentile(gain, 1) and hi > np.percentile(gain, 99)
+    others = np.concatenate([np.delete(gain[:, 0], 600), gain[:, 1], gain_lqr.ravel()])
+    assert lo <= others.min() and others.max() <= hi  # every sample but the spike is in range
+    assert hi < 11.0 and hi - lo < 3 * np.ptp(others)  # the bulk's range, not the spike's
     high = f"{MARKS}{entity_path('admittance/critic', 'gain', 'iota_x')}/high"
     assert high in components.contents
     time, value = marks[high]

@@ -57,6 +57,9 @@ LABELS = {
 }  # fmt: skip
 
 
+SYMBOLS = {"iota_x": "ι_x", "iota_d": "ι_d"}  # column labels as the paper writes them
+
+
 @dataclass
 class _Data:
     """The plotted series of an episode by group, and the tested joint."""
@@ -90,7 +93,13 @@ class _Data:
         if values is None or values.ndim != 2:
             return []
         return [
-            Line(entity_path(group, name, c), name, prefix + c, values[:, j], self.time[group])
+            Line(
+                entity_path(group, name, c),
+                name,
+                prefix + SYMBOLS.get(c, c),
+                values[:, j],
+                self.time[group],
+            )
             for j, c in enumerate(column_labels(name, values.shape[1]))
         ]
 
@@ -285,10 +294,7 @@ def gains_tab(d: _Data) -> rrb.Container | None:
     columns = []
     for g in _learners(d):
         norms = panel(f"{g}: gain norm", [d.line(g, "gain_norm"), d.line(g, "gain_lqr_norm")])
-        parts = panel(
-            f"{g}: gain components",
-            d.columns(g, "gain", "learner ") + d.columns(g, "gain_lqr", "LQR "),
-        )
+        parts = panel(f"{g}: gains", d.columns(g, "gain") + d.columns(g, "gain_lqr", "LQR "))
         columns.append(rrb.Vertical(*[view(d, p) for p in (norms, parts) if p is not None]))
     return _side_by_side(columns, "Gains (Fig. 16)")
 
@@ -326,7 +332,7 @@ LAYOUTS: dict[str, tuple[Tab, ...]] = {
     "admittance": (force_tab, reference_tab, gains_tab),
     "full_stack": (force_tab, reference_tab, gains_tab, tracking_tab, approximation_tab, nodes_tab),
     "paper": PAPER_TABS,
-    "press3d": (contact_tab, friction_tab, reference_tab, gains_tab, orientation_tab, tracking_tab),
+    "press3d": (contact_tab, reference_tab, gains_tab, orientation_tab, tracking_tab),
     "wipe": (contact_tab, friction_tab, orientation_tab, reference_tab, gains_tab, tracking_tab),
 }
 # experiments that write no episode recording: rate_map has its own (record.rate_map), the

@@ -8,10 +8,10 @@ replay"``). Pure numpy: ``blueprint`` turns panels into Rerun views, ``recorder`
 Legend: drawn in a corner of the plot that no sample of the lines falls in; where every corner
 holds some, the legend is hidden and the lines are named, with their colours, in the title.
 
-Axis range: where a line has spikes (samples beyond the band of the middle 90 % of its samples
-by more than that band's width), the panel's y range is the union of its lines' bulk bands, so
-that a spike does not flatten the rest; each spike is drawn as a mark on the edge of that range
-at its time (``/marks/<series>/high`` above, ``/marks/<series>/low`` below).
+Axis range: where the panel has spikes (samples beyond the band of the middle 90 % of all its
+lines' samples by more than that band's width), its y range is that widened band, so that a
+spike, or one line's excursion, does not flatten the rest; each spike is drawn as a mark on the
+edge of that range at its time (``/marks/<series>/high`` above, ``/marks/<series>/low`` below).
 """
 
 from __future__ import annotations
@@ -118,7 +118,10 @@ class Panel:
 
     def full_title(self) -> str:
         """The title, with the lines named in it when the legend is hidden."""
-        if self.legend_corner() is not None or len(self.lines) == 1:
+        if len(self.lines) == 1:  # named in the title if it is several series drawn once
+            label = self.lines[0].label
+            return f"{self.title}: {label}" if " = " in label else self.title
+        if self.legend_corner() is not None:
             return self.title
         named = ", ".join(
             f"{line.label} ({name})"
@@ -127,13 +130,12 @@ class Panel:
         return f"{self.title}: {named}"
 
     def y_range(self) -> tuple[float, float] | None:
-        """The bulk of the lines' samples, or None (the viewer's own fit) without spikes."""
-        bands = [bulk_band(line.values) for line in self.lines]
-        if not any(band is not None and band[2] for band in bands):
+        """The bulk of the panel's samples (all its lines pooled), or None (the viewer's own
+        fit) where no sample is a spike."""
+        band = bulk_band(np.concatenate([np.asarray(line.values, float) for line in self.lines]))
+        if band is None or not band[2]:
             return None
-        lo = min(b[0] for b in bands if b is not None)
-        hi = max(b[1] for b in bands if b is not None)
-        return lo, hi
+        return band[0], band[1]
 
     def legend_corner(self) -> str | None:
         """The corner whose legend box covers fewest samples (``LEGEND_MAX_COVERED`` at most),
