@@ -75,7 +75,7 @@ def test_titles_name_the_environment_its_rate_and_the_sensor_and_no_paper_elsewh
     slow["config"]["sensor"] = {"name": "wrist_ft"}
     text = comparison_tables(slow)
     assert "critic learning vs LQR — env=slow, env.rate=0.4, sensor=wrist_ft" in text
-    assert "joint s1 tracks q_d = 1 sin(t/10) — sensor=wrist_ft" in text
+    assert "joint s1 tracks q_d = sin(t/10) — sensor=wrist_ft" in text
     assert "paper figure" not in text and "claim" not in text and "(paper)" not in text
 
 

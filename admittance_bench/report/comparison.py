@@ -301,8 +301,9 @@ def comparison_tables(
         start = next(iter(tracking.values())).get("eval_start_s")
         as_paper = _paper_setting(cfg, "tracking")
         part = _node(_node(cfg, "experiment"), "tracking")
+        amplitude = float(_plain(part.get("amplitude_rad", 1.0)))
         signal = (
-            f"q_d = {float(_plain(part.get('amplitude_rad', 1.0))):g} sin(t/"
+            f"q_d = {'' if amplitude == 1.0 else f'{amplitude:g} '}sin(t/"
             f"{float(_plain(part.get('time_scale_s', 10.0))):g})"
         )
         title = (
