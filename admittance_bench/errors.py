@@ -20,6 +20,15 @@ class ModelError(AdmittanceBenchError):
     """A MuJoCo model could not be loaded or compiled (missing file, rejected plugin config)."""
 
 
+class ActionError(AdmittanceBenchError, ValueError):
+    """An agent's action is not what the environment takes (NaN/Inf, shape, dtype): the message
+    names the action and what is allowed."""
+
+
+class RenderError(AdmittanceBenchError, RuntimeError):
+    """No OpenGL context could be made for ``render()``; the message says what to install or set."""
+
+
 class DivergenceError(AdmittanceBenchError):
     """A run went unstable (NaN/Inf, MuJoCo warnings, velocities beyond limits)."""
 

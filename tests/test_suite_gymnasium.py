@@ -8,13 +8,11 @@ import os
 import subprocess
 import sys
 import textwrap
-import warnings
 
 import gymnasium
 import numpy as np
 import pytest
 from gymnasium import spaces
-from gymnasium.utils.env_checker import check_env
 
 from admittance_bench import suite
 from admittance_bench.errors import ConfigError
@@ -31,16 +29,6 @@ def test_every_task_is_registered_under_its_id() -> None:
     assert env_id("contact_slow") == "admittance_bench/ContactSlow-v0"
     assert env_id("press3d") == "admittance_bench/Press3d-v0"
     assert "admittance_bench/Tracking-v0" in ids and "admittance_bench/Contact-v0" in ids
-
-
-@pytest.mark.parametrize("name", suite.ALL_TASKS)
-def test_gymnasium_checker_passes_on_every_task(name: str) -> None:
-    env = gymnasium.make(env_id(name), time_limit=0.05, init_noise_rad=0.02)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check_env(env.unwrapped, skip_render_check=True)
-    others = [str(w.message) for w in caught if not any(a in str(w.message) for a in ADVICE)]
-    assert others == []
 
 
 @pytest.mark.parametrize("name", ["tracking", "contact_slow"])
@@ -141,13 +129,95 @@ def test_bad_options_raise_one_line(make, message: str) -> None:
     assert message in str(err.value) and "\n" not in str(err.value), str(err.value)
 
 
+# a machine with no display and no choice of OpenGL backend made by the user
+HEADLESS = {
+    k: v for k, v in os.environ.items()
+    if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MUJOCO_GL", "PYOPENGL_PLATFORM")
+}  # fmt: skip
+
+CHECK_TWICE = textwrap.dedent(
+    """
+    import sys, warnings
+    import gymnasium, numpy as np
+    import admittance_bench.suite
+    from gymnasium.utils.env_checker import check_env
+    ADVICE = ("recommend using a symmetric and normalized space", "is probably too")
+    for attempt in range(2):  # the second round in the same interpreter must not abort
+        for name in sys.argv[1:]:
+            env = gymnasium.make(name, time_limit=0.05, init_noise_rad=0.02,
+                                 render_mode="rgb_array")
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                try:
+                    check_env(env.unwrapped)  # with the render checks
+                except Exception as err:
+                    print(name, "error", type(err).__name__, err)
+                else:
+                    print(name, "passed")
+            for w in caught:
+                if not any(a in str(w.message) for a in ADVICE):
+                    print(name, "warning", w.message)
+            env.reset(seed=0)
+            obs, *_ = env.step(np.zeros(7))  # every other method works, rendering or not
+            print(name, "stepped")
+    """
+)
+
+
+def _python(code: str, *args: str, **env: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-c", code, *args], env={**HEADLESS, **env}, capture_output=True,
+        text=True, timeout=600,
+    )  # fmt: skip
+
+
+def test_importing_the_suite_headless_prints_nothing() -> None:
+    done = _python("import admittance_bench.suite")
+    assert (done.returncode, done.stdout, done.stderr) == (0, "", "")
+
+
+def _verdicts(done: subprocess.CompletedProcess[str], ids: list[str]) -> dict[str, set[str]]:
+    """Each id's verdicts over both rounds, after checking that both rounds stepped every id and
+    that nothing else was printed or warned."""
+    assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr[-2000:]
+    assert "GLFW" not in done.stderr, done.stderr
+    lines = [line.split(" ", 1) for line in done.stdout.splitlines()]
+    assert [i for i, what in lines if what == "stepped"] == ids * 2, done.stdout
+    assert [line for line in lines if line[1].startswith("warning")] == []
+    verdicts: dict[str, set[str]] = {i: set() for i in ids}
+    for i, what in lines:
+        if what != "stepped":
+            verdicts[i].add(what)
+    return verdicts
+
+
+def test_gymnasium_checker_passes_twice_headless_on_every_task() -> None:
+    """Gymnasium's checker with its render check on every id, twice in one fresh interpreter on a
+    machine without a display or MUJOCO_GL: it passes where an offscreen backend loads (EGL,
+    OSMesa), else it fails in one line (RenderError); nothing aborts, no other warning."""
+    ids = [env_id(name) for name in suite.ALL_TASKS]
+    for verdict in _verdicts(_python(CHECK_TWICE, *ids), ids).values():
+        assert len(verdict) == 1, verdict  # the same verdict in both rounds
+        (line,) = verdict
+        assert line == "passed" or line.startswith("error RenderError render() needs an OpenGL")
+
+
+def test_without_any_backend_render_fails_in_one_line_and_the_rest_works() -> None:
+    """MUJOCO_GL=disable is what the package sets when neither EGL nor OSMesa loads."""
+    ids = ["admittance_bench/Contact-v0"]
+    done = _python(CHECK_TWICE, *ids, MUJOCO_GL="disable")
+    (verdict,) = _verdicts(done, ids).values()
+    assert len(verdict) == 1, verdict
+    (line,) = verdict
+    assert line.startswith("error RenderError render() needs an OpenGL context"), line
+    assert "MUJOCO_GL='disable'" in line and "libegl1" in line
+
+
 RENDER_CHECK = textwrap.dedent(
     """
     import gymnasium, numpy as np
     import admittance_bench.suite
-    from gymnasium.utils.env_checker import check_env
     env = gymnasium.make("admittance_bench/Contact-v0", time_limit=0.03, render_mode="rgb_array")
-    check_env(env.unwrapped)  # with the render checks
     env.reset(seed=0)
     image = env.render()
     assert image.shape == (240, 320, 3) and image.dtype == np.uint8, image.shape
@@ -158,11 +228,9 @@ RENDER_CHECK = textwrap.dedent(
 
 
 def test_rgb_array_rendering_where_egl_exists() -> None:
-    env = {**os.environ, "MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl"}
+    env = {"MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl"}
     probe = "import mujoco; mujoco.GLContext(8, 8).make_current()"
-    if subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True).returncode:
+    if _python(probe, **env).returncode:
         pytest.skip("no EGL context on this host: rgb_array rendering needs OpenGL")
-    done = subprocess.run(
-        [sys.executable, "-c", RENDER_CHECK], env=env, capture_output=True, text=True, timeout=300
-    )
+    done = _python(RENDER_CHECK, **env)
     assert done.returncode == 0 and "rendered" in done.stdout, done.stderr[-2000:]

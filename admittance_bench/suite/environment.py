@@ -12,6 +12,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import dm_env
 import numpy as np
 from dm_control.rl import control
 from dm_env import specs
@@ -20,6 +21,7 @@ from omegaconf import DictConfig
 from admittance_bench.config.validate import validate
 from admittance_bench.errors import ConfigError, invalid
 from admittance_bench.run.compose import compose_config
+from admittance_bench.suite.actions import check_action
 
 ENVIRONMENT_KEYS = ("control_timestep", "n_sub_steps", "flat_observation", "legacy_step")
 STEP_TOL = 1e-8  # relative: control_timestep / timestep may be this far from a whole number
@@ -67,12 +69,43 @@ def check_random(random: Any) -> None:
 
 
 class Environment(control.Environment):
-    """``control.Environment`` whose ``observation_spec`` honours ``flat_observation``.
+    """``control.Environment`` that checks its actions, ends an episode whose physics became
+    unstable, and whose ``observation_spec`` honours ``flat_observation``.
 
-    dm_control flattens the observations but returns a task's own (unflattened) spec; here the
-    spec is that of the flattened observation (one float64 array ``observations``), so a step
-    conforms to its spec in every documented configuration (dm_env's conformance test).
+    - ``step(action)`` raises ``ActionError`` (a ``ValueError``) for a NaN/Inf, a wrong shape or
+      a non-real dtype (``suite.actions.check_action``) before MuJoCo sees it; the episode goes on.
+    - A ``PhysicsError`` during a step (MuJoCo's instability warnings, from legal actions) ends
+      the episode: the step is dm_env's termination (``StepType.LAST``, discount 0, reward 0,
+      the observation of the state MuJoCo reset to), ``termination_reason`` says why, and the
+      next ``step`` starts a new episode as after any last step.
+    - dm_control flattens the observations but returns a task's own (unflattened) spec; here the
+      spec is that of the flattened observation (one float64 array ``observations``), so a step
+      conforms to its spec in every documented configuration (dm_env's conformance test).
     """
+
+    termination_reason: str | None = None  # why the last episode ended early, else None
+    _reset_next_step: bool  # control.Environment's
+
+    def reset(self) -> dm_env.TimeStep:
+        self.termination_reason = None
+        return super().reset()
+
+    def step(self, action: Any) -> dm_env.TimeStep:
+        if self._reset_next_step:
+            return self.reset()
+        action = check_action(action, self.action_spec().shape)
+        start_s = float(self._physics.data.time)
+        try:
+            return super().step(action)
+        except control.PhysicsError as err:
+            self._reset_next_step = True
+            self.termination_reason = (
+                f"unstable physics in the control step from t={start_s:.4g} s: {err}"
+            )
+            observation = self._task.get_observation(self._physics)
+            if self._flat_observation:
+                observation = control.flatten_observation(observation)
+            return dm_env.termination(reward=0.0, observation=observation)
 
     def observation_spec(self) -> Any:
         spec = super().observation_spec()

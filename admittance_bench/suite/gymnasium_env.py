@@ -39,6 +39,7 @@ from gymnasium import spaces
 
 from admittance_bench import suite
 from admittance_bench.errors import ConfigError, invalid
+from admittance_bench.suite.actions import check_action
 from admittance_bench.suite.registration import env_id
 
 RENDER_SIZE = (240, 320)  # (height, width) [px] of ``render()``
@@ -131,12 +132,14 @@ class AdmittanceBenchEnv(gymnasium.Env[Any, np.ndarray]):
         """Hold the torques ``action`` [N m] (7,) over one control step."""
         if not self._running:
             raise invalid("step", "before reset or after the episode ended", "env.reset() first")
-        step = self._env.step(np.asarray(action, dtype=np.float64))
+        step = self._env.step(check_action(action, self.action_space.shape or ()))
         info: dict[str, Any] = {}
         terminated = truncated = False
         if step.last():
             terminated = step.discount == 0.0
             truncated = not terminated
+            if self._env.termination_reason is not None:
+                info["reason"] = self._env.termination_reason
             info["episode_metrics"] = self._env.task.episode_metrics()
             self._running = False
         return self._observation(step.observation), float(step.reward), terminated, truncated, info

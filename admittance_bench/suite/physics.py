@@ -17,8 +17,10 @@ within a second.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -27,10 +29,11 @@ from dm_control.mujoco.wrapper import core
 
 from admittance_bench.env.arm import ArmHold
 from admittance_bench.env.sim import CONTACT_SENSOR, load_model
-from admittance_bench.errors import ModelError
+from admittance_bench.errors import ModelError, RenderError
 from admittance_bench.robot import RIGHT_ARM
 
 HAND_SITE = "right_hand"
+_RENDER_FAILURE: str | None = None  # why this process could not make an OpenGL context
 SURFACE_SITE = "compliant_surface"
 
 
@@ -75,6 +78,24 @@ class BaxterPhysics(dm_mujoco.Physics):
         self._contact_adr = int(m.sensor_adr[sensor]) if sensor >= 0 else -1
         self._contact_dim = int(m.sensor_dim[sensor]) if sensor >= 0 else 0
         self._hold: ArmHold | None = None
+
+    def render(self, *args: Any, **kwargs: Any) -> np.ndarray:
+        """dm_control's ``render``; ``RenderError`` (one line) when no OpenGL context can be made,
+        and without trying again in this process (a second failed attempt can abort it)."""
+        global _RENDER_FAILURE
+        if _RENDER_FAILURE is None:
+            try:
+                return np.asarray(super().render(*args, **kwargs))
+            except (RuntimeError, ImportError, OSError, mujoco.FatalError) as err:
+                if self._contexts is not None:
+                    raise  # a context exists: not a missing backend
+                _RENDER_FAILURE = " ".join(str(err).split())
+        raise RenderError(
+            f"render() needs an OpenGL context and none could be made "
+            f"(MUJOCO_GL={os.environ.get('MUJOCO_GL', '')!r}: {_RENDER_FAILURE}); "
+            "without a display, install EGL (libegl1) or OSMesa (libosmesa6) or set "
+            "MUJOCO_GL=egl or osmesa before the first import; every other method works"
+        )
 
     def set_hold(self, hold: ArmHold | None) -> None:
         """Apply ``hold``'s torques to its actuators before every physics step (None: stop)."""
