@@ -22,6 +22,8 @@ FORBIDDEN: dict[str, frozenset[str]] = {
     "errors": frozenset({"*"}),
     "robot": frozenset({"*"}),
     "episode": frozenset({"*"}),
+    "gl_backend": frozenset({"*"}),
+    "outputs": frozenset({"*"}),
     "kinematics": frozenset({"*"}),
     "env": frozenset({"control", "config", "run", "record", "report", "metrics", "suite", "cli"}),
     "control": frozenset({"env", "config", "run", "record", "report", "suite", "cli"}),
@@ -36,6 +38,8 @@ ALLOWED_UNDER_STAR: dict[str, frozenset[str]] = {
     "errors": frozenset(),
     "robot": frozenset(),
     "episode": frozenset(),
+    "gl_backend": frozenset(),
+    "outputs": frozenset({"errors"}),
     "kinematics": frozenset({"errors"}),
 }
 

@@ -14,14 +14,16 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from admittance_bench import episode
 from admittance_bench.errors import AdmittanceBenchError
+from admittance_bench.outputs import check_writable
 from admittance_bench.report import suite_tables, tables
 from admittance_bench.report.aggregate import Group, group_runs
-from admittance_bench.report.runs import Run, find_run_folders, read_run
+from admittance_bench.report.runs import METRICS, Run, find_run_folders, read_run
 from admittance_bench.report.tasks import TaskRow, task_rows
 
 PROG = "admittance-bench-report"
@@ -43,16 +45,34 @@ def _say(message: str) -> None:
 
 
 def read_runs(dirs: list[str | Path], progress: bool = True) -> list[Run]:
-    """Every run folder under ``dirs`` (each folder once), read; raises ReportInputError."""
+    """Every run folder under ``dirs`` (each folder once), read; raises ReportInputError.
+
+    A folder whose ``metrics.json`` cannot be read is kept (status "unreadable", in the failed
+    runs' table) and named on stderr with the reason (also without ``progress``)."""
     folders: dict[Path, None] = {}
     for d in dirs:
         folders.update(dict.fromkeys(p.resolve() for p in find_run_folders(d)))
     runs = []
     for i, folder in enumerate(folders, start=1):
-        runs.append(read_run(folder))
+        run = read_run(folder)
+        runs.append(run)
+        if run.status in ("unreadable", "missing"):
+            why = run.reason.removeprefix(f"{METRICS}: ")
+            what = f"{METRICS} cannot be read ({why})" if run.status == "unreadable" else why
+            _say(f"{folder}: {what}; listed with the failed runs")
         if progress and len(folders) > PROGRESS_EVERY and i % PROGRESS_EVERY == 0:
             _say(f"read {i}/{len(folders)} runs")
     return runs
+
+
+def _readable_episode(folder: Path) -> episode.Episode | None:
+    """The run's ``trajectories.npz``, or None (named on stderr with the reason) if damaged."""
+    try:
+        return episode.load(folder)
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as err:
+        why = " ".join(str(err).split()) or type(err).__name__
+        _say(f"{folder}: {episode.FILENAME} cannot be read ({why}); not plotted")
+        return None
 
 
 def _slug(text: str) -> str:
@@ -65,11 +85,13 @@ def _plot_groups(groups: list[Group], out: Path, progress: bool) -> list[Path]:
     written = []
     for i, g in enumerate(groups, start=1):
         candidates = [r for r in g.ok_runs if (r.path / episode.FILENAME).is_file()]
-        if not candidates:
-            continue
-        run = min(candidates, key=lambda r: (r.seed is None, r.seed or 0))
-        title = f"{g.id}: {g.label}, seed {run.seed} (run folder {run.path.name})"
-        written += plot_episode(episode.load(run.path), out / f"{g.id}_{_slug(g.label)}", title)
+        # the lowest seed whose trajectories can be read; a damaged one is named and skipped
+        for run in sorted(candidates, key=lambda r: (r.seed is None, r.seed or 0)):
+            series = _readable_episode(run.path)
+            if series is not None:
+                title = f"{g.id}: {g.label}, seed {run.seed} (run folder {run.path.name})"
+                written += plot_episode(series, out / f"{g.id}_{_slug(g.label)}", title)
+                break
         if progress and len(groups) > 1:
             _say(f"plotted group {i}/{len(groups)}")
     return written
@@ -78,7 +100,10 @@ def _plot_groups(groups: list[Group], out: Path, progress: bool) -> list[Path]:
 def write_report(
     dirs: list[str | Path], out_dir: str | Path, plots: bool = True, progress: bool = True
 ) -> ReportResult:
-    """Aggregate the run folders under ``dirs`` and write the tables (and plots) to ``out_dir``."""
+    """Aggregate the run folders under ``dirs`` and write the tables (and plots) to ``out_dir``.
+
+    ``out_dir`` is checked before any run is read (``ConfigError`` naming ``--out``)."""
+    check_writable("--out", out_dir)
     runs = read_runs(dirs, progress)
     groups = group_runs(runs)
     out = Path(out_dir)

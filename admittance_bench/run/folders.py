@@ -1,12 +1,12 @@
 """Output folders: writable before anything is made, and one process at a time in each.
 
-``check_writable(key, path)`` finds the deepest part of ``path`` that exists and makes (and
-removes) a temporary folder there, so a path through a file, into ``/proc`` or a read-only
-mount fails in one line before Hydra creates a folder, leaving nothing. ``RunLock`` holds an
-exclusive ``fcntl.flock`` on the run folder itself for the run's duration: a second process
-writing the same folder refuses in one line instead of overwriting the first one's files. The
-lock is on the folder's descriptor, so it leaves no file, and the kernel drops it when the
-process ends (even on SIGKILL).
+``check_writable(key, path)`` (``admittance_bench.outputs``) finds the deepest part of ``path``
+that exists and makes (and removes) a temporary folder there, so a path through a file, into
+``/proc`` or a read-only mount fails in one line before Hydra creates a folder, leaving nothing.
+``RunLock`` holds an exclusive ``fcntl.flock`` on the run folder itself for the run's duration: a
+second process writing the same folder refuses in one line instead of overwriting the first one's
+files. The lock is on the folder's descriptor, so it leaves no file, and the kernel drops it when
+the process ends (even on SIGKILL).
 """
 
 from __future__ import annotations
@@ -14,28 +14,12 @@ from __future__ import annotations
 import errno
 import fcntl
 import os
-import tempfile
 from pathlib import Path
 
 from admittance_bench.errors import ConfigError
+from admittance_bench.outputs import check_writable
 
-ALLOWED = "allowed is a folder that can be created and written"
-
-
-def check_writable(key: str, path: str | Path) -> None:
-    """``ConfigError`` naming ``key=path`` unless ``path`` is (or can be made) a writable folder."""
-    target = Path(path)
-    existing = target
-    while not existing.exists() and existing != existing.parent:
-        existing = existing.parent
-    if not existing.is_dir():
-        raise ConfigError(f"{key}={path} is invalid: {existing} is a file, not a folder; {ALLOWED}")
-    try:
-        os.rmdir(tempfile.mkdtemp(prefix=".write-check-", dir=existing))
-    except OSError as err:
-        reason = os.strerror(err.errno) if err.errno else str(err)
-        raise ConfigError(f"{key}={path} is invalid: {existing} cannot be written ({reason}); "
-                          f"{ALLOWED}") from None  # fmt: skip
+__all__ = ["RunLock", "check_writable"]
 
 
 class RunLock:
