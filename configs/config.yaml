@@ -16,6 +16,8 @@ defaults:
   - _self_
   # no job log file: a run folder holds .hydra/ and the run's own files only (progress is stderr)
   - override hydra/job_logging: none
+  # --help: a usage block with examples (configs/hydra/help/usage.yaml); --cfg job: every key
+  - override hydra/help: usage
   # a multirun's runs that differ only in seed and controller parameters share a mujoco.batch;
   # the others run one by one (hydra/launcher=basic, joblib or submitit_* override it)
   - override hydra/launcher: batched

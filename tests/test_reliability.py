@@ -664,8 +664,8 @@ def test_slurm_launcher_without_slurm_is_one_line(tmp_path: Path) -> None:
 
 def test_help_and_info_name_the_command_and_no_internal_option(tmp_path: Path) -> None:
     helped = command("--help", cwd=tmp_path)
-    assert helped.returncode == 0 and helped.stdout.startswith("admittance-bench is powered by")
-    groups = helped.stdout.split("== Configuration groups ==")[1].split("== Config ==")[0]
+    assert helped.returncode == 0 and helped.stdout.startswith("admittance-bench: ")
+    groups = helped.stdout.split("Config groups (GROUP=OPTION):")[1].split("Every key")[0]
     assert "outer: critic, critic_bank, custom, fixed, identified, lqr\n" in groups
     assert "_schema" not in groups and "cli" not in helped.stdout.split("\n")[0]
     info = command("--info", "plugins", cwd=tmp_path)

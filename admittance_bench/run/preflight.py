@@ -17,7 +17,12 @@ from collections.abc import Sequence
 from typing import Any
 
 from omegaconf import DictConfig
-from omegaconf.errors import ConfigAttributeError, ConfigKeyError, ValidationError
+from omegaconf.errors import (
+    ConfigAttributeError,
+    ConfigKeyError,
+    ConfigTypeError,
+    ValidationError,
+)
 
 from admittance_bench.errors import ConfigError
 
@@ -96,6 +101,10 @@ def check_command_line(argv: Sequence[str]) -> int:
         _check_deletions(jobs[0], repository)
         try:
             hydra_cfg = compose("config", overrides=jobs[0], return_hydra_config=True)
+        except ValueError as err:
+            if "Config group override must be" in str(err):  # sensor=3: Hydra's own ValueError
+                raise ConfigError(_group_value(jobs[0], repository)) from None
+            raise
         except Exception as err:
             err.add_note("\n".join(jobs[0]))
             raise
@@ -219,6 +228,57 @@ def _override_of(key: str, overrides: Sequence[str]) -> str | None:
     return None
 
 
+def _group_value(overrides: Sequence[str], repository: Any) -> str:
+    """The message for a config group given a value that is not an option name (``sensor=3``)."""
+    for item in overrides:
+        name, _, value = item.partition("=")
+        group = name.lstrip("+~").split("@", 1)[0]
+        if repository.group_exists(group):
+            options = [o for o in repository.get_group_options(group) if not o.endswith("_schema")]
+            if value.strip() not in options:
+                return (
+                    f"{item} is invalid: {group} is a config group; allowed is one of {options} "
+                    f"(its keys are set one at a time, e.g. {group}.KEY=VALUE)"
+                )
+    return "a config group's override is invalid: allowed is one of its options by name"
+
+
+def _structure_allowed(key: str, overrides: Sequence[str]) -> str:
+    """What a list or a nested group ``key`` takes, from its value in the config composed without
+    the override that set it, with an example override (``allowed is a list of 3 numbers, ...``)."""
+    from omegaconf import ListConfig, OmegaConf
+
+    from admittance_bench.run.compose import compose_config
+
+    others = [o for o in overrides if o.partition("=")[0].lstrip("+~") != key]
+    try:
+        default = OmegaConf.select(compose_config(others), key)
+    except Exception:  # the rest of the command line does not compose: no example then
+        default = None
+    if isinstance(default, ListConfig):
+        values = list(default)
+        numbers = all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
+        what = (
+            f"a list of {len(values)} {'numbers' if numbers else 'values'}"
+            if values
+            else ("a list")
+        )
+        example = "[" + ",".join(str(v) for v in values) + "]" if values else "[1.0,2.0]"
+        return f"allowed is {what} in brackets, e.g. {key}={example} (its default)"
+    if isinstance(default, DictConfig):
+        leaves = [k for k in default if not isinstance(default.get(k), DictConfig | ListConfig)]
+        leaf = next((str(k) for k in leaves if k not in ("_target_", "name")), None)
+        if leaf is None:
+            return f"allowed is a group of keys, set one at a time as {key}.KEY=VALUE"
+        names = [str(k) for k in default]
+        shown = ", ".join(names[:5]) + (", ..." if len(names) > 5 else "")
+        return (
+            f"allowed is a group of keys ({shown}), set one at a time, "
+            f"e.g. {key}.{leaf}={default.get(leaf)} (its default)"
+        )
+    return "allowed is a list in brackets, e.g. [1.0,2.0], or a group's KEY=VALUE"
+
+
 def _group_override_of(group: str, option: str, overrides: Sequence[str]) -> str | None:
     """The override as typed that chose ``option`` of ``group`` (``inner@baseline_inner=x``)."""
     for item in overrides:
@@ -287,6 +347,13 @@ def one_line(err: BaseException, overrides: Sequence[str] = ()) -> str:
             f"{item} is invalid: there is no key {leaf!r} {where}; allowed are the keys the "
             f"config has (`admittance-bench --cfg job` lists them; +{key}=... adds a new one)"
         )
+    structured = re.search(
+        r"is not a (ListConfig|subclass of \w+)|Cannot merge", f"{message} {cause}"
+    )
+    if isinstance(cause, ValidationError | ConfigTypeError) and cause.full_key and structured:
+        key = str(cause.full_key)
+        item = _override_of(key, overrides) or key
+        return f"{item} is invalid: {_structure_allowed(key, overrides)}"
     if isinstance(cause, ValidationError) and cause.full_key:
         key = str(cause.full_key)
         item = _override_of(key, overrides) or key
