@@ -20,10 +20,14 @@ the suite's one-line ``ConfigError``.
 - **Seeding**: ``reset(seed=s)`` seeds the task's ``numpy.random.RandomState`` with s (what
   ``random=s`` does in ``suite.load``), so the same seed gives the same episode as that dm_env
   environment; ``reset()`` continues its stream.
-- **Episode end**: the task's time limit truncates (``truncated=True``; these tasks never
-  terminate); the last step's ``info`` holds ``episode_metrics``.
+- **Actions**: ``check_action`` (``suite/actions.py``): a NaN/Inf, a wrong shape or dtype is one
+  ``ValueError`` naming the action, before MuJoCo sees it.
+- **Episode end**: the task's time limit truncates (``truncated=True``); unstable physics
+  (dm_control's ``PhysicsError``) terminates (``terminated=True``, ``info["reason"]``); the last
+  step's ``info`` holds ``episode_metrics``.
 - **Rendering**: ``render_mode="rgb_array"`` draws the scene's free camera with dm_control's
-  renderer, which needs an OpenGL context (headless: ``MUJOCO_GL=egl`` before the first import).
+  renderer; without a display the package has chosen EGL or OSMesa (``gl_backend``), and where
+  neither loads ``render()`` raises one ``RenderError``.
 """
 
 from __future__ import annotations
