@@ -228,6 +228,7 @@ def _runs_or_rejects(overrides: list[str], tmp_path: Path) -> str:
     return on_disk["status"]
 
 
+@pytest.mark.slow  # dozens of whole runs; the default run rejects the same keys (BAD_INPUT)
 @settings(
     max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
@@ -248,6 +249,7 @@ def test_admittance_inputs_run_or_are_rejected(beta, R, S, G, period_steps, tmp_
     event(_runs_or_rejects(overrides, tmp))
 
 
+@pytest.mark.slow  # dozens of whole runs; the default run rejects the same keys (BAD_INPUT)
 @settings(
     max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
