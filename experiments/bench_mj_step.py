@@ -41,8 +41,8 @@ class _Case:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=2000)
-    parser.add_argument("--repeats", type=int, default=31)
+    parser.add_argument("--steps", type=int, default=2000, help="mj_step calls per timing")
+    parser.add_argument("--repeats", type=int, default=31, help="timings; the median is printed")
     args = parser.parse_args()
     cases = [
         _Case("scene.xml", False),

@@ -96,9 +96,9 @@ def median_time(fn, repeats: int) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=60.0)
+    parser.add_argument("--seconds", type=float, default=60.0, help="episode length [s]")
     parser.add_argument("--rate", type=float, default=1000.0, help="sample rate [Hz]")
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=3, help="recordings written per timing")
     args = parser.parse_args()
 
     model, scene = load_model()

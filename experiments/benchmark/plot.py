@@ -25,8 +25,11 @@ GOALS = {"single goal (10x)": 10.0, "batched goal (2x)": 2.0}
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run_dir", type=Path)
-    parser.add_argument("--out", type=Path, default=Path(__file__).with_name("benchmark.png"))
+    parser.add_argument("run_dir", type=Path, help="an experiment=benchmark run folder")
+    parser.add_argument(
+        "--out", type=Path, default=Path(__file__).with_name("benchmark.png"),
+        help="the PNG written",
+    )  # fmt: skip
     args = parser.parse_args()
     block = json.loads((args.run_dir / "metrics.json").read_text())["benchmark"]
     bare = block["bare_mj_step_us"]

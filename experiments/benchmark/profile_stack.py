@@ -23,9 +23,9 @@ from admittance_bench.run.compose import compose_config
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--top", type=int, default=15)
+    parser.add_argument("--top", type=int, default=15, help="functions listed, by time")
     parser.add_argument("--batch", type=int, default=1, help="B runs in one pass")
-    parser.add_argument("overrides", nargs="*")
+    parser.add_argument("overrides", nargs="*", help="the app's KEY=VALUE overrides")
     args = parser.parse_args()
     cfg = stack_config(compose_config(["experiment=benchmark", *args.overrides]), True)
     cfgs = []

@@ -102,7 +102,7 @@ def _clik_step(clik: Clik, targets: list[np.ndarray], k: int) -> object:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--batch", type=int, default=64)
+    parser.add_argument("--batch", type=int, default=64, help="arms stepped together")
     parser.add_argument("--seconds", type=float, default=1.0, help="timing per entry [s]")
     args = parser.parse_args()
     rows = measure(args.batch, args.seconds)

@@ -86,12 +86,15 @@ def run(option: str, args: argparse.Namespace) -> dict[str, np.ndarray | str]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--inner", nargs="+", default=["pd", "computed_torque", "rbfnn", "prbfnn"])
-    parser.add_argument("--keyframe", default="home")
+    parser.add_argument(
+        "--inner", nargs="+", default=["pd", "computed_torque", "rbfnn", "prbfnn"],
+        help="inner-loop controllers to compare",
+    )  # fmt: skip
+    parser.add_argument("--keyframe", default="home", help="start pose (a keyframe of the scene)")
     parser.add_argument("--duration", type=float, default=30.0, help="[s]")
     parser.add_argument("--eval-start", type=float, default=10.0, help="[s]")
     parser.add_argument("--amplitude", type=float, default=0.3, help="A [rad]")
-    parser.add_argument("overrides", nargs="*")
+    parser.add_argument("overrides", nargs="*", help="the app's KEY=VALUE overrides")
     args = parser.parse_args()
     names = [j.removeprefix("right_") for j in RIGHT_ARM]
     print(f"keyframe {args.keyframe}, A = {args.amplitude} rad, {args.duration} s, "

@@ -39,9 +39,13 @@ def body(markdown: str) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--out", type=Path, default=HERE / "runs")
-    parser.add_argument("--readme", type=Path, default=HERE / "README.md")
+    parser.add_argument(
+        "--seeds", type=int, nargs="+", default=[0, 1, 2], help="seeds of the sweep"
+    )
+    parser.add_argument("--out", type=Path, default=HERE / "runs", help="the sweep's folder")
+    parser.add_argument(
+        "--readme", type=Path, default=HERE / "README.md", help="README whose tables are updated"
+    )
     args = parser.parse_args()
 
     for case, overrides in CASES.items():
