@@ -20,10 +20,14 @@ the suite's one-line ``ConfigError``.
 - **Seeding**: ``reset(seed=s)`` seeds the task's ``numpy.random.RandomState`` with s (what
   ``random=s`` does in ``suite.load``), so the same seed gives the same episode as that dm_env
   environment; ``reset()`` continues its stream.
-- **Episode end**: the task's time limit truncates (``truncated=True``; these tasks never
-  terminate); the last step's ``info`` holds ``episode_metrics``.
+- **Actions**: ``check_action`` (``suite/actions.py``): a NaN/Inf, a wrong shape or dtype is one
+  ``ValueError`` naming the action, before MuJoCo sees it.
+- **Episode end**: the task's time limit truncates (``truncated=True``); unstable physics
+  (dm_control's ``PhysicsError``) terminates (``terminated=True``, ``info["reason"]``); the last
+  step's ``info`` holds ``episode_metrics``.
 - **Rendering**: ``render_mode="rgb_array"`` draws the scene's free camera with dm_control's
-  renderer, which needs an OpenGL context (headless: ``MUJOCO_GL=egl`` before the first import).
+  renderer; without a display the package has chosen EGL or OSMesa (``gl_backend``), and where
+  neither loads ``render()`` raises one ``RenderError``.
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ from gymnasium import spaces
 
 from admittance_bench import suite
 from admittance_bench.errors import ConfigError, invalid
+from admittance_bench.suite.actions import check_action
 from admittance_bench.suite.registration import env_id
 
 RENDER_SIZE = (240, 320)  # (height, width) [px] of ``render()``
@@ -131,12 +136,14 @@ class AdmittanceBenchEnv(gymnasium.Env[Any, np.ndarray]):
         """Hold the torques ``action`` [N m] (7,) over one control step."""
         if not self._running:
             raise invalid("step", "before reset or after the episode ended", "env.reset() first")
-        step = self._env.step(np.asarray(action, dtype=np.float64))
+        step = self._env.step(check_action(action, self.action_space.shape or ()))
         info: dict[str, Any] = {}
         terminated = truncated = False
         if step.last():
             terminated = step.discount == 0.0
             truncated = not terminated
+            if self._env.termination_reason is not None:
+                info["reason"] = self._env.termination_reason
             info["episode_metrics"] = self._env.task.episode_metrics()
             self._running = False
         return self._observation(step.observation), float(step.reward), terminated, truncated, info
