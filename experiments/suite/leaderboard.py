@@ -10,16 +10,21 @@ Markdown row per (task, config, stack), the config being the group's overrides w
 controllers and ``recorder``.
 
 A stack found in several groups is read from the group where it is the run's second stack
-(``outer`` + ``inner``). A run holds one block per controller name, so a stack that ran only as
-the baseline (``baseline_outer`` + ``baseline_inner``) and shares a controller name with the
-second stack has that loop's cells from the second stack: they are printed as "—" (the baseline's
-own values are not in ``metrics.json``).
+(``outer`` + ``inner``). Run folders of metrics layout 2 keep one block per stack, so where both
+stacks use one controller the report labels them by role (``lqr (baseline)+rbfnn``,
+``lqr (proposed)+prbfnn``) and each stack has its own cells; they are printed under the stack's
+name without the role (both roles are kept where the two stacks are the same controllers).
+Layout 1 (before ``metrics_version`` 2) held one block per controller name, the proposed
+stack's, so a stack that ran only as the baseline (``baseline_outer`` + ``baseline_inner``) and
+shares a controller name with the second stack has that loop's cells from the second stack:
+they are printed as "—" (the baseline's own values are not in such a ``metrics.json``).
 """
 
 from __future__ import annotations
 
 import csv
 import math
+import re
 import sys
 from collections import defaultdict
 
@@ -35,6 +40,8 @@ COLUMNS = {
 DEFAULTS = {"outer": "critic", "inner": "prbfnn",
             "outer@baseline_outer": "lqr", "inner@baseline_inner": "rbfnn"}  # fmt: skip
 DROPPED = (*DEFAULTS, "recorder")
+# the role a layout-2 label carries where both stacks use one controller: "lqr (baseline)"
+ROLE = re.compile(r" \((baseline|proposed)\)")
 
 
 def _parse(label: str) -> tuple[str, dict[str, str]]:
@@ -62,9 +69,12 @@ def main(path: str) -> None:
                 continue
             config, names = _parse(row["config"])
             stack = row["controller"]
-            second = stack == f"{names['outer']}+{names['inner']}"
+            roles = ROLE.findall(stack)
+            if roles:  # layout 2, one controller in both stacks: each stack has its own block
+                stack = stack if len(roles) == 2 else ROLE.sub("", stack)
+            second = "proposed" in roles or stack == f"{names['outer']}+{names['inner']}"
             shared = set()
-            if not second:
+            if not second and not roles:
                 if names["outer"] == names["outer@baseline_outer"]:
                     shared.add("outer")
                 if names["inner"] == names["inner@baseline_inner"]:
@@ -72,7 +82,8 @@ def main(path: str) -> None:
             entry = found[(row["task"], config, stack)].setdefault(
                 row["group"], {"second": second, "shared": shared, "cells": {}}
             )
-            entry["cells"][row["metric"]] = _cell(float(row["mean"]), float(row["std"]))
+            std = float(row["std"]) if row["std"] else math.nan  # one seed: no sample std
+            entry["cells"][row["metric"]] = _cell(float(row["mean"]), std)
     print("| task | config | stack | " + " | ".join(COLUMNS) + " |")
     print("| --- | --- | --- |" + " --- |" * len(COLUMNS))
     for (task, config, stack), groups in found.items():
