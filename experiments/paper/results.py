@@ -1,0 +1,112 @@
+"""The results files of experiments/paper/README.md's generated tables, from one run folder.
+
+    admittance-bench recorder=off experiment.record_timings=false hydra.run.dir=RUN
+    python experiments/paper/results.py RUN
+    python -m admittance_bench.report.readme_tables
+
+writes, from ``RUN/metrics.json`` (``experiment=paper``, either metrics layout), one long CSV per
+table into experiments/paper/results/: ``sec4a.csv`` (Sec. IV-A), ``sec4b.csv`` (Sec. IV-B on
+model (4)) and ``full_loop.csv`` (Fig. 1 in MuJoCo), one row per (quantity, controller) with
+columns ``seed``, ``status``, ``quantity``, ``controller``, ``value``; each file starts with the
+``# command:`` line of the run (from ``RUN/.hydra/overrides.yaml``). The quantities are the rows
+of the printed tables, titled as printed, without the timing rows (``controller_us_per_step``:
+machine-dependent) and the non-numeric ones (``model_replay``, stated in the README); the final
+gain ι is two rows, ι_x and ι_d.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from admittance_bench.report import comparison
+from admittance_bench.report.readme_tables import COMMAND, run_command
+from admittance_bench.report.runs import controller_view
+from admittance_bench.report.tasks import as_run_vs_lqr, display
+
+OUT = Path(__file__).resolve().parent / "results"
+TIMING = "controller_us_per_step"
+NAMES = {"rbfnn": "RBFNN", "prbfnn": "PRBFNN", "critic": "critic", "lqr": "LQR"}
+
+
+def _values(key: str, title: str, value: Any) -> list[tuple[str, float]]:
+    """(quantity, number) rows of one metric: a list (the gain ι) is one row per entry."""
+    if isinstance(value, list):
+        entries = zip(("ι_x", "ι_d"), value, strict=True)
+        return [(f"{title}: {name}", float(v)) for name, v in entries]
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return []
+    return [(title, float(value))]
+
+
+def _part(block: dict[str, Any], rows: list[tuple[str, str, str]], order: list[str]) -> list:
+    """(quantity, controller, value) of a top-level loop block, its rows in printed order."""
+    labels = [c for c in order if c in block] + [c for c in block if c not in order]
+    ratios = as_run_vs_lqr(block)
+    out = []
+    for key, title, _ in rows:
+        if key == TIMING:
+            continue
+        for label in labels:
+            value = ratios.get(label) if key == "cost_as_run_vs_lqr" else block[label].get(key)
+            out += [(q, NAMES.get(label, label), v) for q, v in _values(key, title, value)]
+    return out
+
+
+def _stacks(block: dict[str, Any]) -> list:
+    """(quantity, stack, value) of a MuJoCo loop's block, the proposed stack first."""
+    outer = {k: v for k, v in block["admittance"].items() if isinstance(v, dict)}
+    inner = {k: v for k, v in block["tracking"].items() if isinstance(v, dict)}
+    stacks = []
+    for role in ("proposed", "baseline"):
+        o = [k for k, v in outer.items() if v.get("role") == role]
+        i = [k for k, v in inner.items() if v.get("role") == role]
+        stacks += [(a, b) for a, b in zip(o, i, strict=False)]
+    ratios = as_run_vs_lqr(outer)
+    task = block.get("task") or {}
+    out = []
+    for loop, key, title in comparison._STACK_ROWS:
+        if key == TIMING:
+            continue
+        for o, i in stacks:
+            if loop == "task":
+                value = task.get(f"{o}+{i}", {}).get(key)
+            elif key == "cost_as_run_vs_lqr":
+                value = ratios.get(o)
+            else:
+                value = (outer[o] if loop == "outer" else inner[i]).get(key)
+            out += [(q, display(f"{o}+{i}"), v) for q, v in _values(key, title, value)]
+    return out
+
+
+def write(name: str, command: str, metrics: dict[str, Any], rows: list) -> Path:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(["seed", "status", "quantity", "controller", "value"])
+    for quantity, controller, value in rows:
+        writer.writerow([metrics["seed"], metrics["status"], quantity, controller, repr(value)])
+    OUT.mkdir(exist_ok=True)
+    path = OUT / f"{name}.csv"
+    path.write_text(f"{COMMAND} {command}\n{buf.getvalue()}", encoding="utf-8")
+    return path
+
+
+def main(run_dir: str) -> None:
+    run = Path(run_dir)
+    metrics = controller_view(json.loads((run / "metrics.json").read_text(encoding="utf-8")))
+    command = run_command(run)
+    parts = {
+        "sec4a": _part(metrics["tracking"], comparison._TRACKING_ROWS, ["rbfnn", "prbfnn"]),
+        "sec4b": _part(metrics["admittance"], comparison._ADMITTANCE_ROWS, ["critic", "lqr"]),
+        "full_loop": _stacks(metrics["full_stack"]),
+    }
+    for name, rows in parts.items():
+        print(f"{write(name, command, metrics, rows)}: {len(rows)} rows, written by {command}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
