@@ -1,13 +1,13 @@
 """Regenerate the results section of experiments/paper/README.md from fresh runs.
 
-    python experiments/paper/reproduce.py                 # seeds 0 1 2, about 30 s
+    python experiments/paper/reproduce.py                 # seeds 0 1 2, 5-9 minutes on 2 cores
     python experiments/paper/reproduce.py --seeds 0 --out /tmp/paper
 
-Runs ``experiment=paper`` (Sec. IV-A, Sec. IV-B, Fig. 1) for every seed, and the model-level
-Sec. IV-B comparison on the other environment presets (``constant``: eq. (76) frozen at k = 0;
-``slow``: eq. (76) 20 times slower), aggregates them with the report (mean ± std over seeds), and
-rewrites the part of README.md between the ``results`` markers. Everything else in README.md is
-prose and stays as it is.
+Runs ``experiment=paper`` (Sec. IV-A, Sec. IV-B, Fig. 1) for every seed, aggregates them with the
+report (mean ± sample std over seeds), and rewrites the part of README.md between the
+``results`` markers. Everything else in README.md is prose or generated from results files
+(``results.py``; the model-level Sec. IV-B on ``env=constant`` and ``env=slow`` is one of them)
+and stays as it is.
 """
 
 from __future__ import annotations
@@ -25,11 +25,7 @@ from admittance_bench.run.compose import compose_config
 
 HERE = Path(__file__).resolve().parent
 BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
-CASES = {
-    "paper": ["experiment=paper"],
-    "admittance_constant": ["experiment=admittance", "env=constant"],
-    "admittance_slow": ["experiment=admittance", "env=slow"],
-}
+CASES = {"paper": ["experiment=paper"]}
 
 
 def body(markdown: str) -> str:
@@ -57,8 +53,6 @@ def main() -> None:
     ]
     titles = {
         "paper": "`admittance-bench` (experiment=paper), env=paper (eq. (76))",
-        "admittance_constant": "Sec. IV-B on env=constant (eq. (76) frozen at k = 0)",
-        "admittance_slow": "Sec. IV-B on env=slow (eq. (76) varying 20 times more slowly)",
     }
     for case in CASES:
         groups = group_runs(read_runs([args.out / case], progress=False))

@@ -1,7 +1,10 @@
-"""The results files of experiments/paper/README.md's generated tables, from one run folder.
+"""The results files of experiments/paper/README.md's generated tables, from run folders.
 
     admittance-bench recorder=off experiment.record_timings=false hydra.run.dir=RUN
     python experiments/paper/results.py RUN
+    admittance-bench -m experiment=admittance env=constant,slow seed=0,1,2 recorder=off \
+        experiment.record_timings=false hydra.sweep.dir=SWEEP
+    python experiments/paper/results.py --envs SWEEP
     python -m admittance_bench.report.readme_tables
 
 writes, from ``RUN/metrics.json`` (``experiment=paper``, either metrics layout), one long CSV per
@@ -12,20 +15,24 @@ columns ``seed``, ``status``, ``quantity``, ``controller``, ``value``; each file
 of the printed tables, titled as printed, without the timing rows (``controller_us_per_step``:
 machine-dependent) and the non-numeric ones (``model_replay``, stated in the README); the final
 gain ι is two rows, ι_x and ι_d.
+
+``--envs SWEEP`` writes ``sec4b_envs.csv`` from a multirun of ``experiment=admittance`` over
+``env``: the Sec. IV-B rows of every run, its ``controller`` column ``critic, env=constant`` (the
+controller and the run's environment), the command from the sweep's ``multirun.yaml``.
 """
 
 from __future__ import annotations
 
+import argparse
 import csv
 import io
 import json
-import sys
 from pathlib import Path
 from typing import Any
 
 from admittance_bench.report import comparison
-from admittance_bench.report.readme_tables import COMMAND, run_command
-from admittance_bench.report.runs import controller_view
+from admittance_bench.report.readme_tables import COMMAND, run_command, sweep_command
+from admittance_bench.report.runs import controller_view, find_run_folders
 from admittance_bench.report.tasks import as_run_vs_lqr, display
 
 OUT = Path(__file__).resolve().parent / "results"
@@ -83,30 +90,65 @@ def _stacks(block: dict[str, Any]) -> list:
     return out
 
 
-def write(name: str, command: str, metrics: dict[str, Any], rows: list) -> Path:
+def _csv(rows: list[tuple[Any, ...]]) -> str:
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(["seed", "status", "quantity", "controller", "value"])
-    for quantity, controller, value in rows:
-        writer.writerow([metrics["seed"], metrics["status"], quantity, controller, repr(value)])
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
+def write(name: str, command: str, rows: list[tuple[Any, ...]]) -> Path:
+    """``results/NAME.csv``: the ``# command:`` line, then the rows."""
     OUT.mkdir(exist_ok=True)
     path = OUT / f"{name}.csv"
-    path.write_text(f"{COMMAND} {command}\n{buf.getvalue()}", encoding="utf-8")
+    path.write_text(f"{COMMAND} {command}\n{_csv(rows)}", encoding="utf-8")
     return path
 
 
-def main(run_dir: str) -> None:
-    run = Path(run_dir)
-    metrics = controller_view(json.loads((run / "metrics.json").read_text(encoding="utf-8")))
+def _metrics(run: Path) -> dict[str, Any]:
+    return controller_view(json.loads((run / "metrics.json").read_text(encoding="utf-8")))
+
+
+def _sec4b(metrics: dict[str, Any]) -> list:
+    return _part(metrics["admittance"], comparison._ADMITTANCE_ROWS, ["critic", "lqr"])
+
+
+def paper_run(run: Path) -> None:
+    metrics = _metrics(run)
     command = run_command(run)
     parts = {
         "sec4a": _part(metrics["tracking"], comparison._TRACKING_ROWS, ["rbfnn", "prbfnn"]),
-        "sec4b": _part(metrics["admittance"], comparison._ADMITTANCE_ROWS, ["critic", "lqr"]),
+        "sec4b": _sec4b(metrics),
         "full_loop": _stacks(metrics["full_stack"]),
     }
     for name, rows in parts.items():
-        print(f"{write(name, command, metrics, rows)}: {len(rows)} rows, written by {command}")
+        seeded = [(metrics["seed"], metrics["status"], q, c, repr(v)) for q, c, v in rows]
+        print(f"{write(name, command, seeded)}: {len(rows)} rows, written by {command}")
+
+
+def env_sweep(sweep: Path) -> None:
+    rows = []
+    for run in find_run_folders(sweep):
+        metrics = _metrics(run)
+        env = metrics["config"]["env"]["name"]
+        for quantity, controller, value in _sec4b(metrics):
+            column = f"{controller}, env={env}"
+            rows.append((metrics["seed"], metrics["status"], quantity, column, repr(value)))
+    command = sweep_command(sweep)
+    print(f"{write('sec4b_envs', command, rows)}: {len(rows)} rows, written by {command}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("run", nargs="?", type=Path, help="a run folder of the default command")
+    parser.add_argument("--envs", type=Path, help="a multirun folder of experiment=admittance")
+    args = parser.parse_args()
+    if args.run:
+        paper_run(args.run)
+    if args.envs:
+        env_sweep(args.envs)
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main()
