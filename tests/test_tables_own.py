@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 
+from admittance_bench.report.aggregate import Summary
 from admittance_bench.report.claims import ADMITTANCE_CLAIMS, TRACKING_CLAIMS, WITHIN
 from admittance_bench.report.comparison import comparison_tables
 
@@ -63,6 +64,20 @@ def test_each_claim_gets_a_verdict_from_its_number_and_threshold() -> None:
     without = copy.deepcopy(PAPER)
     del without["admittance"]["proposed"]["gain_norm_rel_error_mean"]
     assert _verdicts(comparison_tables(without))[fig16.text] == ("—", "not measured")
+
+
+def test_claims_get_their_verdicts_from_a_reports_group_means() -> None:
+    """The report passes means over seeds (Summary): a claim is judged on the mean, as on one
+    run's number, not left 'not measured'."""
+    means = copy.deepcopy(PAPER)
+    for loop in ("tracking", "admittance"):
+        for block in means[loop].values():
+            for key, value in block.items():
+                if isinstance(value, int | float) and not isinstance(value, bool):
+                    block[key] = Summary(float(value), 0.001, 3)
+    one_run, over_seeds = _verdicts(comparison_tables(PAPER)), _verdicts(comparison_tables(means))
+    assert {k: v[1] for k, v in over_seeds.items()} == {k: v[1] for k, v in one_run.items()}
+    assert over_seeds[TRACKING_CLAIMS[1].text][1] == "does not hold"  # mean 0.04 > 0.037
 
 
 def test_titles_name_the_environment_its_rate_and_the_sensor_and_no_paper_elsewhere() -> None:

@@ -46,6 +46,7 @@ class Claim:
 
 def _get(blocks: Blocks, controller: str, key: str) -> float | None:
     value = blocks.get(controller, {}).get(key)
+    value = getattr(value, "mean", value)  # a report's group mean over seeds (a Summary)
     return float(value) if isinstance(value, int | float) and not isinstance(value, bool) else None
 
 

@@ -59,15 +59,8 @@ def main() -> None:
         for group in groups:
             nested = unflatten(group.summaries())
             nested |= {"experiment": group.experiment, "status": "ok"}
+            # Sec. IV-A, Sec. IV-B and the full loop's table (Fig. 1), each once
             sections += [f"### {titles[case]}", "", body(comparison_tables(nested, 4)), ""]
-            if "full_stack" in nested:
-                stack = {"status": "ok", **nested["full_stack"]}
-                sections += [
-                    "### Fig. 1, the full loop in MuJoCo",
-                    "",
-                    body(comparison_tables(stack, 4)),
-                    "",
-                ]
             failed = [r for r in group.runs if not r.ok]
             if failed:
                 sections += [
