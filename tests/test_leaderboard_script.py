@@ -15,7 +15,8 @@ HEADER = "task,loop,group,config,controller,metric,n,mean,std,seeds,conditions,v
 def _rows(path: Path, lines: list[tuple[str, str, str, str, float, str]]) -> None:
     """(group, config, controller, metric, mean, std) board rows of a tasks.csv."""
     body = "".join(
-        f"press3d,board,{g},{c},{s},{m},3,{mean!r},{std},0 1 2,,\n" for g, c, s, m, mean, std in lines
+        f"press3d,board,{group},{config},{stack},{metric},3,{mean!r},{std},0 1 2,,\n"
+        for group, config, stack, metric, mean, std in lines
     )
     path.write_text(HEADER + body, encoding="utf-8")
 
