@@ -1,6 +1,6 @@
 """Regenerate the results section of experiments/paper/README.md from fresh runs.
 
-    python experiments/paper/reproduce.py                 # seeds 0 1 2, 5-9 minutes on 2 cores
+    python experiments/paper/reproduce.py                 # seeds 0 1 2, a few minutes
     python experiments/paper/reproduce.py --seeds 0 --out /tmp/paper
 
 Runs ``experiment=paper`` (Sec. IV-A, Sec. IV-B, Fig. 1) for every seed, aggregates them with the
