@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
+import signal
 import socket
 import subprocess
 import sys
@@ -134,7 +136,7 @@ def main(argv: list[str] | None = None) -> None:
     viewer = subprocess.Popen(
         ["rerun", str(rrd), "--serve-web", "--bind", "127.0.0.1", "--port", str(grpc),
          "--web-viewer-port", str(web), "--renderer", "webgl"],
-        stdout=log, stderr=subprocess.STDOUT,
+        stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
     )  # fmt: skip
     try:
         from playwright.sync_api import sync_playwright
@@ -164,8 +166,8 @@ def main(argv: list[str] | None = None) -> None:
                 print(f"{out} ({out.stat().st_size / 1e3:.0f} kB)")
             browser.close()
         stream.disconnect()
-    finally:
-        viewer.terminate()
+    finally:  # the rerun command and the viewer server it starts: its whole process group
+        os.killpg(viewer.pid, signal.SIGTERM)
         viewer.wait(timeout=30)
 
 

@@ -142,12 +142,16 @@ class Panel:
         or None (hide the legend). A single line needs no legend: its name is the title's."""
         if len(self.lines) < 2:
             return None
+        y_range = self.y_range()
+        entries = len(self.lines) + (  # the spike marks are legend entries too
+            0 if y_range is None else sum(len(spike_marks(line, y_range)) for line in self.lines)
+        )
         y = self.y_range() or _extent([line.values for line in self.lines])
         t = _extent([line.time for line in self.lines])
         if y is None or t is None:
             return None
         # a legend's box, as fractions of the plot (generous: a panel may be short)
-        width, height = 0.35, min(0.9, 0.1 + 0.12 * len(self.lines))
+        width, height = 0.35, min(0.9, 0.1 + 0.12 * entries)
         covered = dict.fromkeys(CORNERS, 0)
         total = 0
         for line in self.lines:

@@ -305,9 +305,10 @@ def _has_poses(episode: Mapping[str, Any]) -> bool:
 
 
 def _nonempty(episode: Episode) -> Episode:
-    """Without the groups that have no sample (a part stopped at its first step)."""
-    empty = [g for g in trajectory.groups(episode) if len(episode[g + "/time"]) == 0]
-    return {k: v for k, v in episode.items() if not any(k.startswith(g + "/") for g in empty)}
+    """Without the groups that have no sample (a part stopped at its first step); a stack's
+    body poses (``<group>/robot/*``, a group of their own) stay if they have samples."""
+    empty = {g for g in trajectory.groups(episode) if len(episode[g + "/time"]) == 0}
+    return {k: v for k, v in episode.items() if k.rsplit("/", 1)[0] not in empty}
 
 
 def _write_outputs(
