@@ -36,7 +36,7 @@ from rerun.chunk import RrdReader
 from admittance_bench.episode import load
 from admittance_bench.record.blueprint import build
 from admittance_bench.record.layout import poses_of
-from admittance_bench.record.rate_map import rate_map_blueprint
+from admittance_bench.record.rate_map import rate_map_blueprint, rate_map_scores
 from admittance_bench.run.app import EXPERIMENTS
 
 CHROMIUM = "/usr/bin/chromium"
@@ -60,9 +60,8 @@ def layout_of(run_dir: Path) -> tuple[str, str, list[rrb.Container], str]:
     metrics = json.loads((run_dir / "metrics.json").read_text())
     experiment = metrics.get("experiment")
     if isinstance(metrics.get("rate_map"), dict):
-        summary = metrics["rate_map"]["summary"]
-        rates = sorted({float(r) for by in summary.values() for r in by}, reverse=True)
-        layout = rate_map_blueprint(list(summary), rates)
+        rates, scores = rate_map_scores(metrics["rate_map"])
+        layout = rate_map_blueprint(list(metrics["rate_map"]["summary"]), rates, scores)
         timeline = "rate_index"
     else:
         episode = load(run_dir)

@@ -69,6 +69,8 @@ UNITS: dict[str, str] = {
     "nodes": "1",
     "weights": "1",
     "surface_normal": "1",
+    # the rate map's scores (record.rate_map): ratios
+    **dict.fromkeys(("gain_rel_error_mean", "gain_rel_error_dare_mean", "cost_ratio"), "1"),
 }
 
 
