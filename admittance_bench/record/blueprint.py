@@ -57,9 +57,6 @@ LABELS = {
 }  # fmt: skip
 
 
-SYMBOLS = {"iota_x": "ι_x", "iota_d": "ι_d"}  # column labels as the paper writes them
-
-
 @dataclass
 class _Data:
     """The plotted series of an episode by group, and the tested joint."""
@@ -96,7 +93,7 @@ class _Data:
             Line(
                 entity_path(group, name, c),
                 name,
-                prefix + SYMBOLS.get(c, c),
+                prefix + c,
                 values[:, j],
                 self.time[group],
             )
