@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
+import signal
 import socket
 import subprocess
 import sys
@@ -34,7 +36,7 @@ from rerun.chunk import RrdReader
 from admittance_bench.episode import load
 from admittance_bench.record.blueprint import build
 from admittance_bench.record.layout import poses_of
-from admittance_bench.record.rate_map import rate_map_blueprint
+from admittance_bench.record.rate_map import rate_map_blueprint, rate_map_scores
 from admittance_bench.run.app import EXPERIMENTS
 
 CHROMIUM = "/usr/bin/chromium"
@@ -58,9 +60,8 @@ def layout_of(run_dir: Path) -> tuple[str, str, list[rrb.Container], str]:
     metrics = json.loads((run_dir / "metrics.json").read_text())
     experiment = metrics.get("experiment")
     if isinstance(metrics.get("rate_map"), dict):
-        summary = metrics["rate_map"]["summary"]
-        rates = sorted({float(r) for by in summary.values() for r in by}, reverse=True)
-        layout = rate_map_blueprint(list(summary), rates)
+        rates, scores = rate_map_scores(metrics["rate_map"])
+        layout = rate_map_blueprint(list(metrics["rate_map"]["summary"]), rates, scores)
         timeline = "rate_index"
     else:
         episode = load(run_dir)
@@ -134,7 +135,7 @@ def main(argv: list[str] | None = None) -> None:
     viewer = subprocess.Popen(
         ["rerun", str(rrd), "--serve-web", "--bind", "127.0.0.1", "--port", str(grpc),
          "--web-viewer-port", str(web), "--renderer", "webgl"],
-        stdout=log, stderr=subprocess.STDOUT,
+        stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
     )  # fmt: skip
     try:
         from playwright.sync_api import sync_playwright
@@ -164,8 +165,8 @@ def main(argv: list[str] | None = None) -> None:
                 print(f"{out} ({out.stat().st_size / 1e3:.0f} kB)")
             browser.close()
         stream.disconnect()
-    finally:
-        viewer.terminate()
+    finally:  # the rerun command and the viewer server it starts: its whole process group
+        os.killpg(viewer.pid, signal.SIGTERM)
         viewer.wait(timeout=30)
 
 
