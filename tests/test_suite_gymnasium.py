@@ -27,6 +27,8 @@ ADVICE = ("recommend using a symmetric and normalized space", "is probably too")
 
 def test_every_task_is_registered_under_its_id() -> None:
     ids = [i for i in gymnasium.registry if i.startswith("admittance_bench/")]
+    assert "admittance_bench/Admittance-v0" in ids  # the model level (test_admittance_env.py)
+    ids.remove("admittance_bench/Admittance-v0")
     assert ids == [env_id(name) for name in suite.ALL_TASKS]
     assert env_id("contact_slow") == "admittance_bench/ContactSlow-v0"
     assert env_id("press3d") == "admittance_bench/Press3d-v0"

@@ -45,7 +45,7 @@ from admittance_bench.suite.environment import (
     make_environment,
 )
 from admittance_bench.suite.physics import BaxterPhysics
-from admittance_bench.suite.registration import env_id, register_all
+from admittance_bench.suite.registration import env_id, register_all, register_model_level
 from admittance_bench.suite.surface import SurfaceTask
 from admittance_bench.suite.tasks import ContactTask, TrackingTask
 
@@ -226,6 +226,7 @@ def load(
 
 
 register_all(ALL_TASKS)  # the Gymnasium ids admittance_bench/<Task>-v0
+register_model_level()  # admittance_bench/Admittance-v0 (suite/admittance_env.py)
 
 __all__ = ["ALL_TASKS", "BENCHMARKING", "PAPER", "SUITE", "BaxterPhysics", "ContactTask",
            "SurfaceTask", "TrackingTask", "env_id", "load", "task_options"]  # fmt: skip

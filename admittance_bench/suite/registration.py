@@ -27,3 +27,15 @@ def register_all(task_names: tuple[str, ...]) -> None:
                 kwargs={"task_name": name},
                 nondeterministic=False,
             )
+
+
+MODEL_LEVEL_ID = f"{NAMESPACE}/Admittance-v0"
+MODEL_LEVEL_ENTRY_POINT = "admittance_bench.suite.admittance_env:AdmittanceEnv"
+
+
+def register_model_level() -> None:
+    """Register the model level of Sec. IV-B (``suite/admittance_env.py``), once."""
+    if MODEL_LEVEL_ID not in gymnasium.registry:
+        gymnasium.register(
+            id=MODEL_LEVEL_ID, entry_point=MODEL_LEVEL_ENTRY_POINT, nondeterministic=False
+        )
