@@ -34,6 +34,7 @@ CONTROLLERS: dict[str, dict[str, str]] = {
         "lqr": "admittance_bench.control.outer.LQRController",
         "identified": "admittance_bench.control.outer.IdentifiedController",
         "fixed": "admittance_bench.control.outer.FixedController",
+        "policy": "admittance_bench.control.outer.policy.PolicyController",
     },
     "inner": {
         "rbfnn": "admittance_bench.control.rbfnn.RbfnnController",

@@ -57,28 +57,15 @@ from gymnasium import spaces
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.env.presets import discrete_sequence
 from admittance_bench.errors import ConfigError, invalid
+from admittance_bench.rl.observation import (
+    OBSERVE,
+    cycle_samples,
+    observation_size,
+    phase_angle,
+)
 
-OBSERVE = ("none", "phase", "transitions")
 STARTS = ("zero", "random")
 DEFAULT_ACTION_SCALE = 4.0
-PAPER_RATE = 0.05  # [rad/sample] of eq. (76) at env.rate = 1
-
-
-def observation_size(observe: str, history: int) -> int:
-    """Length of the observation for ``observe`` and ``history``."""
-    return 2 + {"none": 0, "phase": 2, "transitions": 2 * history}[observe]
-
-
-def phase_angle(rate: float, k: int | np.ndarray) -> np.ndarray:
-    """Eq. (76)'s angle 0.05 rate k [rad]."""
-    return PAPER_RATE * float(rate) * np.asarray(k, dtype=float)
-
-
-def cycle_samples(profile: str, rate: float) -> float | None:
-    """Samples of one cycle of eq. (76) (2 pi / (0.05 rate)); None for an aperiodic profile."""
-    if profile != "paper" or rate <= 0.0:
-        return None
-    return 2.0 * math.pi / (PAPER_RATE * rate)
 
 
 def check_options(observe: Any, history: Any) -> None:

@@ -1,0 +1,72 @@
+"""A trained policy (``experiment=train_rl``) as the outer controller: f = action_scale pi(obs).
+
+The policy's observation is built as ``Admittance-v0`` builds it: chi = [x; x_d] and, per its
+``observe``, the phase (sin, cos) of eq. (76)'s angle 0.05 rate k at the rate it was trained on
+(k the loop's sample index), or the last ``history`` (x, f) it acted on. Its admittance gain
+iota_k is the Jacobian d f / d chi of the greedy policy at the last state it saw (the state it
+acted on; before acting at k, the end chi_k of the transition it was given), so that
+``gain_rel_error_*`` and ``gain_sign_agreement`` compare it with the LQR gain as for every
+learner; for a linear policy it is the policy's own matrix. It learns nothing, draws nothing.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from admittance_bench.control.outer.common import learning_rows
+from admittance_bench.control.outer.seeding import Seed, run_seeds
+from admittance_bench.rl import checkpoint as ckpt
+from admittance_bench.rl.observation import phase_angle
+
+
+class PolicyController:
+    """Args: checkpoint: the run folder of an ``experiment=train_rl`` run (policy.npz/json)."""
+
+    def __init__(self, checkpoint: str = ""):
+        self.policy = ckpt.load(checkpoint)
+        meta = self.policy.meta
+        self.observe, self.history = str(meta["observe"]), int(meta["history"])
+        self.scale, self.rate = float(meta["action_scale"]), float(meta.get("rate", 1.0))
+        self.n_runs = 0
+
+    def reset(self, n_runs: int, seed: Seed) -> None:
+        run_seeds(seed, n_runs)  # validates; no random numbers
+        self.n_runs = n_runs
+        self._past = np.zeros((n_runs, self.history, 2))  # (x, f) of the last samples acted on
+        self._chi = np.zeros((n_runs, 2))
+        self._k = 0
+
+    def _obs(self, chi: np.ndarray, k: int) -> np.ndarray:
+        parts = [chi]
+        if self.observe == "phase":
+            theta = float(phase_angle(self.rate, k))
+            parts.append(np.tile([np.sin(theta), np.cos(theta)], (chi.shape[0], 1)))
+        elif self.observe == "transitions":
+            parts.append(self._past.reshape(chi.shape[0], -1))
+        return np.concatenate(parts, axis=1)
+
+    def admittance_gain(self, k: int) -> np.ndarray:
+        J = self.policy.jacobian(self._obs(self._chi, k))  # (B, 1, d)
+        return self.scale * J[:, :, :2]
+
+    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
+        chi = np.asarray(chi, dtype=float)
+        f = self.scale * self.policy.action(self._obs(chi, k))  # (B, 1)
+        self._chi, self._k = chi.copy(), k
+        self._past = np.concatenate([np.stack([chi[:, 0], f[:, 0]], 1)[:, None], self._past], 1)
+        self._past = self._past[:, : self.history]
+        return f
+
+    def update(
+        self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int,
+        learn: np.ndarray | None = None,
+    ) -> None:  # fmt: skip
+        """Nothing to learn: remembers chi_next, where the next gain is taken."""
+        learning_rows(learn, self.n_runs)
+        self._chi = np.asarray(chi_next, dtype=float).copy()
+
+    def diagnostics(self) -> dict[str, Any]:
+        return {key: self.policy.meta.get(key) for key in
+                ("algo", "observe", "history", "rate", "seed", "total_steps")}  # fmt: skip

@@ -1,0 +1,160 @@
+"""SAC and PPO of skrl (JAX backend) on ``admittance_bench/Admittance-v0``: models, agents, loop.
+
+The policy is a Gaussian over the one action with a state-independent log std; its mean is a
+multilayer perceptron (``HIDDEN`` tanh units, a tanh output), the greedy policy that
+``rl.checkpoint`` exports. SAC's two critics Q(obs, a) and PPO's value V(obs) are perceptrons of
+the same size. Everything random (network initialization, the agents' sampling, the minibatches,
+the environment's episodes) follows from the seed: ``skrl.utils.set_seed`` seeds skrl's JAX key,
+numpy and ``random``; episode i of training resets with seed ``seed + i``.
+
+Needs the ``rl`` extra (``pip install -e ".[rl]"``): skrl, jax, flax, optax.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+HIDDEN = (64, 64)
+ALGOS = ("sac", "ppo")
+
+
+def _models(algo: str, obs_space: Any, act_space: Any) -> dict[str, Any]:
+    import flax.linen as nn
+    import jax.numpy as jnp
+    from skrl.models.jax import DeterministicMixin, GaussianMixin, Model
+
+    class Actor(GaussianMixin, Model):
+        def __init__(self, observation_space: Any, action_space: Any, **kwargs: Any) -> None:
+            Model.__init__(
+                self, observation_space=observation_space, action_space=action_space, **kwargs
+            )
+            GaussianMixin.__init__(
+                self, clip_actions=True, clip_log_std=True, min_log_std=-5.0, max_log_std=1.0
+            )
+
+        @nn.compact
+        def __call__(self, inputs: dict[str, Any], role: str) -> Any:
+            h = inputs["observations"]
+            for width in HIDDEN:
+                h = nn.tanh(nn.Dense(width)(h))
+            mean = nn.tanh(nn.Dense(1)(h))  # within the action bounds, as skrl's examples
+            log_std = self.param("log_std", lambda _: jnp.full(1, -0.5))
+            return mean, {"log_std": log_std}
+
+    class Critic(DeterministicMixin, Model):
+        """V(obs) (PPO's value)."""
+
+        def __init__(self, observation_space: Any, action_space: Any, **kwargs: Any) -> None:
+            Model.__init__(
+                self, observation_space=observation_space, action_space=action_space, **kwargs
+            )
+            DeterministicMixin.__init__(self)
+
+        def features(self, inputs: dict[str, Any]) -> Any:
+            return inputs["observations"]
+
+        @nn.compact
+        def __call__(self, inputs: dict[str, Any], role: str) -> Any:
+            h = self.features(inputs)
+            for width in HIDDEN:
+                h = nn.tanh(nn.Dense(width)(h))
+            return nn.Dense(1)(h), {}
+
+    class QCritic(Critic):
+        """Q(obs, a) (SAC's critics)."""
+
+        def __init__(self, observation_space: Any, action_space: Any, **kwargs: Any) -> None:
+            Critic.__init__(self, observation_space, action_space, **kwargs)  # flax: not inherited
+
+        def features(self, inputs: dict[str, Any]) -> Any:
+            return jnp.concatenate([inputs["observations"], inputs["taken_actions"]], axis=-1)
+
+    models: dict[str, Any] = {"policy": Actor(obs_space, act_space)}
+    if algo == "sac":
+        for role in ("critic_1", "critic_2", "target_critic_1", "target_critic_2"):
+            models[role] = QCritic(obs_space, act_space)
+    else:
+        models["value"] = Critic(obs_space, act_space)
+    dummy = {
+        "observations": jnp.zeros((1, obs_space.shape[0]), dtype=jnp.float32),
+        "taken_actions": jnp.zeros((1, act_space.shape[0]), dtype=jnp.float32),
+    }
+    for role, model in models.items():
+        model.init_state_dict(dict(dummy), role=role)
+    return models
+
+
+def make_agent(algo: str, env: Any, total_steps: int, settings: dict[str, Any]) -> Any:
+    """The skrl agent of ``algo`` for the (wrapped) env, with ``settings`` over its defaults."""
+    from skrl.memories.jax import RandomMemory
+
+    models = _models(algo, env.observation_space, env.action_space)
+    off = {"write_interval": 0, "checkpoint_interval": 0}
+    if algo == "sac":
+        from skrl.agents.jax.sac import SAC, SAC_CFG
+
+        sac = SAC_CFG(**settings)
+        sac.experiment.write_interval, sac.experiment.checkpoint_interval = 0, 0
+        memory = RandomMemory(memory_size=total_steps, num_envs=1)
+        return SAC(models=models, memory=memory, observation_space=env.observation_space,
+                   action_space=env.action_space, cfg=sac)  # fmt: skip
+    from skrl.agents.jax.ppo import PPO, PPO_CFG
+
+    ppo = PPO_CFG(**settings)
+    ppo.experiment.write_interval, ppo.experiment.checkpoint_interval = off.values()
+    memory = RandomMemory(memory_size=int(ppo.rollouts), num_envs=1)
+    return PPO(models=models, memory=memory, observation_space=env.observation_space,
+               action_space=env.action_space, cfg=ppo)  # fmt: skip
+
+
+def greedy_layers(agent: Any) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """The policy mean's layers as (W (out, in), b (out,)) lists, from the flax parameters."""
+    params = agent.policy.state_dict.params["params"]
+    dense = sorted((k for k in params if k.startswith("Dense_")), key=lambda k: int(k[6:]))
+    weights = [np.asarray(params[k]["kernel"], dtype=float).T for k in dense]
+    biases = [np.asarray(params[k]["bias"], dtype=float) for k in dense]
+    return weights, biases
+
+
+def train(
+    algo: str, make_env: Callable[[], Any], seed: int, total_steps: int,
+    settings: dict[str, Any], every: int,
+    on_eval: Callable[[int, list[np.ndarray], list[np.ndarray]], None],
+) -> Any:  # fmt: skip
+    """Train ``algo`` for ``total_steps`` env steps; every ``every`` steps (and at the end)
+    ``on_eval(step, weights, biases)`` with the current greedy policy. Returns the agent."""
+    import jax.numpy as jnp
+    from skrl import logger
+    from skrl.envs.wrappers.jax import wrap_env
+    from skrl.utils import set_seed
+
+    logger.setLevel("WARNING")
+    set_seed(int(seed))
+    env = wrap_env(make_env(), wrapper="gymnasium", verbose=False)
+    agent = make_agent(algo, env, total_steps, settings)
+    agent.init()
+    agent.enable_training_mode(True)
+    episode = 0
+    obs, _ = env.reset()  # seeded from skrl's key (set_seed), then continued
+    on_eval(0, *greedy_layers(agent))
+    for step in range(total_steps):
+        agent.pre_interaction(timestep=step, timesteps=total_steps)
+        actions, _ = agent.act(obs, None, timestep=step, timesteps=total_steps)
+        next_obs, rewards, terminated, truncated, infos = env.step(actions)
+        agent.record_transition(
+            observations=obs, states=None, actions=actions, rewards=rewards,
+            next_observations=next_obs, next_states=None, terminated=terminated,
+            truncated=truncated, infos=infos, timestep=step, timesteps=total_steps,
+        )  # fmt: skip
+        agent.post_interaction(timestep=step, timesteps=total_steps)
+        if bool(jnp.any(terminated)) or bool(jnp.any(truncated)):
+            episode += 1
+            obs, _ = env.reset()
+        else:
+            obs = next_obs
+        if (step + 1) % every == 0 or step + 1 == total_steps:
+            on_eval(step + 1, *greedy_layers(agent))
+    return agent
