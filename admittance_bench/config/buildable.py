@@ -33,12 +33,13 @@ PART_CONTROLLERS: dict[str, tuple[str, ...]] = {
     "full_stack": ("baseline_outer", "outer", "clik", "baseline_inner", "inner"),
     "benchmark": ("outer", "clik", "inner"),
     "rate_map": (),  # its learners are built by the part itself
+    "train_rl": (),  # its agent is built by the part itself (run.train_rl)
     "press3d": ("baseline_outer", "outer", "clik", "baseline_inner", "inner"),
     "wipe": ("baseline_outer", "outer", "clik", "baseline_inner", "inner"),
 }
 CONTACT_PARTS = ("full_stack", "benchmark")  # parts in the contact scene with the plugin
 TASK_PARTS = ("press3d", "wipe")  # the seven-joint tasks, each on its own scene
-ENV_PARTS = ("admittance", "rate_map", *CONTACT_PARTS, *TASK_PARTS)
+ENV_PARTS = ("admittance", "rate_map", "train_rl", *CONTACT_PARTS, *TASK_PARTS)
 
 # "config 'damping' = '-1000.0' is out of range; allowed: a number >= 0" (plugin and twin)
 _PLUGIN_MESSAGE = re.compile(r"config '(\w+)' = '([^']*)' (.*?); allowed: (.*?)(?= admittance_|$)")
@@ -162,6 +163,10 @@ def check_parts(cfg: DictConfig) -> None:
             _construct(cfg, key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
     for part in (p for p in parts if p in TASK_PARTS):
         _check_task(cfg, part, keys)
+    if "train_rl" in parts:
+        from admittance_bench.rl.skrl_agents import check_config
+
+        check_config(cfg)
 
 
 def _check_task(cfg: DictConfig, part: str, keys: set[str]) -> None:

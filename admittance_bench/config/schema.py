@@ -25,6 +25,7 @@ from omegaconf import MISSING
 
 from admittance_bench.config.environment import EnvSchema, SensorSchema
 from admittance_bench.config.experiment import ExperimentSchema
+from admittance_bench.config.rl import RLSchema
 
 # group -> option -> the class its `_target_` names
 CONTROLLERS: dict[str, dict[str, str]] = {
@@ -169,6 +170,7 @@ def register_schemas() -> None:
     cs.store(name="experiment_schema", node=ExperimentSchema)
     cs.store(name="env_schema", node=EnvSchema)
     cs.store(name="sensor_schema", node=SensorSchema)
+    cs.store(name="rl_schema", node=RLSchema)  # experiment=train_rl's settings (config/rl.py)
     for group, options in CONTROLLERS.items():
         for option, target in options.items():
             schema = schema_from_target(target, option, RUNTIME[group])

@@ -108,6 +108,19 @@ for _task in ("press3d", "wipe"):
     for _key in ("depth_m", "max_depth_m", "min_depth_m"):
         RULES.append((_at + _key, _num, "a finite number [m]"))
 
+# experiment=train_rl (run.train_rl; rl.algo and the environment's options are checked there)
+for _key in ("total_steps", "history", "episode_samples", "eval_every", "batch_size",
+             "rollouts", "learning_epochs", "mini_batches"):  # fmt: skip
+    RULES.append((f"rl.{_key}", lambda v: _int(v) and v >= 1, "an integer >= 1"))
+for _key in ("action_scale", "reward_scale", "learning_rate"):
+    RULES.append((f"rl.{_key}", lambda v: _num(v) and v > 0, "a number > 0"))
+RULES += [
+    ("rl.learning_starts", lambda v: _int(v) and v >= 0, "an integer >= 0"),
+    ("rl.discount", lambda v: _num(v) and 0 <= v <= 1, "a number in [0, 1]"),
+    ("rl.eval_seeds", lambda v: len(v) > 0 and all(_int(s) and s >= 0 for s in v),
+     "a non-empty list of integers >= 0"),
+]  # fmt: skip
+
 # the rate map (run.rate_map)
 RULES += [
     ("experiment.rate_map.rates",
@@ -238,7 +251,8 @@ def _check_sensor(cfg: DictConfig) -> None:
 
 
 def _check_parts(cfg: DictConfig) -> None:
-    known = ("tracking", "admittance", "full_stack", "benchmark", "rate_map", "press3d", "wipe")
+    known = ("tracking", "admittance", "full_stack", "benchmark", "rate_map", "press3d", "wipe",
+             "train_rl")  # fmt: skip
     present, parts = _lookup(cfg, "experiment.parts")
     if present and not all(str(p) in known for p in parts):
         raise invalid("experiment.parts", list(parts), f"a subset of {list(known)}")

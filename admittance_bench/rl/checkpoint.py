@@ -19,7 +19,6 @@ import numpy as np
 
 from admittance_bench.errors import ConfigError, invalid
 from admittance_bench.rl.observation import OBSERVE, observation_size
-from admittance_bench.run.io import write_json_atomic
 
 WEIGHTS, META = "policy.npz", "policy.json"
 META_KEYS = ("observe", "history", "action_scale")
@@ -75,7 +74,9 @@ def save(run_dir: Path, policy: MlpPolicy) -> None:
     tmp = run_dir / (WEIGHTS + ".tmp.npz")
     np.savez(tmp, **arrays)
     tmp.replace(run_dir / WEIGHTS)
-    write_json_atomic(run_dir / META, policy.meta)
+    text = run_dir / (META + ".tmp")
+    text.write_text(json.dumps(policy.meta, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    text.replace(run_dir / META)
 
 
 def load(run_dir: str | Path, key: str = "outer.checkpoint") -> MlpPolicy:

@@ -16,9 +16,40 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from omegaconf import DictConfig
+
+from admittance_bench.errors import ConfigError, invalid
 
 HIDDEN = (64, 64)
 ALGOS = ("sac", "ppo")
+ENV_OPTIONS = ("observe", "history", "episode_samples", "start", "action_scale", "reward_scale")
+
+
+def check_config(cfg: DictConfig) -> None:
+    """``ConfigError`` if ``experiment=train_rl`` cannot start: ``rl.algo``, the environment's
+    options (``rl.observe`` with the run's ``env``, ...), the library (the ``rl`` extra)."""
+    from admittance_bench.rl.model_env import AdmittanceModelEnv
+
+    if str(cfg.rl.algo) not in ALGOS:
+        raise invalid("rl.algo", cfg.rl.algo, f"one of {list(ALGOS)}")
+    if str(cfg.rl.algo) == "sac" and int(cfg.rl.learning_starts) < int(cfg.rl.batch_size):
+        # a smaller replay memory gives minibatches of a new size at every step, each one a
+        # new compilation of the update (seconds per step)
+        raise invalid(
+            "rl.learning_starts", cfg.rl.learning_starts,
+            f"an integer >= rl.batch_size = {cfg.rl.batch_size} for sac",
+        )  # fmt: skip
+    try:
+        AdmittanceModelEnv(cfg, **{k: cfg.rl[k] for k in ENV_OPTIONS})
+    except ConfigError as err:
+        raise ConfigError(f"rl.{err}") from None
+    try:
+        import skrl  # noqa: F401
+    except ImportError:
+        raise invalid(
+            "rl.algo", cfg.rl.algo, "an algorithm of an installed RL library",
+            'skrl is not installed: pip install -e ".[rl]"',
+        ) from None  # fmt: skip
 
 
 def _models(algo: str, obs_space: Any, act_space: Any) -> dict[str, Any]:

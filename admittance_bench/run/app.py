@@ -39,6 +39,7 @@ EXPERIMENTS: dict[str, tuple[str, ...]] = {
     "rate_map": ("rate_map",),
     "press3d": ("press3d",),
     "wipe": ("wipe",),
+    "train_rl": ("train_rl",),
 }
 
 PartResult = tuple[dict[str, Any], Episode]
@@ -56,6 +57,7 @@ PARTS: dict[str, tuple[str, str, bool]] = {
     "rate_map": ("admittance_bench.run.rate_map", "run_rate_map", False),
     "press3d": ("admittance_bench.run.interaction", "press3d", True),
     "wipe": ("admittance_bench.run.interaction", "wipe", True),
+    "train_rl": ("admittance_bench.run.train_rl", "run_train_rl", False),
 }
 
 
@@ -322,6 +324,10 @@ def _write_outputs(
         from admittance_bench.run.rate_map import write_rate_map
 
         table += "\n" + write_rate_map(run_dir, metrics["rate_map"], cfg.recorder.enabled)
+    if isinstance(metrics.get("train_rl"), dict):
+        from admittance_bench.run.train_rl import write_train_rl
+
+        table += "\n" + write_train_rl(run_dir, metrics["train_rl"])
     stack = metrics.get("full_stack")
     if metrics["experiment"] == "paper" and isinstance(stack, dict):
         # the same comparisons inside the full loop of Fig. 1 (MuJoCo, contact plugin)

@@ -25,7 +25,17 @@ class PolicyController:
     """Args: checkpoint: the run folder of an ``experiment=train_rl`` run (policy.npz/json)."""
 
     def __init__(self, checkpoint: str = ""):
-        self.policy = ckpt.load(checkpoint)
+        self._use(ckpt.load(checkpoint))
+
+    @classmethod
+    def from_policy(cls, policy: ckpt.MlpPolicy) -> PolicyController:
+        """The controller of a policy in memory (its ``meta`` as ``policy.json`` holds)."""
+        ctrl = cls.__new__(cls)
+        ctrl._use(policy)
+        return ctrl
+
+    def _use(self, policy: ckpt.MlpPolicy) -> None:
+        self.policy = policy
         meta = self.policy.meta
         self.observe, self.history = str(meta["observe"]), int(meta["history"])
         self.scale, self.rate = float(meta["action_scale"]), float(meta.get("rate", 1.0))

@@ -1,0 +1,185 @@
+"""``experiment=train_rl``: SAC or PPO (skrl) on ``Admittance-v0``, scored against the LQR oracle.
+
+Training runs ``rl.total_steps`` steps of the environment built from the run's own config
+(``env``, ``admittance``, ``experiment.admittance``) with the ``rl`` options (``observe``,
+``episode_samples``, ``start``, ...). Every ``rl.eval_every`` steps the greedy policy (the
+policy's mean, no exploration) runs ``run.admittance.simulate`` over ``experiment.admittance``'s
+episode from k = 0 on each held-out seed of ``rl.eval_seeds`` (x_d restarts of that seed, as in
+the app), and is scored as the app scores a learner: ``cost_ratio`` = its cost (57) over the cost
+of the LQR oracle's greedy replay (the recursion (27)) on the same x_d realization;
+``gain_rel_error_mean`` of its gain, the Jacobian d f / d chi (``control.outer.policy``), against
+(27) over [eval_start_s, end]. Files: ``policy.npz`` and ``policy.json`` (the checkpoint,
+``rl.checkpoint``), ``learning_curve.csv`` (step, seed, cost_ratio, gain_rel_error_mean) and
+``learning_curve.png``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+
+from admittance_bench.control.admittance import greedy_rollout
+from admittance_bench.control.outer.policy import PolicyController
+from admittance_bench.env.presets import discrete_sequence
+from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
+from admittance_bench.rl import checkpoint as ckpt
+from admittance_bench.rl.model_env import AdmittanceModelEnv
+from admittance_bench.rl.skrl_agents import ENV_OPTIONS, check_config
+from admittance_bench.run.admittance import lqr_reference_gains, simulate
+from admittance_bench.run.io import write_text_atomic
+
+CURVE_COLUMNS = ("step", "seed", "cost_ratio", "gain_rel_error_mean")
+
+
+def _env(cfg: DictConfig) -> AdmittanceModelEnv:
+    return AdmittanceModelEnv(cfg, **{k: cfg.rl[k] for k in ENV_OPTIONS})
+
+
+def _settings(cfg: DictConfig) -> dict[str, Any]:
+    rl = cfg.rl
+    common = {"discount_factor": float(rl.discount), "learning_rate": float(rl.learning_rate)}
+    if str(rl.algo) == "sac":
+        start = int(rl.learning_starts)
+        return common | {"batch_size": int(rl.batch_size), "learning_starts": start,
+                         "random_timesteps": start}  # fmt: skip
+    return common | {"rollouts": int(rl.rollouts), "learning_epochs": int(rl.learning_epochs),
+                     "mini_batches": int(rl.mini_batches)}  # fmt: skip
+
+
+class Evaluator:
+    """The greedy policy on the held-out seeds over experiment.admittance's episode."""
+
+    def __init__(self, cfg: DictConfig):
+        part = cfg.experiment.admittance
+        self.period = float(cfg.env.period_s)
+        self.samples = int(round(float(part.duration_s) / self.period))
+        self.S, self.R, self.G = (float(cfg.admittance[k]) for k in ("S", "R", "G"))
+        self.A_e, self.B_e = discrete_sequence(cfg.env, self.samples)
+        self.gain_lqr = lqr_reference_gains(self.A_e, self.B_e, self.S, self.R, self.G)
+        self.part, self.seeds = part, [int(s) for s in cfg.rl.eval_seeds]
+        self.restart = int(round(float(part.xd_restart_s) / self.period))
+        self.time = np.arange(self.samples) * self.period
+
+    def __call__(self, policy: ckpt.MlpPolicy) -> list[dict[str, float]]:
+        rows = []
+        for seed in self.seeds:
+            traj = simulate(
+                PolicyController.from_policy(policy), self.A_e, self.B_e, self.G,
+                self.part.x0, self.part.xd0, seed, self.restart,
+                str(self.part.xd_restart) == "random", group="train_rl", period=self.period,
+            )  # fmt: skip
+            cost = quadratic_cost(traj["x"], traj["x_d"], traj["force"], self.S, self.R)
+            x_o, f_o = greedy_rollout(self.A_e, self.B_e, traj["x_d"], self.gain_lqr, self.part.x0)
+            oracle = quadratic_cost(x_o, traj["x_d"], f_o, self.S, self.R)
+            errors = gain_errors(
+                self.time, traj["gain"], self.gain_lqr, float(self.part.eval_start_s)
+            )
+            rows.append({"seed": seed, "cost_ratio": cost / oracle,
+                         "gain_rel_error_mean": errors["gain_rel_error_mean"]})  # fmt: skip
+        return rows
+
+
+def run_train_rl(
+    cfg: DictConfig, progress: Callable[[str], None]
+) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    from admittance_bench.rl.skrl_agents import train
+
+    check_config(cfg)
+    rl = cfg.rl
+    algo, total = str(rl.algo), int(rl.total_steps)
+    meta = {
+        "algo": algo, "observe": str(rl.observe), "history": int(rl.history),
+        "action_scale": float(rl.action_scale), "output": "tanh", "env": str(cfg.env.name),
+        "rate": float(cfg.env.rate), "seed": int(cfg.seed), "total_steps": total,
+    }  # fmt: skip
+    evaluate = Evaluator(cfg)
+    curve: list[dict[str, float]] = []
+    latest: list[ckpt.MlpPolicy] = []
+    started = time.perf_counter()
+
+    def on_eval(step: int, weights: list[np.ndarray], biases: list[np.ndarray]) -> None:
+        policy = ckpt.MlpPolicy(tuple(weights), tuple(biases), meta)
+        rows = evaluate(policy)
+        curve.extend({"step": step, **r} for r in rows)
+        latest[:] = [policy]
+        ratio = np.mean([r["cost_ratio"] for r in rows])
+        progress(
+            f"train_rl: {algo} step {step}/{total}, greedy cost ratio to LQR {ratio:.4f} "
+            f"(held-out seeds {evaluate.seeds}), {time.perf_counter() - started:.0f} s"
+        )
+
+    train(algo, lambda: _env(cfg), int(cfg.seed), total, _settings(cfg), int(rl.eval_every),
+          on_eval)  # fmt: skip
+    wall = time.perf_counter() - started
+    final = [r for r in curve if r["step"] == total]
+    block: dict[str, Any] = {
+        "algo": algo, "observe": str(rl.observe), "samples_used": total,
+        "episodes_used": -(-total // int(rl.episode_samples)),
+        "eval_seeds": evaluate.seeds,
+        "cost_ratio": float(np.mean([r["cost_ratio"] for r in final])),
+        "cost_ratio_std": float(np.std([r["cost_ratio"] for r in final])),
+        "gain_rel_error_mean": float(np.mean([r["gain_rel_error_mean"] for r in final])),
+        "train_time_s": wall if bool(cfg.experiment.get("record_timings", True)) else None,
+        "curve": curve,
+        "_policy": latest[0],
+    }  # fmt: skip
+    return {"train_rl": block}, {}
+
+
+def curve_csv(curve: list[dict[str, Any]]) -> str:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(CURVE_COLUMNS), lineterminator="\n")
+    writer.writeheader()
+    for row in curve:
+        writer.writerow({k: row[k] for k in CURVE_COLUMNS})
+    return buf.getvalue()
+
+
+def curve_plot(block: dict[str, Any], path: Path) -> None:
+    """Env steps against the greedy cost ratio to LQR (mean and each held-out seed)."""
+    from admittance_bench.report._plotting import plt
+
+    steps = sorted({int(r["step"]) for r in block["curve"]})
+    by_seed: dict[int, list[float]] = {}
+    for r in block["curve"]:
+        by_seed.setdefault(int(r["seed"]), []).append(float(r["cost_ratio"]))
+    fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    for seed, ratios in by_seed.items():
+        ax.plot(steps, ratios, color="0.7", lw=0.8, label=f"seed {seed}")
+    mean = np.mean(np.array(list(by_seed.values())), axis=0)
+    ax.plot(steps, mean, marker="o", color="C0", label="mean")
+    ax.axhline(1.0, color="k", ls="--", lw=0.8, label="LQR oracle (27)")
+    ax.set_yscale("log")
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("greedy cost (57) / LQR oracle's [-]")
+    ax.set_title(f"{block['algo']}, observe={block['observe']} (held-out seeds)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_train_rl(run_dir: Path, block: dict[str, Any]) -> str:
+    """Write the checkpoint and the learning curve into run_dir (removing the policy from the
+    block, which goes to metrics.json); returns the Markdown summary."""
+    ckpt.save(run_dir, block.pop("_policy"))
+    write_text_atomic(run_dir / "learning_curve.csv", curve_csv(block["curve"]))
+    curve_plot(block, run_dir / "learning_curve.png")
+    wall = block["train_time_s"]
+    return (
+        f"## train_rl: {block['algo']}, observe={block['observe']}, "
+        f"{block['samples_used']} env steps\n\n"
+        "| greedy cost ratio to LQR | gain error vs (27) [%] | samples | training time [s] |\n"
+        "|---|---|---|---|\n"
+        f"| {block['cost_ratio']:.4f} ± {block['cost_ratio_std']:.4f} | "
+        f"{100 * block['gain_rel_error_mean']:.3g} | {block['samples_used']} | "
+        f"{'-' if wall is None else f'{wall:.0f}'} |\n"
+    )

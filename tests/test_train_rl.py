@@ -1,0 +1,92 @@
+"""``experiment=train_rl`` (needs the ``rl`` extra): a short SAC run writes the checkpoint and the
+learning curve, its greedy scores are those ``outer=policy`` gets in experiment=admittance, the
+same seed gives the same policy, bad options are one line and exit 2."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("skrl")
+pytest.importorskip("jax")
+
+from admittance_bench.run.admittance import run_admittance  # noqa: E402
+from admittance_bench.run.app import run  # noqa: E402
+from admittance_bench.run.compose import compose_config  # noqa: E402
+
+SHORT = ["experiment=train_rl", "recorder=off", "rl.eval_seeds=[1000,1001]",
+         "experiment.admittance.duration_s=12"]  # fmt: skip
+
+
+def _cli(args: list[str], folder: Path) -> subprocess.CompletedProcess[str]:
+    cmd = [sys.executable, "-m", "admittance_bench.cli", *args, f"hydra.run.dir={folder}"]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+
+
+def test_a_short_sac_run_writes_its_files_and_its_policy_runs_as_outer(tmp_path: Path) -> None:
+    run_dir = tmp_path / "sac"
+    done = _cli([*SHORT, "rl.algo=sac", "rl.total_steps=400", "rl.eval_every=200",
+                 "rl.learning_starts=100", "rl.batch_size=32", "seed=1"], run_dir)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "train_rl: sac step 400/400" in done.stderr  # progress on the terminal
+    for name in ("policy.npz", "policy.json", "learning_curve.csv", "learning_curve.png"):
+        assert (run_dir / name).is_file(), name
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    block = metrics["train_rl"]
+    assert block["samples_used"] == 400 and block["algo"] == "sac"
+    rows = list(csv.DictReader((run_dir / "learning_curve.csv").open()))
+    assert [int(r["step"]) for r in rows] == [0, 0, 200, 200, 400, 400]
+    # the held-out score of seed 1000 is the cost ratio outer=policy gets there (the LQR row's
+    # cost is the oracle's: it explores not)
+    cfg = compose_config(["experiment=admittance", "outer=policy", f"outer.checkpoint={run_dir}",
+                          "seed=1000", "recorder=off",
+                          "experiment.admittance.duration_s=12"])  # fmt: skip
+    adm = run_admittance(cfg, lambda _: None)[0]["admittance"]
+    final = [r for r in rows if int(r["step"]) == 400 and int(r["seed"]) == 1000][0]
+    assert float(final["cost_ratio"]) == pytest.approx(
+        adm["policy"]["cost"] / adm["lqr"]["cost"], rel=1e-9
+    )
+    assert float(final["gain_rel_error_mean"]) == pytest.approx(
+        adm["policy"]["gain_rel_error_mean"], rel=1e-9
+    )
+
+
+def test_the_same_seed_gives_the_same_policy(tmp_path: Path) -> None:
+    args = [*SHORT, "rl.algo=ppo", "rl.total_steps=300", "rl.eval_every=300", "rl.rollouts=100",
+            "rl.mini_batches=2", "rl.learning_epochs=2", "rl.observe=phase"]  # fmt: skip
+    policies = []
+    for seed, name in ((4, "a"), (4, "b"), (5, "c")):
+        run(compose_config([*args, f"seed={seed}"]), tmp_path / name)
+        with np.load(tmp_path / name / "policy.npz") as data:
+            policies.append({k: data[k] for k in data.files})
+    a, b, c = policies
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    assert not all(np.array_equal(a[k], c[k]) for k in a)
+    # the policy changed in training (PPO updated it once, at step 100, 200 and 300)
+    metrics = json.loads((tmp_path / "a" / "metrics.json").read_text())["train_rl"]
+    first = [r["cost_ratio"] for r in metrics["curve"] if r["step"] == 0]
+    last = [r["cost_ratio"] for r in metrics["curve"] if r["step"] == 300]
+    assert first != last
+
+
+@pytest.mark.parametrize(
+    ("args", "key"),
+    [
+        (["rl.algo=dqn"], "rl.algo='dqn' is invalid"),
+        (["rl.observe=velocity"], "observe='velocity' is invalid"),
+        (["env=constant", "rl.observe=phase"], "observe='phase' is invalid"),
+        (["rl.total_steps=0"], "rl.total_steps=0 is invalid"),
+    ],
+)
+def test_bad_options_are_one_line_and_exit_2(tmp_path: Path, args: list[str], key: str) -> None:
+    done = _cli([*SHORT, *args], tmp_path / "bad")
+    assert done.returncode == 2, done.stderr
+    lines = [ln for ln in done.stderr.splitlines() if "is invalid" in ln]
+    assert len(lines) == 1 and key in lines[0] and "Traceback" not in done.stderr, done.stderr
+    assert not (tmp_path / "bad" / "metrics.json").exists()
