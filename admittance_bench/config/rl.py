@@ -26,6 +26,8 @@ class RLSchema:
     learning_rate: float = 1e-3
     batch_size: int = 256  # sac
     learning_starts: int = 500  # sac: uniform random actions, no update, before this step
-    rollouts: int = 1000  # ppo: steps per update
+    # ppo: steps per update. skrl compiles its advantage estimate unrolled over the rollout, so
+    # the first update's compilation grows with it (minutes for 1000 steps on a busy 2-core machine)
+    rollouts: int = 250
     learning_epochs: int = 10  # ppo
-    mini_batches: int = 10  # ppo
+    mini_batches: int = 5  # ppo
