@@ -56,7 +56,8 @@ def test_every_group_option_composes(group: str) -> None:
         assert cfg[group]._target_ == "mylab.Ctrl"
 
 
-@pytest.mark.parametrize("option", [o for o in options("outer") if o != "custom"])
+# custom needs its _target_, policy a checkpoint (tests/test_outer_policy.py)
+@pytest.mark.parametrize("option", [o for o in options("outer") if o not in ("custom", "policy")])
 def test_every_outer_controller_instantiates_and_acts(option: str) -> None:
     cfg = compose_config([f"outer={option}"])
     ctrl = instantiate(
