@@ -1,8 +1,8 @@
 """The deep RL table of README.md from the run folders of the sweeps it lists.
 
-    python experiments/deep_rl/table.py SAC_SWEEP PPO_SWEEP RATE_MAP_RUN
+    python experiments/deep_rl/table.py RATE_MAP_RUN SWEEP [SWEEP ...]
 
-reads every ``metrics.json`` of experiment=train_rl under the two sweep folders and the
+reads every ``metrics.json`` of experiment=train_rl under the sweep folders and the
 ``rate_map`` block of the rate map's run, and prints one Markdown row per (learner, observe,
 rate): mean ± std over seeds of the gain error against (27) and of the greedy cost ratio, the
 samples used and the training wall time.
@@ -23,11 +23,15 @@ def _pm(values: list[float], scale: float = 1.0, digits: str = ".3g") -> str:
     return f"{v.mean():{digits}} ± {v.std():{digits}}"
 
 
-def main(sac: str, ppo: str, rate_map: str) -> None:
+def main(rate_map: str, *sweeps: str) -> None:
     rows: dict[tuple[str, str, float], list[dict]] = defaultdict(list)
-    for sweep in (sac, ppo):
+    seen: set[str] = set()  # a run in two sweeps (the same config) counts once
+    for sweep in sweeps:
         for path in sorted(Path(sweep).glob("*/metrics.json")):
             m = json.loads(path.read_text())
+            if m.get("config_hash") in seen:
+                continue
+            seen.add(m.get("config_hash"))
             if m.get("status") != "ok":
                 print(f"<!-- {path}: {m.get('status')} {m.get('reason')} -->")
                 continue
@@ -59,4 +63,4 @@ def main(sac: str, ppo: str, rate_map: str) -> None:
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:4])
+    main(*sys.argv[1:])
