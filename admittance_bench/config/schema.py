@@ -25,6 +25,7 @@ from omegaconf import MISSING
 
 from admittance_bench.config.environment import EnvSchema, SensorSchema
 from admittance_bench.config.experiment import ExperimentSchema
+from admittance_bench.config.rl import RLSchema
 
 # group -> option -> the class its `_target_` names
 CONTROLLERS: dict[str, dict[str, str]] = {
@@ -34,6 +35,7 @@ CONTROLLERS: dict[str, dict[str, str]] = {
         "lqr": "admittance_bench.control.outer.LQRController",
         "identified": "admittance_bench.control.outer.IdentifiedController",
         "fixed": "admittance_bench.control.outer.FixedController",
+        "policy": "admittance_bench.control.outer.policy.PolicyController",
     },
     "inner": {
         "rbfnn": "admittance_bench.control.rbfnn.RbfnnController",
@@ -183,6 +185,7 @@ def register_schemas() -> None:
     cs.store(name="env_schema", node=EnvSchema)
     cs.store(name="sensor_schema", node=SensorSchema)
     cs.store(name="bounds_schema", node=BoundsSchema)
+    cs.store(name="rl_schema", node=RLSchema)  # experiment=train_rl's settings (config/rl.py)
     for group, options in CONTROLLERS.items():
         for option, target in options.items():
             schema = schema_from_target(target, option, RUNTIME[group])

@@ -40,6 +40,7 @@ EXPERIMENTS: dict[str, tuple[str, ...]] = {
     "rate_map": ("rate_map",),
     "press3d": ("press3d",),
     "wipe": ("wipe",),
+    "train_rl": ("train_rl",),
 }
 
 PartResult = tuple[dict[str, Any], Episode]
@@ -57,6 +58,7 @@ PARTS: dict[str, tuple[str, str, bool]] = {
     "rate_map": ("admittance_bench.run.rate_map", "run_rate_map", False),
     "press3d": ("admittance_bench.run.interaction", "press3d", True),
     "wipe": ("admittance_bench.run.interaction", "wipe", True),
+    "train_rl": ("admittance_bench.run.train_rl", "run_train_rl", False),
 }
 
 
@@ -339,6 +341,10 @@ def _write_outputs(
         from admittance_bench.run.rate_map import write_rate_map
 
         table += "\n" + write_rate_map(run_dir, metrics["rate_map"], cfg.recorder.enabled)
+    if isinstance(metrics.get("train_rl"), dict):
+        from admittance_bench.run.train_rl import write_train_rl
+
+        table += "\n" + write_train_rl(run_dir, metrics["train_rl"])
     io.write_text_atomic(run_dir / "table.md", table)
     episode = _nonempty(episode)
     if episode:
