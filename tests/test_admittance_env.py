@@ -14,6 +14,7 @@ from gymnasium.utils.env_checker import check_env
 
 import admittance_bench.suite  # noqa: F401 (registers the ids)
 from admittance_bench.errors import ConfigError
+from admittance_bench.report.runs import controller_view
 from admittance_bench.run.admittance import run_admittance
 from admittance_bench.run.compose import compose_config
 from admittance_bench.run.rate_map import _desired_only
@@ -51,11 +52,11 @@ def test_lqr_as_a_policy_costs_what_the_apps_lqr_costs(rate: float) -> None:
     env = AdmittanceEnv(rate=rate)
     assert env.samples == 2000
     cost = episode_cost(env, lqr_policy(env), seed)
-    assert cost == pytest.approx(block["admittance"]["lqr"]["cost"], rel=1e-12)
+    assert cost == pytest.approx(controller_view(block)["admittance"]["lqr"]["cost"], rel=1e-12)
     # the fixed gain of outer=fixed, applied through the env: its cost too
     gain = np.array(cfg.outer.gain, dtype=float)
     fixed = episode_cost(env, lambda obs, k: float(gain @ obs[:2]) / env.action_scale, seed)
-    assert fixed == pytest.approx(block["admittance"]["fixed"]["cost"], rel=1e-12)
+    assert fixed == pytest.approx(controller_view(block)["admittance"]["fixed"]["cost"], rel=1e-12)
     assert cost_ratio(env, lqr_policy(env), [seed]) == [1.0]
 
 

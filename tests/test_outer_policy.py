@@ -13,6 +13,7 @@ import pytest
 
 from admittance_bench.env.presets import discrete_sequence
 from admittance_bench.errors import ConfigError
+from admittance_bench.report.runs import controller_view
 from admittance_bench.rl.checkpoint import MlpPolicy, load, save
 from admittance_bench.run.admittance import frozen_dare_gains, run_admittance
 from admittance_bench.run.compose import compose_config
@@ -36,7 +37,7 @@ def test_a_linear_policy_at_the_lqr_gain_reproduces_lqr(tmp_path: Path) -> None:
     gain = frozen_dare_gains(A_e, B_e, 1.0, 1.0, 0.98)[0]  # (2,), the frozen LQR gain
     ckpt = linear_checkpoint(tmp_path / "run", gain)
     cfg = compose_config([*base, "outer=policy", f"outer.checkpoint={ckpt}"])
-    block = run_admittance(cfg, lambda _: None)[0]["admittance"]
+    block = controller_view(run_admittance(cfg, lambda _: None)[0])["admittance"]
     lqr, pol = block["lqr"], block["policy"]
     for key in ("cost", "force_rms_N", "force_peak_abs_N", "greedy_cost", "cost_ratio"):
         assert pol[key] == pytest.approx(lqr[key], rel=1e-12), key

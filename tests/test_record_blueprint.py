@@ -17,6 +17,7 @@ from admittance_bench.record import blueprint as bp
 from admittance_bench.record.layout import column_labels, entity_path, plotted_series
 from admittance_bench.record.panels import MARKS, MAX_LINES, UNITS, bulk_band
 from admittance_bench.record.rate_map import rate_map_blueprint
+from admittance_bench.report.runs import controller_view
 from admittance_bench.run import full_stack, interaction
 from admittance_bench.run.app import EXPERIMENTS
 
@@ -252,7 +253,7 @@ def test_the_admittance_loop_records_the_replays_the_metrics_score():
         predicted = A_e[:-1] * x[:-1] + B_e[:-1] * f[:-1]
         np.testing.assert_allclose(x[1:][step], predicted[step], rtol=1e-9, atol=1e-9)
         # what the metrics score is this replay's force (over the whole episode, as force_rms_N)
-        block = metrics["admittance"][c]
+        block = controller_view(metrics)["admittance"][c]
         assert block["greedy_force_rms_N"] == pytest.approx(np.sqrt(np.mean(f**2)), rel=1e-9)
         assert block["greedy_force_peak_abs_N"] == pytest.approx(np.abs(f).max(), rel=1e-9)
     # the LQR explores nothing: its run is its own greedy replay and the oracle's

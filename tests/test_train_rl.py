@@ -16,6 +16,7 @@ import pytest
 pytest.importorskip("skrl")
 pytest.importorskip("jax")
 
+from admittance_bench.report.runs import controller_view
 from admittance_bench.run.admittance import run_admittance  # noqa: E402
 from admittance_bench.run.app import run  # noqa: E402
 from admittance_bench.run.compose import compose_config  # noqa: E402
@@ -47,7 +48,7 @@ def test_a_short_sac_run_writes_its_files_and_its_policy_runs_as_outer(tmp_path:
     cfg = compose_config(["experiment=admittance", "outer=policy", f"outer.checkpoint={run_dir}",
                           "seed=1000", "recorder=off",
                           "experiment.admittance.duration_s=12"])  # fmt: skip
-    adm = run_admittance(cfg, lambda _: None)[0]["admittance"]
+    adm = controller_view(run_admittance(cfg, lambda _: None)[0])["admittance"]
     final = [r for r in rows if int(r["step"]) == 400 and int(r["seed"]) == 1000][0]
     assert float(final["cost_ratio"]) == pytest.approx(
         adm["policy"]["cost"] / adm["lqr"]["cost"], rel=1e-9

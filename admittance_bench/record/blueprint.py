@@ -333,8 +333,8 @@ LAYOUTS: dict[str, tuple[Tab, ...]] = {
     "wipe": (contact_tab, friction_tab, orientation_tab, reference_tab, gains_tab, tracking_tab),
 }
 # experiments that write no episode recording: rate_map has its own (record.rate_map), the
-# benchmark records nothing
-OWN_RECORDING = ("rate_map", "benchmark")
+# benchmark records nothing, and train_rl's learning curve is its learning_curve.png
+OWN_RECORDING = ("rate_map", "benchmark", "train_rl")
 
 
 def build(
