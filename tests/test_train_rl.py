@@ -57,18 +57,27 @@ def test_a_short_sac_run_writes_its_files_and_its_policy_runs_as_outer(tmp_path:
     )
 
 
-def test_the_same_seed_gives_the_same_policy(tmp_path: Path) -> None:
-    args = [*SHORT, "rl.algo=ppo", "rl.total_steps=300", "rl.eval_every=300", "rl.rollouts=100",
-            "rl.mini_batches=2", "rl.learning_epochs=2", "rl.observe=phase"]  # fmt: skip
-    policies = []
-    for seed, name in ((4, "a"), (4, "b"), (5, "c")):
+SAME_SEED = {
+    # PPO updates the policy at step 100, 200 and 300
+    "ppo": ["rl.total_steps=300", "rl.rollouts=100", "rl.mini_batches=2", "rl.learning_epochs=2"],
+    # SAC: uniform random actions for 64 steps, then an update at every step
+    "sac": ["rl.total_steps=300", "rl.learning_starts=64", "rl.batch_size=32"],
+}
+
+
+@pytest.mark.parametrize("algo", sorted(SAME_SEED))
+def test_the_same_seed_gives_the_same_policy(tmp_path: Path, algo: str) -> None:
+    args = [*SHORT, f"rl.algo={algo}", *SAME_SEED[algo], "rl.eval_every=300", "rl.observe=phase"]
+    policies = {}
+    # in one process, the second run of seed 4 after a run of seed 5 (as in a multirun sweep)
+    for seed, name in ((4, "a"), (5, "c"), (4, "b")):
         run(compose_config([*args, f"seed={seed}"]), tmp_path / name)
         with np.load(tmp_path / name / "policy.npz") as data:
-            policies.append({k: data[k] for k in data.files})
-    a, b, c = policies
+            policies[name] = {k: data[k] for k in data.files}
+    a, b, c = policies["a"], policies["b"], policies["c"]
     assert all(np.array_equal(a[k], b[k]) for k in a)
     assert not all(np.array_equal(a[k], c[k]) for k in a)
-    # the policy changed in training (PPO updated it once, at step 100, 200 and 300)
+    # the policy changed in training
     metrics = json.loads((tmp_path / "a" / "metrics.json").read_text())["train_rl"]
     first = [r["cost_ratio"] for r in metrics["curve"] if r["step"] == 0]
     last = [r["cost_ratio"] for r in metrics["curve"] if r["step"] == 300]

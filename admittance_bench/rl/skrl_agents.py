@@ -5,7 +5,8 @@ multilayer perceptron (``HIDDEN`` tanh units, a tanh output), the greedy policy 
 ``rl.checkpoint`` exports. SAC's two critics Q(obs, a) and PPO's value V(obs) are perceptrons of
 the same size. Everything random (network initialization, the agents' sampling, the minibatches,
 the environment's episodes) follows from the seed: ``skrl.utils.set_seed`` seeds skrl's JAX key,
-numpy and ``random``; episode i of training resets with seed ``seed + i``.
+numpy and ``random``; SAC's uniform random actions before ``learning_starts`` come from a
+generator seeded with the seed; episode i of training resets with seed ``seed + i``.
 
 Needs the ``rl`` extra (``pip install -e ".[rl]"``): skrl, jax, flax, optax.
 """
@@ -165,6 +166,15 @@ def train(
     logger.setLevel("WARNING")
     set_seed(int(seed))
     env = wrap_env(make_env(), wrapper="gymnasium", verbose=False)
+    # SAC's uniform random actions are drawn here, from the seed: skrl's ``random_act`` samples
+    # a copy of the action space's generator (one action, the same at every step, from an
+    # unseeded generator: a new value in every run)
+    warmup = int(settings.get("random_timesteps", 0))
+    settings = {**settings, "random_timesteps": 0} if "random_timesteps" in settings else settings
+    uniform = np.random.default_rng([int(seed), 1])
+    low, high = (
+        np.asarray(b, dtype=np.float32) for b in (env.action_space.low, env.action_space.high)
+    )
     agent = make_agent(algo, env, total_steps, settings)
     agent.init()
     agent.enable_training_mode(True)
@@ -173,7 +183,10 @@ def train(
     on_eval(0, *greedy_layers(agent))
     for step in range(total_steps):
         agent.pre_interaction(timestep=step, timesteps=total_steps)
-        actions, _ = agent.act(obs, None, timestep=step, timesteps=total_steps)
+        if step < warmup:
+            actions = jnp.asarray(uniform.uniform(low, high)[None].astype(np.float32))
+        else:
+            actions, _ = agent.act(obs, None, timestep=step, timesteps=total_steps)
         next_obs, rewards, terminated, truncated, infos = env.step(actions)
         agent.record_transition(
             observations=obs, states=None, actions=actions, rewards=rewards,
