@@ -678,7 +678,7 @@ def test_help_and_info_name_the_command_and_no_internal_option(tmp_path: Path) -
     helped = command("--help", cwd=tmp_path)
     assert helped.returncode == 0 and helped.stdout.startswith("admittance-bench: ")
     groups = helped.stdout.split("Config groups (GROUP=OPTION):")[1].split("Every key")[0]
-    assert "outer: critic, critic_bank, custom, fixed, identified, lqr\n" in groups
+    assert "outer: critic, critic_bank, custom, fixed, identified, lqr, policy\n" in groups
     assert "_schema" not in groups and "cli" not in helped.stdout.split("\n")[0]
     info = command("--info", "plugins", cwd=tmp_path)
     launchers = info.stdout.split("Launcher:")[1].split("Sweeper:")[0].split()

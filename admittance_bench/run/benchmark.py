@@ -270,7 +270,9 @@ def run_benchmark(
         wall, cpu, _ = time_stack(unrecorded, _quiet)
         runs["plain_wall"].append(wall / n_steps * 1e6)
         runs["plain_cpu"].append(cpu / n_steps * 1e6)
-    times = [v for k, v in series.items() if k.startswith(f"{task}/") and k.endswith("/time")]
+    # the stack's own samples, <task>/<stack>/time (not its poses' <task>/<stack>/robot/time)
+    times = [v for k, v in series.items() if k.startswith(f"{task}/") and k.count("/") == 2
+             and k.endswith("/time")]  # fmt: skip
     if len(times) != 1 or len(times[0]) != samples:
         found = [len(t) for t in times]
         raise RuntimeError(f"benchmark: run_stack gave {found} outer samples, expected {samples}")

@@ -21,12 +21,15 @@ STACKS = 2  # every part runs the proposed stack and its baseline
 BYTES = 8  # float64
 # series per step of each part: tracking's time, q (7), q_d (7), joint error, F, F_hat, nodes,
 # plus experiment.tracking.weights_logged and, with a sensor other than ideal, the measured force
-# (3); the admittance part's time, x, x_d, force, gain (2), x_r, gain_lqr (2); the full stack's
-# and the surface tasks' ``SERIES`` plus gain_lqr (2), as their trajectories hold
+# (3); the admittance part's time, x, x_d, force, gain (2), x_r, gain_lqr (2) and its replays
+# (greedy_force, oracle_force, greedy_x_r); the full stack's and the surface tasks' ``SERIES``
+# plus gain_lqr (2), as their trajectories hold, and the full stack's replays (greedy_force_N,
+# oracle_force_N, greedy_x_r: a learner's stack only, so counted for both stacks as a bound)
 TRACKING_SERIES = 19
 SENSOR_SERIES = 3
-ADMITTANCE_SERIES = 9
+ADMITTANCE_SERIES = 12
 FULL_STACK_SERIES = 35
+FULL_STACK_REPLAYS = 3
 SURFACE_TASK_SERIES = 73  # press3d, wipe
 PARTS = ("tracking", "admittance", "full_stack", "press3d", "wipe")  # parts that preallocate
 
@@ -68,7 +71,7 @@ def series_bytes(cfg: DictConfig) -> dict[str, float]:
         elif part == "admittance":
             rows, series = _rows(block.duration_s, period), ADMITTANCE_SERIES
         elif part == "full_stack":
-            rows, series = _rows(block.duration_s, period), FULL_STACK_SERIES
+            rows, series = _rows(block.duration_s, period), FULL_STACK_SERIES + FULL_STACK_REPLAYS
         else:
             rows, series = _rows(block.duration_s, period), SURFACE_TASK_SERIES
         out[part] = rows * series * BYTES * STACKS
