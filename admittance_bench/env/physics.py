@@ -56,6 +56,7 @@ class Physics:
         self._torque_low = np.where(limited, ranges[:, 0], -np.inf)
         self._torque_high = np.where(limited, ranges[:, 1], np.inf)
         self._at_limit = np.zeros((self.n, len(self.actuator)), dtype=int)  # steps held there
+        self._holding = False  # whether any torque of any row is at its limit now
         self.alive = np.ones(self.n, dtype=bool)
         self.dead = 0  # rows not alive
         self.reasons: list[str] = [""] * self.n
@@ -111,13 +112,16 @@ class Physics:
             self.reasons[row] = reason
             self.dead += 1
 
-    def _check_torques(self, arm_torque: np.ndarray, t: np.ndarray) -> None:
+    def _check_torques(self, arm_torque: np.ndarray, t: np.ndarray | float) -> None:
         """Count the steps each arm torque (B, n_arm) [N m] has been at its ctrlrange limit (MuJoCo
         clamps it there); kill the live rows that held one there longer than ``torque_hold_s``."""
         if not np.isfinite(self.torque_hold_s):
             return
         at = (arm_torque <= self._torque_low) | (arm_torque >= self._torque_high)
+        if not self._holding and not at.any():  # the common case: no torque at a limit
+            return
         self._at_limit = np.where(at, self._at_limit + 1, 0)
+        self._holding = bool(self._at_limit.any())
         held = self._at_limit * float(self.model.opt.timestep)
         for i in np.flatnonzero(self.alive & (held > self.torque_hold_s).any(axis=1)).tolist():
             a = int(held[i].argmax())
@@ -128,7 +132,7 @@ class Physics:
             self.kill(
                 i,
                 f"joint {name} torque held at its limit {limit:g} N m for {held[i, a]:.3g} s "
-                f"(bounds.torque_hold_s={self.torque_hold_s:g}) at t={float(t[i]):.4f} s",
+                f"(bounds.torque_hold_s={self.torque_hold_s:g}) at t={float(np.ravel(t)[i]):.4f} s",
             )
 
     def _reason(self, qpos: np.ndarray, qvel: np.ndarray, warnings: np.ndarray, t: float) -> str:
@@ -189,6 +193,7 @@ class DataPhysics(Physics):
         self.dead = 0
         self.reasons = [""]
         self._at_limit[:] = 0
+        self._holding = False
         self._jac = None
 
     def forward(self) -> None:
@@ -208,7 +213,7 @@ class DataPhysics(Physics):
         self._jac = None
         if not state_ok(d.qpos, d.qvel, d.warning.number, self.qvel_limit):
             self.kill(0, self._reason(d.qpos, d.qvel, d.warning.number, t_next))
-        self._check_torques(arm_torque, np.array([t_next]))
+        self._check_torques(arm_torque, t_next)
 
     def place_surface(
         self, rows: np.ndarray, site: str, points: np.ndarray, dirs: np.ndarray
@@ -248,6 +253,7 @@ class BatchPhysics(Physics):
         self.dead = 0
         self.reasons = [""] * self.n
         self._at_limit[:] = 0
+        self._holding = False
         self._jac = None
 
     def _live(self) -> np.ndarray | None:
