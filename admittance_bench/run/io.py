@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import math
 import os
@@ -50,3 +52,13 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
 def write_json_atomic(path: str | Path, data: dict[str, Any]) -> Path:
     """``metrics.json`` and friends: sorted keys, so equal results give equal bytes."""
     return write_text_atomic(path, json.dumps(_jsonable(data), indent=2, sort_keys=True) + "\n")
+
+
+def csv_text(rows: list[dict[str, Any]], columns: tuple[str, ...] | list[str]) -> str:
+    """``rows`` as CSV text: a header of ``columns``, then each row's values in that order."""
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(columns), lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: row[k] for k in columns})
+    return buf.getvalue()

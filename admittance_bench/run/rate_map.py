@@ -24,8 +24,6 @@ the recorder on, ``recording.rrd`` (``record.rate_map``).
 
 from __future__ import annotations
 
-import csv
-import io
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -48,7 +46,7 @@ from admittance_bench.run.admittance import (
     lqr_reference_gains,
 )
 from admittance_bench.run.bounds import Monitor, derive
-from admittance_bench.run.io import write_text_atomic
+from admittance_bench.run.io import csv_text, write_text_atomic
 
 LEARNERS: dict[str, Callable[[float, float, float], Any]] = {
     "critic": lambda S, R, rate: CriticController(S, R),
@@ -221,12 +219,7 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, dict[str, dict[str, list[
 
 
 def rate_map_csv(rows: list[dict[str, Any]]) -> str:
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=list(COLUMNS), lineterminator="\n")
-    writer.writeheader()
-    for row in rows:
-        writer.writerow({k: row[k] for k in COLUMNS})
-    return buf.getvalue()
+    return csv_text(rows, COLUMNS)
 
 
 def rate_map_table(block: dict[str, Any]) -> str:

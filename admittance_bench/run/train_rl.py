@@ -15,8 +15,6 @@ of the LQR oracle's greedy replay (the recursion (27)) on the same x_d realizati
 
 from __future__ import annotations
 
-import csv
-import io
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -33,7 +31,7 @@ from admittance_bench.rl import checkpoint as ckpt
 from admittance_bench.rl.model_env import AdmittanceModelEnv
 from admittance_bench.rl.skrl_agents import ENV_OPTIONS, check_config
 from admittance_bench.run.admittance import lqr_reference_gains, simulate
-from admittance_bench.run.io import write_text_atomic
+from admittance_bench.run.io import csv_text, write_text_atomic
 
 CURVE_COLUMNS = ("step", "seed", "cost_ratio", "gain_rel_error_mean")
 
@@ -134,12 +132,7 @@ def run_train_rl(
 
 
 def curve_csv(curve: list[dict[str, Any]]) -> str:
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=list(CURVE_COLUMNS), lineterminator="\n")
-    writer.writeheader()
-    for row in curve:
-        writer.writerow({k: row[k] for k in CURVE_COLUMNS})
-    return buf.getvalue()
+    return csv_text(curve, CURVE_COLUMNS)
 
 
 def curve_plot(block: dict[str, Any], path: Path) -> None:
