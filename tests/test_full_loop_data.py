@@ -14,7 +14,7 @@ from admittance_bench.config.validate import validate
 from admittance_bench.errors import ConfigError
 from admittance_bench.run.admittance_step import AdmittanceStep
 from admittance_bench.run.compose import compose_config
-from admittance_bench.run.full_stack import _Rows
+from admittance_bench.run.rows import Rows
 
 IOTA = np.array([0.3, -0.4])
 NOISE = np.array([[0.5, -1.0, 0.25], [-0.3, 0.8, 0.1]])  # e_k per row, normalized units
@@ -39,7 +39,7 @@ def _steps(
     part = OmegaConf.structured(
         FullStackPart(exploration=mode, max_depth_m=1.0, greedy_after_s=greedy_after_s)
     )
-    step = AdmittanceStep(part, [_Rows(np.arange(2), 2, _Noisy())], np.zeros(2), 0.01, 1000.0)
+    step = AdmittanceStep(part, [Rows(np.arange(2), 2, _Noisy())], np.zeros(2), 0.01, 1000.0)
     x, f = np.array([0.004, 0.006]), np.array([-3.0, -5.0])  # [m], [N]
     out = []
     for k in range(3):

@@ -128,3 +128,56 @@ def test_the_full_loop_with_lqr_in_both_stacks_keeps_both_outer_blocks() -> None
     assert outer["baseline"]["force_rms_N"] != outer["proposed"]["force_rms_N"]  # two inner loops
     text = comparison_tables({"experiment": "full_stack", "status": "ok", **block})
     assert "lqr (proposed) + PRBFNN vs lqr (baseline) + RBFNN" in text
+
+
+def test_stacks_with_the_same_controllers_keep_both_series_groups(tmp_path: Path) -> None:
+    """outer=lqr beside its baseline lqr (model level): the episode names each stack's group by
+    its role, both are written, equal (one controller on one model), and the recorder's reader
+    lists both."""
+    import numpy as np
+
+    from admittance_bench.record.layout import groups
+
+    cfg = compose_config([
+        "experiment=admittance", "outer=lqr", "recorder=off", "experiment.record_timings=false",
+        "experiment.admittance.duration_s=2", "experiment.admittance.eval_start_s=1",
+    ])  # fmt: skip
+    run(cfg, tmp_path)
+    with np.load(tmp_path / "trajectories.npz") as npz:
+        episode = {k: npz[k] for k in npz.files}
+    assert groups(episode) == ["admittance/lqr (baseline)", "admittance/lqr (proposed)"]
+    for name in ("time", "x", "force", "gain", "x_r"):
+        base, prop = (episode[f"admittance/lqr ({role})/{name}"] for role in ROLES)
+        assert base.shape == prop.shape and np.array_equal(base, prop)
+    assert not any(k.startswith("admittance/lqr/") for k in episode)
+
+
+def test_the_full_loop_keeps_both_stacks_series_when_they_use_the_same_controllers() -> None:
+    """outer=lqr inner=rbfnn: both stacks are lqr + rbfnn; each keeps its own series."""
+    from test_batched import SHORT_STACK, quiet
+
+    from admittance_bench.run.full_stack import SERIES, full_stack
+
+    cfg = compose_config([*SHORT_STACK, "outer=lqr", "inner=rbfnn"])
+    ((block, episode),) = full_stack([cfg], quiet)
+    for role in ROLES:
+        group = f"full_stack/lqr+rbfnn ({role})"
+        assert all(f"{group}/{name}" in episode for name in SERIES)
+    assert not any(k.startswith("full_stack/lqr+rbfnn/") for k in episode)
+    stacks = block["full_stack"]["admittance"]
+    assert sorted(stacks) == ["baseline", "proposed"]
+
+
+def test_a_stack_group_names_its_role_only_when_the_stacks_collide() -> None:
+    from admittance_bench.run.stack_names import stack_group
+
+    same = compose_config(["experiment=full_stack", "outer=lqr", "inner=rbfnn"])
+    default = compose_config(["experiment=full_stack"])
+    keys, other = ("outer", "inner"), ("baseline_outer", "baseline_inner")
+    assert stack_group("full_stack", same, keys, other) == "full_stack/lqr+rbfnn (proposed)"
+    assert stack_group("full_stack", same, other, keys) == "full_stack/lqr+rbfnn (baseline)"
+    assert stack_group("full_stack", default, keys, other) == "full_stack/critic+prbfnn"
+    assert stack_group("full_stack", default, other, keys) == "full_stack/lqr+rbfnn"
+
+
+ROLES = ("baseline", "proposed")

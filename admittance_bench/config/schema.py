@@ -85,6 +85,7 @@ class BoundsSchema:
     workspace_m: float = 0.5
     cost: float | None = None
     gain: float | None = None
+    amplification: float | None = None
     torque_hold_s: float = 1.0
 
 

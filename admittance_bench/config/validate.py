@@ -43,6 +43,7 @@ RULES: list[Rule] = [
     ("bounds.workspace_m", lambda v: _num(v) and v > 0, "a number > 0"),
     ("bounds.cost", lambda v: v is None or (_num(v) and v > 0), "null or a number > 0"),
     ("bounds.gain", lambda v: v is None or (_num(v) and v > 0), "null or a number > 0"),
+    ("bounds.amplification", lambda v: v is None or (_num(v) and v >= 1), "null or a number >= 1"),
     ("bounds.torque_hold_s", lambda v: _num(v) and v > 0, "a number > 0 [s]"),
     ("admittance.S", lambda v: _num(v) and v >= 0, "a number S >= 0"),
     ("admittance.R", lambda v: _num(v) and v > 0, "a number R > 0"),

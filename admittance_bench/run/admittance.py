@@ -35,6 +35,7 @@ from admittance_bench.metrics.admittance import (
 from admittance_bench.metrics.layout import ROLE_OF_KEY, named
 from admittance_bench.run import status
 from admittance_bench.run.bounds import Monitor, derive, located
+from admittance_bench.run.stack_names import stack_group
 
 LEARN_ALL = np.ones(1, dtype=bool)  # the one run learns from every transition
 UNDEFINED_WITH_ZERO_LQR_GAIN = (
@@ -160,7 +161,8 @@ def run_admittance(
         node = cfg[key]
         controller = instantiate(node, key, env_model=env_model, S=S, R=R, G=G, period=period)
         progress(f"admittance: {node.name} over {samples} samples")
-        group = f"admittance/{node.name}"
+        other = "outer" if key == "baseline_outer" else "baseline_outer"
+        group = stack_group("admittance", cfg, (key,), (other,))
         try:
             traj = simulate(
                 controller, A_e, B_e, G, part.x0, part.xd0, int(cfg.seed), restart,

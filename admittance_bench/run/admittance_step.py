@@ -36,7 +36,7 @@ class AdmittanceStep:
     """The outer loop's state over B rows: the last transition's start, the modified reference.
 
     ``part`` is the task's config block (full_stack's keys), ``outers`` the controllers with the
-    rows they serve (``run.full_stack._Rows``), ``x_home`` (B,) [m] the penetration at the pose
+    rows they serve (``run.rows.Rows``), ``x_home`` (B,) [m] the penetration at the pose
     held when the loop starts (x_r's start), ``period`` [s], ``scale`` [N per normalized unit].
     """
 

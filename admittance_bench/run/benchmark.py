@@ -62,6 +62,7 @@ from admittance_bench.errors import invalid
 from admittance_bench.run.compose import compose_config
 from admittance_bench.run.full_stack import stack_pass
 from admittance_bench.run.interaction import start_keyframe, task_pass
+from admittance_bench.run.outcome import Stopped
 
 PREFIX = "experiment.benchmark"
 RUNS = ("bare_wall", "bare_cpu", "closed_wall", "closed_cpu", "plain_wall", "plain_cpu")
@@ -192,8 +193,8 @@ def time_stack(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[float,
     wall, cpu = _clock()
     (result,) = closed_loop_pass([cfg], progress)
     wall_end, cpu_end = _clock()
-    if isinstance(result, BaseException):
-        raise result
+    if isinstance(result, Stopped):
+        raise result.as_error()
     return wall_end - wall, cpu_end - cpu, result[-1]
 
 
@@ -228,7 +229,7 @@ def batched_closed_loop_us_per_sim_step(
 
 def runs_ok(results: Sequence[Any]) -> int:
     """How many of a pass's per-run results ended ok (not stopped by an exception)."""
-    return sum(not isinstance(r, BaseException) for r in results)
+    return sum(not isinstance(r, Stopped) for r in results)
 
 
 def _quiet(message: str) -> None:

@@ -45,3 +45,31 @@ def row_of(value: Any, i: int, n: int) -> Any:
     if isinstance(value, dict):
         return {k: row_of(v, i, n) for k, v in value.items()}
     return value
+
+
+class Rows:
+    """A controller over some rows of B: ``sel`` indexes them (a slice when they are all rows),
+    ``take(a)`` is a's part for it (a itself if all)."""
+
+    def __init__(self, rows: np.ndarray, n: int, ctrl: Any):
+        self.rows, self.ctrl = rows, ctrl
+        self.whole = rows.size == n and bool((rows == np.arange(n)).all())
+        self.sel: slice | np.ndarray = slice(None) if self.whole else rows
+
+    def take(self, a: np.ndarray) -> np.ndarray:
+        return a if self.whole else a[self.rows]
+
+    def index(self, b: int) -> int:
+        """Row b's index within the group's rows."""
+        return int(np.flatnonzero(self.rows == b)[0])
+
+
+def serving(groups: Sequence[Rows], b: int) -> tuple[Rows, int]:
+    """The group that serves row b, and b's index within it."""
+    g = next(g for g in groups if b in g.rows)
+    return g, g.index(b)
+
+
+def diag_int(diag: dict[str, Any], key: str) -> int:
+    """An integer diagnostic of one run (0 when the controller has none)."""
+    return int(np.asarray(diag.get(key, 0)).reshape(-1)[0])

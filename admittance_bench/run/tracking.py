@@ -25,18 +25,20 @@ from admittance_bench.env.physics import physics
 from admittance_bench.env.sensor import ForceSensor
 from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
-from admittance_bench.errors import ConfigError, DivergenceError, ModelError
+from admittance_bench.errors import ConfigError, ModelError
 from admittance_bench.metrics.layout import ROLE_OF_KEY, named
 from admittance_bench.metrics.tracking import tracking_block
 from admittance_bench.robot import LEFT_ARM, RIGHT_ARM
 from admittance_bench.run import status
 from admittance_bench.run.bounds import located
-from admittance_bench.run.full_stack import Outcome, _copy, _diag_int, _Rows
-from admittance_bench.run.rows import group_rows, key_of, row_of
+from admittance_bench.run.outcome import Stopped, diverged
+from admittance_bench.run.rows import Rows, diag_int, group_rows, key_of, row_of
+from admittance_bench.run.stack_names import stack_group
 from admittance_bench.run.timing import compile_seconds
 
 KEYS = ("baseline_inner", "inner")
 EpisodeResult = tuple[dict[str, Any], Episode]
+Outcome = Any  # a part's result for one run, or the BaseException that stopped it
 
 
 def desired(t: float, amplitude: float, time_scale: float) -> tuple[float, float, float]:
@@ -51,9 +53,9 @@ def desired(t: float, amplitude: float, time_scale: float) -> tuple[float, float
 
 def episode_pass(
     cfgs: Sequence[DictConfig], key: str, progress: Callable[[str], None], nthread: int = 1
-) -> list[EpisodeResult | BaseException]:
+) -> list[EpisodeResult | Stopped]:
     """The episode of ``cfgs[r][key]`` for every run r, one row each: per run (metrics block,
-    series), or the exception that stopped it with its partial series attached."""
+    series), or how it stopped (``Stopped``, with its series until then)."""
     cfg, n = cfgs[0], len(cfgs)
     part = cfg.experiment.tracking
     model = load_model(scene_path(part.scene), timestep=cfg.scene.timestep_s)
@@ -66,12 +68,12 @@ def episode_pass(
     hold.reset(start)
     oracle = InverseDynamics(model, sim.qpos_adr, sim.dof_adr)
     j = RIGHT_ARM.index(part.joint)
-    groups: list[_Rows] = []
+    groups: list[Rows] = []
     for _, rows in group_rows([key_of(c[key]) for c in cfgs]):
         node = cfgs[int(rows[0])][key]
         ctrl = instantiate_inner(node, key, j, model)
         ctrl.reset(rows.size, int(cfgs[int(rows[0])].seed) if rows.size == 1 else 0)
-        groups.append(_Rows(rows, n, ctrl))
+        groups.append(Rows(rows, n, ctrl))
 
     dt = float(model.opt.timestep)
     steps = int(round(part.duration_s / dt))
@@ -97,7 +99,8 @@ def episode_pass(
     died_at = np.full(n, -1)  # the step in which a row diverged
     died_poses = np.zeros(n, dtype=int)  # its poses recorded until then
     report_every = max(1, min(steps // 4, int(round(5.0 / dt))))  # a line per 5 s at least
-    labels = [f"tracking/{c[key].name}" for c in cfgs]
+    other = KEYS[1 - KEYS.index(key)] if key in KEYS else key
+    labels = [stack_group("tracking", c, (key,), (other,)) for c in cfgs]
     amplitude, time_scale = float(part.amplitude_rad), float(part.time_scale_s)
     every_row = np.arange(n)
     marked = 0  # rows dead when last looked
@@ -153,25 +156,23 @@ def episode_pass(
     except (ConfigError, ModelError):
         raise
     except BaseException as err:  # interrupted or a bug at step i: keep rows 0 .. i-1
-        stopped: list[EpisodeResult | BaseException] = []
+        stopped: list[EpisodeResult | Stopped] = []
         for b in range(n):
-            e = err if b == 0 else _copy(err)
             kept = status.rows({name: v[b] for name, v in out.items()}, i, labels[b])
-            status.attach(e, kept | poses.series(b, group=labels[b]), i, (i + 1) * dt, labels[b])
-            stopped.append(e)
+            kept |= poses.series(b, group=labels[b])
+            stopped.append(Stopped(err, labels[b], kept, i, (i + 1) * dt))
         return stopped
 
-    results: list[EpisodeResult | BaseException] = []
+    results: list[EpisodeResult | Stopped] = []
     record = bool(cfg.experiment.record_timings)
     for b in range(n):
         group = labels[b]
         series = {name: values[b] for name, values in out.items()}
         if not sim.alive[b]:  # rows 0 .. i-1 of the step i it stopped in
             i_b = int(died_at[b])
-            diverged = DivergenceError(located(sim.reasons[b], group, i_b))
             kept = status.rows(series, i_b, group) | poses.series(b, int(died_poses[b]), labels[b])
-            status.attach(diverged, kept, i_b, (i_b + 1) * dt, group)
-            results.append(diverged)
+            reason = located(sim.reasons[b], group, i_b)
+            results.append(diverged(reason, group, series=kept, step=i_b, time_s=(i_b + 1) * dt))
             continue
         g = next(g for g in groups if b in g.rows)
         diag = row_of(g.ctrl.diagnostics(), g.index(b), g.rows.size)
@@ -180,9 +181,9 @@ def episode_pass(
         block = tracking_block(
             series["time"], series["q_d"][:, j], series["q"][:, j], series["F"], F_hat,
             float(part.eval_start_s),
-            nodes_initial=_diag_int(diag, "nodes_initial"),
-            nodes_added=_diag_int(diag, "nodes_added"),
-            nodes_pruned=_diag_int(diag, "nodes_pruned"), controller_us_per_step=us,
+            nodes_initial=diag_int(diag, "nodes_initial"),
+            nodes_added=diag_int(diag, "nodes_added"),
+            nodes_pruned=diag_int(diag, "nodes_pruned"), controller_us_per_step=us,
         )  # fmt: skip
         if not record:
             block["controller_us_per_step"] = None
@@ -212,10 +213,9 @@ def tracking(
         done = episode_pass([cfgs[r] for r in going], key, progress, nthread)
         still = []
         for r, res in zip(going, done, strict=True):
-            if isinstance(res, BaseException):  # the episodes after it never run
+            if isinstance(res, Stopped):  # the episodes after it never run
                 block = {"tracking": blocks[r]} if blocks[r] else None
-                status.attach(res, episodes[r], None, None, metrics=block)
-                outcomes[r] = res
+                outcomes[r] = res.as_error(episodes[r], block)
                 continue
             blocks[r][ROLE_OF_KEY[key]] = named(str(cfgs[r][key].name), res[0])
             episodes[r].update(res[1])

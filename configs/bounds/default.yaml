@@ -12,4 +12,7 @@ position: null           # |x| on model (4) (experiment=admittance, its units); 
 workspace_m: 0.5         # |x| in MuJoCo [m]: the hand this far from the surface left the workspace
 cost: null               # the running cost (57); null: factor² × max(LQR's cost, R f_ref² + S x_ref² per restart)
 gain: null               # largest |iota| entry; null: factor × max(1, largest |K_k| entry of (27))
+# MuJoCo loops: |prod (a_k + b_k iota_x,k)| since x_d's last restart, the applied gains' closed loop on
+# model (4) (the clamped x_r cannot show it); null: factor² × max(1, the LQR's own)
+amplification: null
 torque_hold_s: 1.0       # an arm torque at its motor's ctrlrange limit this long [s] (MuJoCo loops)

@@ -1,0 +1,162 @@
+"""One physics step of the contact loops: from the held reference x_r to the torques of B rows.
+
+``physics_step(a, sub, measured, stages)`` runs, over the arrays ``a`` (``StepArrays``: set once
+per pass, x_r, the push and the path once per outer period): the critically damped smoothing of
+x_r, the Cartesian reference p_r = p0 + path + (x_f − x0) u, CLIK, the sensor's reading of the
+force on the hand, tau_e = Jᵀ f_e (61) (minus the exploration push Jᵀ (push_N u)), the inner
+loop's torques, and the holds (the left arm; the right arm's held joints by PD + true bias).
+It reads no config and checks no shapes; the loop steps the physics after it.
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numba
+import numpy as np
+
+from admittance_bench.run.timing import compile_seconds
+
+
+@dataclass
+class StepArrays:
+    """The physics step's inputs and outputs over B rows (n_arm = 7 joints)."""
+
+    dt: float  # physics step [s]
+    omega: float  # the smoothing filter's ω [rad/s] (0: none)
+    u: np.ndarray  # interaction direction (B, 3)
+    p0: np.ndarray  # the Cartesian reference at x_f = x0 (B, 3) [m]
+    x0: np.ndarray  # (B,) [m]
+    cols: np.ndarray  # the joints CLIK moves, among the arm's (n_c,) int
+    held: np.ndarray  # the right arm's joints held by PD + true bias (n_h,) int
+    dls: bool  # CLIK takes the velocity feedforward
+    oriented: bool  # CLIK also tracks quat (B, 4)
+    friction: bool  # the force on the hand includes the plugin's friction
+    push: bool  # the exploration push enters the torques
+    averaged: bool  # the period's means are summed (``sums``, ``held_contact``)
+    quat: np.ndarray  # the orientation CLIK holds (B, 4) (``oriented``)
+    smooth_x: np.ndarray  # the filter's state x_f, x_f' (B,) each
+    smooth_v: np.ndarray
+    # per outer period
+    x_r: np.ndarray  # the held reference (B,) [m]
+    push_N: np.ndarray  # the push along u (B,) [N]
+    offset: np.ndarray | None  # the path's offset (substeps, 3) [m] (None: no path)
+    v_path: np.ndarray | None  # its rate (substeps, 3) [m/s]
+    record: bool  # the period is one of the episode's samples
+    p_s: np.ndarray  # the surface's point (B, 3) [m]
+    sums: np.ndarray  # over the period: penetration [m], measured force along u [N] (2, B)
+    held_contact: np.ndarray  # the hand touched at every step of the period (B,) bool
+    # outputs (of the last step)
+    x_f: np.ndarray  # (B,)
+    v_f: np.ndarray  # (B,)
+    dx: np.ndarray  # the feedforward (B, 3 or 6)
+    q_r: np.ndarray  # joint reference (B, 7), q̇_r, q̈_r
+    dq_r: np.ndarray
+    ddq_r: np.ndarray
+    q: np.ndarray  # the arm's state (B, 7) before the step
+    dq: np.ndarray
+    F_n: np.ndarray  # the true normal force (B, 3) [N] and friction (B, 3) (zeros: none)
+    F_t: np.ndarray
+    F_e: np.ndarray  # the force the controllers read (B, 3) [N]
+    tau: np.ndarray  # the arm's torques (B, 7) [N m]
+    ctrl: np.ndarray  # the other actuators (B, nu)
+    spent: np.ndarray  # inner-loop wall time per row [s], accumulated
+
+
+@dataclass
+class Stages:
+    """What one physics step calls: the physics' fields, CLIK, the sensor, the inner loop's
+    controllers over their rows (``run.rows.Rows``) and the holds (right: None if none)."""
+
+    sim: Any
+    clik: Any
+    sensor: Any
+    inners: Sequence[Any]
+    hold: Any
+    hold_right: Any
+
+
+def physics_step(a: StepArrays, sub: int, measured: np.ndarray | None, s: Stages) -> None:
+    """Step ``sub`` of the period: a's outputs for it (``measured``: the sensor's reading the
+    outer sample took at step 0, (B, 3) [N], or None)."""
+    sim = s.sim
+    _smoother_step(a.smooth_x, a.smooth_v, a.x_r, a.omega, a.dt, a.x_f, a.v_f)
+    if a.offset is None:
+        p_r = a.p0 + (a.x_f - a.x0)[:, None] * a.u
+    else:
+        p_r = a.p0 + a.offset[sub] + (a.x_f - a.x0)[:, None] * a.u
+    if a.dls:
+        if a.v_path is None:
+            a.dx[:] = a.v_f[:, None] * a.u
+        else:
+            a.dx[:, :3] = a.v_f[:, None] * a.u + a.v_path[sub]
+    qa, dqa, ddqa = s.clik.step(
+        p_r, a.dt, dx_r=a.dx if a.dls else None, quat_r=a.quat if a.oriented else None
+    )
+    a.q_r[:, a.cols], a.dq_r[:, a.cols], a.ddq_r[:, a.cols] = qa, dqa, ddqa
+    a.q, a.dq = sim.q(), sim.dq()
+    a.F_n = sim.contact()[:, 0:1] * a.u
+    if a.friction:
+        a.F_t = sim.friction()
+    if sub == 0 and measured is not None:
+        a.F_e = measured
+    else:
+        a.F_e = s.sensor.read(a.F_n + a.F_t if a.friction else a.F_n)
+    if a.averaged and a.record and sub > 0:  # steps 1 .. substeps - 1; the next sample adds
+        # its own reading: step i's state with the force its step applies
+        f_u = np.sum(a.u * a.F_e, axis=1)
+        a.sums[0] += np.sum((sim.hand_position() - a.p_s) * a.u, axis=1)
+        a.sums[1] += f_u
+        a.held_contact[:] &= f_u < 0.0
+    Jt = sim.hand_jacobian().transpose(0, 2, 1)  # (B, 7, 3)
+    tau_e = np.matmul(Jt, a.F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
+    if a.push:  # the exploration push at the hand, J^T (push_N u), with tau_e's sign
+        tau_e = tau_e - np.matmul(Jt, (a.push_N[:, None] * a.u)[:, :, None])[:, :, 0]
+    for g in s.inners:
+        c0, t0 = compile_seconds(), wallclock.perf_counter()
+        t = g.take
+        a.tau[g.sel] = g.ctrl.torque(
+            t(a.q), t(a.dq), t(a.q_r), t(a.dq_r), t(a.ddq_r), t(tau_e), a.dt
+        )
+        took = wallclock.perf_counter() - t0 - (compile_seconds() - c0)  # no compiling
+        a.spent[g.sel] += took / g.rows.size
+    if a.held.size:
+        a.tau[:, a.held] = (
+            s.hold_right.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias) - tau_e[:, a.held]
+        )
+    a.ctrl[:, s.hold.actuator] = s.hold.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias)
+
+
+class Smoother:
+    """x_f'' = ω² (x_r − x_f) − 2 ω x_f' (critically damped) over (B,) rows, semi-implicit Euler
+    over dt [s]; ω = 0 passes the held x_r through."""
+
+    def __init__(self, omega: float, n: int):
+        self.omega, self.x, self.v = float(omega), np.zeros(n), np.zeros(n)
+
+    def step(self, x_r: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """Advance toward x_r [m] (B,); returns (x_f [m], x_f' [m/s]) (B,), new arrays."""
+        x_f, v_f = np.empty_like(self.x), np.empty_like(self.v)
+        _smoother_step(self.x, self.v, x_r, self.omega, dt, x_f, v_f)
+        return x_f, v_f
+
+
+@numba.njit(cache=True)
+def _smoother_step(
+    x: np.ndarray, v: np.ndarray, x_r: np.ndarray, omega: float, dt: float,
+    x_f: np.ndarray, v_f: np.ndarray,
+) -> None:  # fmt: skip
+    """``Smoother.step`` in place on x, v (B,); x_f, v_f (B,) get the filter's output."""
+    for b in range(x.size):
+        if omega == 0.0:
+            v[b] = (x_r[b] - x[b]) / dt
+            x[b] = x_r[b]
+            v_f[b] = 0.0
+        else:
+            v[b] += dt * (omega * omega * (x_r[b] - x[b]) - 2.0 * omega * v[b])
+            x[b] += dt * v[b]
+            v_f[b] = v[b]
+        x_f[b] = x[b]
