@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -21,6 +22,7 @@ from admittance_bench.env.presets import discrete_sequence
 from admittance_bench.env.sim import load_model
 from admittance_bench.errors import ConfigError
 from admittance_bench.robot import RIGHT_ARM
+from admittance_bench.run import status
 from admittance_bench.run.admittance import desired_realizations, lqr_reference_gains
 from admittance_bench.run.app import run
 from admittance_bench.run.bounds import Bounds, Monitor, derive
@@ -242,13 +244,102 @@ def test_model_level_batch_freezes_a_row_that_crosses_a_bound_and_not_the_others
 def test_the_full_loops_replay_of_gains_that_do_not_stabilize_model_4_is_unstable() -> None:
     """iota = [-40, 40] on eq. (76): the replay's closed loop a_k + b_k iota_x has modulus > 2 at
     every sample (ground truth: over 60 samples it grows by more than 2^59, far beyond every
-    bound), so the replay is unstable and no ratio is written; the loop itself, whose reference
-    is clamped (max_depth_m), ends ok."""
+    bound), so the replay is unstable and no ratio is written. The loop itself, whose reference
+    is clamped (max_depth_m), ends ok once its amplification bound is lifted (it stops it
+    otherwise: the test above)."""
     from admittance_bench.run.full_stack import stack_pass
 
-    cfg = compose_config(SHORT_STACK + ["outer=fixed", "outer.gain=[-40,40]"])
+    lifted = ["outer=fixed", "outer.gain=[-40,40]", "bounds.amplification=1e300"]
+    cfg = compose_config(SHORT_STACK + lifted)
     ((adm, _, series),) = stack_pass([cfg], "outer", "inner", quiet)
     A_e, B_e = discrete_sequence(cfg.env, 1000)
     assert (np.abs(A_e - 40.0 * B_e) > 2.0).all()
     assert adm["model_replay"] == "unstable" and adm["model_replay_cost_ratio"] is None
     assert "cost_ratio" not in adm
+
+
+def _amplification_crossing(cfg: Any, task: str, gain_x: np.ndarray) -> tuple[int, float]:
+    """Ground truth for the contact loops: the first sample at which |prod_j (a_j + b_j iota_x,j)|
+    since x_d's last restart passes factor² x max(1, the LQR's own), and that bound."""
+    part, period = cfg.experiment[task], float(cfg.env.period_s)
+    settle, samples = round(part.settle_s / period), round(part.duration_s / period)
+    restart = round(part.xd_restart_s / period)
+    A, B = discrete_sequence(cfg.env, settle + samples)
+    A, B = A[settle:], B[settle:]
+    K = lqr_reference_gains(A, B, float(cfg.admittance.S), float(cfg.admittance.R),
+                            float(cfg.admittance.G))  # fmt: skip
+
+    def logs(g: np.ndarray) -> np.ndarray:
+        out, log = np.zeros(samples), 0.0
+        for k in range(samples):
+            log = 0.0 if restart and k % restart == 0 else log
+            log += np.log(abs(A[k] + B[k] * g[k]))
+            out[k] = log
+        return out
+
+    bound = 1e4 * max(1.0, float(np.exp(logs(K[:, 0]).max())))
+    beyond = np.flatnonzero(logs(gain_x) > np.log(bound))
+    return (int(beyond[0]) if beyond.size else -1), bound
+
+
+def _contact_config(task: str, *extra: str) -> Any:
+    at = f"experiment.{task}."
+    return compose_config([
+        f"experiment={task}", "recorder=off", "experiment.record_timings=false",
+        at + "settle_s=0.2", at + "duration_s=1.2", at + "eval_start_s=0.6", "inner=pd",
+        "inner@baseline_inner=computed_torque", *extra,
+    ])  # fmt: skip
+
+
+@pytest.mark.parametrize("task", ["full_stack", "press3d", "wipe"])
+def test_an_unstable_or_growing_gain_diverges_in_every_contact_task_alone_and_in_a_batch(
+    task: str,
+) -> None:
+    """The reference x_r is clamped (max_depth_m), so neither a fixed gain that does not
+    stabilize model (4) nor a gain growing without bound moves the hand out of bounds; the
+    admittance's amplification on model (4) stops them, at the sample computed here by hand. A
+    stable row in the same batch runs on, as it runs alone."""
+    from admittance_bench.run.full_stack import full_stack
+    from admittance_bench.run.interaction import interaction
+
+    def part(cfgs: list[Any]) -> list[Any]:
+        if task == "full_stack":
+            return full_stack(cfgs, quiet)
+        return interaction(task, cfgs, quiet)
+
+    cfgs = [
+        _contact_config(task, "outer=fixed", "outer.gain=[0.35,-0.53]"),
+        _contact_config(task, *UNSTABLE),
+        _contact_config(task, "outer=custom", "outer._target_=test_bounds.GrowingAdmittance"),
+    ]
+    batched = part(cfgs)
+    for cfg, result in zip(cfgs, batched, strict=True):
+        (single,) = part([cfg])
+        assert_same_outcome(single, result)
+    assert not isinstance(batched[0], BaseException), batched[0]
+    samples = len(batched[0][1][f"{task}/fixed+pd/time"])
+    k, bound = _amplification_crossing(cfgs[1], task, np.full(samples, -2.0))
+    assert 0 <= k < samples - 1  # within the episode: the test can fail
+    unstable = str(batched[1])
+    assert unstable.startswith("admittance amplification on model (4)"), unstable
+    assert f"beyond the bound {bound:.4g} (bounds.amplification)" in unstable
+    assert unstable.endswith(f"{task}/fixed+pd, sample {k}")
+    assert status.stopped_at(batched[1])["step"] == k
+    growing = str(batched[2])
+    assert "(bounds." in growing and f"{task}/custom+pd, sample " in growing
+    k_g, _ = _amplification_crossing(cfgs[2], task, -0.1 * 1.05 ** np.arange(samples))
+    # the gain passes 100 (bounds.gain) at k = 142; the amplification passes its bound first
+    assert 0 <= k_g < 142 and growing.endswith(f"sample {k_g}"), (growing, k_g)
+
+
+def test_the_command_line_exits_1_on_an_unstable_fixed_gain_in_the_full_loop(
+    tmp_path: Path,
+) -> None:
+    cmd = [sys.executable, "-m", "admittance_bench.cli", "experiment=full_stack", "recorder=off",
+           *UNSTABLE, "experiment.full_stack.settle_s=0.2", "experiment.full_stack.duration_s=1.2",
+           "experiment.full_stack.eval_start_s=0.6", f"hydra.run.dir={tmp_path}"]  # fmt: skip
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 1, done.stderr
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["status"] == "diverged" and "bounds.amplification" in metrics["reason"]
+    assert metrics["full_stack"]["admittance"]["baseline"]["controller"] == "lqr"  # kept
