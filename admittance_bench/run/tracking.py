@@ -58,35 +58,20 @@ def episode_pass(
     series), or how it stopped (``Stopped``, with its series until then)."""
     cfg, n = cfgs[0], len(cfgs)
     part = cfg.experiment.tracking
-    model = load_model(scene_path(part.scene), timestep=cfg.scene.timestep_s)
-    sim = physics(model, n, RIGHT_ARM, nthread)
-    sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)
-    sim.torque_hold_s = float(cfg.bounds.torque_hold_s)
-    sim.reset(part.keyframe)
+    model, sim, hold = _physics(cfg, n, nthread)
     start = sim.one.data
-    hold = ArmHold(model, LEFT_ARM)
-    hold.reset(start)
     oracle = InverseDynamics(model, sim.qpos_adr, sim.dof_adr)
     j = RIGHT_ARM.index(part.joint)
-    groups: list[Rows] = []
-    for _, rows in group_rows([key_of(c[key]) for c in cfgs]):
-        node = cfgs[int(rows[0])][key]
-        ctrl = instantiate_inner(node, key, j, model)
-        ctrl.reset(rows.size, int(cfgs[int(rows[0])].seed) if rows.size == 1 else 0)
-        groups.append(Rows(rows, n, ctrl))
+    groups = _groups(cfgs, key, j, model)
 
     dt = float(model.opt.timestep)
     steps = int(round(part.duration_s / dt))
     q_hold = np.tile(start.qpos[sim.qpos_adr], (n, 1))
     n_w = int(part.weights_logged)
-    shapes = {"time": (), "q": (7,), "q_d": (7,), "joint_error": (), "F": (), "F_hat": (),
-              "nodes": (), "weights": (n_w,)}  # fmt: skip
     # free motion: the true force on the hand is 0; the controllers read the sensor's reading
     sensor = ForceSensor.from_config(cfg.sensor, n, [int(c.seed) for c in cfgs], dt)
     no_force = np.zeros((n, 3))
-    if not sensor.ideal:
-        shapes["force_measured_N"] = (3,)
-    out = {name: np.zeros((n, steps, *shape)) for name, shape in shapes.items()}
+    out = _series(n, steps, n_w, not sensor.ideal)
     kp = np.zeros((n, 7))
     for g in groups:
         kp[g.rows] = g.ctrl.telemetry().kp
@@ -120,27 +105,14 @@ def episode_pass(
                     J = sim.hand_jacobian()  # (B, 3, 7)
                     tau_e = np.matmul(J.transpose(0, 2, 1), F_meas[:, :, None])[:, :, 0]
                     out["force_measured_N"][:, i] = F_meas
-                for g in groups:
-                    c0, t0 = compile_seconds(), wallclock.perf_counter()
-                    r = g.take
-                    tau[g.sel] = g.ctrl.torque(r(q), r(dq), r(q_r), r(dq_r), r(ddq_r),
-                                                r(tau_e), dt)  # fmt: skip
-                    took = wallclock.perf_counter() - t0 - (compile_seconds() - c0)
-                    if i:  # the first call is the warm-up (first touch of the kernels' data)
-                        spent[g.sel] += took / g.rows.size
+                # the first call is the warm-up (first touch of the kernels' data): not timed
+                _torques(groups, (q, dq, q_r, dq_r, ddq_r, tau_e), dt, tau, spent if i else None)
                 dalpha = ddq_r + kp * (dq_r - dq)
                 for b in alive.tolist():
                     out["F"][b, i] = oracle(sim.qpos[b], sim.qvel[b], dalpha[b])[j]
                 out["time"][:, i], out["q"][:, i], out["q_d"][:, i] = t, q, q_r
                 out["joint_error"][:, i] = q_r[:, j] - q[:, j]
-                for g in groups:
-                    tel = g.ctrl.telemetry()
-                    out["F_hat"][g.rows, i] = np.nan if tel.estimate is None else tel.estimate[:, j]
-                    if tel.nodes is not None:
-                        out["nodes"][g.rows, i] = tel.nodes
-                    if tel.weights is not None:
-                        w = tel.weights[:, :, j]
-                        out["weights"][g.rows, i, : min(n_w, w.shape[1])] = w[:, :n_w]
+                _telemetry(out, groups, i, j, n_w)
                 poses(i, sim)
                 ctrl_full[:, hold.actuator] = hold.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias)
                 sim.step(tau, ctrl_full)
@@ -162,34 +134,103 @@ def episode_pass(
             kept |= poses.series(b, group=labels[b])
             stopped.append(Stopped(err, labels[b], kept, i, (i + 1) * dt))
         return stopped
+    dead = (died_at, died_poses)
+    return [_result(cfg, b, sim, out, groups, labels[b], poses, dead, spent[b]) for b in range(n)]
 
-    results: list[EpisodeResult | Stopped] = []
+
+def _physics(cfg: DictConfig, n: int, nthread: int) -> tuple[Any, Any, ArmHold]:
+    """The tracking scene's model, its physics over n rows at the keyframe, the left arm's hold."""
+    part = cfg.experiment.tracking
+    model = load_model(scene_path(part.scene), timestep=cfg.scene.timestep_s)
+    sim = physics(model, n, RIGHT_ARM, nthread)
+    sim.qvel_limit = float(cfg.scene.max_joint_speed_rad_s)
+    sim.torque_hold_s = float(cfg.bounds.torque_hold_s)
+    sim.reset(part.keyframe)
+    hold = ArmHold(model, LEFT_ARM)
+    hold.reset(sim.one.data)
+    return model, sim, hold
+
+
+def _series(n: int, steps: int, n_w: int, sensed: bool) -> dict[str, np.ndarray]:
+    """The episode's series (B, steps, ...), zero; ``sensed``: with the measured force."""
+    shapes = {"time": (), "q": (7,), "q_d": (7,), "joint_error": (), "F": (), "F_hat": (),
+              "nodes": (), "weights": (n_w,)}  # fmt: skip
+    if sensed:
+        shapes["force_measured_N"] = (3,)
+    return {name: np.zeros((n, steps, *shape)) for name, shape in shapes.items()}
+
+
+def _torques(
+    groups: Sequence[Rows], state: tuple[np.ndarray, ...], dt: float, tau: np.ndarray,
+    spent: np.ndarray | None,
+) -> None:  # fmt: skip
+    """Every group's torques into tau (B, 7) from (q, q̇, q_r, q̇_r, q̈_r, tau_e); their time
+    without compiling added to ``spent`` (B,) [s] unless None."""
+    for g in groups:
+        c0, t0 = compile_seconds(), wallclock.perf_counter()
+        tau[g.sel] = g.ctrl.torque(*(g.take(a) for a in state), dt)
+        took = wallclock.perf_counter() - t0 - (compile_seconds() - c0)
+        if spent is not None:
+            spent[g.sel] += took / g.rows.size
+
+
+def _groups(cfgs: Sequence[DictConfig], key: str, j: int, model: Any) -> list[Rows]:
+    """The inner controllers of ``key``, one per group of equal configs."""
+    groups: list[Rows] = []
+    for _, rows in group_rows([key_of(c[key]) for c in cfgs]):
+        node = cfgs[int(rows[0])][key]
+        ctrl = instantiate_inner(node, key, j, model)
+        ctrl.reset(rows.size, int(cfgs[int(rows[0])].seed) if rows.size == 1 else 0)
+        groups.append(Rows(rows, len(cfgs), ctrl))
+    return groups
+
+
+def _telemetry(
+    out: dict[str, np.ndarray], groups: Sequence[Rows], i: int, j: int, n_w: int
+) -> None:
+    """Step i's estimate of joint j, nodes and first ``n_w`` weights of every group."""
+    for g in groups:
+        tel = g.ctrl.telemetry()
+        out["F_hat"][g.rows, i] = np.nan if tel.estimate is None else tel.estimate[:, j]
+        if tel.nodes is not None:
+            out["nodes"][g.rows, i] = tel.nodes
+        if tel.weights is not None:
+            w = tel.weights[:, :, j]
+            out["weights"][g.rows, i, : min(n_w, w.shape[1])] = w[:, :n_w]
+
+
+def _result(
+    cfg: DictConfig, b: int, sim: Any, out: dict[str, np.ndarray], groups: Sequence[Rows],
+    group: str, poses: PoseLog, dead: tuple[np.ndarray, np.ndarray], spent: float,
+) -> EpisodeResult | Stopped:  # fmt: skip
+    """Run b's block and series, or its divergence with the rows 0 .. i-1 of the step i it
+    stopped in."""
+    part = cfg.experiment.tracking
+    dt = float(sim.model.opt.timestep)
+    series = {name: values[b] for name, values in out.items()}
+    steps = len(series["time"])
+    j = RIGHT_ARM.index(part.joint)
+    if not sim.alive[b]:
+        i_b = int(dead[0][b])
+        kept = status.rows(series, i_b, group) | poses.series(b, int(dead[1][b]), group)
+        reason = located(sim.reasons[b], group, i_b)
+        return diverged(reason, group, series=kept, step=i_b, time_s=(i_b + 1) * dt)
+    g = next(g for g in groups if b in g.rows)
+    diag = row_of(g.ctrl.diagnostics(), g.index(b), g.rows.size)
     record = bool(cfg.experiment.record_timings)
-    for b in range(n):
-        group = labels[b]
-        series = {name: values[b] for name, values in out.items()}
-        if not sim.alive[b]:  # rows 0 .. i-1 of the step i it stopped in
-            i_b = int(died_at[b])
-            kept = status.rows(series, i_b, group) | poses.series(b, int(died_poses[b]), labels[b])
-            reason = located(sim.reasons[b], group, i_b)
-            results.append(diverged(reason, group, series=kept, step=i_b, time_s=(i_b + 1) * dt))
-            continue
-        g = next(g for g in groups if b in g.rows)
-        diag = row_of(g.ctrl.diagnostics(), g.index(b), g.rows.size)
-        us = 1e6 * spent[b] / max(steps - 1, 1) if record else float("nan")
-        F_hat = series["F_hat"] if np.isfinite(series["F_hat"]).all() else np.zeros(steps)
-        block = tracking_block(
-            series["time"], series["q_d"][:, j], series["q"][:, j], series["F"], F_hat,
-            float(part.eval_start_s),
-            nodes_initial=diag_int(diag, "nodes_initial"),
-            nodes_added=diag_int(diag, "nodes_added"),
-            nodes_pruned=diag_int(diag, "nodes_pruned"), controller_us_per_step=us,
-        )  # fmt: skip
-        if not record:
-            block["controller_us_per_step"] = None
-        named = {f"{group}/{name}": values for name, values in series.items()}
-        results.append((block, named | poses.series(b, group=labels[b])))
-    return results
+    us = 1e6 * spent / max(steps - 1, 1) if record else float("nan")
+    F_hat = series["F_hat"] if np.isfinite(series["F_hat"]).all() else np.zeros(steps)
+    block = tracking_block(
+        series["time"], series["q_d"][:, j], series["q"][:, j], series["F"], F_hat,
+        float(part.eval_start_s),
+        nodes_initial=diag_int(diag, "nodes_initial"),
+        nodes_added=diag_int(diag, "nodes_added"),
+        nodes_pruned=diag_int(diag, "nodes_pruned"), controller_us_per_step=us,
+    )  # fmt: skip
+    if not record:
+        block["controller_us_per_step"] = None
+    named = {f"{group}/{name}": values for name, values in series.items()}
+    return block, named | poses.series(b, group=group)
 
 
 def instantiate_inner(node: DictConfig, key: str, j: int, model: Any) -> Any:
