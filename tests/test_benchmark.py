@@ -183,9 +183,11 @@ def test_peak_memory_is_the_kernels_high_water_mark() -> None:
     ],
 )
 def test_bad_settings_raise_one_line_naming_the_key(override: str, key: str) -> None:
+    from admittance_bench.config.validate import validate
+
     cfg = compose_config([*TINY, override])
     with pytest.raises(ConfigError, match="^" + re.escape(key)) as err:
-        run_benchmark(cfg, lambda message: None)
+        validate(cfg)
     assert "\n" not in str(err.value) and "allowed is" in str(err.value)
 
 

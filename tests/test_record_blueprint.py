@@ -19,7 +19,7 @@ from admittance_bench.record.panels import MARKS, MAX_LINES, UNITS, bulk_band
 from admittance_bench.record.rate_map import rate_map_blueprint
 from admittance_bench.report.runs import controller_view
 from admittance_bench.run import full_stack, interaction
-from admittance_bench.run.app import EXPERIMENTS
+from admittance_bench.config.parts import experiments
 
 T = 400
 ADMITTANCE = {"x": (), "x_d": (), "x_r": (), "force": (), "gain": (2,), "gain_lqr": (2,),
@@ -53,7 +53,7 @@ def episode(experiment: str) -> dict[str, np.ndarray]:
         "wipe": lambda: _groups(rng, "wipe", task),
     }
     ep: dict[str, np.ndarray] = {}
-    for part in EXPERIMENTS[experiment]:
+    for part in experiments()[experiment]:
         ep |= parts[part]()
     return ep
 
@@ -84,12 +84,12 @@ def series_of(ep: dict[str, np.ndarray]) -> dict[str, str]:
     return out
 
 
-LAID_OUT = [name for name in EXPERIMENTS if name not in bp.OWN_RECORDING]
+LAID_OUT = [name for name in experiments() if name not in bp.OWN_RECORDING]
 
 
 def test_every_experiment_has_its_layout():
     assert set(LAID_OUT) <= set(bp.LAYOUTS)
-    assert set(EXPERIMENTS) == set(LAID_OUT) | set(bp.OWN_RECORDING)
+    assert set(experiments()) == set(LAID_OUT) | set(bp.OWN_RECORDING)
     paper = tabs(bp.blueprint(episode("paper"), "paper"))
     assert paper == [
         "3D scene", "Tracking (Figs. 6-7)", "Approximation (Figs. 8-10)", "Weights (Figs. 11-12)",

@@ -937,13 +937,14 @@ def test_the_memory_estimate_counts_the_series_the_loops_allocate() -> None:
     """Ground truth: the series tables of the loops themselves, plus gain_lqr (2) per stack."""
     import math
 
+    from admittance_bench.config.parts import PARTS
     from admittance_bench.run import full_stack, interaction, resources
 
     def width(series: dict[str, tuple[int, ...]]) -> int:
         return sum(math.prod(shape) for shape in series.values()) + 2
 
-    assert resources.FULL_STACK_SERIES == width(full_stack.SERIES)
-    assert resources.SURFACE_TASK_SERIES == width(interaction.SERIES)
+    assert PARTS["full_stack"].series == width(full_stack.SERIES) + 3  # + its 3 replays
+    assert PARTS["press3d"].series == PARTS["wipe"].series == width(interaction.SERIES)
     ideal = compose_config([*QUICK, "experiment=tracking"])
     noisy = compose_config([*QUICK, "experiment=tracking", "sensor.noise_std_N=0.1"])
     rows = ideal.experiment.tracking.duration_s / ideal.scene.timestep_s

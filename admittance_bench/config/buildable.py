@@ -20,26 +20,12 @@ from omegaconf import DictConfig
 from admittance_bench.assets import scene_path
 from admittance_bench.config.build import instantiate
 from admittance_bench.config.experiment import start_keyframe
+from admittance_bench.config.parts import PARTS
 from admittance_bench.env.compliant import EnvironmentModel
 from admittance_bench.env.presets import discrete_sequence, plugin_config
 from admittance_bench.env.sim import CONTACT_SENSOR, load_model
 from admittance_bench.errors import AdmittanceBenchError, ConfigError, ModelError, invalid
 from admittance_bench.robot import RIGHT_ARM
-
-# the controller keys each part builds
-PART_CONTROLLERS: dict[str, tuple[str, ...]] = {
-    "tracking": ("baseline_inner", "inner"),
-    "admittance": ("baseline_outer", "outer"),
-    "full_stack": ("baseline_outer", "outer", "clik", "baseline_inner", "inner"),
-    "benchmark": ("outer", "clik", "inner"),
-    "rate_map": (),  # its learners are built by the part itself
-    "train_rl": (),  # its agent is built by the part itself (run.train_rl)
-    "press3d": ("baseline_outer", "outer", "clik", "baseline_inner", "inner"),
-    "wipe": ("baseline_outer", "outer", "clik", "baseline_inner", "inner"),
-}
-CONTACT_PARTS = ("full_stack", "benchmark")  # parts in the contact scene with the plugin
-TASK_PARTS = ("press3d", "wipe")  # the seven-joint tasks, each on its own scene
-ENV_PARTS = ("admittance", "rate_map", "train_rl", *CONTACT_PARTS, *TASK_PARTS)
 
 # "config 'damping' = '-1000.0' is out of range; allowed: a number >= 0" (plugin and twin)
 _PLUGIN_MESSAGE = re.compile(r"config '(\w+)' = '([^']*)' (.*?); allowed: (.*?)(?= admittance_|$)")
@@ -122,8 +108,9 @@ def _construct(cfg: DictConfig, key: str, **runtime: Any) -> None:
 def check_parts(cfg: DictConfig) -> None:
     """Raise ``ConfigError`` if a part of ``cfg.experiment.parts`` could not start."""
     parts = [str(p) for p in cfg.experiment.get("parts", [])]
-    keys = {k for p in parts for k in PART_CONTROLLERS[p]}
-    if any(p in ENV_PARTS for p in parts):
+    keys = {k for p in parts for k in PARTS[p].controllers}
+    uses_env = any(PARTS[p].env for p in parts)
+    if uses_env:
         try:
             EnvironmentModel.from_config(plugin_config(cfg.env))
         except ConfigError as err:
@@ -133,7 +120,7 @@ def check_parts(cfg: DictConfig) -> None:
         part = cfg.experiment.tracking
         models.append(_scene(cfg, "experiment.tracking.scene", part.scene, None))
         _keyframe(models[-1], "experiment.tracking.keyframe", part.keyframe)
-    if any(p in CONTACT_PARTS for p in parts):
+    if any(PARTS[p].scene == "contact" for p in parts):
         model = _scene(cfg, "scene.file", cfg.scene.file, plugin_config(cfg.env))
         if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR) < 0:
             raise invalid(
@@ -147,7 +134,7 @@ def check_parts(cfg: DictConfig) -> None:
         _construct(cfg, "clik", model=model, joints=active, site="right_hand",
                    dt=float(model.opt.timestep))  # fmt: skip
         models.append(model)
-    if any(p in ENV_PARTS for p in parts):
+    if uses_env:
         A_e, B_e = discrete_sequence(cfg.env, 1)
         S, R, G = (float(cfg.admittance[k]) for k in ("S", "R", "G"))
 
@@ -161,7 +148,7 @@ def check_parts(cfg: DictConfig) -> None:
     for model in models:
         for key in sorted(k for k in keys if k.endswith("inner")):
             _construct(cfg, key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
-    for part in (p for p in parts if p in TASK_PARTS):
+    for part in (p for p in parts if PARTS[p].scene == "task"):
         _check_task(cfg, part, keys)
     if "train_rl" in parts:
         from admittance_bench.rl.skrl_agents import check_config

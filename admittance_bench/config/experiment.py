@@ -202,7 +202,7 @@ class WipePart(InteractionPart):
 
 @dataclass
 class ExperimentSchema:
-    name: str = "paper"  # the option's name; selects the parts below
+    name: str = "paper"  # the option's name
     parts: list[str] = field(default_factory=lambda: ["tracking", "admittance", "full_stack"])
     tracking: TrackingPart = field(default_factory=TrackingPart)
     admittance: AdmittancePart = field(default_factory=AdmittancePart)

@@ -10,31 +10,24 @@ build (constructed once, as the run will, so a gain it rejects fails here and no
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from typing import Any
 
 from omegaconf import DictConfig
 
 from admittance_bench.config.buildable import check_parts
-from admittance_bench.config.experiment import RATE_MAP_LEARNERS
 from admittance_bench.config.numbers import check_numbers
+from admittance_bench.config.parts import PARTS
+from admittance_bench.config.rules import Rule, integer, num
 from admittance_bench.env.sensor import ForceSensor
 from admittance_bench.errors import invalid
 from admittance_bench.robot import RIGHT_ARM
 
-Rule = tuple[str, Callable[[Any], bool], str]
-
-
-def _num(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def _int(v: Any) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
+_num, _int = num, integer
 
 
 # (key, predicate, what is allowed). A key absent from the config is skipped: the rule belongs to
-# the controller or experiment that has it.
+# the experiment that has it. The parts' own rules are in their records (config.parts); the
+# controllers' ranges in their classes (``RANGES``, control.ranges).
 RULES: list[Rule] = [
     ("seed", lambda v: _int(v) and v >= 0, "an integer >= 0"),
     ("bounds.factor", lambda v: _num(v) and v > 0, "a number > 0"),
@@ -47,12 +40,6 @@ RULES: list[Rule] = [
     ("admittance.S", lambda v: _num(v) and v >= 0, "a number S >= 0"),
     ("admittance.R", lambda v: _num(v) and v > 0, "a number R > 0"),
     ("admittance.G", _num, "a finite number"),
-    ("outer.forgetting", lambda v: _num(v) and 0 < v <= 1, "0 < beta <= 1"),
-    ("baseline_outer.forgetting", lambda v: _num(v) and 0 < v <= 1, "0 < beta <= 1"),
-    ("inner.nodes_initial", lambda v: _int(v) and v >= 1, "an integer >= 1"),
-    ("baseline_inner.nodes_initial", lambda v: _int(v) and v >= 1, "an integer >= 1"),
-    ("inner.gamma", lambda v: _num(v) and 0 < v < 1, "0 < gamma < 1"),
-    ("inner.prune_threshold", lambda v: _num(v) and v > 0, "a number pi > 0"),
     ("env.period_s", lambda v: _num(v) and v > 0, "a period > 0 [s]"),
     ("scene.timestep_s", lambda v: _num(v) and v > 0, "a time step > 0 [s]"),
     ("scene.max_joint_speed_rad_s", lambda v: _num(v) and v > 0, "a speed > 0 [rad/s]"),
@@ -62,109 +49,9 @@ RULES: list[Rule] = [
     ("env.seed", lambda v: _int(v) and 0 <= v <= 2**53, "an integer in [0, 2**53]"),
     ("env.horizon_s", lambda v: _num(v) and v > 0, "a horizon > 0 [s]"),
     ("recorder.robot_rate_hz", lambda v: _num(v) and v > 0, "a rate > 0 [Hz]"),
-    ("experiment.tracking.amplitude_rad", _num, "a finite amplitude [rad]"),
-    ("experiment.tracking.time_scale_s", lambda v: _num(v) and v > 0, "a time scale > 0 [s]"),
-    ("experiment.tracking.weights_logged", lambda v: _int(v) and v >= 0, "an integer >= 0"),
-    ("experiment.admittance.x0", _num, "a finite number"),
-    ("experiment.admittance.xd0", _num, "a finite number"),
-    ("experiment.admittance.xd_restart_s", lambda v: _num(v) and v >= 0, "a time >= 0 [s]"),
-    ("experiment.admittance.xd_restart", lambda v: v in ("random", "fixed"), "random or fixed"),
-    ("experiment.full_stack.reference", lambda v: v in ("integral", "solve"), "integral or solve"),
-    ("experiment.full_stack.direction", lambda v: v in ("motion", "scene"), "motion or scene"),
-    (
-        "experiment.full_stack.exploration",
-        lambda v: v in ("force", "reference", "torque"),
-        "force, reference or torque",
-    ),
-    ("experiment.full_stack.xd_restart", lambda v: v in ("fixed", "random"), "fixed or random"),
-    (
-        "experiment.full_stack.transitions",
-        lambda v: v in ("sampled", "averaged"),
-        "sampled or averaged",
-    ),
 ]
-for _key in ("settle_s", "surface_gap_m", "reference_lowpass_s", "rate_limit_m_s",
-             "smoothing_rad_s", "xd_restart_s", "iota_x_min", "exploration_reference_m",
-             "exploration_torque_N", "greedy_after_s"):  # fmt: skip
-    RULES.append((f"experiment.full_stack.{_key}", lambda v: _num(v) and v >= 0, "a number >= 0"))
-for _key in ("length_scale_m", "integral_gain", "force_limit_N"):
-    RULES.append((f"experiment.full_stack.{_key}", lambda v: _num(v) and v > 0, "a number > 0"))
-for _key in ("depth_m", "max_depth_m", "min_depth_m"):
-    RULES.append((f"experiment.full_stack.{_key}", _num, "a finite number [m]"))
-
-# the seven-joint tasks (run.interaction)
-for _task in ("press3d", "wipe"):
-    _at = f"experiment.{_task}."
-    RULES += [
-        (_at + "surface", lambda v: v in ("table", "wall"), "table or wall"),
-        (_at + "tilt_deg", lambda v: _num(v) and -60 <= v <= 60, "a tilt in [-60, 60] [deg]"),
-        (_at + "path", lambda v: v in ("none", "line", "circle"), "none, line or circle"),
-        (_at + "networks", lambda v: v in ("per_joint", "shared"), "per_joint or shared"),
-        (_at + "reference", lambda v: v in ("integral", "solve"), "integral or solve"),
-        (_at + "nn_joints",
-         lambda v: len(v) > 0 and all(str(a) in RIGHT_ARM for a in v)
-         and len(set(map(str, v))) == len(v), f"a non-empty subset of {list(RIGHT_ARM)}"),
-    ]  # fmt: skip
-    for _key in ("settle_s", "gap_m", "reference_lowpass_s", "rate_limit_m_s",
-                 "smoothing_rad_s", "xd_restart_s", "iota_x_min", "path_speed_m_s",
-                 "path_start_s", "path_ramp_s"):  # fmt: skip
-        RULES.append((_at + _key, lambda v: _num(v) and v >= 0, "a number >= 0"))
-    for _key in ("length_scale_m", "integral_gain", "force_limit_N", "path_size_m",
-                 "workspace_m"):  # fmt: skip
-        RULES.append((_at + _key, lambda v: _num(v) and v > 0, "a number > 0"))
-    for _key in ("depth_m", "max_depth_m", "min_depth_m"):
-        RULES.append((_at + _key, _num, "a finite number [m]"))
-
-# experiment=train_rl (run.train_rl; rl.algo and the environment's options are checked there)
-for _key in ("total_steps", "history", "episode_samples", "eval_every", "batch_size",
-             "rollouts", "learning_epochs", "mini_batches"):  # fmt: skip
-    RULES.append((f"rl.{_key}", lambda v: _int(v) and v >= 1, "an integer >= 1"))
-for _key in ("action_scale", "reward_scale", "learning_rate"):
-    RULES.append((f"rl.{_key}", lambda v: _num(v) and v > 0, "a number > 0"))
-RULES += [
-    ("rl.learning_starts", lambda v: _int(v) and v >= 0, "an integer >= 0"),
-    ("rl.discount", lambda v: _num(v) and 0 <= v <= 1, "a number in [0, 1]"),
-    ("rl.eval_seeds", lambda v: len(v) > 0 and all(_int(s) and s >= 0 for s in v),
-     "a non-empty list of integers >= 0"),
-]  # fmt: skip
-
-# the rate map (run.rate_map)
-RULES += [
-    ("experiment.rate_map.rates",
-     lambda v: len(v) > 0 and all(_num(r) and r > 0 for r in v), "a non-empty list of numbers > 0"),
-    ("experiment.rate_map.learners",
-     lambda v: len(v) > 0 and all(str(x) in RATE_MAP_LEARNERS for x in v),
-     f"a non-empty list of {', '.join(RATE_MAP_LEARNERS)}"),
-    ("experiment.rate_map.seeds", lambda v: isinstance(v, int) and v >= 1, "an integer >= 1"),
-    ("experiment.rate_map.x0", _num, "a finite number"),
-    ("experiment.rate_map.xd0", _num, "a finite number"),
-    ("experiment.rate_map.xd_restart_s", lambda v: _num(v) and v >= 0, "a time >= 0 [s]"),
-    ("experiment.rate_map.xd_restart", lambda v: v in ("random", "fixed"), "random or fixed"),
-]  # fmt: skip
-
-# experiment durations and windows
-for _part in ("tracking", "admittance", "full_stack", "rate_map", "press3d", "wipe"):
-    RULES.append(
-        (f"experiment.{_part}.duration_s", lambda v: _num(v) and v > 0, "a duration > 0 [s]")
-    )
-    RULES.append(
-        (f"experiment.{_part}.eval_start_s", lambda v: _num(v) and v >= 0, "a time >= 0 [s]")
-    )
-
-# the benchmark's keys (numbers the numerics cannot serve, e.g. a forgetting factor of 1e-320,
-# are refused for every key by config/numbers.py)
-RULES += [
-    ("experiment.benchmark.episode_s", lambda v: _num(v) and v > 0, "a duration > 0 [s]"),
-    ("experiment.benchmark.settle_s", lambda v: _num(v) and v >= 0, "a duration >= 0 [s]"),
-    ("experiment.benchmark.steps", lambda v: _int(v) and v >= 1, "an integer >= 1"),
-    ("experiment.benchmark.repeats", lambda v: _int(v) and v >= 1, "an integer >= 1"),
-    ("experiment.benchmark.full_episode_repeats", lambda v: _int(v) and v >= 0, "an integer >= 0"),
-    (
-        "experiment.benchmark.task",
-        lambda v: v in ("full_stack", "press3d", "wipe"),
-        "full_stack, press3d or wipe",
-    ),
-]
+for _part in PARTS.values():
+    RULES += _part.rules
 
 
 def _lookup(cfg: DictConfig, key: str) -> tuple[bool, Any]:
@@ -182,6 +69,7 @@ def validate(cfg: DictConfig) -> None:
         present, value = _lookup(cfg, key)
         if present and not ok(value):
             raise invalid(key, value, allowed)
+    _check_controller_ranges(cfg)
     _check_windows(cfg)
     _check_periods(cfg)
     _check_horizon(cfg)
@@ -191,8 +79,25 @@ def validate(cfg: DictConfig) -> None:
     check_parts(cfg)
 
 
+def _check_controller_ranges(cfg: DictConfig) -> None:
+    """The ranges each configured controller's class declares (``RANGES``), on its keys."""
+    import hydra.utils
+
+    for key in ("outer", "baseline_outer", "inner", "baseline_inner"):
+        node = cfg.get(key)
+        if not isinstance(node, DictConfig) or not node.get("_target_"):
+            continue
+        try:
+            cls = hydra.utils.get_class(str(node._target_))
+        except Exception:  # reported with its key when the controllers are built (buildable)
+            continue
+        for name, rng in getattr(cls, "RANGES", {}).items():
+            if name in node:
+                rng.check(f"{key}.{name}", node[name])
+
+
 def _check_windows(cfg: DictConfig) -> None:
-    for part in ("tracking", "admittance", "full_stack", "rate_map", "press3d", "wipe"):
+    for part in (name for name, p in PARTS.items() if p.episode):
         present, block = _lookup(cfg, f"experiment.{part}")
         if present and "eval_start_s" in block and block.eval_start_s >= block.duration_s:
             raise invalid(
@@ -214,7 +119,7 @@ def _check_periods(cfg: DictConfig) -> None:
             or round(steps) < 1
         ):
             raise invalid("env.period_s", period, f"a whole multiple of scene.timestep_s={dt!r}")
-    for part in ("admittance", "full_stack", "rate_map", "press3d", "wipe"):
+    for part in (name for name, p in PARTS.items() if p.sampled):
         present, block = _lookup(cfg, f"experiment.{part}")
         if has_env and present and "duration_s" in block and "eval_start_s" in block:
             last = (round(block.duration_s / period) - 1) * period  # time of the last sample
@@ -258,8 +163,7 @@ def _check_sensor(cfg: DictConfig) -> None:
 
 
 def _check_parts(cfg: DictConfig) -> None:
-    known = ("tracking", "admittance", "full_stack", "benchmark", "rate_map", "press3d", "wipe",
-             "train_rl")  # fmt: skip
+    known = tuple(PARTS)
     present, parts = _lookup(cfg, "experiment.parts")
     if present and not all(str(p) in known for p in parts):
         raise invalid("experiment.parts", list(parts), f"a subset of {list(known)}")

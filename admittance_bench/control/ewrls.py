@@ -26,15 +26,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from admittance_bench.errors import invalid
+from admittance_bench.control.ranges import FORGETTING
 
 
 def check_forgetting(beta: float, key: str = "forgetting") -> float:
     """Validate the forgetting factor 0 < beta <= 1."""
-    b = float(beta)
-    if not (0.0 < b <= 1.0):
-        raise invalid(key, beta, "0 < beta <= 1")
-    return b
+    return float(FORGETTING.check(key, beta))
 
 
 def ewrls_update(

@@ -26,11 +26,12 @@ All distances, μ and σ are in the normalized input coordinates of ``RbfnnContr
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from admittance_bench.control import rbf_kernels
+from admittance_bench.control.ranges import Range, real
 from admittance_bench.control.rbfnn import (
     DEFAULT_Z_HIGH,
     DEFAULT_Z_LOW,
@@ -43,6 +44,12 @@ from admittance_bench.errors import invalid
 
 class PrbfnnController(RbfnnController):
     """Adaptive RBFNN with node pruning (75) and adding (13)–(16); an ``InnerController``."""
+
+    RANGES: ClassVar[dict[str, Range]] = {
+        **RbfnnController.RANGES,
+        "prune_threshold": Range(lambda v: real(v) and v > 0, "a number pi > 0"),
+        "gamma": Range(lambda v: real(v) and 0 < v < 1, "0 < gamma < 1"),
+    }
 
     def __init__(
         self,
@@ -72,12 +79,10 @@ class PrbfnnController(RbfnnController):
         ``prune_window_s`` [s]; ``prune_repeat``; ``gamma`` γ ∈ (0, 1) and ``add_threshold`` μ
         (normalized units; default half the lattice spacing) of (13), (15); ``n_closest`` m' of
         (14); ``max_nodes`` slot capacity per network (default 1.5 × its lattice nodes)."""
-        if not prune_threshold > 0:
-            raise invalid("inner.prune_threshold", prune_threshold, "a number pi > 0")
+        self.RANGES["prune_threshold"].check("inner.prune_threshold", prune_threshold)
         if not prune_window_s > 0:
             raise invalid("inner.prune_window_s", prune_window_s, "a window > 0 [s]")
-        if not 0 < gamma < 1:
-            raise invalid("inner.gamma", gamma, "0 < gamma < 1")
+        self.RANGES["gamma"].check("inner.gamma", gamma)
         if isinstance(n_closest, bool) or int(n_closest) != n_closest or n_closest < 1:
             raise invalid("inner.n_closest", n_closest, "an integer >= 1")
         self.prune_threshold = float(prune_threshold)

@@ -30,12 +30,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from admittance_bench.control import rbf, rbf_kernels
 from admittance_bench.control.interfaces import InnerTelemetry
+from admittance_bench.control.ranges import Range, whole
 from admittance_bench.errors import invalid
 
 PAPER_KP = (40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0)  # diag K_p [1/s], Sec. IV-A
@@ -61,13 +62,13 @@ class PaperGains:
 # box that misses this transient leaves S(Z) ≈ 0 there and the network never starts learning.
 DEFAULT_Z_LOW = (-1.2, -2.0, -25.0, -60.0)
 DEFAULT_Z_HIGH = (1.2, 2.0, 25.0, 60.0)
+NODES = Range(lambda v: whole(v) and v >= 1, "an integer >= 1")
 NETWORKS = ("shared", "per_joint")  # one network on all nn_joints, or one per joint
 
 
 def _nodes_per_dim(nodes_initial: int, dim: int, key: str = "inner.nodes_initial") -> int:
     """p with p^dim = nodes_initial, or ConfigError naming ``key``."""
-    if isinstance(nodes_initial, bool) or int(nodes_initial) != nodes_initial or nodes_initial < 1:
-        raise invalid(key, nodes_initial, "an integer >= 1")
+    NODES.check(key, nodes_initial)
     p = int(round(nodes_initial ** (1.0 / dim)))
     if p**dim != nodes_initial:
         near = sorted({max(p - 1, 1) ** dim, p**dim, (p + 1) ** dim})
@@ -127,6 +128,8 @@ def _rows(x: np.ndarray) -> np.ndarray:
 
 class RbfnnController:
     """Conventional adaptive RBFNN controller (fixed lattice); an ``InnerController``."""
+
+    RANGES: ClassVar[dict[str, Range]] = {"nodes_initial": NODES}
 
     def __init__(
         self,

@@ -23,6 +23,7 @@ from typing import Any
 from omegaconf import DictConfig
 
 from admittance_bench import episode as trajectory
+from admittance_bench.config.parts import PARTS, parts_of
 from admittance_bench.config.validate import validate
 from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
@@ -30,43 +31,16 @@ from admittance_bench.metrics.layout import METRICS_VERSION
 from admittance_bench.run import io, status
 from admittance_bench.run.plan import plan
 
-# name -> the parts it runs, in order
-EXPERIMENTS: dict[str, tuple[str, ...]] = {
-    "tracking": ("tracking",),
-    "admittance": ("admittance",),
-    "full_stack": ("full_stack",),
-    "paper": ("tracking", "admittance", "full_stack"),
-    "benchmark": ("benchmark",),
-    "rate_map": ("rate_map",),
-    "press3d": ("press3d",),
-    "wipe": ("wipe",),
-    "train_rl": ("train_rl",),
-}
-
 PartResult = tuple[dict[str, Any], Episode]
 Outcome = Any  # a part's PartResult for one run, or the BaseException that stopped it
 Progress = Callable[[str], None]
 
-# part -> (module, function, over rows); imported lazily, so a tracking run need not import the
-# benchmark. A part over rows takes (cfgs, progress, nthread) and returns one Outcome per run; the
-# others take (cfg, progress) and return a PartResult or raise.
-PARTS: dict[str, tuple[str, str, bool]] = {
-    "tracking": ("admittance_bench.run.tracking", "tracking", True),
-    "admittance": ("admittance_bench.run.admittance", "run_admittance", False),
-    "full_stack": ("admittance_bench.run.full_stack", "full_stack", True),
-    "benchmark": ("admittance_bench.run.benchmark", "run_benchmark", False),
-    "rate_map": ("admittance_bench.run.rate_map", "run_rate_map", False),
-    "press3d": ("admittance_bench.run.interaction", "press3d", True),
-    "wipe": ("admittance_bench.run.interaction", "wipe", True),
-    "train_rl": ("admittance_bench.run.train_rl", "run_train_rl", False),
-}
-
 
 def _part(name: str, cfgs: Sequence[DictConfig], say: Progress, nthread: int) -> list[Outcome]:
     """Part ``name`` of every run of ``cfgs`` (runs that may share a batch): one Outcome each."""
-    module, function, over_rows = PARTS[name]
+    module, function = PARTS[name].loop  # imported here: a tracking run need not import the rest
     fn = getattr(importlib.import_module(module), function)
-    if over_rows:
+    if PARTS[name].over_rows:  # (cfgs, progress, nthread) -> one Outcome per run
         outcomes: list[Outcome] = fn(cfgs, say, nthread)
         return outcomes
     out: list[Outcome] = []
@@ -163,7 +137,7 @@ def _run_group(
         return metrics
     written = list(going)
     name = cfgs[going[0]].experiment.name
-    parts = [p for p in EXPERIMENTS[name] if p in cfgs[going[0]].experiment.parts]
+    parts = parts_of(cfgs[going[0]].experiment.parts)
     episodes: list[Episode] = [{} for _ in range(n)]
     stops: list[BaseException | None] = [None] * n
     pose_parts: list[str | None] = [None] * n  # the last part that logged body poses (robot/*)
@@ -293,10 +267,11 @@ def _recorded_model(cfg: DictConfig, pose_part: str | None) -> Any:
         return None
     from admittance_bench.env.presets import plugin_config
 
-    if pose_part == "full_stack":
+    scene = PARTS[pose_part].scene
+    if scene == "contact":
         config = tuple(sorted(plugin_config(cfg.env).items()))
         return _scene_model(str(cfg.scene.file), config)
-    if pose_part in ("press3d", "wipe"):
+    if scene == "task":
         config = tuple(sorted(plugin_config(cfg.env).items()))
         return _scene_model(str(cfg.experiment[pose_part].scene), config)
     return _scene_model(str(cfg.experiment.tracking.scene), None)

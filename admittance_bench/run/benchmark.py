@@ -41,7 +41,6 @@ A benchmark measures; no test asserts a time.
 
 from __future__ import annotations
 
-import math
 import platform
 import resource
 import statistics
@@ -58,7 +57,6 @@ from admittance_bench.assets import scene_path
 from admittance_bench.env.presets import plugin_config
 from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
-from admittance_bench.errors import invalid
 from admittance_bench.run.compose import compose_config
 from admittance_bench.run.full_stack import stack_pass
 from admittance_bench.run.interaction import start_keyframe, task_pass
@@ -70,29 +68,6 @@ NOTES_BATCHED = (
     "one thread; wall time per simulated physics step, set-up included"
 )
 DOCUMENTED_BATCH_SIZE = 64
-TASKS = ("full_stack", "press3d", "wipe")  # the loops experiment.benchmark.task selects
-
-
-def _check(part: DictConfig) -> None:
-    """Range checks of ``experiment.benchmark``; raise ``ConfigError`` naming the key."""
-    if part.task not in TASKS:
-        raise invalid(f"{PREFIX}.task", part.task, "full_stack, press3d or wipe")
-    for key in ("steps", "repeats"):
-        value = part[key]
-        if not (isinstance(value, int) and value >= 1):
-            raise invalid(f"{PREFIX}.{key}", value, "an integer >= 1")
-    value = part.full_episode_repeats
-    if not (isinstance(value, int) and value >= 0):
-        raise invalid(f"{PREFIX}.full_episode_repeats", value, "an integer >= 0")
-    for key, positive in (("episode_s", True), ("settle_s", False)):
-        value = float(part[key])
-        if not math.isfinite(value) or value < 0 or (positive and value == 0):
-            allowed = "a duration > 0 [s]" if positive else "a duration >= 0 [s]"
-            raise invalid(f"{PREFIX}.{key}", part[key], allowed)
-    sizes = list(part.batch_sizes)
-    if not sizes or any(not (isinstance(b, int) and b >= 1) for b in sizes):
-        allowed = "a non-empty list of integers >= 1"
-        raise invalid(f"{PREFIX}.batch_sizes", sizes, allowed)
 
 
 def _clock() -> tuple[float, float]:
@@ -246,7 +221,6 @@ def run_benchmark(
 ) -> tuple[dict[str, Any], Episode]:
     """Measure bare ``mj_step`` and the closed loop single: the ``benchmark`` block."""
     part = cfg.experiment.benchmark
-    _check(part)
     steps, repeats = int(part.steps), int(part.repeats)
     task = timed_task(cfg)
     model = task_model(cfg)

@@ -62,7 +62,6 @@ from admittance_bench.run.rows import group_rows, key_of, row_of
 from admittance_bench.run.surface_task import path_offset, surface_normal, tangents
 from admittance_bench.run.timing import compile_seconds
 
-TASKS = ("press3d", "wipe")
 SERIES = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": (), "force_N": (),
           "force_target_N": (), "gain": (2,), "stiffness": (), "damping": (), "hand_pos": (3,),
           "path_ref": (3,), "surface_pos": (3,), "surface_normal": (3,), "force_vec_N": (3,),

@@ -3,8 +3,8 @@
 Runs may share a batch (one ``Physics`` over their rows) when their configs differ only in
 ``seed`` and in the controllers' parameters (``outer``, ``inner``, ``baseline_outer``,
 ``baseline_inner``): everything else (scene, env, durations, CLIK, cost weights, recorder) fixes
-the model and the time axis. ``experiment=benchmark`` and ``experiment=admittance`` (no MuJoCo
-part) run alone, and so does a config with ``experiment.batched: false``.
+the model and the time axis. A run without a part over rows (``config.parts.Part.over_rows``)
+runs alone, and so does a config with ``experiment.batched: false``.
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ from collections.abc import Sequence
 
 from omegaconf import DictConfig, OmegaConf
 
+from admittance_bench.config.parts import PARTS
+
 # keys whose values may differ between the runs of one batch
 PER_RUN_KEYS = ("seed", "outer", "inner", "baseline_outer", "baseline_inner", "rerun", "hydra")
-BATCHED_PARTS = ("tracking", "full_stack", "press3d", "wipe")
-NOT_BATCHED_EXPERIMENTS = ("benchmark", "admittance")
 
 
 def batch_key(cfg: DictConfig) -> str:
@@ -31,12 +31,9 @@ def batch_key(cfg: DictConfig) -> str:
 def batchable(cfg: DictConfig) -> bool:
     """Whether a run may join a batch: it has a part over rows, and its config does not opt out
     (``experiment.batched: false``, read when the key exists)."""
-    name = str(cfg.experiment.name)
     if not bool(cfg.experiment.get("batched", True)):
         return False
-    return name not in NOT_BATCHED_EXPERIMENTS and any(
-        p in cfg.experiment.parts for p in BATCHED_PARTS
-    )
+    return any(PARTS[str(p)].over_rows for p in cfg.experiment.parts if str(p) in PARTS)
 
 
 def plan(cfgs: Sequence[DictConfig], max_batch: int = 256) -> list[list[int]]:

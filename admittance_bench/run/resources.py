@@ -1,10 +1,8 @@
 """The memory a run preallocates, estimated from its config, against the memory available.
 
-Each part of an experiment preallocates its series (float64, one row per step or sample) for
-both stacks it compares (the proposed controller and its baseline): the tracking part one row
-per physics step, the admittance, full-stack and surface-task parts one per outer-loop sample. A
-run whose series cannot fit is refused before it starts, naming the duration that sizes it,
-instead of failing with ``MemoryError`` after the folder is made.
+Each part preallocates its series (float64, ``config.parts.Part.series`` per row, one row per
+physics step or outer-loop sample) for both stacks it compares. A run whose series cannot fit
+is refused before it starts, naming the duration that sizes it.
 """
 
 from __future__ import annotations
@@ -15,23 +13,12 @@ from typing import Any
 
 from omegaconf import DictConfig
 
+from admittance_bench.config.parts import PARTS
 from admittance_bench.errors import ConfigError
 
 STACKS = 2  # every part runs the proposed stack and its baseline
 BYTES = 8  # float64
-# series per step of each part: tracking's time, q (7), q_d (7), joint error, F, F_hat, nodes,
-# plus experiment.tracking.weights_logged and, with a sensor other than ideal, the measured force
-# (3); the admittance part's time, x, x_d, force, gain (2), x_r, gain_lqr (2) and its replays
-# (greedy_force, oracle_force, greedy_x_r); the full stack's and the surface tasks' ``SERIES``
-# plus gain_lqr (2), as their trajectories hold, and the full stack's replays (greedy_force_N,
-# oracle_force_N, greedy_x_r: a learner's stack only, so counted for both stacks as a bound)
-TRACKING_SERIES = 19
-SENSOR_SERIES = 3
-ADMITTANCE_SERIES = 12
-FULL_STACK_SERIES = 35
-FULL_STACK_REPLAYS = 3
-SURFACE_TASK_SERIES = 73  # press3d, wipe
-PARTS = ("tracking", "admittance", "full_stack", "press3d", "wipe")  # parts that preallocate
+SENSOR_SERIES = 3  # the measured force a part logged per step adds with a non-ideal sensor
 
 
 def _rows(duration: Any, step: Any) -> float:
@@ -56,24 +43,18 @@ def _sensed(sensor: Any) -> bool:
 def series_bytes(cfg: DictConfig) -> dict[str, float]:
     """Bytes of the series each part of ``cfg`` preallocates: steps x series x 8 B x 2 stacks."""
     experiment = cfg.get("experiment", {})
-    parts = [p for p in PARTS if p in experiment.get("parts", ()) and p in experiment]
+    chosen = experiment.get("parts", ())
+    parts = [p for p, rec in PARTS.items() if rec.series and p in chosen and p in experiment]
     dt = cfg.get("scene", {}).get("timestep_s", 0.0)
     period = cfg.get("env", {}).get("period_s", 0.0)
     out: dict[str, float] = {}
     for part in parts:
-        block = experiment[part]
-        if part == "tracking":
+        block, series = experiment[part], PARTS[part].series
+        if PARTS[part].per_step:  # the weights it logs and the measured force, per step
             logged = block.get("weights_logged", 0)
-            logged = logged if isinstance(logged, int) and logged >= 0 else 0
-            sensed = _sensed(cfg.get("sensor", {}))
-            series = TRACKING_SERIES + logged + (SENSOR_SERIES if sensed else 0)
-            rows = _rows(block.duration_s, dt)
-        elif part == "admittance":
-            rows, series = _rows(block.duration_s, period), ADMITTANCE_SERIES
-        elif part == "full_stack":
-            rows, series = _rows(block.duration_s, period), FULL_STACK_SERIES + FULL_STACK_REPLAYS
-        else:
-            rows, series = _rows(block.duration_s, period), SURFACE_TASK_SERIES
+            series += logged if isinstance(logged, int) and logged >= 0 else 0
+            series += SENSOR_SERIES if _sensed(cfg.get("sensor", {})) else 0
+        rows = _rows(block.duration_s, dt if PARTS[part].per_step else period)
         out[part] = rows * series * BYTES * STACKS
     return out
 

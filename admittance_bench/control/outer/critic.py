@@ -34,7 +34,7 @@ Shapes: B runs, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 regre
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -54,6 +54,7 @@ from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import TransitionStats, psd_part
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
 from admittance_bench.control.outer.time_local import TimeLocalSums
+from admittance_bench.control.ranges import FORGETTING, Range
 from admittance_bench.errors import ConfigError, invalid
 
 
@@ -91,6 +92,8 @@ class CriticController:
             a target advance whose fitted closed-loop Bellman operator has spectral radius >= 1
             is refused (``contraction_rejections``).
     """
+
+    RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}
 
     def __init__(
         self,

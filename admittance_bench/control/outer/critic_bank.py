@@ -40,7 +40,7 @@ q = n (n + 1) / 2 value features, S slots of source offsets.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -58,6 +58,7 @@ from admittance_bench.control.outer.common import (
 from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import psd_part
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
+from admittance_bench.control.ranges import FORGETTING, Range
 from admittance_bench.errors import ConfigError, invalid
 
 NOMINAL_RATE = 0.05  # [rad/sample] of eq. (76) at env.rate = 1
@@ -84,6 +85,8 @@ class CriticBankController:
         warmup: samples (sum of weights) an expert needs before its fit is used (default 2 p).
         rcond: relative cut-off of the singular values in the (Jacobi-scaled) fit.
     """
+
+    RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}
 
     def __init__(
         self,

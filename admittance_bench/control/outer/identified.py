@@ -36,7 +36,7 @@ recursion restarts from P = 0); ``safeguard_rejections`` counts it.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -55,6 +55,7 @@ from admittance_bench.control.outer.common import (
 )
 from admittance_bench.control.outer.env_row import EnvRowFit
 from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
+from admittance_bench.control.ranges import FORGETTING, Range
 from admittance_bench.errors import ConfigError, invalid
 
 
@@ -67,6 +68,8 @@ class IdentifiedController:
     order in time of the row's fit (0 = constant over the forgetting window; ``"full"`` needs 0).
     ``regressors="full", time_order=0, forgetting=0.75`` is the EWRLS of the whole augmented model.
     """
+
+    RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}
 
     def __init__(
         self,
