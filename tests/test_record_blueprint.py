@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 import rerun.blueprint as rrb
 
+from admittance_bench.config.parts import experiments
 from admittance_bench.record import blueprint as bp
 from admittance_bench.record.layout import column_labels, entity_path, plotted_series
 from admittance_bench.record.panels import MARKS, MAX_LINES, UNITS, bulk_band
 from admittance_bench.record.rate_map import rate_map_blueprint
 from admittance_bench.report.runs import controller_view
 from admittance_bench.run import full_stack, interaction
-from admittance_bench.config.parts import experiments
 
 T = 400
 ADMITTANCE = {"x": (), "x_d": (), "x_r": (), "force": (), "gain": (2,), "gain_lqr": (2,),

@@ -22,20 +22,13 @@ from admittance_bench.config.build import instantiate
 from admittance_bench.config.experiment import start_keyframe
 from admittance_bench.config.parts import PARTS
 from admittance_bench.env.compliant import EnvironmentModel
-from admittance_bench.env.presets import discrete_sequence, plugin_config
+from admittance_bench.env.presets import ENV_KEY, discrete_sequence, plugin_config
 from admittance_bench.env.sim import CONTACT_SENSOR, load_model
 from admittance_bench.errors import AdmittanceBenchError, ConfigError, ModelError, invalid
 from admittance_bench.robot import RIGHT_ARM
 
 # "config 'damping' = '-1000.0' is out of range; allowed: a number >= 0" (plugin and twin)
 _PLUGIN_MESSAGE = re.compile(r"config '(\w+)' = '([^']*)' (.*?); allowed: (.*?)(?= admittance_|$)")
-_ENV_KEY = {
-    "scale": "force_scale",
-    "period": "period_s",
-    "step_start": "step_start_s",
-    "step_end": "step_end_s",
-    "horizon": "horizon_s",
-}  # plugin key -> env key; fmt: skip
 
 
 def _env_error(env: DictConfig, message: str) -> ConfigError:
@@ -44,7 +37,7 @@ def _env_error(env: DictConfig, message: str) -> ConfigError:
     if match is None:
         return invalid("env", env.get("name"), "a config the contact plugin accepts", message)
     key, raw, what, allowed = match.groups()
-    env_key = _ENV_KEY.get(key, key)
+    env_key = ENV_KEY.get(key, key)
     return invalid(
         f"env.{env_key}", env.get(env_key, raw), allowed.strip(),
         f"the contact plugin got {key}={raw!r}: {what}",

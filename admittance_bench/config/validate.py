@@ -9,10 +9,11 @@ build (constructed once, as the run will, so a gain it rejects fails here and no
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from admittance_bench.config.buildable import check_parts
 from admittance_bench.config.numbers import check_numbers
@@ -63,8 +64,36 @@ def _lookup(cfg: DictConfig, key: str) -> tuple[bool, Any]:
     return True, node
 
 
+# the configs validated in this process, by content: the command line's check and the run that
+# follows it validate a config once
+_VALIDATED: set[str] = set()
+
+
+def _content(cfg: DictConfig) -> str | None:
+    """The config without Hydra's own node, as JSON (None if it does not resolve)."""
+    try:
+        container = OmegaConf.to_container(cfg, resolve=True)
+    except Exception:  # an interpolation that fails: the checks below report it
+        return None
+    assert isinstance(container, dict)
+    return json.dumps({str(k): v for k, v in container.items() if k != "hydra"},
+                      sort_keys=True, default=repr)  # fmt: skip
+
+
 def validate(cfg: DictConfig) -> None:
-    """Raise ``ConfigError`` on the first out-of-range value, naming key, value and range."""
+    """Raise ``ConfigError`` on the first out-of-range value, naming key, value and range.
+
+    A config already validated in this process (same content) is not checked again.
+    """
+    content = _content(cfg)
+    if content is not None and content in _VALIDATED:
+        return
+    _validate(cfg)
+    if content is not None:
+        _VALIDATED.add(content)
+
+
+def _validate(cfg: DictConfig) -> None:
     for key, ok, allowed in RULES:
         present, value = _lookup(cfg, key)
         if present and not ok(value):

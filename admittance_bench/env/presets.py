@@ -35,7 +35,10 @@ _PROFILE_KEYS = {
 }  # fmt: skip
 _SCALED = {"stiffness", "damping", "stiffness_amplitude", "damping_amplitude", "step_stiffness",
            "step_damping"}  # fmt: skip
-_PLUGIN_KEY = {"step_start_s": "step_start", "step_end_s": "step_end", "horizon_s": "horizon"}
+# env key -> the contact plugin's config key, where they differ (the one table of both names)
+PLUGIN_KEY = {"force_scale": "scale", "period_s": "period", "step_start_s": "step_start",
+              "step_end_s": "step_end", "horizon_s": "horizon"}  # fmt: skip
+ENV_KEY = {plugin: env for env, plugin in PLUGIN_KEY.items()}  # plugin key -> env key
 _SAMPLED = ("paper", "step", "random_walk")  # profiles sampled at the outer period
 
 
@@ -65,16 +68,17 @@ def plugin_config(
         if value != default:
             out[key] = repr(float(value))
     if profile == "paper":
-        out.update(scale=repr(scale), rate=repr(float(env.rate)))
+        out[PLUGIN_KEY["force_scale"]] = repr(scale)
+        out["rate"] = repr(float(env.rate))
     if profile in _SAMPLED:
-        out["period"] = repr(float(env.period_s))
+        out[PLUGIN_KEY["period_s"]] = repr(float(env.period_s))
     for key in _PROFILE_KEYS[profile]:
         value = env[key]
         if key in _SCALED:
             value = float(value) * scale
         elif key in ("stiffness_values", "damping_values"):
             value = [float(v) * scale for v in value]
-        name = _PLUGIN_KEY.get(key, key)
+        name = PLUGIN_KEY.get(key, key)
         if key == "seed":
             out[name] = str(int(value))
         elif isinstance(value, str) or not hasattr(value, "__len__"):

@@ -37,6 +37,7 @@ from admittance_bench.control.outer import (
     CriticController,
     IdentifiedController,
 )
+from admittance_bench.control.outer.critic_bank import NOMINAL_RATE
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
 from admittance_bench.run.admittance import (
@@ -59,7 +60,6 @@ SCORES = (
     "gain_rel_error_mean", "gain_rel_error_dare_mean", "gain_norm_rel_error_mean", "cost_ratio",
 )  # fmt: skip
 COLUMNS = ("learner", "rate", "seed", *SCORES)
-NOMINAL_RATE = 0.05  # [rad/sample] of eq. (76) at env.rate = 1
 
 
 def simulate_batch(

@@ -5,4 +5,3 @@ defaults:
 name: dls
 method: dls
 gain: 50.0
-damping: 0.05

@@ -4,4 +4,3 @@ defaults:
   - _self_
 name: transpose
 method: transpose
-gain: 20.0

@@ -31,7 +31,6 @@ z_high:
   - [3.06, 2.0, 15.0, 40.0]
   - [2.09, 2.0, 5.0, 12.0]
   - [3.06, 2.0, 6.0, 14.0]
-nodes_initial: 256
 # shared: one network on Z of the tested joint(s), outputs all 7 joints (the held joints' gravity
 # is learned too; Sec. IV-A). per_joint: one network per joint i on its own Z_i, output F-hat_i
 # only (the seven-joint tasks), each on its row of z_low/z_high (or one (4,) box for all)
@@ -45,10 +44,4 @@ nodes_per_joint: 81
 # Gamma: the paper prints Gamma^-1 in (63) and "learning rate Gamma = 0.01"; neither reading
 # learns on this Baxter (0.01: too slow to catch gravity; 100: unstable), 1.0 does
 learning_rate: 1.0
-gain_inverse: false
-sigma_modification: 0.015
-initial_weight: 0.0
-prune_threshold: 0.1
-prune_window_s: 10.0
 prune_repeat: false
-gamma: 0.5

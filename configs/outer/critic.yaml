@@ -3,6 +3,4 @@
 defaults:
   - /outer_critic_schema@_here_
   - _self_
-name: critic
-forgetting: 0.85
-noise_std: 1.0
+name: critic  # the other parameters are CriticController's defaults

@@ -4,4 +4,3 @@ defaults:
   - /outer_lqr_schema@_here_
   - _self_
 name: lqr
-mode: recursion

@@ -4,4 +4,3 @@ defaults:
   - /outer_policy_schema@_here_
   - _self_
 name: policy
-checkpoint: ""
