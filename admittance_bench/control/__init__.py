@@ -6,3 +6,15 @@
 
 The interfaces every controller implements are in ``admittance_bench.control.interfaces``.
 """
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # mypy checks that each inner controller implements the Protocol
+    from admittance_bench.control.baselines import ComputedTorqueController, PdGravityController
+    from admittance_bench.control.interfaces import InnerController
+    from admittance_bench.control.prbfnn import PrbfnnController
+    from admittance_bench.control.rbfnn import RbfnnController
+
+    _INNER: tuple[type[InnerController], ...] = (
+        ComputedTorqueController, PdGravityController, PrbfnnController, RbfnnController,
+    )  # fmt: skip

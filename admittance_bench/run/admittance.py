@@ -22,6 +22,7 @@ from admittance_bench.control.admittance import (
     greedy_rollout,
     modified_reference,
 )
+from admittance_bench.control.interfaces import OuterController
 from admittance_bench.control.lqr import dare_doubling, riccati_recursion
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.env.presets import discrete_sequence
@@ -75,7 +76,7 @@ def desired_realizations(
 
 
 def simulate(
-    controller: Any,
+    controller: OuterController,
     A_e: np.ndarray,
     B_e: np.ndarray,
     G: float,
@@ -158,7 +159,9 @@ def run_admittance(
     episode: Episode = {}
     for key in ("baseline_outer", "outer"):
         node = cfg[key]
-        controller = instantiate(node, key, env_model=env_model, S=S, R=R, G=G, period=period)
+        controller: OuterController = instantiate(
+            node, key, env_model=env_model, S=S, R=R, G=G, period=period
+        )
         progress(f"admittance: {node.name} over {samples} samples")
         group = f"admittance/{node.name}"
         try:

@@ -32,6 +32,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.control.admittance import greedy_rollout
+from admittance_bench.control.interfaces import OuterController
 from admittance_bench.control.outer import (
     CriticBankController,
     CriticController,
@@ -49,7 +50,7 @@ from admittance_bench.run.admittance import (
 from admittance_bench.run.bounds import Monitor, derive
 from admittance_bench.run.io import csv_text, write_text_atomic
 
-LEARNERS: dict[str, Callable[[float, float, float], Any]] = {
+LEARNERS: dict[str, Callable[[float, float, float], OuterController]] = {
     "critic": lambda S, R, rate: CriticController(S, R),
     "critic_time_local": lambda S, R, rate: CriticController(S, R, time_order=1, forgetting=0.9),
     "critic_bank": lambda S, R, rate: CriticBankController(S, R, rate=rate),
@@ -63,7 +64,7 @@ COLUMNS = ("learner", "rate", "seed", *SCORES)
 
 
 def simulate_batch(
-    controller: Any,
+    controller: OuterController,
     A_e: np.ndarray,
     B_e: np.ndarray,
     G: float,

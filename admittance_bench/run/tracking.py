@@ -20,6 +20,7 @@ from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
 from admittance_bench.config.build import instantiate
+from admittance_bench.control.interfaces import InnerController
 from admittance_bench.env.arm import ArmHold, InverseDynamics, PoseLog
 from admittance_bench.env.physics import physics
 from admittance_bench.env.sensor import ForceSensor
@@ -191,9 +192,11 @@ def episode_pass(
     return results
 
 
-def instantiate_inner(node: DictConfig, key: str, j: int, model: Any) -> Any:
+def instantiate_inner(node: DictConfig, key: str, j: int, model: Any) -> InnerController:
     """The inner controller of config ``node`` for the tracked joint j (index among the arm's)."""
-    return instantiate(node, key, nn_joints=[j], joints=list(RIGHT_ARM), model=model)
+    ctrl: InnerController = instantiate(node, key, nn_joints=[j], joints=list(RIGHT_ARM),
+                                        model=model)  # fmt: skip
+    return ctrl
 
 
 def tracking(

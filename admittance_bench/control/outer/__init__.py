@@ -10,6 +10,8 @@ All implement ``admittance_bench.control.interfaces.OuterController`` and are ba
 - ``IdentifiedController``: EWRLS identification of (A, B), then (27) or the DARE on the estimate.
 """
 
+from typing import TYPE_CHECKING
+
 from admittance_bench.control.outer.critic import CriticController
 from admittance_bench.control.outer.critic_bank import CriticBankController
 from admittance_bench.control.outer.fixed import FixedController
@@ -23,3 +25,12 @@ __all__ = [
     "IdentifiedController",
     "LQRController",
 ]
+
+if TYPE_CHECKING:  # mypy checks that each implements the Protocol
+    from admittance_bench.control.interfaces import OuterController
+    from admittance_bench.control.outer.policy import PolicyController
+
+    _OUTER: tuple[type[OuterController], ...] = (
+        CriticBankController, CriticController, FixedController, IdentifiedController,
+        LQRController, PolicyController,
+    )  # fmt: skip

@@ -51,14 +51,13 @@ def gain_array(key: str, gain: np.ndarray | None, m: int, n: int) -> np.ndarray:
 
 
 def rls_settings(
-    noise_std: float,
     K_beta: float,
     K_beta_min: float,
     max_covariance: float | None,
     initial_covariance: float | None,
-) -> tuple[float, float, float, float | None, float]:
-    """Validated exploration std [N] and EWRLS covariance settings (41) of critic and identified:
-    (noise_std, K_beta, K_beta_min, max_covariance, omega_0 = initial_covariance or K_beta)."""
+) -> tuple[float, float, float | None, float]:
+    """Validated EWRLS covariance settings (41) of critic and identified:
+    (K_beta, K_beta_min, max_covariance, omega_0 = initial_covariance or K_beta)."""
     K = check_positive("outer.K_beta", K_beta)
     max_cov = (
         None if max_covariance is None else check_positive("outer.max_covariance", max_covariance)
@@ -69,7 +68,6 @@ def rls_settings(
         else check_positive("outer.initial_covariance", initial_covariance)
     )
     return (
-        check_positive("outer.noise_std", noise_std, allow_zero=True),
         K,
         check_positive("outer.K_beta_min", K_beta_min, allow_zero=True),
         max_cov,

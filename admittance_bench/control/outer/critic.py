@@ -40,25 +40,23 @@ import numpy as np
 
 from admittance_bench.control.admittance import augmented_weights, stage_cost
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
+from admittance_bench.control.outer.base import GainController, default_gain_max
 from admittance_bench.control.outer.common import (
     check_positive,
-    check_schedule,
-    exploration_scale,
     gain_array,
-    learning_rows,
     masked_call,
     rls_settings,
     weights,
 )
 from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import TransitionStats, psd_part
-from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
+from admittance_bench.control.outer.seeding import Seed, run_seeds
 from admittance_bench.control.outer.time_local import TimeLocalSums
 from admittance_bench.control.ranges import FORGETTING, Range
 from admittance_bench.errors import ConfigError, invalid
 
 
-class CriticController:
+class CriticController(GainController):
     """Q-learning value iteration with EWRLS; implements ``OuterController``.
 
     Args:
@@ -126,15 +124,13 @@ class CriticController:
             raise invalid("outer.target_window", target_window, "an integer >= 1")
         self.window = int(target_window)
         self.retarget = bool(retarget)
-        self.noise_std, self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
-            noise_std, K_beta, K_beta_min, max_covariance, initial_covariance
+        self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
+            K_beta, K_beta_min, max_covariance, initial_covariance
         )
-        self.schedule = check_schedule(noise_halflife, noise_floor)
+        self.explore(noise_std, noise_halflife, noise_floor)
         self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
-        # Default plausible gain scale from the cost alone: 10 sqrt(lambda_max(Q) / lambda_min(R)).
-        scale = np.sqrt(np.linalg.eigvalsh(self.Q)[-1] / np.linalg.eigvalsh(self.R)[0])
         self.gain_max = (
-            10.0 * max(float(scale), 1e-12)
+            default_gain_max(self.Q, self.R)
             if gain_max is None
             else check_positive("outer.gain_max", gain_max)
         )
@@ -171,7 +167,7 @@ class CriticController:
         seeds = run_seeds(seed, n_runs)
         Bn, p, q, d = n_runs, self.basis.size, self.basis_x.size, self.n + self.m
         self.n_runs = Bn
-        self._noise = GaussianNoise(seeds, self.m, self.noise_std)
+        self.reset_noise(seeds, self.m)
         self.W = np.zeros((Bn, p, 1))
         self.omega = np.broadcast_to(self.omega0 * np.eye(p), (Bn, p, p)).copy()
         self._b = np.zeros((Bn, p))  # omega_0^{-1} W_0 + sum beta^{N-i} phi_i r_i
@@ -192,30 +188,10 @@ class CriticController:
         self._held_at_bound = np.zeros(Bn, dtype=bool)  # gain held since a bound rejection
         self._local = TimeLocalSums(Bn, p, q, self.time_order, self.beta)
 
-    def admittance_gain(self, k: int) -> np.ndarray:
-        return self.iota.copy()
-
-    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
-        noise = self._noise.draw()
-        if self.schedule[0]:
-            noise = exploration_scale(k, *self.schedule) * noise
-        return np.einsum("bmn,bn->bm", self.iota, chi) + noise
-
-    def update(
-        self,
-        chi: np.ndarray,
-        f: np.ndarray,
-        chi_next: np.ndarray,
-        k: int,
-        learn: np.ndarray | None = None,
-    ) -> None:
-        """Learn from (chi, f) -> chi_next in the rows of ``learn`` (B,) bool (None: all).
-
-        The other rows keep their learning state, sample counters included, bit for bit.
-        """
-        rows = learning_rows(learn, self.n_runs)
-        if rows is not None and not rows.any():
-            return
+    def _learn(
+        self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int,
+        rows: np.ndarray | None,
+    ) -> None:  # fmt: skip
         masked_call(self._fit_state(), rows, lambda: self._absorb(chi, f, chi_next))
         counted = np.ones(self.n_runs, dtype=bool) if rows is None else rows
         self._samples += counted

@@ -46,18 +46,16 @@ import numpy as np
 
 from admittance_bench.control.admittance import augmented_weights, stage_cost
 from admittance_bench.control.ewrls import check_forgetting
+from admittance_bench.control.outer.base import GainController, default_gain_max
 from admittance_bench.control.outer.common import (
     check_positive,
-    check_schedule,
-    exploration_scale,
     gain_array,
-    learning_rows,
     masked_call,
     weights,
 )
 from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import psd_part
-from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
+from admittance_bench.control.outer.seeding import Seed, run_seeds
 from admittance_bench.control.ranges import FORGETTING, Range
 from admittance_bench.errors import ConfigError, invalid
 
@@ -66,7 +64,7 @@ KERNELS = ("tent", "bin")
 OFFSETS = (-1, 0, 1, 2)  # expert j - source expert, for bins at least one sample wide
 
 
-class CriticBankController:
+class CriticBankController(GainController):
     """Critic learning with one Q-function per phase of a recurring environment.
 
     Args:
@@ -127,12 +125,10 @@ class CriticBankController:
             raise invalid("outer.kernel", kernel, " or ".join(KERNELS))
         self.kernel = kernel
         self.beta = check_forgetting(forgetting, "outer.forgetting")
-        self.noise_std = check_positive("outer.noise_std", noise_std, allow_zero=True)
-        self.schedule = check_schedule(noise_halflife, noise_floor)
+        self.explore(noise_std, noise_halflife, noise_floor)
         self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
-        scale = np.sqrt(np.linalg.eigvalsh(self.Q)[-1] / np.linalg.eigvalsh(self.R)[0])
         self.gain_max = (
-            10.0 * max(float(scale), 1e-12)
+            default_gain_max(self.Q, self.R)
             if gain_max is None
             else check_positive("outer.gain_max", gain_max)
         )
@@ -167,7 +163,7 @@ class CriticBankController:
         seeds = run_seeds(seed, n_runs)
         Bn, M, p, q, d = n_runs, self.experts, self.basis.size, self.basis_x.size, self.n + self.m
         self.n_runs = Bn
-        self._noise = GaussianNoise(seeds, self.m, self.noise_std)
+        self.reset_noise(seeds, self.m)
         self.M = np.zeros((Bn, M, p, p))
         self.b = np.zeros((Bn, M, p))
         self.C = np.zeros((Bn, M, len(self._residues), p, q))
@@ -186,32 +182,18 @@ class CriticBankController:
             out += w * self.expert_gain[:, j]
         return out
 
-    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
-        noise = self._noise.draw()
-        if self.schedule[0]:
-            noise = exploration_scale(k, *self.schedule) * noise
+    def _acting_gain(self, k: int) -> np.ndarray:
         self.iota = self.admittance_gain(k)
-        return np.einsum("bmn,bn->bm", self.iota, chi) + noise
+        return self.iota
 
-    def update(
-        self,
-        chi: np.ndarray,
-        f: np.ndarray,
-        chi_next: np.ndarray,
-        k: int,
-        learn: np.ndarray | None = None,
-    ) -> None:
-        """Learn from (chi, f) -> chi_next at sample k in the rows of ``learn`` (B,) bool.
-
-        The other rows keep their learning state, counters included, bit for bit.
-        """
-        rows = learning_rows(learn, self.n_runs)
-        if rows is not None and not rows.any():
-            return
+    def _learn(
+        self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int,
+        rows: np.ndarray | None,
+    ) -> None:  # fmt: skip
         own = ["M", "b", "C", "weight", "H", "V", "expert_gain"]
         own += ["safeguard_rejections", "improvements", "target_projections"]
         state: list[tuple[object, str]] = [(self, a) for a in own]
-        masked_call(state, rows, lambda: self._learn(chi, f, chi_next, k))
+        masked_call(state, rows, lambda: self._absorb(chi, f, chi_next, k))
 
     def diagnostics(self) -> dict[str, Any]:
         return {
@@ -225,7 +207,7 @@ class CriticBankController:
         }
 
     # -- internals -------------------------------------------------------------------------
-    def _learn(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
+    def _absorb(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
         z = np.ascontiguousarray(np.concatenate([chi, f], axis=1))  # (B, d)
         phi = self.basis.features(z)  # (B, p)
         phi_x = self.basis_x.features(chi_next)  # (B, q)

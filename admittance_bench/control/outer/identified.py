@@ -43,23 +43,21 @@ import numpy as np
 from admittance_bench.control.admittance import augmented_weights
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
 from admittance_bench.control.lqr import riccati_step, solve_dare
+from admittance_bench.control.outer.base import GainController
 from admittance_bench.control.outer.common import (
     check_positive,
-    check_schedule,
-    exploration_scale,
     gain_array,
-    learning_rows,
     masked_call,
     rls_settings,
     weights,
 )
 from admittance_bench.control.outer.env_row import EnvRowFit
-from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
+from admittance_bench.control.outer.seeding import Seed, run_seeds
 from admittance_bench.control.ranges import FORGETTING, Range
 from admittance_bench.errors import ConfigError, invalid
 
 
-class IdentifiedController:
+class IdentifiedController(GainController):
     """Args: as ``CriticController`` (S, R, state_weight, forgetting, noise_std, K_beta,
     K_beta_min, max_covariance, initial_covariance, initial_gain, gain_max), plus
     noise_halflife, noise_floor (the exploration schedule of ``CriticController``),
@@ -116,10 +114,10 @@ class IdentifiedController:
             )
         self.regressors, self.time_order = regressors, int(time_order)
         self.beta = check_forgetting(forgetting, "outer.forgetting")
-        self.noise_std, self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
-            noise_std, K_beta, K_beta_min, max_covariance, initial_covariance
+        self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
+            K_beta, K_beta_min, max_covariance, initial_covariance
         )
-        self.schedule = check_schedule(noise_halflife, noise_floor)
+        self.explore(noise_std, noise_halflife, noise_floor)
         self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
         self.gain_max = check_positive("outer.gain_max", gain_max)
         self.p_max = check_positive("outer.p_max", p_max)
@@ -143,7 +141,7 @@ class IdentifiedController:
         seeds = run_seeds(seed, n_runs)
         d = self.n + self.m
         self.n_runs = n_runs
-        self._noise = GaussianNoise(seeds, self.m, self.noise_std)
+        self.reset_noise(seeds, self.m)
         self.W = np.zeros((n_runs, d, self.n))
         self.omega = np.broadcast_to(self.omega0 * np.eye(d), (n_runs, d, d)).copy()
         self.P = np.zeros((n_runs, self.n, self.n))
@@ -155,34 +153,14 @@ class IdentifiedController:
         self._A = np.zeros((n_runs, self.n, self.n))
         self._B = np.zeros((n_runs, self.n, self.m))
 
-    def admittance_gain(self, k: int) -> np.ndarray:
-        return self.iota.copy()
-
-    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
-        noise = self._noise.draw()
-        if self.schedule[0]:
-            noise = exploration_scale(k, *self.schedule) * noise
-        return np.einsum("bmn,bn->bm", self.iota, chi) + noise
-
-    def update(
-        self,
-        chi: np.ndarray,
-        f: np.ndarray,
-        chi_next: np.ndarray,
-        k: int,
-        learn: np.ndarray | None = None,
-    ) -> None:
-        """Learn from (chi, f) -> chi_next in the rows of ``learn`` (B,) bool (None: all).
-
-        The other rows keep their estimate, recursion state and gain bit for bit.
-        """
-        rows = learning_rows(learn, self.n_runs)
-        if rows is not None and not rows.any():
-            return
+    def _learn(
+        self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int,
+        rows: np.ndarray | None,
+    ) -> None:  # fmt: skip
         own = ["W", "omega", "P", "iota", "safeguard_rejections", "covariance_resets"]
         own += ["_g_sums", "_A", "_B"]
         state = [(self, a) for a in own] + [(self._fit, a) for a in ("M", "c", "samples")]
-        learn_step = self._learn if self.regressors == "full" else self._learn_row
+        learn_step = self._learn_full if self.regressors == "full" else self._learn_row
         masked_call(state, rows, lambda: learn_step(chi, f, chi_next))
 
     def _learn_row(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
@@ -228,7 +206,7 @@ class IdentifiedController:
         B[:, 0, 0] = b
         return A, B
 
-    def _learn(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
+    def _learn_full(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
         """One transition into every row's estimate, then the gain of (25) on it."""
         z = np.concatenate([chi, f], axis=1)  # (B, d)
         self.W, self.omega = ewrls_update(self.W, self.omega, z, chi_next, self.beta)

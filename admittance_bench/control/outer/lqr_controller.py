@@ -15,7 +15,8 @@ import numpy as np
 
 from admittance_bench.control.admittance import EnvModel, augmented_model, augmented_weights
 from admittance_bench.control.lqr import riccati_step, solve_dare_batched
-from admittance_bench.control.outer.common import learning_rows, weights
+from admittance_bench.control.outer.base import GainController
+from admittance_bench.control.outer.common import weights
 from admittance_bench.control.outer.seeding import Seed, run_seeds
 from admittance_bench.errors import invalid
 
@@ -23,7 +24,7 @@ SystemModel = Callable[[int], tuple[np.ndarray, np.ndarray]]
 """k -> (A(k) (B, n, n), B(k) (B, n, m)), leading axis broadcastable to the batch."""
 
 
-class LQRController:
+class LQRController(GainController):
     """LQR admittance f = iota_k chi (58) with iota_k from the true model; no exploration.
 
     Args:
@@ -96,19 +97,8 @@ class LQRController:
             self._P, self._step = self._step[1], None
             self._k += 1
 
-    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
-        return np.einsum("bmn,bn->bm", self.admittance_gain(k), chi)
-
-    def update(
-        self,
-        chi: np.ndarray,
-        f: np.ndarray,
-        chi_next: np.ndarray,
-        k: int,
-        learn: np.ndarray | None = None,
-    ) -> None:
-        """Model-based: nothing to learn. (``learn`` is checked, then ignored)."""
-        learning_rows(learn, self.n_runs)
+    def _acting_gain(self, k: int) -> np.ndarray:
+        return self.admittance_gain(k)
 
     def diagnostics(self) -> dict[str, Any]:
         gain = None if self._gain is None else self._gain.reshape(self.n_runs, -1).tolist()

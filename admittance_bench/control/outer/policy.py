@@ -15,13 +15,13 @@ from typing import Any
 
 import numpy as np
 
-from admittance_bench.control.outer.common import learning_rows
+from admittance_bench.control.outer.base import OuterBase
 from admittance_bench.control.outer.seeding import Seed, run_seeds
 from admittance_bench.rl import checkpoint as ckpt
 from admittance_bench.rl.observation import phase_angle
 
 
-class PolicyController:
+class PolicyController(OuterBase):
     """Args: checkpoint: the run folder of an ``experiment=train_rl`` run (policy.npz/json)."""
 
     def __init__(self, checkpoint: str = ""):
@@ -69,12 +69,8 @@ class PolicyController:
         self._past = self._past[:, : self.history]
         return f
 
-    def update(
-        self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int,
-        learn: np.ndarray | None = None,
-    ) -> None:  # fmt: skip
+    def _reached(self, chi_next: np.ndarray) -> None:
         """Nothing to learn: remembers chi_next, where the next gain is taken."""
-        learning_rows(learn, self.n_runs)
         self._chi = np.asarray(chi_next, dtype=float).copy()
 
     def diagnostics(self) -> dict[str, Any]:

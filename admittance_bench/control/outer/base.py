@@ -1,0 +1,88 @@
+"""The base of the outer-loop controllers: ``update`` with its mask of learning rows, and the
+admittance f = iota chi (58) plus the exploration noise e_k of (42)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from admittance_bench.control.outer.common import (
+    check_positive,
+    check_schedule,
+    exploration_scale,
+    learning_rows,
+)
+from admittance_bench.control.outer.seeding import GaussianNoise
+
+
+def default_gain_max(Q: np.ndarray, R: np.ndarray) -> float:
+    """Largest plausible |iota| entry from the cost: 10 sqrt(lambda_max(Q) / lambda_min(R))."""
+    scale = np.sqrt(np.linalg.eigvalsh(Q)[-1] / np.linalg.eigvalsh(R)[0])
+    return 10.0 * max(float(scale), 1e-12)
+
+
+class OuterBase:
+    """``update`` of ``OuterController``: checks ``learn`` and hands the learning rows to
+    ``_learn`` (None: every row; not called when no row learns)."""
+
+    n_runs: int = 0
+
+    def update(
+        self,
+        chi: np.ndarray,
+        f: np.ndarray,
+        chi_next: np.ndarray,
+        k: int,
+        learn: np.ndarray | None = None,
+    ) -> None:
+        """Learn from (chi, f) -> chi_next in the rows of ``learn`` (B,) bool (None: all).
+
+        The other rows keep their learning state, counters included, bit for bit.
+        """
+        rows = learning_rows(learn, self.n_runs)
+        self._reached(chi_next)
+        if rows is not None and not rows.any():
+            return
+        self._learn(chi, f, chi_next, k, rows)
+
+    def _reached(self, chi_next: np.ndarray) -> None:
+        """The state a transition reached, whether or not a row learns from it."""
+
+    def _learn(
+        self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int,
+        rows: np.ndarray | None,
+    ) -> None:  # fmt: skip
+        """One transition in the rows ``rows`` (None: every row); nothing to learn by default."""
+
+
+class GainController(OuterBase):
+    """f_k = iota_k chi_k + e_k: the gain ``iota`` (B, m, n) and, with ``explore``, the noise (42)
+    of std ``noise_std`` scaled by the schedule max(noise_floor, 2^(-k / noise_halflife))."""
+
+    iota: np.ndarray
+    noise_std: float = 0.0
+    schedule: tuple[int, float] = (0, 0.0)
+    _noise: GaussianNoise | None = None
+
+    def explore(self, noise_std: float, noise_halflife: int, noise_floor: float) -> None:
+        """Validated exploration settings (from the constructor)."""
+        self.noise_std = check_positive("outer.noise_std", noise_std, allow_zero=True)
+        self.schedule = check_schedule(noise_halflife, noise_floor)
+
+    def reset_noise(self, seeds: list[np.random.SeedSequence], m: int) -> None:
+        """One noise stream per run (from ``reset``)."""
+        self._noise = GaussianNoise(seeds, m, self.noise_std)
+
+    def admittance_gain(self, k: int) -> np.ndarray:
+        return self.iota.copy()
+
+    def _acting_gain(self, k: int) -> np.ndarray:
+        """The gain applied at sample k (B, m, n)."""
+        return self.iota
+
+    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
+        if self._noise is None:
+            return np.einsum("bmn,bn->bm", self._acting_gain(k), chi)
+        noise = self._noise.draw()
+        if self.schedule[0]:
+            noise = exploration_scale(k, *self.schedule) * noise
+        return np.einsum("bmn,bn->bm", self._acting_gain(k), chi) + noise
