@@ -18,6 +18,13 @@ def baxter_model() -> mujoco.MjModel:
 MODELS = [pytest.param(arm7_model, id="arm7"), pytest.param(baxter_model, id="baxter")]
 
 
+def site_jacobian(clik: Clik, q: np.ndarray) -> np.ndarray:
+    """The Jacobian CLIK steps with at q: (B, 3, n) [m/rad], or (B, 6, n) with orientation (rows
+    3..5 the world-frame angular Jacobian [rad/rad], unweighted)."""
+    clik.chain.run(clik.hold, np.asarray(q, dtype=float))
+    return (clik.chain.jac if clik.orientation else clik.chain.jacp).copy()
+
+
 def _targets(clik: Clik, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = clik.joints.lower, clik.joints.upper
     q_target = lo + (hi - lo) * rng.uniform(0.15, 0.85, (n, clik.joints.n))
@@ -45,7 +52,7 @@ def test_converges_to_reachable_targets(make_model, method, gain):
 def test_jacobian_matches_finite_differences(make_model):
     clik = Clik(make_model(), ARM_JOINTS, orientation=True)
     q, _ = _targets(clik, np.random.default_rng(2), 3)
-    jac = clik.jacobian(q)  # (B, 6, n)
+    jac = site_jacobian(clik, q)  # (B, 6, n)
     h = 1e-6
     pos0, quat0 = clik.forward_kinematics(q)
     for j in range(clik.joints.n):
@@ -81,7 +88,7 @@ def test_rate_is_eq_60_and_derivatives_are_consistent():
     q0 = np.full((2, 7), 0.3)
     clik.reset(q0)
     x_r = clik.forward_kinematics(q0)[0] + np.array([0.05, -0.02, 0.03])
-    jac = clik.jacobian(q0)
+    jac = site_jacobian(clik, q0)
     err = x_r - clik.forward_kinematics(q0)[0]
     q1, dq1, ddq1 = clik.step(x_r, 0.01)
     np.testing.assert_allclose(dq1, 3.0 * np.einsum("bmn,bm->bn", jac, err), rtol=1e-12, atol=1e-13)
@@ -127,7 +134,7 @@ def test_kinematics_with_held_chain_joints_are_mujocos():
     q = rng.uniform(*model.joint("right_e1").range, (4, 1))
     clik.reset(q, hold=hold)
     pos, quat = clik.forward_kinematics(q)
-    jac = clik.jacobian(q)  # (B, 6, 1)
+    jac = site_jacobian(clik, q)  # (B, 6, 1)
     data = mujoco.MjData(model)
     for b in range(4):
         data.qpos[:] = hold[b]

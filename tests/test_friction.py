@@ -10,6 +10,7 @@ import mujoco
 import numpy as np
 import pytest
 from compliant_cases import NORMAL, WALL_POS, scene_config, slider_xml
+from plugin_attributes import environment_of
 
 from admittance_bench.env.compliant import ConstantProfile, EnvironmentModel, tangential_velocity
 from admittance_bench.errors import ConfigError
@@ -71,7 +72,7 @@ def test_no_friction_out_of_contact() -> None:
 
 def test_friction_opposes_the_relative_tangential_velocity() -> None:
     model, d = make(FRICTION)
-    env = EnvironmentModel.from_mujoco(model)
+    env = environment_of(model)
     rng = np.random.default_rng(3)
     checked = 0
     for _ in range(100):

@@ -21,12 +21,11 @@ from compliant_cases import (
     with_sites,
 )
 from mujoco.batch import Batch
+from plugin_attributes import environment_of, model_config
 
 from admittance_bench import plugin
 from admittance_bench.env.compliant import (
     CONFIG_KEYS,
-    EnvironmentModel,
-    model_config,
     paper_eq76,
     tangential_velocity,
 )
@@ -152,7 +151,7 @@ def sampled_states(rng: np.random.Generator, n: int) -> list[tuple[float, np.nda
 @pytest.mark.parametrize("name", sorted(PROFILE_CONFIGS))
 def test_force_and_sensor_equal_the_numpy_reference(name: str) -> None:
     model, d = make(PROFILE_CONFIGS[name])
-    env = EnvironmentModel.from_mujoco(model)
+    env = environment_of(model)
     rng = np.random.default_rng(zlib.crc32(name.encode()))  # the same samples in every process
     contacts = pulls = slides = 0
     for t, qpos, qvel in sampled_states(rng, 60):
@@ -359,7 +358,7 @@ def test_scene_contact_steps_one_second_from_home_without_warnings() -> None:
 
 def test_scene_contact_pushes_the_hand_back_as_the_reference_says() -> None:
     model, d = _baxter("scene_contact.xml")
-    env = EnvironmentModel.from_mujoco(model)
+    env = environment_of(model)
     adr = model.sensor("compliant_env").adr[0]
     hand = model.site("right_hand").id
     d.mocap_pos[0, 0] = 0.79  # the surface 1 cm behind the hand tip (x = 0.80 at home)

@@ -129,11 +129,6 @@ class Clik:
         pos, xmat, _, _ = self.chain.solve(self.hold, self._check(q))
         return pos.copy(), self._quats(xmat)
 
-    def jacobian(self, q: np.ndarray) -> np.ndarray:
-        """Site Jacobian over the active joints (B, 3, n) [m/rad], or (B, 6, n) with orientation
-        (rows 3..5 the world-frame angular Jacobian [rad/rad], unweighted)."""
-        return self._task(self._check(q), None, None)[1].copy()
-
     def _task(
         self, q: np.ndarray, x_r: np.ndarray | None, quat_r: np.ndarray | None
     ) -> tuple[np.ndarray, np.ndarray]:

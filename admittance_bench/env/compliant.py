@@ -222,11 +222,6 @@ class EnvironmentModel:
             profile, clamp == "true", str(config["site"]), str(config["surface"]), **friction
         )
 
-    @classmethod
-    def from_mujoco(cls, model: object, instance: int = 0) -> EnvironmentModel:
-        """Build from plugin instance ``instance`` of a compiled ``mujoco.MjModel``."""
-        return cls.from_config(model_config(model, instance))
-
 
 def tangential_velocity(normal: ArrayLike, v_rel: ArrayLike) -> F:
     """``v_rel - n (n . v_rel)`` [m/s] (..., 3): the hand's velocity relative to the surface,
@@ -251,17 +246,6 @@ def _check_friction(
         if not ok:
             shown = raw.get(key, value)
             raise ConfigError(f"config '{key}' = '{shown}' is out of range; allowed: {allowed}")
-
-
-def model_config(model: object, instance: int = 0) -> dict[str, str]:
-    """The config attributes of a plugin instance of a compiled MjModel (unset ones omitted)."""
-    nplugin = int(model.nplugin)  # type: ignore[attr-defined]
-    if not 0 <= instance < nplugin:
-        raise invalid("instance", instance, f"a plugin instance 0..{nplugin - 1}")
-    raw = bytes(model.plugin_attr)  # type: ignore[attr-defined]
-    start = int(model.plugin_attradr[instance])  # type: ignore[attr-defined]
-    values = raw[start:].split(b"\x00")[: len(CONFIG_KEYS)]
-    return {k: v.decode() for k, v in zip(CONFIG_KEYS, values, strict=True) if v}
 
 
 _LISTS = {"times", "stiffness_values", "damping_values"}
@@ -302,6 +286,6 @@ def _parse_value(key: str, value: object) -> float | tuple[float, ...]:
 __all__ = [
     "CONFIG_KEYS", "FRICTION_KEYS", "SLIP_VELOCITY", "CompliantProfile", "ConstantProfile",
     "EnvironmentModel", "PaperProfile", "PiecewiseProfile", "RandomWalkProfile",
-    "SinusoidProfile", "StepProfile", "model_config",
+    "SinusoidProfile", "StepProfile",
     "paper_c", "paper_eq76", "sample_index", "tangential_velocity",
 ]  # fmt: skip

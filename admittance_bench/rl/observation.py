@@ -11,8 +11,9 @@ import math
 
 import numpy as np
 
+from admittance_bench.control.outer.critic_bank import NOMINAL_RATE
+
 OBSERVE = ("none", "phase", "transitions")
-PAPER_RATE = 0.05  # [rad/sample] of eq. (76) at env.rate = 1
 
 
 def observation_size(observe: str, history: int) -> int:
@@ -22,11 +23,11 @@ def observation_size(observe: str, history: int) -> int:
 
 def phase_angle(rate: float, k: int | np.ndarray) -> np.ndarray:
     """Eq. (76)'s angle 0.05 rate k [rad]."""
-    return PAPER_RATE * float(rate) * np.asarray(k, dtype=float)
+    return NOMINAL_RATE * float(rate) * np.asarray(k, dtype=float)
 
 
 def cycle_samples(profile: str, rate: float) -> float | None:
     """Samples of one cycle of eq. (76) (2 pi / (0.05 rate)); None for an aperiodic profile."""
     if profile != "paper" or rate <= 0.0:
         return None
-    return 2.0 * math.pi / (PAPER_RATE * rate)
+    return 2.0 * math.pi / (NOMINAL_RATE * rate)

@@ -195,14 +195,6 @@ def _run_group(
 OUTPUTS = ("metrics.json", "table.md", trajectory.FILENAME, "recording.rrd")
 
 
-def finished_ok(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any] | None:
-    """The metrics of a run of ``cfg`` that ended ok in ``run_dir`` (what ``run`` would skip),
-    None if there is none or ``cfg.rerun`` asks for a rerun; launchers can skip such runs too."""
-    if cfg.get("rerun", False):
-        return None
-    return _finished_ok(Path(run_dir), status.config_hash(cfg))
-
-
 def _finished_ok(run_dir: Path, digest: str) -> dict[str, Any] | None:
     """The metrics of an earlier run in ``run_dir`` that ended ok with this config, if any."""
     try:

@@ -116,11 +116,6 @@ class BaxterPhysics(dm_mujoco.Physics):
         self.data.ctrl[self._actuator] = tau
 
     # the right arm
-    @property
-    def arm_actuators(self) -> np.ndarray:
-        """Actuator ids of the right arm, in ``RIGHT_ARM`` order (7,)."""
-        return self._actuator.copy()
-
     def arm_ctrlrange(self) -> np.ndarray:
         """Torque limits of the right-arm motors [N m] (7, 2)."""
         return np.asarray(self.model.actuator_ctrlrange[self._actuator], dtype=float).copy()
