@@ -90,7 +90,6 @@ class PrbfnnController(RbfnnController):
         self.prune_repeat = bool(prune_repeat)
         self.gamma = float(gamma)
         self.n_closest = int(n_closest)
-        self._add_threshold = add_threshold
         self._max_nodes = max_nodes
         super().__init__(
             kp, kv, z_low, z_high, nodes_initial, nn_joints, joints, width,

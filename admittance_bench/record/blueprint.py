@@ -362,10 +362,3 @@ def blueprint(
 ) -> rrb.Blueprint:  # fmt: skip
     """The layout of ``experiment`` for ``episode`` (``build``)."""
     return build(episode, experiment, tested_joint=tested_joint, scene=scene)[0]
-
-
-def paper_blueprint(
-    episode: Mapping[str, np.ndarray], *, tested_joint: str = "right_s1", scene: bool = True
-) -> rrb.Blueprint:
-    """Every paper tab (the layout of ``experiment=paper``)."""
-    return blueprint(episode, "paper", tested_joint=tested_joint, scene=scene)

@@ -32,10 +32,6 @@ class MlpPolicy:
     biases: tuple[np.ndarray, ...]
     meta: dict[str, Any] = field(default_factory=dict)
 
-    @property
-    def obs_size(self) -> int:
-        return int(self.weights[0].shape[1])
-
     def mean(self, obs: np.ndarray) -> np.ndarray:
         """mu(obs) before the clip: obs (N, d) -> (N, 1)."""
         h = np.asarray(obs, dtype=float)

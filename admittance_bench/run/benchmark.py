@@ -61,7 +61,6 @@ from admittance_bench.run.compose import compose_config
 from admittance_bench.run.full_stack import stack_pass
 from admittance_bench.run.interaction import start_keyframe, task_pass
 
-PREFIX = "experiment.benchmark"
 RUNS = ("bare_wall", "bare_cpu", "closed_wall", "closed_cpu", "plain_wall", "plain_cpu")
 NOTES_BATCHED = (
     "batched: the proposed stack for B runs (seeds seed .. seed+B-1) on one mujoco.batch.Batch, "

@@ -56,7 +56,6 @@ LEARNERS: dict[str, Callable[[float, float, float], OuterController]] = {
     "critic_bank": lambda S, R, rate: CriticBankController(S, R, rate=rate),
     "identified": lambda S, R, rate: IdentifiedController(S, R),
 }
-NON_LEARNERS = ("dare",)
 SCORES = (
     "gain_rel_error_mean", "gain_rel_error_dare_mean", "gain_norm_rel_error_mean", "cost_ratio",
 )  # fmt: skip
