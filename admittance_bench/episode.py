@@ -1,27 +1,26 @@
-"""The episode record every experiment produces: named time series, saved as ``trajectories.npz``.
+"""The episode record every experiment produces: named time series (``trajectories.npz``)."""
 
-An ``Episode`` is a flat mapping from slash-separated series names to numpy arrays, with the
-first axis of every series being time. Each group of series (e.g. ``tracking/prbfnn``) has its own
-time axis stored under ``<group>/time`` [s]. The recorder (Rerun) and the report (tables, plots)
-read only this, so both work from arrays, after the fact, and never from the simulator.
-
-Series names used by the experiments (``<c>`` is a controller name):
-
-- ``tracking/<c>/time`` (T,), ``q`` (T, 7), ``q_d`` (T, 7) [rad] of the arm; ``joint_error`` (T,)
-  [rad] = q_d - q of the tested joint; ``F`` (T,) true and ``F_hat`` (T,) approximated
-  feedforward of the tested joint [N m]; ``weights`` (T, W) a subset of NN weights; ``nodes`` (T,)
-  active node count.
-- ``admittance/<c>/time`` (K,), ``x`` (K,), ``x_d`` (K,), ``x_r`` (K,) [m]; ``force`` (K,) [N];
-  ``gain`` (K, 2) admittance gain iota; ``gain_lqr`` (K, 2) the LQR gain of the same step.
-- ``full_stack/<c>/...``: the union of the above plus ``q_r`` (T, 7), ``stiffness`` (T,),
-  ``damping`` (T,), ``hand_pos`` (T, 3).
-- ``<group>/robot/time`` (T,), ``<group>/robot/xpos`` (T, nbody, 3), ``<group>/robot/xquat``
-  (T, nbody, 4): the body poses of each stack's robot for the 3D view (optional; ``robot/*``, one
-  robot for the whole episode, is read too).
-- ``<group>/greedy_force`` (or ``greedy_force_N``), ``oracle_force`` (``oracle_force_N``) [N],
-  ``greedy_x_r`` [m]: the replays the metrics score, the learned gains without exploration and
-  the LQR gains, on the environment model.
-"""
+# An ``Episode`` is a flat mapping from slash-separated series names to numpy arrays, with the
+# first axis of every series being time. Each group of series (e.g. ``tracking/prbfnn``) has its own
+# time axis stored under ``<group>/time`` [s]. The recorder (Rerun) and the report (tables, plots)
+# read only this, so both work from arrays, after the fact, and never from the simulator.
+#
+# Series names used by the experiments (``<c>`` is a controller name):
+#
+# - ``tracking/<c>/time`` (T,), ``q`` (T, 7), ``q_d`` (T, 7) [rad] of the arm; ``joint_error`` (T,)
+#   [rad] = q_d - q of the tested joint; ``F`` (T,) true and ``F_hat`` (T,) approximated
+#   feedforward of the tested joint [N m]; ``weights`` (T, W) a subset of NN weights; ``nodes`` (T,)
+#   active node count.
+# - ``admittance/<c>/time`` (K,), ``x`` (K,), ``x_d`` (K,), ``x_r`` (K,) [m]; ``force`` (K,) [N];
+#   ``gain`` (K, 2) admittance gain iota; ``gain_lqr`` (K, 2) the LQR gain of the same step.
+# - ``full_stack/<c>/...``: the union of the above plus ``q_r`` (T, 7), ``stiffness`` (T,),
+#   ``damping`` (T,), ``hand_pos`` (T, 3).
+# - ``<group>/robot/time`` (T,), ``<group>/robot/xpos`` (T, nbody, 3), ``<group>/robot/xquat``
+#   (T, nbody, 4): the body poses of each stack's robot for the 3D view (optional; ``robot/*``, one
+#   robot for the whole episode, is read too).
+# - ``<group>/greedy_force`` (or ``greedy_force_N``), ``oracle_force`` (``oracle_force_N``) [N],
+#   ``greedy_x_r`` [m]: the replays the metrics score, the learned gains without exploration and
+#   the LQR gains, on the environment model.
 
 from __future__ import annotations
 

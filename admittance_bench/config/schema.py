@@ -67,10 +67,8 @@ class SceneSchema:
     file: str = "scene_contact.xml"
     keyframe: str = "home"
     timestep_s: float = 0.001
-    # a joint faster than this stops the run as diverged [rad/s]. The URDF's limits (1.5 rad/s
-    # shoulder and elbow, 4 rad/s wrist) are not in the MJCF and learning controllers overshoot
-    # them in transients (7.3 rad/s measured in experiment=full_stack), so the bound is 5 times
-    # the fastest URDF limit: a run this fast has left any physical meaning
+    # a joint faster than this stops the run as diverged [rad/s]: 5 times the fastest URDF limit
+    # (experiments/full_stack/README.md, "Joint speed bound")
     max_joint_speed_rad_s: float = 20.0
 
 

@@ -1,25 +1,24 @@
-"""The optimal-admittance problem of the outer loop, paper Sec. III-C, eqs. (53)-(58).
+"""The optimal-admittance problem of the outer loop, paper Sec. III-C, eqs. (53)-(58)."""
 
-Environment (4): x_{k+1} = A_e(k) x_k + B_e(k) f_k, x the hand position [m] along the interaction
-direction, f the interaction force [N]. Desired trajectory (54): x_d(k+1) = G x_d(k).
-Augmented state chi = [x; x_d] (55)-(56):
-
-    A_bar = [[A_e, 0], [0, G]],  B_bar = [[B_e], [0]],  S_bar = [[S, -S], [-S, S]],  R_bar = R
-
-and the cost (57) sum_k chi_k^T S_bar chi_k + f_k^T R_bar f_k, i.e. (53) (x - x_d)^2 S + f^2 R.
-The LQR "control input" is the force; the optimal gain iota = [iota_x, iota_d] gives the
-admittance model f = iota chi (58).
-
-Modified reference x_r (our reading of "from which x_r will be generated", documented in
-experiments/paper/README.md): the admittance model (58) is imposed on the *reference*,
-f_e(k) = iota_x x_r(k) + iota_d x_d(k), and solved for x_r with the measured force f_e:
-
-    x_r(k) = (f_e(k) - iota_d x_d(k)) / iota_x
-
-When the inner loop tracks perfectly (x = x_r), the measured force then satisfies f_e = iota chi,
-the LQR closed loop. Guard: where |iota_x| < ``iota_x_min`` the model fixes no position for the
-force, and x_r = x_d (no modification) is returned, flagged in the ``guarded`` mask.
-"""
+# Environment (4): x_{k+1} = A_e(k) x_k + B_e(k) f_k, x the hand position [m] along the interaction
+# direction, f the interaction force [N]. Desired trajectory (54): x_d(k+1) = G x_d(k).
+# Augmented state chi = [x; x_d] (55)-(56):
+#
+#     A_bar = [[A_e, 0], [0, G]],  B_bar = [[B_e], [0]],  S_bar = [[S, -S], [-S, S]],  R_bar = R
+#
+# and the cost (57) sum_k chi_k^T S_bar chi_k + f_k^T R_bar f_k, i.e. (53) (x - x_d)^2 S + f^2 R.
+# The LQR "control input" is the force; the optimal gain iota = [iota_x, iota_d] gives the
+# admittance model f = iota chi (58).
+#
+# Modified reference x_r (our reading of "from which x_r will be generated", documented in
+# experiments/paper/README.md): the admittance model (58) is imposed on the *reference*,
+# f_e(k) = iota_x x_r(k) + iota_d x_d(k), and solved for x_r with the measured force f_e:
+#
+#     x_r(k) = (f_e(k) - iota_d x_d(k)) / iota_x
+#
+# When the inner loop tracks perfectly (x = x_r), the measured force then satisfies f_e = iota chi,
+# the LQR closed loop. Guard: where |iota_x| < ``iota_x_min`` the model fixes no position for the
+# force, and x_r = x_d (no modification) is returned, flagged in the ``guarded`` mask.
 
 from __future__ import annotations
 

@@ -1,27 +1,4 @@
-"""Closed-loop inverse kinematics, paper eq. (60) and Fig. 3.
-
-Maps the modified reference x_r (Cartesian, from the outer loop) to the joint reference
-(q_r, q̇_r, q̈_r) of the inner loop:
-
-- ``method="transpose"`` (the paper's eq. (60)):  q̇_r = K_a Jᵀ(q_r) e_c
-- ``method="dls"`` (damped least squares):        q̇_r = Jᵀ (J Jᵀ + λ² I)⁻¹ (ẋ_r + K_a e_c)
-
-with e_c = x_r − κ(q_r) the task error of the site (position [m]; optionally also the orientation
-error [rad], as a world-frame rotation vector), J the site Jacobian over the active joints.
-
-Integration (explicit Euler at the control rate): at each ``step`` the error and Jacobian are
-evaluated at the current q_r,k, then q_r,k+1 = clip(q_r,k + dt q̇_r,k) to the joint ranges. The
-returned q̇_r is the rate actually applied, (q_r,k+1 − q_r,k)/dt, so it is zero into a limit, and
-q̈_r is its backward difference (zero at the first step after ``reset``). ``step`` returns q_r,k+1.
-
-The kinematics (κ(q_r) and J(q_r)) come from ``SiteChain`` (kinematics/chain.py): the site's
-serial chain compiled with numba from arrays of the model, batched over the B runs, the pose
-bit-identical to MuJoCo's mj_kinematics; the simulation's MjData is never touched. Joints of the
-model that are not active are held at the configuration given to ``reset`` (qpos0 by default). The
-orientation error, the transpose rate, the DLS solve and the integration are small numba kernels
-too (one run per loop iteration, IEEE operations in the written order: a run in a batch gives the
-bits it gives alone).
-"""
+"""Closed-loop inverse kinematics, paper eq. (60) and Fig. 3."""
 
 from __future__ import annotations
 
@@ -39,7 +16,35 @@ METHODS = ("transpose", "dls")
 
 
 class Clik:
-    """CLIK of one site over the active joints, batched over B independent runs."""
+    """CLIK of one site over the active joints, batched over B independent runs.
+
+    Maps the modified reference x_r (Cartesian, from the outer loop) to the joint reference
+    (q_r, q̇_r, q̈_r) of the inner loop:
+
+    - ``method="transpose"`` (the paper's eq. (60)):  q̇_r = K_a Jᵀ(q_r) e_c
+    - ``method="dls"`` (damped least squares):        q̇_r = Jᵀ (J Jᵀ + λ² I)⁻¹ (ẋ_r + K_a e_c)
+
+    with e_c = x_r − κ(q_r) the task error of the site (position [m]; optionally also the
+    orientation
+    error [rad], as a world-frame rotation vector), J the site Jacobian over the active joints.
+
+    Integration (explicit Euler at the control rate): at each ``step`` the error and Jacobian are
+    evaluated at the current q_r,k, then q_r,k+1 = clip(q_r,k + dt q̇_r,k) to the joint ranges. The
+    returned q̇_r is the rate actually applied, (q_r,k+1 − q_r,k)/dt, so it is zero into a limit,
+    and
+    q̈_r is its backward difference (zero at the first step after ``reset``). ``step`` returns
+    q_r,k+1.
+
+    The kinematics (κ(q_r) and J(q_r)) come from ``SiteChain`` (kinematics/chain.py): the site's
+    serial chain compiled with numba from arrays of the model, batched over the B runs, the pose
+    bit-identical to MuJoCo's mj_kinematics; the simulation's MjData is never touched. Joints of the
+    model that are not active are held at the configuration given to ``reset`` (qpos0 by default).
+    The
+    orientation error, the transpose rate, the DLS solve and the integration are small numba kernels
+    too (one run per loop iteration, IEEE operations in the written order: a run in a batch gives
+    the
+    bits it gives alone).
+    """
 
     def __init__(
         self,
@@ -148,7 +153,8 @@ class Clik:
         return err, self.chain.jac
 
     def rate(self, err: np.ndarray, jac: np.ndarray, dx_r: np.ndarray | None) -> np.ndarray:
-        """q̇_r (B, n) [rad/s] from the task error (B, m) and Jacobian (B, m, n), eq. (60) or DLS."""
+        """q̇_r (B, n) [rad/s] from the task error (B, m) and Jacobian (B, m, n), eq. (60) or
+        DLS."""
         if self.orientation:
             err, jac = err * self._weight, jac * self._weight[:, None]
         if self.method == "transpose":
@@ -196,7 +202,8 @@ class Clik:
 
 @numba.njit(cache=True)
 def transpose_rate(jac, gain, err):
-    """Eq. (60): q̇_r[b, i] = Σ_m jac[b, m, i] K_a[m] e_c[b, m], (B, m, n), (m,), (B, m) → (B, n)."""
+    """Eq. (60): q̇_r[b, i] = Σ_m jac[b, m, i] K_a[m] e_c[b, m], (B, m, n), (m,), (B, m) → (B,
+    n)."""
     n_runs, m, n = jac.shape
     out = np.zeros((n_runs, n))
     for b in range(n_runs):

@@ -1,26 +1,25 @@
-"""Exponentially weighted recursive least squares, eqs. (38)-(41), batched over runs.
+"""Exponentially weighted recursive least squares, eqs. (38)-(41), batched over runs."""
 
-Fits W (p, o) in g ~ W^T phi, minimising the exponentially weighted squared error (38)
-
-    E_N(W) = sum_{i=1..N} beta^{N-i} |g_i - W^T phi_i|^2
-
-with the recursion (39)-(40), for B independent runs at once:
-
-    F_{k+1}     = omega_k phi_{k+1} / (beta + phi_{k+1}^T omega_k phi_{k+1})       (40)
-    W_{k+1}     = W_k + F_{k+1} (g_{k+1} - W_k^T phi_{k+1})^T                     (39)
-    omega_{k+1} = (omega_k - F_{k+1} phi_{k+1}^T omega_k) / beta                  (40)
-
-Starting from (W_0, omega_0), W_N is exactly the minimiser of
-beta^N (W - W_0)^T omega_0^{-1} (W - W_0) + E_N(W), and omega_N^{-1} = beta^N omega_0^{-1} +
-sum beta^{N-i} phi_i phi_i^T (the information form; the tests check both).
-
-Covariance reset (41): omega <- K_beta I when its smallest eigenvalue is <= K'_beta. W is kept, so
-after a reset at step r the estimate is the regularised fit of the later data with prior W_r and
-prior precision I / K_beta. An optional upper bound resets omega as well when its largest
-eigenvalue exceeds ``max_eig`` (covariance wind-up when excitation is poor, cf. Remark 1).
-
-Shapes: B runs, p regressors, o outputs: W (B, p, o), omega (B, p, p), phi (B, p), g (B, o).
-"""
+# Fits W (p, o) in g ~ W^T phi, minimising the exponentially weighted squared error (38)
+#
+#     E_N(W) = sum_{i=1..N} beta^{N-i} |g_i - W^T phi_i|^2
+#
+# with the recursion (39)-(40), for B independent runs at once:
+#
+#     F_{k+1}     = omega_k phi_{k+1} / (beta + phi_{k+1}^T omega_k phi_{k+1})       (40)
+#     W_{k+1}     = W_k + F_{k+1} (g_{k+1} - W_k^T phi_{k+1})^T                     (39)
+#     omega_{k+1} = (omega_k - F_{k+1} phi_{k+1}^T omega_k) / beta                  (40)
+#
+# Starting from (W_0, omega_0), W_N is exactly the minimiser of
+# beta^N (W - W_0)^T omega_0^{-1} (W - W_0) + E_N(W), and omega_N^{-1} = beta^N omega_0^{-1} +
+# sum beta^{N-i} phi_i phi_i^T (the information form; the tests check both).
+#
+# Covariance reset (41): omega <- K_beta I when its smallest eigenvalue is <= K'_beta. W is kept, so
+# after a reset at step r the estimate is the regularised fit of the later data with prior W_r and
+# prior precision I / K_beta. An optional upper bound resets omega as well when its largest
+# eigenvalue exceeds ``max_eig`` (covariance wind-up when excitation is poor, cf. Remark 1).
+#
+# Shapes: B runs, p regressors, o outputs: W (B, p, o), omega (B, p, p), phi (B, p), g (B, o).
 
 from __future__ import annotations
 

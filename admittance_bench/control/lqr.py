@@ -1,19 +1,18 @@
-"""Discrete-time LQR: the model-based baseline of the outer loop (paper Sec. III-A).
+"""Discrete-time LQR: the model-based baseline of the outer loop (paper Sec. III-A)."""
 
-Sign convention of the paper: the control is u = K x with
-
-    K = -(R + B^T P B)^{-1} B^T P A                                        eq. (25)
-
-``solve_dare`` gives the frozen-time gain from the algebraic Riccati equation (26);
-``riccati_recursion`` runs the time-varying recursion (27) forward from P_0 (zero by default):
-
-    K_k     = -(R + B_k^T P_k B_k)^{-1} B_k^T P_k A_k
-    P_{k+1} = A_k^T P_k A_k + Q - A_k^T P_k B_k (R + B_k^T P_k B_k)^{-1} B_k^T P_k A_k
-
-``riccati_step`` is one step of it, batched over any leading axes; the time-varying LQR controller
-of the outer loop uses it, so the controller and ``riccati_recursion`` give identical numbers.
-Shapes: n states, m inputs; A (n, n), B (n, m), Q (n, n), R (m, m), K (m, n), P (n, n).
-"""
+# Sign convention of the paper: the control is u = K x with
+#
+#     K = -(R + B^T P B)^{-1} B^T P A                                        eq. (25)
+#
+# ``solve_dare`` gives the frozen-time gain from the algebraic Riccati equation (26);
+# ``riccati_recursion`` runs the time-varying recursion (27) forward from P_0 (zero by default):
+#
+#     K_k     = -(R + B_k^T P_k B_k)^{-1} B_k^T P_k A_k
+#     P_{k+1} = A_k^T P_k A_k + Q - A_k^T P_k B_k (R + B_k^T P_k B_k)^{-1} B_k^T P_k A_k
+#
+# ``riccati_step`` is one step of it, batched over any leading axes; the time-varying LQR controller
+# of the outer loop uses it, so the controller and ``riccati_recursion`` give identical numbers.
+# Shapes: n states, m inputs; A (n, n), B (n, m), Q (n, n), R (m, m), K (m, n), P (n, n).
 
 from __future__ import annotations
 

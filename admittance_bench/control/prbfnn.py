@@ -1,27 +1,4 @@
-"""PRBFNN: the paper's dynamic RBFNN learning framework, eqs. (13)–(16) and (75), Sec. II-D-2.
-
-The law and the weight update are those of ``RbfnnController`` (61)–(63); after each weight step
-the node set adapts, per run, in this order:
-
-1. Pruning, (75) ("discard the nodes whose activation stays below π"). Each node keeps the running
-   maximum of its activation S_i over its current window and the window's age. A window lasts
-   ``prune_window_s`` from the node's creation (t = 0 for the lattice). At its end a node whose
-   maximum activation stayed below π (``prune_threshold``) is discarded (slot freed, weight
-   zeroed); a node that reached π starts a new window (``prune_repeat=True``) or is kept for good
-   (``prune_repeat=False``). The lattice nodes share their windows; an added node has its own.
-2. Adding, (13)–(16). Δ̄ is the mean of the m' = ``n_closest`` active centres nearest the input u
-   (14). If ‖u − Δ̄‖ > μ (``add_threshold``; the OCR prints "Δ̄ > μ" in (15), read here as the
-   input's distance from Δ̄; with m' = 1 this is "u farther than μ from every centre"), one node
-   is added at θ_e = Δ̄ + γ (u − Δ̄) (13, the OCR's ‖·‖ read as the vector difference, which puts
-   the node on the segment from Δ̄ to the input), σ_e = σ of the nearest node, W_e = 0 (16). At
-   most one node per run per step; with no free slot nothing is added and ``adds_refused`` counts
-   it. If every node has been pruned, the new node is placed at u.
-
-All distances, μ and σ are in the normalized input coordinates of ``RbfnnController``
-(the lattice box is [0, 1]^L). Node sets differ per run: the state is a padded array of
-``max_nodes`` slots with an active mask (R, N_max), one row per network (R = B, or B k with
-``networks="per_joint"``: each joint's network adds and prunes its own nodes).
-"""
+"""PRBFNN: the paper's dynamic RBFNN learning framework, eqs. (13)–(16) and (75), Sec. II-D-2."""
 
 from __future__ import annotations
 
@@ -43,7 +20,35 @@ from admittance_bench.errors import invalid
 
 
 class PrbfnnController(RbfnnController):
-    """Adaptive RBFNN with node pruning (75) and adding (13)–(16); an ``InnerController``."""
+    """Adaptive RBFNN with node pruning (75) and adding (13)–(16); an ``InnerController``.
+
+    The law and the weight update are those of ``RbfnnController`` (61)–(63); after each weight step
+    the node set adapts, per run, in this order:
+
+    1. Pruning, (75) ("discard the nodes whose activation stays below π"). Each node keeps the
+    running
+       maximum of its activation S_i over its current window and the window's age. A window lasts
+       ``prune_window_s`` from the node's creation (t = 0 for the lattice). At its end a node whose
+       maximum activation stayed below π (``prune_threshold``) is discarded (slot freed, weight
+       zeroed); a node that reached π starts a new window (``prune_repeat=True``) or is kept for
+       good
+       (``prune_repeat=False``). The lattice nodes share their windows; an added node has its own.
+    2. Adding, (13)–(16). Δ̄ is the mean of the m' = ``n_closest`` active centres nearest the input
+    u
+       (14). If ‖u − Δ̄‖ > μ (``add_threshold``; the OCR prints "Δ̄ > μ" in (15), read here as the
+       input's distance from Δ̄; with m' = 1 this is "u farther than μ from every centre"), one node
+       is added at θ_e = Δ̄ + γ (u − Δ̄) (13, the OCR's ‖·‖ read as the vector difference, which
+       puts
+       the node on the segment from Δ̄ to the input), σ_e = σ of the nearest node, W_e = 0 (16). At
+       most one node per run per step; with no free slot nothing is added and ``adds_refused``
+       counts
+       it. If every node has been pruned, the new node is placed at u.
+
+    All distances, μ and σ are in the normalized input coordinates of ``RbfnnController``
+    (the lattice box is [0, 1]^L). Node sets differ per run: the state is a padded array of
+    ``max_nodes`` slots with an active mask (R, N_max), one row per network (R = B, or B k with
+    ``networks="per_joint"``: each joint's network adds and prunes its own nodes).
+    """
 
     RANGES: ClassVar[dict[str, Range]] = {
         **RbfnnController.RANGES,

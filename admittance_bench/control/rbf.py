@@ -1,18 +1,17 @@
-"""Gaussian RBF node sets and activations, paper eq. (8), batched over runs.
+"""Gaussian RBF node sets and activations, paper eq. (8), batched over runs."""
 
-A node set is a fixed-capacity padded array so that runs whose node sets differ (PRBFNN) stay
-array-shaped:
-
-- ``centres``  θ_i  (B, N_max, L)
-- ``widths``   σ_i  (B, N_max)
-- ``active``        (B, N_max) bool: inactive slots have activation 0 and are ignored
-
-Activation (8), exactly as printed:  S_i(Z) = exp(−‖Z − θ_i‖² / σ_i²)   (no factor 2).
-
-The networks of this package evaluate (8) in normalized input coordinates
-u = (Z − z_low) / (z_high − z_low) ∈ [0, 1]^L (``normalize``), so that one isotropic width serves
-inputs of different units ([rad], [rad/s], [rad/s²]).
-"""
+# A node set is a fixed-capacity padded array so that runs whose node sets differ (PRBFNN) stay
+# array-shaped:
+#
+# - ``centres``  θ_i  (B, N_max, L)
+# - ``widths``   σ_i  (B, N_max)
+# - ``active``        (B, N_max) bool: inactive slots have activation 0 and are ignored
+#
+# Activation (8), exactly as printed:  S_i(Z) = exp(−‖Z − θ_i‖² / σ_i²)   (no factor 2).
+#
+# The networks of this package evaluate (8) in normalized input coordinates
+# u = (Z − z_low) / (z_high − z_low) ∈ [0, 1]^L (``normalize``), so that one isotropic width serves
+# inputs of different units ([rad], [rad/s], [rad/s²]).
 
 from __future__ import annotations
 

@@ -1,35 +1,35 @@
 """Compiled per-step kernels of the RBF networks: activations (8), output, weight law (63), and
 PRBFNN's pruning (75) and adding (13)–(16). Batched over runs, one run at a time.
-
-The networks call these at every physics step. In numpy the same step is a few dozen array calls
-of a few µs each on (B, N_max) arrays, most of it per-call overhead at B = 1; compiled, it is one
-pass over the node slots per run. Every run is computed by the same loop whatever B is, so row b
-of a batch gets exactly the bits a batch of one gets.
-
-Arrays (B runs, N node slots, L inputs, n outputs), all float64 unless noted:
-
-- ``u`` (B, L) normalized network input; ``centres`` (B, N, L); ``widths`` (B, N);
-  ``active`` (B, N) bool; ``weights`` (B, N, n); ``e_v`` (B, n);
-- outputs ``f_hat`` (B, n), ``s`` (B, N) (zero in free slots), ``d2`` (B, N) (inf in free slots).
-
-Free slots always hold zero weights (pruning and adding zero them), so skipping them is exact.
-
-The kernels take their arrays in a few groups (plain tuples, which numba passes as cheaply as
-separate arguments; the names below are their fields, in order):
-
-- ``net`` = (centres, widths, active, weights): the node slots, updated in place;
-- ``arm`` = (q, q̇, q_r, q̇_r, q̈_r, τ_e), each (B, n): the inputs of the torque law;
-- ``law`` = (gains (2, n) rows ``KP``, ``KV``; nn_joints (k,) int; bounds (2, L) rows ``LOW``,
-  ``HIGH``): the torque law's constants;
-- ``out`` = (f_hat, s, d2) of a network step, and (τ, e_v, u, f_hat, s, d2) of a torque step;
-- per joint (``joint_torque_step``): ``net`` holds one network per (run, joint) pair, in rows
-  r = b k + c for the k ``nn_joints`` (R = B k rows, L = 4, one output each); ``law``'s bounds
-  are (2, k, 4), rows ``LOW``, ``HIGH``, one box per network; ``out`` = (τ, e_v, u, f_hat, s,
-  d2, e_net, f_net) with u, s, d2 of the R networks and e_net, f_net (R, 1) their e_v and F̂;
-- PRBFNN's ``window`` (2, B, N) rows ``MAX``, ``AGE``; ``counters`` (4, B) int rows ``ADDED``,
-  ``PRUNED``, ``REFUSED``, ``COUNT``; ``rule`` (7,) float entries ``WINDOW_S`` ..
-  ``WIDTH0`` (the pruning and adding parameters of (75) and (13)–(16)).
 """
+
+# The networks call these at every physics step. In numpy the same step is a few dozen array calls
+# of a few µs each on (B, N_max) arrays, most of it per-call overhead at B = 1; compiled, it is one
+# pass over the node slots per run. Every run is computed by the same loop whatever B is, so row b
+# of a batch gets exactly the bits a batch of one gets.
+#
+# Arrays (B runs, N node slots, L inputs, n outputs), all float64 unless noted:
+#
+# - ``u`` (B, L) normalized network input; ``centres`` (B, N, L); ``widths`` (B, N);
+#   ``active`` (B, N) bool; ``weights`` (B, N, n); ``e_v`` (B, n);
+# - outputs ``f_hat`` (B, n), ``s`` (B, N) (zero in free slots), ``d2`` (B, N) (inf in free slots).
+#
+# Free slots always hold zero weights (pruning and adding zero them), so skipping them is exact.
+#
+# The kernels take their arrays in a few groups (plain tuples, which numba passes as cheaply as
+# separate arguments; the names below are their fields, in order):
+#
+# - ``net`` = (centres, widths, active, weights): the node slots, updated in place;
+# - ``arm`` = (q, q̇, q_r, q̇_r, q̈_r, τ_e), each (B, n): the inputs of the torque law;
+# - ``law`` = (gains (2, n) rows ``KP``, ``KV``; nn_joints (k,) int; bounds (2, L) rows ``LOW``,
+#   ``HIGH``): the torque law's constants;
+# - ``out`` = (f_hat, s, d2) of a network step, and (τ, e_v, u, f_hat, s, d2) of a torque step;
+# - per joint (``joint_torque_step``): ``net`` holds one network per (run, joint) pair, in rows
+#   r = b k + c for the k ``nn_joints`` (R = B k rows, L = 4, one output each); ``law``'s bounds
+#   are (2, k, 4), rows ``LOW``, ``HIGH``, one box per network; ``out`` = (τ, e_v, u, f_hat, s,
+#   d2, e_net, f_net) with u, s, d2 of the R networks and e_net, f_net (R, 1) their e_v and F̂;
+# - PRBFNN's ``window`` (2, B, N) rows ``MAX``, ``AGE``; ``counters`` (4, B) int rows ``ADDED``,
+#   ``PRUNED``, ``REFUSED``, ``COUNT``; ``rule`` (7,) float entries ``WINDOW_S`` ..
+#   ``WIDTH0`` (the pruning and adding parameters of (75) and (13)–(16)).
 
 from __future__ import annotations
 

@@ -1,30 +1,4 @@
-"""Adaptive RBFNN torque control on a fixed lattice: paper eqs. (61)–(63), (7)–(8).
-
-Law (61)–(62), with one network for the whole F (Sec. IV-A):
-
-    e_p = q_r − q,   α = q̇_r + K_p e_p,   e_v = ė_p + K_p e_p = α − q̇,   α̇ = q̈_r + K_p ė_p
-    τ = F̂ + K_v e_v − τ_e,   F̂ = Ŵᵀ S(Z),   Z = [q, q̇, α, α̇] of the network's joints
-
-Weight law (63) with σ-modification, explicit Euler over the control step dt:
-
-    Ŵ ← Ŵ + dt · rate · (S(Z) e_vᵀ − ϱ Ŵ),   rate = Γ  (or 1/Γ with ``gain_inverse=True``)
-
-The paper prints Γ⁻¹ in (63) and calls Γ = 0.01 "the learning rate"; both readings are offered.
-τ uses the weights before this step's update. Z has 4 k entries for the k network joints
-(``nn_joints``), ordered [q_j…, q̇_j…, α_j…, α̇_j…]; the network outputs all n joints, so the held
-joints' gravity is learned too. Gaussian nodes (8) live in normalized coordinates
-u = (Z − z_low)/(z_high − z_low) on a lattice of p points per axis of [0, 1]^L with
-p^L = ``nodes_initial`` (4 per axis for one joint: 4⁴ = 256 nodes, as in the paper); the width σ
-defaults to the lattice spacing. State, batched over B runs: Ŵ (B, N, n).
-
-``networks="per_joint"`` instead gives each of the k network joints a network of its own:
-network i reads Z_i = [q_i, q̇_i, α_i, α̇_i] (L = 4, in its own lattice box), learns from e_v,i
-alone and outputs F̂_i only; the joints without a network get F̂ = 0 (PD on e_v). Each network has
-``nodes_per_joint`` = p⁴ nodes (81 by default: 3 per axis); the k networks of a run are
-independent, so they compute what k one-joint networks compute, joint by joint, and with one
-joint (and as many nodes) F̂_i is the shared network's F̂_i to the bit. State: the R = B k
-networks in rows r = b k + c (``centres`` (R, N, 4), Ŵ (R, N, 1)).
-"""
+"""Adaptive RBFNN torque control on a fixed lattice: paper eqs. (61)–(63), (7)–(8)."""
 
 from __future__ import annotations
 
@@ -127,7 +101,35 @@ def _rows(x: np.ndarray) -> np.ndarray:
 
 
 class RbfnnController:
-    """Conventional adaptive RBFNN controller (fixed lattice); an ``InnerController``."""
+    """Conventional adaptive RBFNN controller (fixed lattice); an ``InnerController``.
+
+    Law (61)–(62), with one network for the whole F (Sec. IV-A):
+
+        e_p = q_r − q,   α = q̇_r + K_p e_p,   e_v = ė_p + K_p e_p = α − q̇,   α̇ = q̈_r + K_p ė_p
+        τ = F̂ + K_v e_v − τ_e,   F̂ = Ŵᵀ S(Z),   Z = [q, q̇, α, α̇] of the network's joints
+
+    Weight law (63) with σ-modification, explicit Euler over the control step dt:
+
+        Ŵ ← Ŵ + dt · rate · (S(Z) e_vᵀ − ϱ Ŵ),   rate = Γ  (or 1/Γ with ``gain_inverse=True``)
+
+    The paper prints Γ⁻¹ in (63) and calls Γ = 0.01 "the learning rate"; both readings are offered.
+    τ uses the weights before this step's update. Z has 4 k entries for the k network joints
+    (``nn_joints``), ordered [q_j…, q̇_j…, α_j…, α̇_j…]; the network outputs all n joints, so the
+    held
+    joints' gravity is learned too. Gaussian nodes (8) live in normalized coordinates
+    u = (Z − z_low)/(z_high − z_low) on a lattice of p points per axis of [0, 1]^L with
+    p^L = ``nodes_initial`` (4 per axis for one joint: 4⁴ = 256 nodes, as in the paper); the width σ
+    defaults to the lattice spacing. State, batched over B runs: Ŵ (B, N, n).
+
+    ``networks="per_joint"`` instead gives each of the k network joints a network of its own:
+    network i reads Z_i = [q_i, q̇_i, α_i, α̇_i] (L = 4, in its own lattice box), learns from e_v,i
+    alone and outputs F̂_i only; the joints without a network get F̂ = 0 (PD on e_v). Each network
+    has
+    ``nodes_per_joint`` = p⁴ nodes (81 by default: 3 per axis); the k networks of a run are
+    independent, so they compute what k one-joint networks compute, joint by joint, and with one
+    joint (and as many nodes) F̂_i is the shared network's F̂_i to the bit. State: the R = B k
+    networks in rows r = b k + c (``centres`` (R, N, 4), Ŵ (R, N, 1)).
+    """
 
     RANGES: ClassVar[dict[str, Range]] = {"nodes_initial": NODES}
 

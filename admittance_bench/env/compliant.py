@@ -1,25 +1,4 @@
-"""Pure numpy reference of the compliant environment simulated by the native plugin.
-
-The same law as ``admittance_bench/plugin/compliant_env.c`` (see
-``admittance_bench/plugin/README.md``), configured from the same MJCF ``<config>`` values:
-
-- penetration ``delta = n . (p_surface - p_site)`` [m] (> 0 inside), with n the surface's outward
-  normal; the interaction direction is ``u = -n`` (into the environment);
-- unilateral Kelvin-Voigt force on the hand along u [N]:
-  ``f = -(K(t) delta + C(t) d(delta)/dt)`` for ``delta > 0``, else 0, and with ``clamp`` (default)
-  ``f <= 0`` (the environment never pulls);
-- tangential friction on the hand [N], in contact only (``delta > 0``), against the slip velocity
-  ``v_t`` (the hand's velocity relative to the surface, projected on the surface plane):
-  ``F_t = -(c_v + mu |f| / max(|v_t|, v_slip)) v_t``: viscous ``c_v`` [N s/m] and Coulomb ``mu``,
-  regularized below the slip velocity ``v_slip`` [m/s] (stateless, no stick state);
-- discrete-time model (paper eq. (4)) from explicit Euler of ``C x' + K x = -f`` at period T with
-  x = delta: ``x_{k+1} = A_e(k) x_k + B_e(k) f_k``, ``A_e = 1 - T K / C``, ``B_e = -T / C``, with
-  K and C taken at the sample instant t = kT.
-
-Every function broadcasts over numpy arrays: times/sample indices of any shape against profile
-parameters of shape (B,) give a batch of environments. The LQR baseline reads ``discrete``; the
-learning controller never does.
-"""
+"""Pure numpy reference of the compliant environment simulated by the native plugin."""
 
 from __future__ import annotations
 
@@ -103,7 +82,34 @@ def paper_eq76(k: ArrayLike) -> tuple[F, F]:
 
 @dataclass(frozen=True)
 class EnvironmentModel:
-    """The compliant environment: a K(t), C(t) profile, the contact law and its discrete model."""
+    """The compliant environment: a K(t), C(t) profile, the contact law and its discrete model.
+
+    The same law as ``admittance_bench/plugin/compliant_env.c`` (see
+    ``admittance_bench/plugin/README.md``), configured from the same MJCF ``<config>`` values:
+
+    - penetration ``delta = n . (p_surface - p_site)`` [m] (> 0 inside), with n the surface's
+    outward
+      normal; the interaction direction is ``u = -n`` (into the environment);
+    - unilateral Kelvin-Voigt force on the hand along u [N]:
+      ``f = -(K(t) delta + C(t) d(delta)/dt)`` for ``delta > 0``, else 0, and with ``clamp``
+      (default)
+      ``f <= 0`` (the environment never pulls);
+    - tangential friction on the hand [N], in contact only (``delta > 0``), against the slip
+    velocity
+      ``v_t`` (the hand's velocity relative to the surface, projected on the surface plane):
+      ``F_t = -(c_v + mu |f| / max(|v_t|, v_slip)) v_t``: viscous ``c_v`` [N s/m] and Coulomb
+      ``mu``,
+      regularized below the slip velocity ``v_slip`` [m/s] (stateless, no stick state);
+    - discrete-time model (paper eq. (4)) from explicit Euler of ``C x' + K x = -f`` at period T
+    with
+      x = delta: ``x_{k+1} = A_e(k) x_k + B_e(k) f_k``, ``A_e = 1 - T K / C``, ``B_e = -T / C``,
+      with
+      K and C taken at the sample instant t = kT.
+
+    Every function broadcasts over numpy arrays: times/sample indices of any shape against profile
+    parameters of shape (B,) give a batch of environments. The LQR baseline reads ``discrete``; the
+    learning controller never does.
+    """
 
     profile: CompliantProfile
     clamp: bool = True

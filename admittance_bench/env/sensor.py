@@ -1,21 +1,4 @@
-"""A wrist force sensor as robots have one: bias, white noise, a first-order low-pass, a delay.
-
-``ForceSensor.read(force)`` turns the true force on the hand (B, 3) [N], world coordinates, into
-what the controllers measure, once per physics step of ``dt`` [s]:
-
-1. raw ``r_i = f_i + b + w_i``: the constant bias ``b`` (``bias_N``, 3 per axis [N]) and white
-   Gaussian noise ``w_i`` of standard deviation ``noise_std_N`` per axis;
-2. low-pass ``y_i = a y_{i-1} + (1 - a) r_i``, ``a = exp(-2 pi lowpass_hz dt)``: the exact
-   discretization at dt of ``tau y' + y = r`` (tau = 1 / (2 pi lowpass_hz)) with each raw value
-   held over the step before it; ``y_0 = r_0`` (no start-up transient); 0 Hz is no filter;
-3. delay: the reading of read i is ``y_{i-d}``, d = ``delay_samples`` physics steps (``y_0``
-   until d reads have passed).
-
-The filter also smooths the noise: in steady state its standard deviation is
-``noise_std_N sqrt((1 - a) / (1 + a))``. Every row is a run of its own: row b's noise is its own
-stream seeded from run seed ``seeds[b]``, drawn in blocks, so B rows read what B single runs
-read, to the bit. All four at 0 (``ideal``) returns the force unchanged.
-"""
+"""A wrist force sensor as robots have one: bias, white noise, a first-order low-pass, a delay."""
 
 from __future__ import annotations
 
@@ -38,7 +21,24 @@ def nyquist_hz(dt: float) -> float:
 
 
 class ForceSensor:
-    """B rows of a force sensor (see the module doc); ``reset()`` before the first ``read``."""
+    """B rows of a force sensor (see the module doc); ``reset()`` before the first ``read``.
+
+    ``ForceSensor.read(force)`` turns the true force on the hand (B, 3) [N], world coordinates, into
+    what the controllers measure, once per physics step of ``dt`` [s]:
+
+    1. raw ``r_i = f_i + b + w_i``: the constant bias ``b`` (``bias_N``, 3 per axis [N]) and white
+       Gaussian noise ``w_i`` of standard deviation ``noise_std_N`` per axis;
+    2. low-pass ``y_i = a y_{i-1} + (1 - a) r_i``, ``a = exp(-2 pi lowpass_hz dt)``: the exact
+       discretization at dt of ``tau y' + y = r`` (tau = 1 / (2 pi lowpass_hz)) with each raw value
+       held over the step before it; ``y_0 = r_0`` (no start-up transient); 0 Hz is no filter;
+    3. delay: the reading of read i is ``y_{i-d}``, d = ``delay_samples`` physics steps (``y_0``
+       until d reads have passed).
+
+    The filter also smooths the noise: in steady state its standard deviation is
+    ``noise_std_N sqrt((1 - a) / (1 + a))``. Every row is a run of its own: row b's noise is its own
+    stream seeded from run seed ``seeds[b]``, drawn in blocks, so B rows read what B single runs
+    read, to the bit. All four at 0 (``ideal``) returns the force unchanged.
+    """
 
     def __init__(
         self, n: int, seeds: Sequence[int], dt: float, noise_std_N: float = 0.0,

@@ -1,34 +1,4 @@
-"""Forward kinematics and site Jacobian of one serial chain, compiled with numba.
-
-``SiteChain`` computes, for B configurations at once, what ``mj_kinematics`` + ``mj_jacSite``
-compute for one site, but only along the chain of bodies from the world to the site's body and
-from arrays extracted once from the ``MjModel`` (it holds no ``MjData``). The operations mirror
-MuJoCo's ``mj_kinematics`` in order:
-
-- body:   xpos = parent_xpos + parent_xmat · body_pos,  xquat = parent_xquat ⊗ body_quat
-  (a child of the world takes body_pos and body_quat as they are);
-- joint:  xanchor = rot(xquat, jnt_pos) + xpos,  xaxis = rot(xquat, jnt_axis), then
-  slide:  xpos += xaxis (q − qpos0);
-  hinge:  xquat ⊗= axisAngle(jnt_axis, q − qpos0),  xpos = xanchor − rot(xquat, jnt_pos);
-- then xquat is normalized and xmat = mat(xquat);
-- site:   site_xpos = xpos + xmat · site_pos,  site_xmat = mat(xquat ⊗ site_quat).
-
-Jacobian columns (world frame, for the joints asked for): hinge jacp = xaxis × (site_xpos −
-xanchor), jacr = xaxis; slide jacp = xaxis, jacr = 0; a joint not on the chain gives zeros. This
-is mathematically ``mj_jacSite`` (which goes through cdof and the subtree centre of mass instead).
-
-``point_jacobian`` evaluates the same columns from derived fields a simulation already has
-(``xaxis``, ``xanchor``, ``site_xpos`` of an MjData or a batch), for τ_e = Jᵀ f_e.
-
-The quaternion products, normalization and quaternion-to-matrix conversion group their terms as
-MuJoCo 4.0's library does, so the pose is bit-identical to ``mj_kinematics`` there (tested); the
-Jacobian agrees with ``mj_jacSite`` to rounding (~1e-16).
-
-Only hinge and slide joints are supported on the chain; a ball or free joint, or a mocap body, is a
-``ConfigError``. The kernels are compiled with ``numba.njit(cache=True)`` (no fastmath: IEEE
-operations in the order written, one configuration per loop iteration, so a row of a batch gives
-the same bits as the same configuration alone).
-"""
+"""Forward kinematics and site Jacobian of one serial chain, compiled with numba."""
 
 from __future__ import annotations
 
@@ -52,7 +22,39 @@ JNT_TYPE, JNT_ADR, JNT_COL = 0, 1, 2  # joint ints (nj, 3): HINGE or SLIDE, qpos
 
 
 class SiteChain:
-    """FK and Jacobian of ``site`` over the 1-dof ``joints``, batched over configurations."""
+    """FK and Jacobian of ``site`` over the 1-dof ``joints``, batched over configurations.
+
+    ``SiteChain`` computes, for B configurations at once, what ``mj_kinematics`` + ``mj_jacSite``
+    compute for one site, but only along the chain of bodies from the world to the site's body and
+    from arrays extracted once from the ``MjModel`` (it holds no ``MjData``). The operations mirror
+    MuJoCo's ``mj_kinematics`` in order:
+
+    - body:   xpos = parent_xpos + parent_xmat · body_pos,  xquat = parent_xquat ⊗ body_quat
+      (a child of the world takes body_pos and body_quat as they are);
+    - joint:  xanchor = rot(xquat, jnt_pos) + xpos,  xaxis = rot(xquat, jnt_axis), then
+      slide:  xpos += xaxis (q − qpos0);
+      hinge:  xquat ⊗= axisAngle(jnt_axis, q − qpos0),  xpos = xanchor − rot(xquat, jnt_pos);
+    - then xquat is normalized and xmat = mat(xquat);
+    - site:   site_xpos = xpos + xmat · site_pos,  site_xmat = mat(xquat ⊗ site_quat).
+
+    Jacobian columns (world frame, for the joints asked for): hinge jacp = xaxis × (site_xpos −
+    xanchor), jacr = xaxis; slide jacp = xaxis, jacr = 0; a joint not on the chain gives zeros. This
+    is mathematically ``mj_jacSite`` (which goes through cdof and the subtree centre of mass
+    instead).
+
+    ``point_jacobian`` evaluates the same columns from derived fields a simulation already has
+    (``xaxis``, ``xanchor``, ``site_xpos`` of an MjData or a batch), for τ_e = Jᵀ f_e.
+
+    The quaternion products, normalization and quaternion-to-matrix conversion group their terms as
+    MuJoCo 4.0's library does, so the pose is bit-identical to ``mj_kinematics`` there (tested); the
+    Jacobian agrees with ``mj_jacSite`` to rounding (~1e-16).
+
+    Only hinge and slide joints are supported on the chain; a ball or free joint, or a mocap body,
+    is a
+    ``ConfigError``. The kernels are compiled with ``numba.njit(cache=True)`` (no fastmath: IEEE
+    operations in the order written, one configuration per loop iteration, so a row of a batch gives
+    the same bits as the same configuration alone).
+    """
 
     def __init__(
         self, model: mujoco.MjModel, site: str | int, joints: Sequence[str] | JointSelection

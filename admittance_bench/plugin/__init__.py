@@ -1,19 +1,19 @@
-"""Loader of the native MuJoCo engine plugin ``admittance_bench.compliant_env`` (compliant_env.c).
+"""Loader of the native MuJoCo plugin ``admittance_bench.compliant_env`` (compliant_env.c)."""
 
-``import mujoco`` calls :func:`load` through the ``mujoco.plugins`` entry point (pyproject.toml), so
-any MJCF that uses the plugin compiles in our code and in ``python -m mujoco.viewer``. The law,
-config attributes and sensor layout are documented in ``admittance_bench/plugin/README.md``.
-
-The compiled library is found, in this order:
-
-1. ``$ADMITTANCE_BENCH_PLUGIN`` (a path to the library), for debugging builds;
-2. beside this file (a regular, non-editable install);
-3. the installed distribution's file list (an editable install with scikit-build-core's
-   ``editable.mode = "redirect"`` puts the library in site-packages while this file stays in the
-   source tree).
-
-Nothing here imports mujoco at module level: this module runs while ``mujoco`` is still importing.
-"""
+# ``import mujoco`` calls :func:`load` through the ``mujoco.plugins`` entry point (pyproject.toml),
+# so
+# any MJCF that uses the plugin compiles in our code and in ``python -m mujoco.viewer``. The law,
+# config attributes and sensor layout are documented in ``admittance_bench/plugin/README.md``.
+#
+# The compiled library is found, in this order:
+#
+# 1. ``$ADMITTANCE_BENCH_PLUGIN`` (a path to the library), for debugging builds;
+# 2. beside this file (a regular, non-editable install);
+# 3. the installed distribution's file list (an editable install with scikit-build-core's
+#    ``editable.mode = "redirect"`` puts the library in site-packages while this file stays in the
+#    source tree).
+#
+# Nothing here imports mujoco at module level: this module runs while ``mujoco`` is still importing.
 
 from __future__ import annotations
 

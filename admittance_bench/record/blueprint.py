@@ -1,27 +1,26 @@
-"""The layout a recording opens on: one per experiment, one tab per group of the paper's figures.
+"""The layout a recording opens on: one per experiment, one tab per group of the paper's figures."""
 
-Every plot is a ``panels.Panel``: one unit (in brackets in its title), at most ``MAX_LINES``
-lines, named in a legend in the corner the data leaves free (else in the title, with their
-colours), and a y range that follows the bulk of the data where a spike would flatten it (the
-spike is marked on the range's edge). One panel per group (stack): the model level and the
-full loop, whose forces differ by orders of magnitude, never share a panel. Tabs (each present
-only when its series exist; ``<g>`` is each group having the series):
-
-- "3D scene": the robot of each stack (one 3D view per stack that carries its own body poses),
-  the surface coloured by stiffness, the force arrow; beside it each stack's force [N].
-- "Tracking (Figs. 6-7)": per group, q and q_d (or q_r) of the tested joint above the error.
-- "Approximation (Figs. 8-10)": per group, F and F_hat of the tested joint above F - F_hat.
-- "Weights (Figs. 11-12)": per group, up to four of the recorded NN weights.
-- "Nodes": the active node count of every group.
-- "x_d, x_r (Figs. 13-14)": per group, x, x_d, x_r [m] as run and x_r of the greedy replay.
-- "Force (Fig. 15)": per group, the force [N] as run, in the greedy replay (the learned gains
-  without exploration, what the metrics score) and in the LQR's replay (the oracle).
-- "Gains (Fig. 16)": per learner, its gain norm against the LQR's; below, the components.
-- "Contact force", "Friction", "Orientation" (``press3d``, ``wipe``): per stack, the normal force
-  against its target, the tangential friction, the hand's orientation error.
-
-``LAYOUTS`` names the tabs of each experiment; ``blueprint(episode, experiment)`` builds them.
-"""
+# Every plot is a ``panels.Panel``: one unit (in brackets in its title), at most ``MAX_LINES``
+# lines, named in a legend in the corner the data leaves free (else in the title, with their
+# colours), and a y range that follows the bulk of the data where a spike would flatten it (the
+# spike is marked on the range's edge). One panel per group (stack): the model level and the
+# full loop, whose forces differ by orders of magnitude, never share a panel. Tabs (each present
+# only when its series exist; ``<g>`` is each group having the series):
+#
+# - "3D scene": the robot of each stack (one 3D view per stack that carries its own body poses),
+#   the surface coloured by stiffness, the force arrow; beside it each stack's force [N].
+# - "Tracking (Figs. 6-7)": per group, q and q_d (or q_r) of the tested joint above the error.
+# - "Approximation (Figs. 8-10)": per group, F and F_hat of the tested joint above F - F_hat.
+# - "Weights (Figs. 11-12)": per group, up to four of the recorded NN weights.
+# - "Nodes": the active node count of every group.
+# - "x_d, x_r (Figs. 13-14)": per group, x, x_d, x_r [m] as run and x_r of the greedy replay.
+# - "Force (Fig. 15)": per group, the force [N] as run, in the greedy replay (the learned gains
+#   without exploration, what the metrics score) and in the LQR's replay (the oracle).
+# - "Gains (Fig. 16)": per learner, its gain norm against the LQR's; below, the components.
+# - "Contact force", "Friction", "Orientation" (``press3d``, ``wipe``): per stack, the normal force
+#   against its target, the tangential friction, the hand's orientation error.
+#
+# ``LAYOUTS`` names the tabs of each experiment; ``blueprint(episode, experiment)`` builds them.
 
 from __future__ import annotations
 

@@ -1,19 +1,18 @@
-"""Two or more runs side by side in one recording.
+"""Two or more runs side by side in one recording."""
 
-``record_comparison(path, {"a": episode_a, "b": episode_b})`` prefixes every series of each run
-with its name (``/a/tracking/prbfnn/q/right_s1``, ``/b/...``) and writes one recording whose
-default blueprint puts each run's views beside the other's, and overlays the runs in the shared
-views (approximation error, nodes, force, gain norms). The 3D view is left out (two robots would
-overlap); open each run's own ``recording.rrd`` for it.
-
-From the command line, on run directories holding ``trajectories.npz``::
-
-    python -m admittance_bench.record.compare RUN_A RUN_B [-o compare.rrd]
-    rerun compare.rrd
-
-A run folder whose ``trajectories.npz`` cannot be read is named with the reason and left out; an
-output that cannot be written, or no readable run, is one line on stderr and exit code 2.
-"""
+# ``record_comparison(path, {"a": episode_a, "b": episode_b})`` prefixes every series of each run
+# with its name (``/a/tracking/prbfnn/q/right_s1``, ``/b/...``) and writes one recording whose
+# default blueprint puts each run's views beside the other's, and overlays the runs in the shared
+# views (approximation error, nodes, force, gain norms). The 3D view is left out (two robots would
+# overlap); open each run's own ``recording.rrd`` for it.
+#
+# From the command line, on run directories holding ``trajectories.npz``::
+#
+#     python -m admittance_bench.record.compare RUN_A RUN_B [-o compare.rrd]
+#     rerun compare.rrd
+#
+# A run folder whose ``trajectories.npz`` cannot be read is named with the reason and left out; an
+# output that cannot be written, or no readable run, is one line on stderr and exit code 2.
 
 from __future__ import annotations
 

@@ -1,27 +1,27 @@
-"""From an ``Episode`` to the scalar plots of the recording: entity paths, labels, derived series.
+"""From an ``Episode`` to the recording's scalar plots: entity paths, labels, derived series."""
 
-Pure numpy (Rerun only escapes entity-path parts). Every series ``<group>/<name>`` of an episode
-(see ``admittance_bench.episode``) becomes one or more ``ScalarSeries`` on the group's own
-time axis ``<group>/time`` [s]:
-
-- a series of shape (T,) is one plot line at entity ``/<group>/<name>``;
-- a series of shape (T, n) is n lines at ``/<group>/<name>/<label>``, one entity per column, so
-  that a view can show a single column (e.g. the tested joint of ``q``). Labels are the Baxter
-  right-arm joint names for the joint-space series (``q``, ``q_d``, ``q_r`` with 7 columns),
-  ``iota_x``/``iota_d`` for gains, ``x``/``y``/``z`` for the world vectors (``hand_pos``,
-  ``path_ref``, ``surface_pos``, ``surface_normal``, ``force_vec_N``, ``friction_vec_N``), else the
-  column index;
-- deeper series (T, a, b, ...) are flattened to columns labelled ``i_j``.
-
-Derived series, added to the recording only (never to the episode), when their inputs exist and
-the episode has no series of that name: ``approx_error`` = F - F_hat [N m] (Fig. 10),
-``gain_norm`` = ||gain|| and ``gain_lqr_norm`` = ||gain_lqr|| (Fig. 16).
-
-Not plotted: body poses (the group ``robot``, a group's ``<group>/robot`` subgroup, and the
-series ``xpos``/``xquat`` of any group: each stack may carry its own robot's poses), and a
-group's ``force`` where it has ``force_N`` (the full loop's ``force`` is ``force_N`` over the
-force scale; plots are in N).
-"""
+# Pure numpy (Rerun only escapes entity-path parts). Every series ``<group>/<name>`` of an episode
+# (see ``admittance_bench.episode``) becomes one or more ``ScalarSeries`` on the group's own
+# time axis ``<group>/time`` [s]:
+#
+# - a series of shape (T,) is one plot line at entity ``/<group>/<name>``;
+# - a series of shape (T, n) is n lines at ``/<group>/<name>/<label>``, one entity per column, so
+#   that a view can show a single column (e.g. the tested joint of ``q``). Labels are the Baxter
+#   right-arm joint names for the joint-space series (``q``, ``q_d``, ``q_r`` with 7 columns),
+#   ``iota_x``/``iota_d`` for gains, ``x``/``y``/``z`` for the world vectors (``hand_pos``,
+#   ``path_ref``, ``surface_pos``, ``surface_normal``, ``force_vec_N``, ``friction_vec_N``), else
+# the
+#   column index;
+# - deeper series (T, a, b, ...) are flattened to columns labelled ``i_j``.
+#
+# Derived series, added to the recording only (never to the episode), when their inputs exist and
+# the episode has no series of that name: ``approx_error`` = F - F_hat [N m] (Fig. 10),
+# ``gain_norm`` = ||gain|| and ``gain_lqr_norm`` = ||gain_lqr|| (Fig. 16).
+#
+# Not plotted: body poses (the group ``robot``, a group's ``<group>/robot`` subgroup, and the
+# series ``xpos``/``xquat`` of any group: each stack may carry its own robot's poses), and a
+# group's ``force`` where it has ``force_N`` (the full loop's ``force`` is ``force_N`` over the
+# force scale; plots are in N).
 
 from __future__ import annotations
 

@@ -1,18 +1,17 @@
-"""The plot panels of a recording as data: title, unit, lines, legend corner and axis range.
+"""The plot panels of a recording as data: title, unit, lines, legend corner and axis range."""
 
-A ``Panel`` is one time-series view: at most ``MAX_LINES`` lines sharing one unit, the unit in
-brackets in its title (``"critic+prbfnn: force [N]"``). Lines that are the same series (e.g. the
-LQR's force as run and in its replay) are drawn once, named together (``"as run = greedy
-replay"``). Pure numpy: ``blueprint`` turns panels into Rerun views, ``recorder`` logs the marks.
-
-Legend: drawn in a corner of the plot that no sample of the lines falls in; where every corner
-holds some, the legend is hidden and the lines are named, with their colours, in the title.
-
-Axis range: where the panel has spikes (samples beyond the band of the middle 90 % of all its
-lines' samples by more than that band's width), its y range is that widened band, so that a
-spike, or one line's excursion, does not flatten the rest; each spike is drawn as a mark on the
-edge of that range at its time (``/marks/<series>/high`` above, ``/marks/<series>/low`` below).
-"""
+# A ``Panel`` is one time-series view: at most ``MAX_LINES`` lines sharing one unit, the unit in
+# brackets in its title (``"critic+prbfnn: force [N]"``). Lines that are the same series (e.g. the
+# LQR's force as run and in its replay) are drawn once, named together (``"as run = greedy
+# replay"``). Pure numpy: ``blueprint`` turns panels into Rerun views, ``recorder`` logs the marks.
+#
+# Legend: drawn in a corner of the plot that no sample of the lines falls in; where every corner
+# holds some, the legend is hidden and the lines are named, with their colours, in the title.
+#
+# Axis range: where the panel has spikes (samples beyond the band of the middle 90 % of all its
+# lines' samples by more than that band's width), its y range is that widened band, so that a
+# spike, or one line's excursion, does not flatten the rest; each spike is drawn as a mark on the
+# edge of that range at its time (``/marks/<series>/high`` above, ``/marks/<series>/low`` below).
 
 from __future__ import annotations
 

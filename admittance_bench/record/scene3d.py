@@ -1,24 +1,23 @@
-"""The 3D view: the robot's geoms on its body poses, the compliant surface and the force arrow.
+"""The 3D view: the robot's geoms on its body poses, the compliant surface and the force arrow."""
 
-Entity layout (all under ``/world``, world frame, z up, [m]):
-
-- ``/world/bodies/<body>``: one Transform3D per body, the world pose from ``robot/xpos`` and
-  ``robot/xquat``, sent as columns on ``sim_time`` (bodies are flat siblings, not nested, because
-  MuJoCo gives world poses). A group with its own ``xpos``/``xquat`` (one robot per stack) has
-  its bodies at ``/world/robots/<group>/<body>`` instead (``/`` in the group as ``_``).
-- ``/world/bodies/<body>/<geom>``: the geom's pose in its body (static Transform3D) and its
-  primitive (static Boxes3D, Ellipsoids3D, Capsules3D, Cylinders3D or Mesh3D) in the geom's rgba.
-- ``/world/bodies/<body>/surface/<c>``: a solid box behind the surface site, on the site's body
-  (static), coloured over time by the current stiffness ``full_stack/<c>/stiffness`` on a viridis
-  map over the episode's range.
-- ``/world/contact/<c>/force``: an arrow at ``full_stack/<c>/hand_pos`` with vector
-  force x direction x scale (the force on the hand; ``direction`` is the axis the force is signed
-  along), scale [m/N] chosen so that the largest |force| is 0.25 m unless given. One colour per
-  group (red, blue, green, ...).
-
-The 3D data is subsampled to ``rate_hz`` (50 Hz by default): the viewer plays it smoothly and the
-recording stays small; the scalar plots keep every sample.
-"""
+# Entity layout (all under ``/world``, world frame, z up, [m]):
+#
+# - ``/world/bodies/<body>``: one Transform3D per body, the world pose from ``robot/xpos`` and
+#   ``robot/xquat``, sent as columns on ``sim_time`` (bodies are flat siblings, not nested, because
+#   MuJoCo gives world poses). A group with its own ``xpos``/``xquat`` (one robot per stack) has
+#   its bodies at ``/world/robots/<group>/<body>`` instead (``/`` in the group as ``_``).
+# - ``/world/bodies/<body>/<geom>``: the geom's pose in its body (static Transform3D) and its
+#   primitive (static Boxes3D, Ellipsoids3D, Capsules3D, Cylinders3D or Mesh3D) in the geom's rgba.
+# - ``/world/bodies/<body>/surface/<c>``: a solid box behind the surface site, on the site's body
+#   (static), coloured over time by the current stiffness ``full_stack/<c>/stiffness`` on a viridis
+#   map over the episode's range.
+# - ``/world/contact/<c>/force``: an arrow at ``full_stack/<c>/hand_pos`` with vector
+#   force x direction x scale (the force on the hand; ``direction`` is the axis the force is signed
+#   along), scale [m/N] chosen so that the largest |force| is 0.25 m unless given. One colour per
+#   group (red, blue, green, ...).
+#
+# The 3D data is subsampled to ``rate_hz`` (50 Hz by default): the viewer plays it smoothly and the
+# recording stays small; the scalar plots keep every sample.
 
 from __future__ import annotations
 

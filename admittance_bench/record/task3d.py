@@ -1,20 +1,19 @@
-"""The 3D drawings of the seven-joint interaction tasks (``press3d``, ``wipe``), from their series.
+"""The 3D drawings of the seven-joint tasks (``press3d``, ``wipe``), from their series."""
 
-A group (one stack, e.g. ``wipe/critic+prbfnn``) that holds these series gets, under ``/world``
-(world frame, z up, [m]; ``<c>`` the group with ``/`` as ``_``):
-
-- ``/world/surfaces/<c>``: the surface at its pose over time, from ``surface_pos`` (T, 3) [m] and
-  ``surface_normal`` (T, 3) (outward): a Transform3D per sample (the frame's z-axis the normal,
-  the shortest rotation from world z) and a solid box behind the surface plane, coloured by
-  ``stiffness`` (T,) [N/m] on viridis over the episode's range (softest purple, stiffest yellow);
-- ``/world/path/<c>/reference``: the path reference ``path_ref`` (T, 3) [m] as one line strip
-  (static), ``/world/path/<c>/hand`` the hand's trace ``hand_pos`` (T, 3) beside it (static), and
-  ``/world/path/<c>/target``: the current reference point over time;
-- ``/world/contact/<c>/normal_force`` and ``/world/contact/<c>/friction_force``: arrows at
-  ``hand_pos`` of ``force_vec_N`` (T, 3) [N] (the normal force on the hand) and
-  ``friction_vec_N`` (T, 3) [N] (the tangential friction on it), both on one scale [m/N] so their
-  lengths compare: the largest of either drawn 0.25 m long unless a scale is given.
-"""
+# A group (one stack, e.g. ``wipe/critic+prbfnn``) that holds these series gets, under ``/world``
+# (world frame, z up, [m]; ``<c>`` the group with ``/`` as ``_``):
+#
+# - ``/world/surfaces/<c>``: the surface at its pose over time, from ``surface_pos`` (T, 3) [m] and
+#   ``surface_normal`` (T, 3) (outward): a Transform3D per sample (the frame's z-axis the normal,
+#   the shortest rotation from world z) and a solid box behind the surface plane, coloured by
+#   ``stiffness`` (T,) [N/m] on viridis over the episode's range (softest purple, stiffest yellow);
+# - ``/world/path/<c>/reference``: the path reference ``path_ref`` (T, 3) [m] as one line strip
+#   (static), ``/world/path/<c>/hand`` the hand's trace ``hand_pos`` (T, 3) beside it (static), and
+#   ``/world/path/<c>/target``: the current reference point over time;
+# - ``/world/contact/<c>/normal_force`` and ``/world/contact/<c>/friction_force``: arrows at
+#   ``hand_pos`` of ``force_vec_N`` (T, 3) [N] (the normal force on the hand) and
+#   ``friction_vec_N`` (T, 3) [N] (the tangential friction on it), both on one scale [m/N] so their
+#   lengths compare: the largest of either drawn 0.25 m long unless a scale is given.
 
 from __future__ import annotations
 

@@ -1,30 +1,30 @@
-"""README result tables generated from committed results files.
+"""README result tables generated from committed results files."""
 
-    python -m admittance_bench.report.readme_tables            # rewrite every marked table
-    python -m admittance_bench.report.readme_tables --check    # exit 1 where one differs
-    python -m admittance_bench.report.readme_tables --import RUN/rate_map.csv TARGET.csv
-
-A results file is a CSV whose first lines ``# command: ...`` say which run command wrote it
-(``--import`` copies a run folder's CSV and writes that line from the folder's
-``.hydra/overrides.yaml``). In ``README.md``, ``experiments/*/README.md`` and the package's
-READMEs, a region
-
-    <!-- table: PATH rows=COLUMN cols=COLUMN value=COLUMN [scale=X] [mean=FMT] [std=FMT] -->
-    ...
-    <!-- /table -->
-
-is the table made from the CSV at PATH (relative to the repository): one row per value of
-``rows``, one column per value of ``cols`` (both in order of first appearance), each cell the mean
-± sample std (ddof = 1) of ``value`` × ``scale`` over the CSV's rows with those values (the seeds),
-formatted with the format specs ``mean`` and ``std`` (default ``.4g`` and ``.2g``). Values that
-are the same in every row of a cell print once, "(same for every seed)"; a single row prints its
-value; a row whose ``status`` is not ``ok`` is left out and counted. Under the table a line names
-the file and the command(s) that wrote it.
-
-``--collect RUN_DIR TARGET --column NAME=PATH ...`` writes such a file from a (multi)run folder:
-one row per run with its seed, status, the overrides that differ between its runs, and per
-column the value at a dotted ``metrics.json`` path; ``--append`` adds another sweep's rows.
-"""
+#     python -m admittance_bench.report.readme_tables            # rewrite every marked table
+#     python -m admittance_bench.report.readme_tables --check    # exit 1 where one differs
+#     python -m admittance_bench.report.readme_tables --import RUN/rate_map.csv TARGET.csv
+#
+# A results file is a CSV whose first lines ``# command: ...`` say which run command wrote it
+# (``--import`` copies a run folder's CSV and writes that line from the folder's
+# ``.hydra/overrides.yaml``). In ``README.md``, ``experiments/*/README.md`` and the package's
+# READMEs, a region
+#
+#     <!-- table: PATH rows=COLUMN cols=COLUMN value=COLUMN [scale=X] [mean=FMT] [std=FMT] -->
+#     ...
+#     <!-- /table -->
+#
+# is the table made from the CSV at PATH (relative to the repository): one row per value of
+# ``rows``, one column per value of ``cols`` (both in order of first appearance), each cell the mean
+# ± sample std (ddof = 1) of ``value`` × ``scale`` over the CSV's rows with those values (the
+# seeds),
+# formatted with the format specs ``mean`` and ``std`` (default ``.4g`` and ``.2g``). Values that
+# are the same in every row of a cell print once, "(same for every seed)"; a single row prints its
+# value; a row whose ``status`` is not ``ok`` is left out and counted. Under the table a line names
+# the file and the command(s) that wrote it.
+#
+# ``--collect RUN_DIR TARGET --column NAME=PATH ...`` writes such a file from a (multi)run folder:
+# one row per run with its seed, status, the overrides that differ between its runs, and per
+# column the value at a dotted ``metrics.json`` path; ``--append`` adds another sweep's rows.
 
 from __future__ import annotations
 

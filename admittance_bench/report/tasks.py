@@ -1,23 +1,23 @@
 """The tasks in the run folders and their numbers: per task the inner-loop, outer-loop and task
 rows, and the suite table (the leaderboard) across tasks × controllers, as mean ± std over seeds.
-
-A task is a block of ``metrics.json`` that holds the loops' controller blocks:
-
-- ``tracking`` (Sec. IV-A, joint tracking in MuJoCo): the top-level ``tracking.<inner>`` of
-  ``experiment=tracking`` and ``paper``;
-- ``admittance`` (Sec. IV-B, the exact discrete environment): the top-level ``admittance.<outer>``
-  of ``experiment=admittance`` and ``paper``;
-- every top-level block with ``admittance.<outer>`` and ``tracking.<inner>`` blocks of its own
-  (``full_stack``, ``press3d``, ``wipe``): both loops in MuJoCo, two stacks (baseline outer +
-  baseline inner, then outer + inner) and the task's own metrics in ``task.<outer>+<inner>``.
-  An experiment that copies its task's blocks to the top level (``experiment=full_stack``) counts
-  them once. Which outer ran with which inner is read from the ``task.<outer>+<inner>`` names,
-  else from the run's config (``baseline_outer`` + ``baseline_inner``, ``outer`` + ``inner``).
-
-Derived per run, then averaged: ``cost_as_run_vs_lqr``, an outer controller's cost (57) of the
-episode as run (its exploration included) over the LQR's in the same run (1 for LQR itself;
-``as_run_vs_lqr``).
 """
+
+# A task is a block of ``metrics.json`` that holds the loops' controller blocks:
+#
+# - ``tracking`` (Sec. IV-A, joint tracking in MuJoCo): the top-level ``tracking.<inner>`` of
+#   ``experiment=tracking`` and ``paper``;
+# - ``admittance`` (Sec. IV-B, the exact discrete environment): the top-level ``admittance.<outer>``
+#   of ``experiment=admittance`` and ``paper``;
+# - every top-level block with ``admittance.<outer>`` and ``tracking.<inner>`` blocks of its own
+#   (``full_stack``, ``press3d``, ``wipe``): both loops in MuJoCo, two stacks (baseline outer +
+#   baseline inner, then outer + inner) and the task's own metrics in ``task.<outer>+<inner>``.
+#   An experiment that copies its task's blocks to the top level (``experiment=full_stack``) counts
+#   them once. Which outer ran with which inner is read from the ``task.<outer>+<inner>`` names,
+#   else from the run's config (``baseline_outer`` + ``baseline_inner``, ``outer`` + ``inner``).
+#
+# Derived per run, then averaged: ``cost_as_run_vs_lqr``, an outer controller's cost (57) of the
+# episode as run (its exploration included) over the LQR's in the same run (1 for LQR itself;
+# ``as_run_vs_lqr``).
 
 from __future__ import annotations
 

@@ -1,48 +1,4 @@
-"""The model level of Sec. IV-B as a Gymnasium environment (``admittance_bench/Admittance-v0``).
-
-```python
-import gymnasium
-import admittance_bench.suite  # registers the ids
-
-env = gymnasium.make("admittance_bench/Admittance-v0", env="paper", rate=0.1, observe="phase")
-obs, info = env.reset(seed=0)
-```
-
-The environment is the one ``experiment=admittance`` and ``experiment=rate_map`` run the learners
-on: x_{k+1} = A_e(k) x_k + B_e(k) f_k (4) of the ``env`` profile in normalized units
-(``env.presets.discrete_sequence``), the desired trajectory x_d(k+1) = G x_d(k) (54), x(0) = x0 and
-x_d(0) = xd0, and x_d restarting every ``xd_restart_s`` (x_d ~ N(0, xd0^2), or x_d = xd0 for
-``xd_restart=fixed``), all from ``experiment.admittance`` and ``admittance`` of the app's config.
-The ``sensor`` group does not apply here: at the model level the force is the action and x is
-read exactly (the sensor acts in the MuJoCo tasks).
-
-- **Action**: a in [-1, 1] (1,), the force f = ``action_scale`` a [normalized force units];
-  ``action_scale`` = 4 by default, about 5 times the largest |f| the LQR oracle applies at
-  ``env=paper`` with x_d ~ N(0, 1) (|iota| <= 0.82). An action outside [-1, 1] is clipped.
-- **Observation** (float64): chi = (x, x_d), and with ``observe``:
-  ``phase``: (sin, cos) of the profile's angle 0.05 ``env.rate`` k of eq. (76) (``env=paper``
-  only); ``transitions``: the last ``history`` (x_{k-i}, f_{k-i}), i = 1 .. history (zeros
-  before the episode's start).
-- **Reward**: -``reward_scale`` r_k, r_k = S (x_k - x_d,k)^2 + R f_k^2 the stage cost of (57);
-  ``info["cost"]`` is r_k unscaled, ``info["k"]`` the profile's sample index k of the step and
-  ``info["force"]`` f_k.
-- **Episode**: ``episode_samples`` steps (default ``experiment.admittance.duration_s`` /
-  ``env.period_s``), then truncated; never terminated. ``start="zero"`` starts at k = 0 (as the
-  app does); ``start="random"`` at a k drawn uniformly over one cycle of eq. (76) (``env=paper``;
-  other profiles start at 0), so that a training episode shorter than a cycle sees every phase.
-- **Seeding**: ``reset(seed=s)`` draws the restarts of x_d from the stream
-  ``run.admittance.simulate`` uses for seed s, so a policy run from ``start="zero"`` meets the
-  x_d realization that the app's learners meet with ``seed=s``; ``reset()`` continues the streams.
-
-Which observation makes the problem a stationary MDP: the dynamics at sample k depend on k only
-through eq. (76)'s angle theta_k = 0.05 rate k, which advances by a constant each step, so
-(x, x_d, sin theta_k, cos theta_k) is a Markov state of a stationary MDP (the x_d restarts are
-state-independent noise) whose optimal policy is memoryless. ``observe=none`` leaves theta out:
-the problem is time-varying, and no memoryless policy can follow the LQR gain. ``transitions``
-gives a history from which the local (a_e, b_e) can be estimated (two transitions fix the two
-unknowns of x_{k+1} = a_e x_k + b_e f_k when they change slowly), an approximate Markov state
-only. With ``env=constant`` chi alone is already a Markov state.
-"""
+"""The model level of Sec. IV-B as a Gymnasium environment (``admittance_bench/Admittance-v0``)."""
 
 from __future__ import annotations
 
@@ -95,6 +51,54 @@ class AdmittanceModelEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         start: ``zero`` or ``random`` (the episode's first sample k).
         action_scale: f = action_scale a [normalized force units], > 0.
         reward_scale: reward = -reward_scale r_k, > 0.
+
+    ```python
+    import gymnasium
+    import admittance_bench.suite  # registers the ids
+
+    env = gymnasium.make("admittance_bench/Admittance-v0", env="paper", rate=0.1, observe="phase")
+    obs, info = env.reset(seed=0)
+    ```
+
+    The environment is the one ``experiment=admittance`` and ``experiment=rate_map`` run the
+    learners
+    on: x_{k+1} = A_e(k) x_k + B_e(k) f_k (4) of the ``env`` profile in normalized units
+    (``env.presets.discrete_sequence``), the desired trajectory x_d(k+1) = G x_d(k) (54), x(0) = x0
+    and
+    x_d(0) = xd0, and x_d restarting every ``xd_restart_s`` (x_d ~ N(0, xd0^2), or x_d = xd0 for
+    ``xd_restart=fixed``), all from ``experiment.admittance`` and ``admittance`` of the app's
+    config.
+    The ``sensor`` group does not apply here: at the model level the force is the action and x is
+    read exactly (the sensor acts in the MuJoCo tasks).
+
+    - **Action**: a in [-1, 1] (1,), the force f = ``action_scale`` a [normalized force units];
+      ``action_scale`` = 4 by default, about 5 times the largest |f| the LQR oracle applies at
+      ``env=paper`` with x_d ~ N(0, 1) (|iota| <= 0.82). An action outside [-1, 1] is clipped.
+    - **Observation** (float64): chi = (x, x_d), and with ``observe``:
+      ``phase``: (sin, cos) of the profile's angle 0.05 ``env.rate`` k of eq. (76) (``env=paper``
+      only); ``transitions``: the last ``history`` (x_{k-i}, f_{k-i}), i = 1 .. history (zeros
+      before the episode's start).
+    - **Reward**: -``reward_scale`` r_k, r_k = S (x_k - x_d,k)^2 + R f_k^2 the stage cost of (57);
+      ``info["cost"]`` is r_k unscaled, ``info["k"]`` the profile's sample index k of the step and
+      ``info["force"]`` f_k.
+    - **Episode**: ``episode_samples`` steps (default ``experiment.admittance.duration_s`` /
+      ``env.period_s``), then truncated; never terminated. ``start="zero"`` starts at k = 0 (as the
+      app does); ``start="random"`` at a k drawn uniformly over one cycle of eq. (76)
+      (``env=paper``;
+      other profiles start at 0), so that a training episode shorter than a cycle sees every phase.
+    - **Seeding**: ``reset(seed=s)`` draws the restarts of x_d from the stream
+      ``run.admittance.simulate`` uses for seed s, so a policy run from ``start="zero"`` meets the
+      x_d realization that the app's learners meet with ``seed=s``; ``reset()`` continues the
+      streams.
+
+    Which observation makes the problem a stationary MDP: the dynamics at sample k depend on k only
+    through eq. (76)'s angle theta_k = 0.05 rate k, which advances by a constant each step, so
+    (x, x_d, sin theta_k, cos theta_k) is a Markov state of a stationary MDP (the x_d restarts are
+    state-independent noise) whose optimal policy is memoryless. ``observe=none`` leaves theta out:
+    the problem is time-varying, and no memoryless policy can follow the LQR gain. ``transitions``
+    gives a history from which the local (a_e, b_e) can be estimated (two transitions fix the two
+    unknowns of x_{k+1} = a_e x_k + b_e f_k when they change slowly), an approximate Markov state
+    only. With ``env=constant`` chi alone is already a Markov state.
     """
 
     metadata: dict[str, Any] = {"render_modes": []}

@@ -1,28 +1,4 @@
-"""The outer admittance loop of a contact task, one sample over B rows (full_stack, press3d, wipe).
-
-At sample k the outer controllers read chi_k = [x_k; x_d,k] and the measured force f_k in scaled
-units (chi / ell, f / (force_scale ell), ell = ``length_scale_m``), learn from
-(chi_{k−1}, f_{k−1}) → chi_k on the rows of their mask (contact at both samples when
-``learn_in_contact_only``, not across a restart of x_d, live rows), and give f* = iota chi
-(+ exploration), bounded to ``force_limit_N``. The modified reference x_r follows from f*
-(``reference``: ``integral`` x_r += k_f (f_e − f*), or ``solve`` f_e = iota_x x_r + iota_d x_d
-for x_r, low-passed by ``reference_lowpass_s``), kept within [min(x_r(0), min_depth_m),
-max_depth_m] and rate limited (``rate_limit_m_s``).
-
-Where the exploration enters (``exploration``, full_stack only; the others: ``force``): ``force``
-as above (e_k = act − iota chi is in f*); ``reference``: f* = iota chi and the returned x_r is
-moved by ``exploration_reference_m`` e_k (within the same bounds; the admittance's own state
-x_r carries no exploration); ``torque``: f* = iota chi, and ``push_N`` = ``exploration_torque_N``
-e_k [N] is the force along u the task's joint torques add at the hand. From ``greedy_after_s``
-(> 0) on, e_k = 0 in every mode: the loop applies the greedy f* = iota chi.
-
-The transition a learner sees (``transitions``, full_stack only): ``sampled`` as above;
-``averaged``: the task passes the period's mean penetration x̄ and measured force f̄ (``mean``),
-and the transition is (x̄_{k−1}, f̄_{k−1}) → x̄_{k−1} + x_k − x_{k−1}. A contact
-C ẋ + K x = −f with K, C held over the period gives x_k − x_{k−1} = −(T/C) (K x̄ + f̄):
-model (4) holds for it exactly, where between the samples themselves it holds only to first
-order in T. It is learned from only when the hand touched at every physics step of the period.
-"""
+"""The outer admittance loop of a contact task: one sample over B rows (full_stack, tasks)."""
 
 from __future__ import annotations
 
@@ -38,6 +14,31 @@ class AdmittanceStep:
     ``part`` is the task's config block (full_stack's keys), ``outers`` the controllers with the
     rows they serve (``run.full_stack._Rows``), ``x_home`` (B,) [m] the penetration at the pose
     held when the loop starts (x_r's start), ``period`` [s], ``scale`` [N per normalized unit].
+
+    At sample k the outer controllers read chi_k = [x_k; x_d,k] and the measured force f_k in scaled
+    units (chi / ell, f / (force_scale ell), ell = ``length_scale_m``), learn from
+    (chi_{k−1}, f_{k−1}) → chi_k on the rows of their mask (contact at both samples when
+    ``learn_in_contact_only``, not across a restart of x_d, live rows), and give f* = iota chi
+    (+ exploration), bounded to ``force_limit_N``. The modified reference x_r follows from f*
+    (``reference``: ``integral`` x_r += k_f (f_e − f*), or ``solve`` f_e = iota_x x_r + iota_d x_d
+    for x_r, low-passed by ``reference_lowpass_s``), kept within [min(x_r(0), min_depth_m),
+    max_depth_m] and rate limited (``rate_limit_m_s``).
+
+    Where the exploration enters (``exploration``, full_stack only; the others: ``force``):
+    ``force``
+    as above (e_k = act − iota chi is in f*); ``reference``: f* = iota chi and the returned x_r is
+    moved by ``exploration_reference_m`` e_k (within the same bounds; the admittance's own state
+    x_r carries no exploration); ``torque``: f* = iota chi, and ``push_N`` =
+    ``exploration_torque_N``
+    e_k [N] is the force along u the task's joint torques add at the hand. From ``greedy_after_s``
+    (> 0) on, e_k = 0 in every mode: the loop applies the greedy f* = iota chi.
+
+    The transition a learner sees (``transitions``, full_stack only): ``sampled`` as above;
+    ``averaged``: the task passes the period's mean penetration x̄ and measured force f̄ (``mean``),
+    and the transition is (x̄_{k−1}, f̄_{k−1}) → x̄_{k−1} + x_k − x_{k−1}. A contact
+    C ẋ + K x = −f with K, C held over the period gives x_k − x_{k−1} = −(T/C) (K x̄ + f̄):
+    model (4) holds for it exactly, where between the samples themselves it holds only to first
+    order in T. It is learned from only when the hand touched at every physics step of the period.
     """
 
     def __init__(

@@ -1,43 +1,4 @@
-"""``experiment=benchmark``: the speed of the closed loop of Fig. 1 against bare ``mj_step``.
-
-Measured in one process, on the scene of the loop timed, with the model compiled exactly as that
-loop compiles it (``env`` plugin config, ``scene.timestep_s``). ``task`` selects the loop:
-``full_stack`` (Fig. 1 on ``scene.file``, scene_contact.xml by default, from ``scene.keyframe``)
-or a seven-joint task, ``press3d`` or ``wipe`` (``run.interaction.task_pass`` on the task's own
-scene from its start pose, with the task's CLIK as ``experiment=<task>`` composes it: damped least
-squares on position and orientation; the inner networks one per joint). Below, "the closed loop"
-is that loop and "its episode" is its settling plus interaction phase:
-
-- bare ``mj_step`` [µs/step]: from the ``scene.keyframe`` (home) pose, ``steps`` consecutive
-  ``mj_step`` calls with zero control; the median over ``repeats`` runs;
-- the closed loop, single: the loop at B = 1 (an MjData), the proposed stack
-  (``outer`` + ``inner``, e.g. critic + CLIK + PRBFNN + contact plugin + sensors + the
-  recorder's array logging) for an episode of
-  ``settle_s`` + ``episode_s``; its whole wall time (set-up included: nothing is subtracted)
-  divided by its physics steps; the median over ``repeats`` episodes;
-- the same closed loop with the recorder's logging off, and the time to write the episode's
-  ``.rrd`` from the arrays: what recording adds to a run;
-- what recording adds to a run of the experiment's own length: the same closed loop for an
-  episode of the task's own ``settle_s`` + ``duration_s`` (``experiment.full_stack``'s: 18 s by
-  default, what ``experiment=full_stack`` runs per stack), with logging and the ``.rrd`` written
-  and without, ``full_episode_repeats`` times (0: skipped); the short episode above is dominated
-  by the fixed cost of a recording (the Rerun stream, the 3D scene, the blueprint: tens of ms);
-- peak memory of the process (``ru_maxrss``).
-
-The runs are interleaved (bare, closed loop, closed loop without logging; ``repeats`` times) and
-each is timed by the wall clock (the documented keys) and by the process's CPU time (``*_cpu_*``
-keys), which leaves out the time the process waited while others ran on a shared machine.
-
-- the closed loop, batched: the same loop at B rows, the same episode for B runs (seeds
-  ``seed`` … ``seed`` + B − 1) on one ``mujoco.batch.Batch`` (one thread, as bare ``mj_step``), for
-  each B of ``batch_sizes`` in increasing order; its whole wall time divided by B × its physics
-  steps, after a bare ``mj_step`` run of its own for the ratio at the same load; once per size
-  (``repeats`` times for B <= 16). The documented ``batch_size`` is 64 when it is requested (the
-  largest size otherwise); ``batched`` holds every size, with the peak memory after it (sizes run
-  in increasing order, so the peak after the largest is that of the largest batch).
-
-A benchmark measures; no test asserts a time.
-"""
+"""``experiment=benchmark``: the speed of the closed loop of Fig. 1 against bare ``mj_step``."""
 
 from __future__ import annotations
 
@@ -218,7 +179,49 @@ def peak_rss_mib() -> float:
 def run_benchmark(
     cfg: DictConfig, progress: Callable[[str], None]
 ) -> tuple[dict[str, Any], Episode]:
-    """Measure bare ``mj_step`` and the closed loop single: the ``benchmark`` block."""
+    """Measure bare ``mj_step`` and the closed loop single: the ``benchmark`` block.
+
+    Measured in one process, on the scene of the loop timed, with the model compiled exactly as that
+    loop compiles it (``env`` plugin config, ``scene.timestep_s``). ``task`` selects the loop:
+    ``full_stack`` (Fig. 1 on ``scene.file``, scene_contact.xml by default, from ``scene.keyframe``)
+    or a seven-joint task, ``press3d`` or ``wipe`` (``run.interaction.task_pass`` on the task's own
+    scene from its start pose, with the task's CLIK as ``experiment=<task>`` composes it: damped
+    least
+    squares on position and orientation; the inner networks one per joint). Below, "the closed loop"
+    is that loop and "its episode" is its settling plus interaction phase:
+
+    - bare ``mj_step`` [µs/step]: from the ``scene.keyframe`` (home) pose, ``steps`` consecutive
+      ``mj_step`` calls with zero control; the median over ``repeats`` runs;
+    - the closed loop, single: the loop at B = 1 (an MjData), the proposed stack
+      (``outer`` + ``inner``, e.g. critic + CLIK + PRBFNN + contact plugin + sensors + the
+      recorder's array logging) for an episode of
+      ``settle_s`` + ``episode_s``; its whole wall time (set-up included: nothing is subtracted)
+      divided by its physics steps; the median over ``repeats`` episodes;
+    - the same closed loop with the recorder's logging off, and the time to write the episode's
+      ``.rrd`` from the arrays: what recording adds to a run;
+    - what recording adds to a run of the experiment's own length: the same closed loop for an
+      episode of the task's own ``settle_s`` + ``duration_s`` (``experiment.full_stack``'s: 18 s by
+      default, what ``experiment=full_stack`` runs per stack), with logging and the ``.rrd`` written
+      and without, ``full_episode_repeats`` times (0: skipped); the short episode above is dominated
+      by the fixed cost of a recording (the Rerun stream, the 3D scene, the blueprint: tens of ms);
+    - peak memory of the process (``ru_maxrss``).
+
+    The runs are interleaved (bare, closed loop, closed loop without logging; ``repeats`` times) and
+    each is timed by the wall clock (the documented keys) and by the process's CPU time (``*_cpu_*``
+    keys), which leaves out the time the process waited while others ran on a shared machine.
+
+    - the closed loop, batched: the same loop at B rows, the same episode for B runs (seeds
+      ``seed`` … ``seed`` + B − 1) on one ``mujoco.batch.Batch`` (one thread, as bare ``mj_step``),
+      for
+      each B of ``batch_sizes`` in increasing order; its whole wall time divided by B × its physics
+      steps, after a bare ``mj_step`` run of its own for the ratio at the same load; once per size
+      (``repeats`` times for B <= 16). The documented ``batch_size`` is 64 when it is requested (the
+      largest size otherwise); ``batched`` holds every size, with the peak memory after it (sizes
+      run
+      in increasing order, so the peak after the largest is that of the largest batch).
+
+    A benchmark measures; no test asserts a time.
+    """
     part = cfg.experiment.benchmark
     steps, repeats = int(part.steps), int(part.repeats)
     task = timed_task(cfg)

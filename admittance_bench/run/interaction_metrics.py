@@ -1,17 +1,17 @@
 """Metrics of the seven-joint interaction tasks: ``tracking.<inner>`` over all seven joints and
 ``task.<stack>``, the task's own numbers. Pure functions, series in, numbers out.
-
-``seven_joint_tracking`` gives full_stack's ``tracking`` keys over the arm: the errors are
-pooled over the seven joints (max and RMS of q_r − q and F − F̂ over every joint and sample of
-the window), with the per-joint RMS beside them (``rms_error_rad_per_joint``).
-
-``task_block`` (the contact task; the keys of ``wipe`` also for ``press3d``, whose path is held):
-``normal_force_error_rms_N`` (the normal force against the admittance's target f* [N]),
-``path_error_rms_m`` (the hand's distance from the path reference within the surface plane [m]),
-``contact_loss_fraction`` (samples without contact force), ``force_peak_abs_N`` (the largest
-magnitude of the contact force on the hand, normal plus friction [N]), ``force_mean_N`` (the
-mean normal force, signed: < 0 pushes the hand back), each over the window [eval_start_s, end].
 """
+
+# ``seven_joint_tracking`` gives full_stack's ``tracking`` keys over the arm: the errors are
+# pooled over the seven joints (max and RMS of q_r − q and F − F̂ over every joint and sample of
+# the window), with the per-joint RMS beside them (``rms_error_rad_per_joint``).
+#
+# ``task_block`` (the contact task; the keys of ``wipe`` also for ``press3d``, whose path is held):
+# ``normal_force_error_rms_N`` (the normal force against the admittance's target f* [N]),
+# ``path_error_rms_m`` (the hand's distance from the path reference within the surface plane [m]),
+# ``contact_loss_fraction`` (samples without contact force), ``force_peak_abs_N`` (the largest
+# magnitude of the contact force on the hand, normal plus friction [N]), ``force_mean_N`` (the
+# mean normal force, signed: < 0 pushes the hand back), each over the window [eval_start_s, end].
 
 from __future__ import annotations
 

@@ -1,26 +1,4 @@
-"""The error-versus-rate map: every learner on eq. (76) at several rates of variation, model level.
-
-For each rate r of ``experiment.rate_map.rates`` (``env.rate``: 1 = the paper's 0.05 rad/sample)
-and each learner of ``experiment.rate_map.learners``, the seeds run as one batch of B rows on the
-exact discrete model x_{k+1} = A_e(k) x_k + B_e(k) f_k of ``run.admittance`` (restarts of x_d as
-there; row b of a batch draws what ``run.admittance.simulate`` draws with its seed). Each row is
-scored over [eval_start_s, end] by:
-
-- ``gain_rel_error_mean``: mean ||iota_k - K_k|| / ||K_k||, iota_k the gain applied at k (learned
-  from the transitions up to k - 1), K_k the recursion (27) from P(0) = 0;
-- ``gain_rel_error_dare_mean``: the same against the frozen-time DARE (26) of sample k;
-- ``gain_norm_rel_error_mean``: mean | ||iota_k|| - ||K_k|| | / ||K_k||;
-- ``cost_ratio``: cost (57) of the greedy replay of iota (no exploration) over that of the oracle
-  LQR (the recursion's gains), on the same x_d realization (NaN where the oracle's cost is 0 or
-  the replay diverges).
-
-Learners (``LEARNERS``): ``critic`` (the paper's algorithm), ``critic_time_local`` (time-local
-critic of order 1, forgetting 0.9), ``critic_bank`` (32 critics over the phase of eq. (76)'s
-cycle at that rate), ``identified`` (environment row, order 2); ``dare`` is the
-frozen-time DARE of each sample, a model-based non-learner. A row whose state diverges is
-reported with NaN scores and counted in ``diverged``. Files: ``rate_map.{csv,md,png}`` and, with
-the recorder on, ``recording.rrd`` (``record.rate_map``).
-"""
+"""The error-versus-rate map: every learner on eq. (76) at several rates, model level."""
 
 from __future__ import annotations
 
@@ -157,6 +135,31 @@ def _desired_only(
 def run_rate_map(
     cfg: DictConfig, progress: Callable[[str], None]
 ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """For each rate r of ``experiment.rate_map.rates`` (``env.rate``: 1 = the paper's 0.05
+    rad/sample)
+    and each learner of ``experiment.rate_map.learners``, the seeds run as one batch of B rows on
+    the
+    exact discrete model x_{k+1} = A_e(k) x_k + B_e(k) f_k of ``run.admittance`` (restarts of x_d as
+    there; row b of a batch draws what ``run.admittance.simulate`` draws with its seed). Each row is
+    scored over [eval_start_s, end] by:
+
+    - ``gain_rel_error_mean``: mean ||iota_k - K_k|| / ||K_k||, iota_k the gain applied at k
+    (learned
+      from the transitions up to k - 1), K_k the recursion (27) from P(0) = 0;
+    - ``gain_rel_error_dare_mean``: the same against the frozen-time DARE (26) of sample k;
+    - ``gain_norm_rel_error_mean``: mean | ||iota_k|| - ||K_k|| | / ||K_k||;
+    - ``cost_ratio``: cost (57) of the greedy replay of iota (no exploration) over that of the
+    oracle
+      LQR (the recursion's gains), on the same x_d realization (NaN where the oracle's cost is 0 or
+      the replay diverges).
+
+    Learners (``LEARNERS``): ``critic`` (the paper's algorithm), ``critic_time_local`` (time-local
+    critic of order 1, forgetting 0.9), ``critic_bank`` (32 critics over the phase of eq. (76)'s
+    cycle at that rate), ``identified`` (environment row, order 2); ``dare`` is the
+    frozen-time DARE of each sample, a model-based non-learner. A row whose state diverges is
+    reported with NaN scores and counted in ``diverged``. Files: ``rate_map.{csv,md,png}`` and, with
+    the recorder on, ``recording.rrd`` (``record.rate_map``).
+    """
     part = cfg.experiment.rate_map
     period = float(cfg.env.period_s)
     samples = int(round(float(part.duration_s) / period))

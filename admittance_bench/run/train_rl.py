@@ -1,17 +1,4 @@
-"""``experiment=train_rl``: SAC or PPO (skrl) on ``Admittance-v0``, scored against the LQR oracle.
-
-Training runs ``rl.total_steps`` steps of the environment built from the run's own config
-(``env``, ``admittance``, ``experiment.admittance``) with the ``rl`` options (``observe``,
-``episode_samples``, ``start``, ...). Every ``rl.eval_every`` steps the greedy policy (the
-policy's mean, no exploration) runs ``run.admittance.simulate`` over ``experiment.admittance``'s
-episode from k = 0 on each held-out seed of ``rl.eval_seeds`` (x_d restarts of that seed, as in
-the app), and is scored as the app scores a learner: ``cost_ratio`` = its cost (57) over the cost
-of the LQR oracle's greedy replay (the recursion (27)) on the same x_d realization;
-``gain_rel_error_mean`` of its gain, the Jacobian d f / d chi (``control.outer.policy``), against
-(27) over [eval_start_s, end]. Files: ``policy.npz`` and ``policy.json`` (the checkpoint,
-``rl.checkpoint``), ``learning_curve.csv`` (step, seed, cost_ratio, gain_rel_error_mean) and
-``learning_curve.png``.
-"""
+"""``experiment=train_rl``: SAC or PPO (skrl) on ``Admittance-v0``, scored against LQR."""
 
 from __future__ import annotations
 
@@ -87,6 +74,20 @@ class Evaluator:
 def run_train_rl(
     cfg: DictConfig, progress: Callable[[str], None]
 ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Training runs ``rl.total_steps`` steps of the environment built from the run's own config
+    (``env``, ``admittance``, ``experiment.admittance``) with the ``rl`` options (``observe``,
+    ``episode_samples``, ``start``, ...). Every ``rl.eval_every`` steps the greedy policy (the
+    policy's mean, no exploration) runs ``run.admittance.simulate`` over ``experiment.admittance``'s
+    episode from k = 0 on each held-out seed of ``rl.eval_seeds`` (x_d restarts of that seed, as in
+    the app), and is scored as the app scores a learner: ``cost_ratio`` = its cost (57) over the
+    cost
+    of the LQR oracle's greedy replay (the recursion (27)) on the same x_d realization;
+    ``gain_rel_error_mean`` of its gain, the Jacobian d f / d chi (``control.outer.policy``),
+    against
+    (27) over [eval_start_s, end]. Files: ``policy.npz`` and ``policy.json`` (the checkpoint,
+    ``rl.checkpoint``), ``learning_curve.csv`` (step, seed, cost_ratio, gain_rel_error_mean) and
+    ``learning_curve.png``.
+    """
     from admittance_bench.rl.skrl_agents import train
 
     check_config(cfg)

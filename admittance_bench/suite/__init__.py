@@ -1,28 +1,30 @@
 """The paper's tasks as dm_control environments (``dm_env``), registered with tags as in the suite,
 and as Gymnasium environments ``admittance_bench/<Task>-v0`` (registered on import).
-
-```python
-from admittance_bench import suite
-env = suite.load("contact", task_kwargs={"random": 0, "env": "slow"})
-```
-
-Tasks (``ALL_TASKS``; ``SUITE.tagged("paper")`` etc.):
-
-- ``tracking`` (benchmarking, paper): Sec. IV-A, right_s1 tracks q_d = sin(t / 10) from ``zero``.
-- ``contact`` (benchmarking, paper, contact): Fig. 1's interaction with the compliant plugin,
-  ``env`` selectable (``paper``, ``constant``, ``slow``), reward from the cost (53).
-- ``contact_constant``, ``contact_slow`` (benchmarking, contact): ``contact`` on those profiles.
-- ``press3d``, ``wipe`` (benchmarking, contact, seven_joint): the app's ``experiment=press3d`` and
-  ``experiment=wipe``: all seven joints press a planar surface at its configured pose, ``wipe``
-  along a tangential path against friction (``suite/surface.py``).
-
-Every factory takes ``time_limit`` [s] (default: the app's experiment duration), ``random`` (seed),
-``overrides`` (Hydra overrides of the app's config, e.g. ``["admittance.S=2"]``), task options, and
-``environment_kwargs`` (``control_timestep`` [s], default 0.01 s = 10 physics steps; or
-``n_sub_steps``; ``flat_observation``; ``legacy_step``). ``env.task.episode_metrics()`` gives the
-episode's metrics. ``gymnasium.make(env_id(name), **options)`` takes the same options as keywords
-(``suite/gymnasium_env.py``).
 """
+
+# ```python
+# from admittance_bench import suite
+# env = suite.load("contact", task_kwargs={"random": 0, "env": "slow"})
+# ```
+#
+# Tasks (``ALL_TASKS``; ``SUITE.tagged("paper")`` etc.):
+#
+# - ``tracking`` (benchmarking, paper): Sec. IV-A, right_s1 tracks q_d = sin(t / 10) from ``zero``.
+# - ``contact`` (benchmarking, paper, contact): Fig. 1's interaction with the compliant plugin,
+#   ``env`` selectable (``paper``, ``constant``, ``slow``), reward from the cost (53).
+# - ``contact_constant``, ``contact_slow`` (benchmarking, contact): ``contact`` on those profiles.
+# - ``press3d``, ``wipe`` (benchmarking, contact, seven_joint): the app's ``experiment=press3d`` and
+#   ``experiment=wipe``: all seven joints press a planar surface at its configured pose, ``wipe``
+#   along a tangential path against friction (``suite/surface.py``).
+#
+# Every factory takes ``time_limit`` [s] (default: the app's experiment duration), ``random``
+# (seed),
+# ``overrides`` (Hydra overrides of the app's config, e.g. ``["admittance.S=2"]``), task options,
+# and
+# ``environment_kwargs`` (``control_timestep`` [s], default 0.01 s = 10 physics steps; or
+# ``n_sub_steps``; ``flat_observation``; ``legacy_step``). ``env.task.episode_metrics()`` gives the
+# episode's metrics. ``gymnasium.make(env_id(name), **options)`` takes the same options as keywords
+# (``suite/gymnasium_env.py``).
 
 from __future__ import annotations
 

@@ -1,18 +1,4 @@
-"""``admittance_bench/Admittance-v0``: the model level of Sec. IV-B, by the app's option names.
-
-```python
-import gymnasium
-import admittance_bench.suite  # registers the ids
-
-env = gymnasium.make("admittance_bench/Admittance-v0", env="paper", rate=0.1, observe="phase")
-obs, info = env.reset(seed=0)
-```
-
-The environment, its spaces, reward, seeding and which observation makes a stationary MDP are
-described in ``admittance_bench.rl.model_env``; here it is built from an ``env`` option of the app
-(``configs/env``), ``env.rate`` and any further app overrides, composed and range-checked as on
-the command line.
-"""
+"""``admittance_bench/Admittance-v0``: the model level of Sec. IV-B, by the app's option names."""
 
 from __future__ import annotations
 
@@ -38,6 +24,20 @@ class AdmittanceEnv(AdmittanceModelEnv):
     render_mode: None (nothing is drawn).
     The others as ``AdmittanceModelEnv``: observe, history, episode_samples, start,
     action_scale, reward_scale.
+
+    ```python
+    import gymnasium
+    import admittance_bench.suite  # registers the ids
+
+    env = gymnasium.make("admittance_bench/Admittance-v0", env="paper", rate=0.1, observe="phase")
+    obs, info = env.reset(seed=0)
+    ```
+
+    The environment, its spaces, reward, seeding and which observation makes a stationary MDP are
+    described in ``admittance_bench.rl.model_env``; here it is built from an ``env`` option of the
+    app
+    (``configs/env``), ``env.rate`` and any further app overrides, composed and range-checked as on
+    the command line.
     """
 
     def __init__(

@@ -1,34 +1,4 @@
-"""The suite's tasks as Gymnasium environments, registered as ``admittance_bench/<Task>-v0``.
-
-```python
-import gymnasium
-import admittance_bench.suite  # registers the ids
-
-env = gymnasium.make("admittance_bench/Contact-v0", env="slow", time_limit=2.0)
-obs, info = env.reset(seed=0)
-```
-
-Each environment wraps the dm_env environment of ``suite.load`` (the same physics, task, reward
-and metrics) and takes the same options as the task's factory, as keyword arguments of
-``gymnasium.make`` (``time_limit``, ``overrides``, ``env``, ``init_noise_rad``, ...,
-``environment_kwargs``); only ``random`` is replaced by ``reset(seed=...)``. A bad option raises
-the suite's one-line ``ConfigError``.
-
-- **Spaces** from the dm_env specs: the action a ``Box`` of the motor torques [N m] within the
-  ctrlrange; the observation a ``Dict`` of unbounded float64 ``Box`` es in the spec's order, or
-  with ``environment_kwargs={"flat_observation": True}`` the one flat ``Box``.
-- **Seeding**: ``reset(seed=s)`` seeds the task's ``numpy.random.RandomState`` with s (what
-  ``random=s`` does in ``suite.load``), so the same seed gives the same episode as that dm_env
-  environment; ``reset()`` continues its stream.
-- **Actions**: ``check_action`` (``suite/actions.py``): a NaN/Inf, a wrong shape or dtype is one
-  ``ValueError`` naming the action, before MuJoCo sees it.
-- **Episode end**: the task's time limit truncates (``truncated=True``); unstable physics
-  (dm_control's ``PhysicsError``) terminates (``terminated=True``, ``info["reason"]``); the last
-  step's ``info`` holds ``episode_metrics``.
-- **Rendering**: ``render_mode="rgb_array"`` draws the scene's free camera with dm_control's
-  renderer; without a display the package has chosen EGL or OSMesa (``gl_backend``), and where
-  neither loads ``render()`` raises one ``RenderError``.
-"""
+"""The suite's tasks as Gymnasium environments, registered as ``admittance_bench/<Task>-v0``."""
 
 from __future__ import annotations
 
@@ -75,6 +45,35 @@ class AdmittanceBenchEnv(gymnasium.Env[Any, np.ndarray]):
         task_name: a name of ``suite.ALL_TASKS``.
         render_mode: None or ``"rgb_array"``.
         **options: the task factory's keyword arguments except ``random`` (see the module).
+
+    ```python
+    import gymnasium
+    import admittance_bench.suite  # registers the ids
+
+    env = gymnasium.make("admittance_bench/Contact-v0", env="slow", time_limit=2.0)
+    obs, info = env.reset(seed=0)
+    ```
+
+    Each environment wraps the dm_env environment of ``suite.load`` (the same physics, task, reward
+    and metrics) and takes the same options as the task's factory, as keyword arguments of
+    ``gymnasium.make`` (``time_limit``, ``overrides``, ``env``, ``init_noise_rad``, ...,
+    ``environment_kwargs``); only ``random`` is replaced by ``reset(seed=...)``. A bad option raises
+    the suite's one-line ``ConfigError``.
+
+    - **Spaces** from the dm_env specs: the action a ``Box`` of the motor torques [N m] within the
+      ctrlrange; the observation a ``Dict`` of unbounded float64 ``Box`` es in the spec's order, or
+      with ``environment_kwargs={"flat_observation": True}`` the one flat ``Box``.
+    - **Seeding**: ``reset(seed=s)`` seeds the task's ``numpy.random.RandomState`` with s (what
+      ``random=s`` does in ``suite.load``), so the same seed gives the same episode as that dm_env
+      environment; ``reset()`` continues its stream.
+    - **Actions**: ``check_action`` (``suite/actions.py``): a NaN/Inf, a wrong shape or dtype is one
+      ``ValueError`` naming the action, before MuJoCo sees it.
+    - **Episode end**: the task's time limit truncates (``truncated=True``); unstable physics
+      (dm_control's ``PhysicsError``) terminates (``terminated=True``, ``info["reason"]``); the last
+      step's ``info`` holds ``episode_metrics``.
+    - **Rendering**: ``render_mode="rgb_array"`` draws the scene's free camera with dm_control's
+      renderer; without a display the package has chosen EGL or OSMesa (``gl_backend``), and where
+      neither loads ``render()`` raises one ``RenderError``.
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 100}

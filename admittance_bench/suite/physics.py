@@ -1,19 +1,4 @@
-"""The dm_control physics of the Baxter scenes: named read-only accessors for right arm and contact.
-
-The scene is compiled by ``admittance_bench.env.sim.load_model`` (so the ``env`` config replaces the
-contact plugin's attributes and ``scene.timestep_s`` the physics step, exactly as in the app) and
-wrapped in ``dm_control.mujoco.Physics`` through ``Physics.from_model``. The contact plugin is
-registered by ``import mujoco`` through our entry point, so nothing else is needed.
-
-The interaction direction u is the inward normal of the surface site (minus its z-axis, world +x in
-``scene_contact.xml``); x = u · (p_hand − p_surface) [m] is the hand position along it, > 0 inside
-(the same x as ``run/full_stack.py`` and the plugin's penetration δ).
-
-The arm no task uses is held by an ``ArmHold`` (PD + the true bias forces) that the physics applies
-at every physics step, as the experiments do: held once per control step (zero-order hold over
-10 ms) its PD on the light wrist joints is unstable and the left arm drifts by tenths of a radian
-within a second.
-"""
+"""The dm_control physics of the Baxter scenes: read-only accessors for right arm and contact."""
 
 from __future__ import annotations
 
@@ -41,6 +26,26 @@ class BaxterPhysics(dm_mujoco.Physics):
     """``mujoco.Physics`` with the right arm (``RIGHT_ARM``), the hand and the contact sensor.
 
     Every accessor returns a copy: tasks read the state through them and never write it.
+
+    The scene is compiled by ``admittance_bench.env.sim.load_model`` (so the ``env`` config replaces
+    the
+    contact plugin's attributes and ``scene.timestep_s`` the physics step, exactly as in the app)
+    and
+    wrapped in ``dm_control.mujoco.Physics`` through ``Physics.from_model``. The contact plugin is
+    registered by ``import mujoco`` through our entry point, so nothing else is needed.
+
+    The interaction direction u is the inward normal of the surface site (minus its z-axis, world +x
+    in
+    ``scene_contact.xml``); x = u · (p_hand − p_surface) [m] is the hand position along it, > 0
+    inside
+    (the same x as ``run/full_stack.py`` and the plugin's penetration δ).
+
+    The arm no task uses is held by an ``ArmHold`` (PD + the true bias forces) that the physics
+    applies
+    at every physics step, as the experiments do: held once per control step (zero-order hold over
+    10 ms) its PD on the light wrist joints is unstable and the left arm drifts by tenths of a
+    radian
+    within a second.
     """
 
     @classmethod

@@ -1,18 +1,4 @@
-"""The seven-joint interaction tasks as dm_control tasks: ``press3d`` and ``wipe``.
-
-The right hand presses a planar compliant surface (the contact plugin's, on a mocap body) with all
-seven right-arm joints, from the task's start pose (``table``: hand pointing down at a table top;
-``home`` for a wall). At every episode start the surface is placed as the app places it: through
-the hand's start point (``gap_m`` ahead of it along the interaction direction u = −n), its outward
-normal n the configured one (``experiment.<task>.surface``, ``tilt_deg``). ``wipe`` adds a
-tangential path reference on the surface (a line or a circle, ``run.surface_task.path_offset``)
-from ``path_start_s`` on; ``press3d`` holds the start point.
-
-Cost per step (the contact task's (53) along the normal, plus the tangential error):
-S (x − x_d)² + S |e_t|² + R (f / force_scale)², with x = u · (p_hand − p_surface) [m] (> 0
-inside), x_d = depth_m G^k (eq. (54), restarted every ``xd_restart_s``), e_t the hand's distance
-from the path reference within the surface plane [m] and f the plugin's normal force [N].
-"""
+"""The seven-joint interaction tasks as dm_control tasks: ``press3d`` and ``wipe``."""
 
 from __future__ import annotations
 
@@ -45,6 +31,22 @@ class SurfaceTask(ArmTask):
         path: ``none``, ``line`` or ``circle``, at ``path_speed_m_s`` [m/s], size
             ``path_size_m`` [m], from ``path_start_s`` [s], ramped over ``path_ramp_s`` [s].
         period_s, force_scale, depth_m, xd_restart_s, G, S, R, cost_scale: as the app's.
+
+    The right hand presses a planar compliant surface (the contact plugin's, on a mocap body) with
+    all
+    seven right-arm joints, from the task's start pose (``table``: hand pointing down at a table
+    top;
+    ``home`` for a wall). At every episode start the surface is placed as the app places it: through
+    the hand's start point (``gap_m`` ahead of it along the interaction direction u = −n), its
+    outward
+    normal n the configured one (``experiment.<task>.surface``, ``tilt_deg``). ``wipe`` adds a
+    tangential path reference on the surface (a line or a circle, ``run.surface_task.path_offset``)
+    from ``path_start_s`` on; ``press3d`` holds the start point.
+
+    Cost per step (the contact task's (53) along the normal, plus the tangential error):
+    S (x − x_d)² + S |e_t|² + R (f / force_scale)², with x = u · (p_hand − p_surface) [m] (> 0
+    inside), x_d = depth_m G^k (eq. (54), restarted every ``xd_restart_s``), e_t the hand's distance
+    from the path reference within the surface plane [m] and f the plugin's normal force [N].
     """
 
     OBSERVATIONS = {"q": (7,), "dq": (7,), "hand_pos": (3,), "path_ref": (3,), "x": (1,),

@@ -1,36 +1,4 @@
-"""Critic learning of the optimal admittance gain, paper Sec. III-B, Algorithm 1, eqs. (29)-(42).
-
-Model-free: it never reads A_e, B_e. Q-function Q(chi, u) = z^T H z, z = [chi; u] (33), on the
-unique quadratic terms of z (``QuadraticBasis``). Per transition (chi_k, f_k) -> chi_{k+1}:
-
-- value-iteration target (31): g_k = r(chi_k, f_k) + Q_j(chi_{k+1}, iota_j chi_{k+1})
-  = r + chi_{k+1}^T P_j chi_{k+1}, with P_j = [I iota_j^T] H_j [I iota_j^T]^T (44), held fixed;
-- EWRLS (38)-(40) with forgetting factor beta fits W ~ vec H_{j+1}; covariance reset (41);
-- every ``target_window`` samples (after ``warmup``): policy improvement (35)
-  iota = -H_uu^{-1} H_u,chi, and the target advances to j + 1 (advancing it
-  every sample with the paper's RLS diverged; holding it over a window converged; with
-  ``retarget`` advancing every sample is exact value iteration on the weighted data);
-- exploration (42): f_k = iota chi_k + e_k, e_k white Gaussian with std ``noise_std`` [N].
-
-``retarget=True`` (default) keeps, beside the RLS covariance
-omega = (sum beta^{N-i} phi phi^T)^{-1}, the weighted sums b = sum beta^{N-i} phi_i r_i and
-C = sum beta^{N-i} phi_i phi_chi(chi_{i+1})^T, so that every advance of the target re-fits *all*
-weighted data to the *current* target,
-W_{j+1} = omega (b + C vec P_j): the exact EW least-squares fit of (38) with g(i) evaluated with
-Q_j, as (38) is written. With ``retarget=False`` the targets g(i) are computed once with the Q_j of
-their time and fed to the RLS recursion (39)-(40) as they come.
-
-Safeguard (the critic cannot check the true closed loop). The target advances only when the fit
-is a valid Q-function (finite, H_uu > 0); it is the PSD part of P = [I iota^T] H [I iota^T]^T
-(``target_projections`` counts clipped eigenvalues). The gain applied to the environment is the
-greedy one only if moreover max |iota| <= ``gain_max`` and, with ``rho_max`` set, the closed loop
-estimated from the observed transitions (``safeguard.TransitionStats``, a veto only) has spectral
-radius < rho_max; otherwise the last good gain is kept and ``safeguard_rejections`` counts it
-(``gain_bound_rejections`` those with an entry beyond ``gain_max``; ``samples_held_at_bound``
-the learning samples at which the applied gain is one held since such a rejection).
-
-Shapes: B runs, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 regressors.
-"""
+"""Critic learning of the optimal admittance gain, paper Sec. III-B, Algorithm 1, eqs. (29)-(42)."""
 
 from __future__ import annotations
 
@@ -89,6 +57,39 @@ class CriticController(GainController):
             newest sample; needs ``retarget``, no covariance reset). Its contraction safeguard:
             a target advance whose fitted closed-loop Bellman operator has spectral radius >= 1
             is refused (``contraction_rejections``).
+
+    Model-free: it never reads A_e, B_e. Q-function Q(chi, u) = z^T H z, z = [chi; u] (33), on the
+    unique quadratic terms of z (``QuadraticBasis``). Per transition (chi_k, f_k) -> chi_{k+1}:
+
+    - value-iteration target (31): g_k = r(chi_k, f_k) + Q_j(chi_{k+1}, iota_j chi_{k+1})
+      = r + chi_{k+1}^T P_j chi_{k+1}, with P_j = [I iota_j^T] H_j [I iota_j^T]^T (44), held fixed;
+    - EWRLS (38)-(40) with forgetting factor beta fits W ~ vec H_{j+1}; covariance reset (41);
+    - every ``target_window`` samples (after ``warmup``): policy improvement (35)
+      iota = -H_uu^{-1} H_u,chi, and the target advances to j + 1 (with
+      ``retarget``, advancing every sample is exact value iteration on the weighted data);
+    - exploration (42): f_k = iota chi_k + e_k, e_k white Gaussian with std ``noise_std`` [N].
+
+    ``retarget=True`` (default) keeps, beside the RLS covariance
+    omega = (sum beta^{N-i} phi phi^T)^{-1}, the weighted sums b = sum beta^{N-i} phi_i r_i and
+    C = sum beta^{N-i} phi_i phi_chi(chi_{i+1})^T, so that every advance of the target re-fits *all*
+    weighted data to the *current* target,
+    W_{j+1} = omega (b + C vec P_j): the exact EW least-squares fit of (38) with g(i) evaluated with
+    Q_j, as (38) is written. With ``retarget=False`` the targets g(i) are computed once with the Q_j
+    of
+    their time and fed to the RLS recursion (39)-(40) as they come.
+
+    Safeguard (the critic cannot check the true closed loop). The target advances only when the fit
+    is a valid Q-function (finite, H_uu > 0); it is the PSD part of P = [I iota^T] H [I iota^T]^T
+    (``target_projections`` counts clipped eigenvalues). The gain applied to the environment is the
+    greedy one only if moreover max |iota| <= ``gain_max`` and, with ``rho_max`` set, the closed
+    loop
+    estimated from the observed transitions (``safeguard.TransitionStats``, a veto only) has
+    spectral
+    radius < rho_max; otherwise the last good gain is kept and ``safeguard_rejections`` counts it
+    (``gain_bound_rejections`` those with an entry beyond ``gain_max``; ``samples_held_at_bound``
+    the learning samples at which the applied gain is one held since such a rejection).
+
+    Shapes: B runs, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 regressors.
     """
 
     RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}

@@ -1,42 +1,4 @@
-"""A bank of critics over the phase of a recurring environment: experience pooled across cycles.
-
-Model-free: it never reads A_e, B_e. It is told only the period of recurrence of the environment
-(``cycle`` [samples]; eq. (76) recurs every 2 pi / (0.05 rate) samples), i.e. which regime each
-sample belongs to, not what the regime is. The phase of sample k, phi_k = M (k mod cycle) / cycle,
-assigns it to the M experts (``kernel``):
-
-- ``"tent"`` (default): to experts floor(phi_k) and floor(phi_k) + 1 (mod M) with the linear
-  interpolation weights 1 - a, a (a = phi_k - floor(phi_k)); expert j is the Q-function at
-  phase j;
-- ``"bin"``: to expert floor(phi_k) alone (phase bins; a piecewise-constant environment whose
-  pieces are the bins is then fitted exactly).
-
-Each expert j holds the weighted sums of the critic's Bellman regression (``critic`` with
-``retarget``), with the target of the time-varying value iteration: a transition at k fits
-Q_k(chi, f) = r(chi, f) + chi_{k+1}^T P_k chi_{k+1}, P_k the value of the phase of k - 1, which is
-the same weighted interpolation of the experts' values V_i = [I iota_i^T] H_i [I iota_i^T]^T
-(44), PSD part. That is the forward recursion (27) (P_{k+1} = min_f Q_k) run over the phases, so
-on an exactly periodic environment the experts' fixed point is the periodic limit of (27), and
-with M = 1 (or a constant environment) it is the DARE. The sums are kept per source expert
-offset, so every re-fit is the exact weighted least squares for the current values:
-
-    W_j = M_j^+ (b_j + sum_s C_{j,s} vec V_{j - s}),
-    M_j = sum w_i phi_i phi_i^T, b_j = sum w_i phi_i r_i, C_{j,s} = sum w_i w'_i phi_i phi_x^T
-
-(w_i the weight of sample i on expert j, w'_i that of the phase of i - 1 on expert j - s). With
-a bin at least one sample wide, s takes the values -1, 0, 1, 2. ``forgetting`` beta discounts an
-expert's sums by beta^w whenever it receives a sample of weight w (1: a periodic environment,
-nothing forgotten: every cycle adds evidence about the same regimes).
-
-After each transition the touched experts are re-fitted; an expert's fit becomes its Q-function
-when it is valid (finite, H_ff > 0, at least ``warmup`` weighted samples), and its gain
-iota_j = -H_ff^{-1} H_f,chi (35) when moreover max |iota_j| <= ``gain_max`` (else the expert keeps
-its last good gain, counted in ``safeguard_rejections``). The gain applied at k is the same
-interpolation of the experts' gains at phi_k, learned from the transitions up to k - 1.
-
-Shapes: B runs, M experts, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 features,
-q = n (n + 1) / 2 value features, S slots of source offsets.
-"""
+"""A bank of critics over the phase of a recurring environment: experience pooled across cycles."""
 
 from __future__ import annotations
 
@@ -82,6 +44,46 @@ class CriticBankController(GainController):
         gain_max: largest plausible |iota| entry (default 10 sqrt(lambda_max(Q) / lambda_min(R))).
         warmup: samples (sum of weights) an expert needs before its fit is used (default 2 p).
         rcond: relative cut-off of the singular values in the (Jacobi-scaled) fit.
+
+    Model-free: it never reads A_e, B_e. It is told only the period of recurrence of the environment
+    (``cycle`` [samples]; eq. (76) recurs every 2 pi / (0.05 rate) samples), i.e. which regime each
+    sample belongs to, not what the regime is. The phase of sample k, phi_k = M (k mod cycle) /
+    cycle,
+    assigns it to the M experts (``kernel``):
+
+    - ``"tent"`` (default): to experts floor(phi_k) and floor(phi_k) + 1 (mod M) with the linear
+      interpolation weights 1 - a, a (a = phi_k - floor(phi_k)); expert j is the Q-function at
+      phase j;
+    - ``"bin"``: to expert floor(phi_k) alone (phase bins; a piecewise-constant environment whose
+      pieces are the bins is then fitted exactly).
+
+    Each expert j holds the weighted sums of the critic's Bellman regression (``critic`` with
+    ``retarget``), with the target of the time-varying value iteration: a transition at k fits
+    Q_k(chi, f) = r(chi, f) + chi_{k+1}^T P_k chi_{k+1}, P_k the value of the phase of k - 1, which
+    is
+    the same weighted interpolation of the experts' values V_i = [I iota_i^T] H_i [I iota_i^T]^T
+    (44), PSD part. That is the forward recursion (27) (P_{k+1} = min_f Q_k) run over the phases, so
+    on an exactly periodic environment the experts' fixed point is the periodic limit of (27), and
+    with M = 1 (or a constant environment) it is the DARE. The sums are kept per source expert
+    offset, so every re-fit is the exact weighted least squares for the current values:
+
+        W_j = M_j^+ (b_j + sum_s C_{j,s} vec V_{j - s}),
+        M_j = sum w_i phi_i phi_i^T, b_j = sum w_i phi_i r_i, C_{j,s} = sum w_i w'_i phi_i phi_x^T
+
+    (w_i the weight of sample i on expert j, w'_i that of the phase of i - 1 on expert j - s). With
+    a bin at least one sample wide, s takes the values -1, 0, 1, 2. ``forgetting`` beta discounts an
+    expert's sums by beta^w whenever it receives a sample of weight w (1: a periodic environment,
+    nothing forgotten: every cycle adds evidence about the same regimes).
+
+    After each transition the touched experts are re-fitted; an expert's fit becomes its Q-function
+    when it is valid (finite, H_ff > 0, at least ``warmup`` weighted samples), and its gain
+    iota_j = -H_ff^{-1} H_f,chi (35) when moreover max |iota_j| <= ``gain_max`` (else the expert
+    keeps
+    its last good gain, counted in ``safeguard_rejections``). The gain applied at k is the same
+    interpolation of the experts' gains at phi_k, learned from the transitions up to k - 1.
+
+    Shapes: B runs, M experts, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 features,
+    q = n (n + 1) / 2 value features, S slots of source offsets.
     """
 
     RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}

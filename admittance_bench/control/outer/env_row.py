@@ -1,18 +1,4 @@
-"""Time-local exponentially weighted least squares of the environment row x' = a x + b f.
-
-For the transitions (x_i, f_i) -> x_{i+1}, i <= N, fit a(i), b(i) as polynomials of order q in the
-sample offset tau = i - N (a local polynomial in time, centred on the newest sample N):
-
-    min_theta  sum_i beta^{N-i} (x_{i+1} - phi_i^T theta)^2,   phi_i = [x_i, f_i] (x) [1, tau, ..]
-
-kept as the information sums M = sum beta^{N-i} phi_i phi_i^T (B, d, d) and
-c = sum beta^{N-i} phi_i x_{i+1} (B, d), d = 2 (q + 1). Advancing N by one shifts every tau by -1:
-a fixed linear map L of the monomials, M <- beta L M L^T, c <- beta L c, so each step costs O(d^3)
-whatever the history. The estimate at offset tau (0: the newest sample, 1: the next one) is
-a(tau) = sum_j theta_a,j tau^j. Order 0 is the plain exponentially weighted fit.
-
-Shapes: B runs; every array carries the batch axis.
-"""
+"""Time-local exponentially weighted least squares of the environment row x' = a x + b f."""
 
 from __future__ import annotations
 
@@ -39,6 +25,23 @@ class EnvRowFit:
         beta: forgetting factor 0 < beta <= 1.
         rcond: relative cut-off of the singular values of the Jacobi-scaled M (an early fit with
             too few samples is the minimum-norm one, finite).
+
+    For the transitions (x_i, f_i) -> x_{i+1}, i <= N, fit a(i), b(i) as polynomials of order q in
+    the
+    sample offset tau = i - N (a local polynomial in time, centred on the newest sample N):
+
+        min_theta  sum_i beta^{N-i} (x_{i+1} - phi_i^T theta)^2,   phi_i = [x_i, f_i] (x) [1, tau,
+        ..]
+
+    kept as the information sums M = sum beta^{N-i} phi_i phi_i^T (B, d, d) and
+    c = sum beta^{N-i} phi_i x_{i+1} (B, d), d = 2 (q + 1). Advancing N by one shifts every tau by
+    -1:
+    a fixed linear map L of the monomials, M <- beta L M L^T, c <- beta L c, so each step costs
+    O(d^3)
+    whatever the history. The estimate at offset tau (0: the newest sample, 1: the next one) is
+    a(tau) = sum_j theta_a,j tau^j. Order 0 is the plain exponentially weighted fit.
+
+    Shapes: B runs; every array carries the batch axis.
     """
 
     def __init__(self, n_runs: int, order: int, beta: float, rcond: float = 1e-13):

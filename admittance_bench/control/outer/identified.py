@@ -1,38 +1,4 @@
-"""Indirect adaptive baseline: identify the environment by least squares, then LQR on it.
-
-Model-free in the sense of no prior knowledge of the environment; exploration (42) keeps the
-regressors exciting. Three regressions (``regressors``):
-
-- ``"env_row"`` (the admittance problem chi = [x; x_d], f scalar): only the environment
-  row x_{k+1} = a_k x_k + b_k f_k (4) is identified, with x_d not a regressor, by the time-local
-  exponentially weighted least squares of ``env_row.EnvRowFit`` (a(i), b(i) polynomials of order
-  ``time_order`` in time, forgetting ``forgetting``); G of (54) by its own scalar least squares
-  x_d' = G x_d over all samples. The augmented estimate (55) is A_hat = [[a, 0], [0, G]],
-  B_hat = [[b], [0]].
-- ``"env_force"`` (default): the same row solved for the force,
-  f_k = alpha_k x_k + gamma_k (x_{k+1} − x_k), fitted by the same time-local least squares with
-  f as the output (alpha, gamma polynomials in time); then b = 1 / gamma and
-  a = 1 − alpha / gamma. For the damper-spring (4) alpha = −K and gamma = −C / T: the fit follows
-  the stiffness and the damping themselves, which vary smoothly where B_e = −T / C does not (it
-  peaks where C is smallest), and its regressors, the position and its change, stay apart where
-  a stiff contact makes f nearly −K x. A fit with gamma >= 0 (no damping) gives no gain: the
-  last one is kept (``safeguard_rejections``).
-- ``"full"``: chi_{k+1} = [A B] [chi_k; f_k] with the EWRLS (38)-(41) of the critic, one output
-  per state (W = [A B]^T, shape (B, n + m, n)), order 0 in time; works for any (n, m) system.
-
-After every transition (chi_k, f_k) -> chi_{k+1} the gain applied at k + 1 comes from the estimate:
-
-- ``mode="recursion"`` (default): the forward Riccati recursion (25), (27) from P(0) = 0 on the
-  estimates: P_{k+1} from (A_hat_k, B_hat_k, P_k) and the gain K_{k+1} from
-  (A_hat_{k+1}, B_hat_{k+1}, P_{k+1}), where A_hat_k is the fit at the newest sample and
-  A_hat_{k+1} its extrapolation one sample ahead (equal to A_hat_k for ``"full"`` and order 0);
-- ``mode="dare"``: the DARE (26) of the estimate at k + 1 (kept from the last success when it has
-  none).
-
-The recursion starts once the fit has as many samples as coefficients. Safeguard: a gain that is
-not finite, has an entry beyond ``gain_max``, or whose P exceeds ``p_max`` is rejected (the
-recursion restarts from P = 0); ``safeguard_rejections`` counts it.
-"""
+"""Indirect adaptive baseline: identify the environment by least squares, then LQR on it."""
 
 from __future__ import annotations
 
@@ -65,6 +31,42 @@ class IdentifiedController(GainController):
     regressors: "env_force", "env_row" or "full" (see module doc); time_order: polynomial
     order in time of the row's fit (0 = constant over the forgetting window; ``"full"`` needs 0).
     ``regressors="full", time_order=0, forgetting=0.75`` is the EWRLS of the whole augmented model.
+
+    Model-free in the sense of no prior knowledge of the environment; exploration (42) keeps the
+    regressors exciting. Three regressions (``regressors``):
+
+    - ``"env_row"`` (the admittance problem chi = [x; x_d], f scalar): only the environment
+      row x_{k+1} = a_k x_k + b_k f_k (4) is identified, with x_d not a regressor, by the time-local
+      exponentially weighted least squares of ``env_row.EnvRowFit`` (a(i), b(i) polynomials of order
+      ``time_order`` in time, forgetting ``forgetting``); G of (54) by its own scalar least squares
+      x_d' = G x_d over all samples. The augmented estimate (55) is A_hat = [[a, 0], [0, G]],
+      B_hat = [[b], [0]].
+    - ``"env_force"`` (default): the same row solved for the force,
+      f_k = alpha_k x_k + gamma_k (x_{k+1} − x_k), fitted by the same time-local least squares with
+      f as the output (alpha, gamma polynomials in time); then b = 1 / gamma and
+      a = 1 − alpha / gamma. For the damper-spring (4) alpha = −K and gamma = −C / T: the fit
+      follows
+      the stiffness and the damping themselves, which vary smoothly where B_e = −T / C does not (it
+      peaks where C is smallest), and its regressors, the position and its change, stay apart where
+      a stiff contact makes f nearly −K x. A fit with gamma >= 0 (no damping) gives no gain: the
+      last one is kept (``safeguard_rejections``).
+    - ``"full"``: chi_{k+1} = [A B] [chi_k; f_k] with the EWRLS (38)-(41) of the critic, one output
+      per state (W = [A B]^T, shape (B, n + m, n)), order 0 in time; works for any (n, m) system.
+
+    After every transition (chi_k, f_k) -> chi_{k+1} the gain applied at k + 1 comes from the
+    estimate:
+
+    - ``mode="recursion"`` (default): the forward Riccati recursion (25), (27) from P(0) = 0 on the
+      estimates: P_{k+1} from (A_hat_k, B_hat_k, P_k) and the gain K_{k+1} from
+      (A_hat_{k+1}, B_hat_{k+1}, P_{k+1}), where A_hat_k is the fit at the newest sample and
+      A_hat_{k+1} its extrapolation one sample ahead (equal to A_hat_k for ``"full"`` and order 0);
+    - ``mode="dare"``: the DARE (26) of the estimate at k + 1 (kept from the last success when it
+    has
+      none).
+
+    The recursion starts once the fit has as many samples as coefficients. Safeguard: a gain that is
+    not finite, has an entry beyond ``gain_max``, or whose P exceeds ``p_max`` is rejected (the
+    recursion restarts from P = 0); ``safeguard_rejections`` counts it.
     """
 
     RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}

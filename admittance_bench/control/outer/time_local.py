@@ -1,20 +1,4 @@
-"""Time-local fit of the critic's Q-function: H_i ~ H_N + tau D (+ tau^2 E), tau = i - N.
-
-The Bellman regression of ``critic`` (value-iteration target (31) re-fitted to the current target
-P_j) with every coefficient a polynomial of order q in the sample offset tau from the newest
-sample N, exponentially weighted (``env_row`` uses the same shifted information sums):
-
-    min_W  sum_i beta^{N-i} (r_i + chi_{i+1}^T P_j chi_{i+1} - psi_i^T W)^2,
-    psi_i = phi(z_i) (x) [1, tau_i, .., tau_i^q]
-
-kept as M = sum beta^{N-i} psi psi^T, b = sum beta^{N-i} psi r, C = sum beta^{N-i} psi
-phi_x(chi_{i+1})^T, re-centred on every new sample by the binomial shift of the monomials. The
-fit for the target u = phi_x-coefficients of P_j is W = M^+ (b + C u); its value at tau = 0 is the
-Q-function of the newest sample. The map u -> W(u) is affine with the linear part M^+ C, from
-which the critic's contraction safeguard forms the fitted closed-loop Bellman operator.
-
-Shapes: B runs, p Q-features, nx target features, P = p (q + 1) coefficients.
-"""
+"""Time-local fit of the critic's Q-function: H_i ~ H_N + tau D (+ tau^2 E), tau = i - N."""
 
 from __future__ import annotations
 
@@ -24,7 +8,25 @@ from admittance_bench.control.outer.env_row import shift_matrix
 
 
 class TimeLocalSums:
-    """Shifted, exponentially weighted information sums of the time-local Bellman regression."""
+    """Shifted, exponentially weighted information sums of the time-local Bellman regression.
+
+    The Bellman regression of ``critic`` (value-iteration target (31) re-fitted to the current
+    target
+    P_j) with every coefficient a polynomial of order q in the sample offset tau from the newest
+    sample N, exponentially weighted (``env_row`` uses the same shifted information sums):
+
+        min_W  sum_i beta^{N-i} (r_i + chi_{i+1}^T P_j chi_{i+1} - psi_i^T W)^2,
+        psi_i = phi(z_i) (x) [1, tau_i, .., tau_i^q]
+
+    kept as M = sum beta^{N-i} psi psi^T, b = sum beta^{N-i} psi r, C = sum beta^{N-i} psi
+    phi_x(chi_{i+1})^T, re-centred on every new sample by the binomial shift of the monomials. The
+    fit for the target u = phi_x-coefficients of P_j is W = M^+ (b + C u); its value at tau = 0 is
+    the
+    Q-function of the newest sample. The map u -> W(u) is affine with the linear part M^+ C, from
+    which the critic's contraction safeguard forms the fitted closed-loop Bellman operator.
+
+    Shapes: B runs, p Q-features, nx target features, P = p (q + 1) coefficients.
+    """
 
     def __init__(self, n_runs: int, p: int, nx: int, order: int, beta: float, rcond: float = 1e-12):
         self.p, self.order, self.beta, self.rcond = p, order, beta, rcond
