@@ -2,7 +2,7 @@
 
 Everything the command does is in ``admittance_bench.run.app.run``, which tests call directly with
 a composed config; this module only finds the config folder, registers the typed schemas, checks
-every job of the command line before Hydra creates a folder (``run.preflight``), turns a user
+every job of the command line before Hydra creates a folder (``launch.preflight``), turns a user
 error into one line on stderr and exit code 2, and makes SIGTERM stop a run as Ctrl-C does.
 """
 
@@ -21,7 +21,7 @@ from omegaconf import DictConfig
 from admittance_bench.assets import config_dir
 from admittance_bench.config.schema import register_schemas
 from admittance_bench.errors import AdmittanceBenchError
-from admittance_bench.run.folders import RunLock
+from admittance_bench.launch.folders import RunLock
 
 # the process that ran main(); a task function called in another process is a worker's
 _MAIN_PID: int | None = None
@@ -35,7 +35,7 @@ def _fail(message: str) -> NoReturn:
     raise SystemExit(2)
 
 
-# run folders this process holds the lock of (``run.folders.RunLock``), by path
+# run folders this process holds the lock of (``launch.folders.RunLock``), by path
 _LOCKS: dict[Path, RunLock] = {}
 
 
@@ -89,7 +89,8 @@ def _swept_label(hydra_cfg: Any) -> str:
 def _hydra_task(cfg: DictConfig) -> None:
     from hydra.types import RunMode
 
-    from admittance_bench.run import status, workers
+    from admittance_bench.launch import workers
+    from admittance_bench.run import status
     from admittance_bench.run.app import run  # imported here so `--help` stays fast
 
     in_worker = _MAIN_PID != os.getpid()  # a launcher's worker process (joblib, submitit)
@@ -132,7 +133,8 @@ def main() -> None:
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
-    from admittance_bench.run import preflight, status, workers
+    from admittance_bench.launch import preflight, workers
+    from admittance_bench.run import status
 
     global _MAIN_PID
     _MAIN_PID = os.getpid()

@@ -252,7 +252,7 @@ class _Loader:
 def test_the_launcher_takes_the_configs_the_sweeper_composed() -> None:
     import pickle
 
-    from admittance_bench.run.launcher import KeptConfigs
+    from admittance_bench.launch.batched_launcher import KeptConfigs
 
     loader = _Loader()
     kept = KeptConfigs(loader, limit=2)

@@ -68,7 +68,7 @@ def test_a_structured_value_says_its_shape_and_shows_an_example(
 
     from admittance_bench.config.schema import register_schemas
     from admittance_bench.errors import ConfigError
-    from admittance_bench.run import preflight
+    from admittance_bench.launch import preflight
 
     register_schemas()
     with pytest.raises((ConfigError, HydraException, OmegaConfBaseException)) as err:

@@ -25,13 +25,16 @@ FORBIDDEN: dict[str, frozenset[str]] = {
     "gl_backend": frozenset({"*"}),
     "outputs": frozenset({"*"}),
     "kinematics": frozenset({"*"}),
-    "env": frozenset({"control", "config", "run", "record", "report", "metrics", "suite", "cli"}),
-    "control": frozenset({"env", "config", "run", "record", "report", "suite", "cli"}),
-    "config": frozenset({"run", "record", "report", "suite", "cli"}),
-    "metrics": frozenset({"run", "record", "report", "suite", "cli"}),
-    "record": frozenset({"run", "report", "suite", "cli"}),
-    "report": frozenset({"run", "record", "suite", "cli"}),
-    "run": frozenset({"cli", "suite"}),
+    "env": frozenset(
+        {"control", "config", "run", "launch", "record", "report", "metrics", "suite", "cli"}
+    ),
+    "control": frozenset({"env", "config", "run", "launch", "record", "report", "suite", "cli"}),
+    "config": frozenset({"run", "launch", "record", "report", "suite", "cli"}),
+    "metrics": frozenset({"run", "launch", "record", "report", "suite", "cli"}),
+    "record": frozenset({"run", "launch", "report", "suite", "cli"}),
+    "report": frozenset({"run", "launch", "record", "suite", "cli"}),
+    "run": frozenset({"launch", "cli", "suite"}),
+    "launch": frozenset({"cli"}),
 }
 # what "*" leaves allowed: nothing from the package except these
 ALLOWED_UNDER_STAR: dict[str, frozenset[str]] = {

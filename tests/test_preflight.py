@@ -10,7 +10,7 @@ from omegaconf import OmegaConf
 from admittance_bench.assets import config_dir
 from admittance_bench.config.schema import register_schemas
 from admittance_bench.errors import ConfigError
-from admittance_bench.run.preflight import _with_values, check_command_line
+from admittance_bench.launch.preflight import _with_values, check_command_line
 
 BASE = ["experiment=full_stack", "seed=0", "outer.forgetting=0.9", "env.period_s=0.01"]
 

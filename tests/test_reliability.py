@@ -704,8 +704,8 @@ def test_the_memory_estimate_is_the_series_a_run_writes(experiment: str, tmp_pat
 
 
 def test_n_jobs_minus_one_is_every_core(tmp_path: Path) -> None:
-    from admittance_bench.run.launcher import BatchedLauncher
-    from admittance_bench.run.launchers import cores
+    from admittance_bench.launch.batched_launcher import BatchedLauncher
+    from admittance_bench.launch.launcher_checks import cores
 
     assert BatchedLauncher(n_jobs=-1).n_jobs == cores()
     done = command("-m", "hydra.launcher.n_jobs=-1", "seed=0,1", "experiment=admittance", *QUICK,
@@ -854,7 +854,7 @@ def _every_key() -> list[tuple[tuple[str, ...], str]]:
     return sorted(set(out))
 
 
-from admittance_bench.run.launchers import RULES as LAUNCHER_RULES  # noqa: E402
+from admittance_bench.launch.launcher_checks import RULES as LAUNCHER_RULES  # noqa: E402
 
 EVERY_KEY = _every_key()
 
@@ -866,7 +866,7 @@ def test_a_bad_value_of_any_key_runs_to_a_status_or_is_rejected_in_one_line(
 ) -> None:
     """The pre-check (in-process, as the command calls it) rejects in one line naming the key;
     a value it accepts runs to one of the four statuses."""
-    from admittance_bench.run import preflight
+    from admittance_bench.launch import preflight
 
     setup, name = key
     multirun = setup[:1] == ("-m",)

@@ -31,12 +31,12 @@ def app_config(overrides: Sequence[str]) -> DictConfig:
     """The app's config with these overrides, range-checked (``ConfigError`` naming the key).
 
     Hydra's composition errors (an unknown option or key, a value of the wrong type) are the
-    command line's one line (``run.preflight.one_line``), prefixed with ``overrides``.
+    command line's one line (``launch.preflight.one_line``), prefixed with ``overrides``.
     """
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
-    from admittance_bench.run.preflight import one_line
+    from admittance_bench.launch.preflight import one_line
 
     check_overrides(overrides)
     try:

@@ -1,4 +1,4 @@
-"""Hydra plugin ``hydra/launcher=batched`` (``admittance_bench.run.launcher``).
+"""Hydra plugin ``hydra/launcher=batched`` (``admittance_bench.launch.batched_launcher``).
 
 Hydra instantiates launchers only from the ``hydra_plugins`` namespace package and registers the
 classes it finds there, so the launcher is declared here; its ConfigStore node makes
@@ -11,11 +11,11 @@ from dataclasses import dataclass
 from hydra.core.config_store import ConfigStore
 
 # the module, not the class: Hydra lists every Launcher class in this namespace (--info)
-from admittance_bench.run import launcher as _launcher
+from admittance_bench.launch import batched_launcher as _launcher
 
 
 class BatchedLauncher(_launcher.BatchedLauncher):
-    """``admittance_bench.run.launcher.BatchedLauncher``, where Hydra looks for it."""
+    """``admittance_bench.launch.batched_launcher.BatchedLauncher``, where Hydra looks for it."""
 
 
 @dataclass

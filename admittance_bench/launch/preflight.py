@@ -141,8 +141,8 @@ def output_folder(hydra_cfg: DictConfig, multirun: bool) -> tuple[str, str]:
 
 def check_hydra(hydra_cfg: DictConfig, multirun: bool) -> None:
     """The output folder is writable and the launcher's values are usable (``ConfigError``)."""
-    from admittance_bench.run.folders import check_writable
-    from admittance_bench.run.launchers import check_launcher
+    from admittance_bench.launch.folders import check_writable
+    from admittance_bench.launch.launcher_checks import check_launcher
 
     check_writable(*output_folder(hydra_cfg, multirun))
     if multirun:

@@ -32,10 +32,11 @@ from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, OmegaConf, open_dict
 
+from admittance_bench.launch import workers
+from admittance_bench.launch.folders import RunLock
 from admittance_bench.report import sweep
-from admittance_bench.run import status, workers
+from admittance_bench.run import status
 from admittance_bench.run.app import run_all
-from admittance_bench.run.folders import RunLock
 from admittance_bench.run.plan import plan
 
 log = logging.getLogger(__name__)
@@ -65,7 +66,7 @@ class BatchedLauncher(Launcher):
                 "or -1 for every core"
             )
         if n_jobs == -1:  # joblib's convention: every core
-            from admittance_bench.run.launchers import cores
+            from admittance_bench.launch.launcher_checks import cores
 
             n_jobs = cores()
         self.nthread, self.max_batch, self.n_jobs = nthread, max_batch, n_jobs
@@ -132,7 +133,7 @@ class BatchedLauncher(Launcher):
         ``run_all`` over the batch with every folder locked (``RunLock``); each job's return
         value is its metrics (a bug: the error). In a worker process (``in_worker``) a Ctrl-C or
         SIGTERM ends the batch's runs interrupted with their files, and the chunk returns (see
-        ``run.workers``): the parent then stops the sweep."""
+        ``launch.workers``): the parent then stops the sweep."""
         assert self.hydra_context is not None and self.config is not None
         runs: list[JobReturn] = []
         for sweep_config, _ in chunk:
