@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 
 from admittance_bench.errors import ConfigError
+from admittance_bench.report.speed_table import benchmark_table
 from admittance_bench.run.app import run
 from admittance_bench.run.benchmark import (
     batched_closed_loop_us_per_sim_step,
-    benchmark_table,
     peak_rss_mib,
     physics_steps,
     run_benchmark,

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from admittance_bench.run.benchmark import _recording_sentences
+from admittance_bench.report.speed_table import recording_sentences
 
 
 def block(full_recorded_s: float) -> dict:
@@ -27,7 +27,7 @@ def block(full_recorded_s: float) -> dict:
 
 def test_each_total_is_the_blocks_fraction_with_logging_and_write_apart() -> None:
     b = block(full_recorded_s=1.836)
-    text = _recording_sentences(b)
+    text = recording_sentences(b)
     short, full = text.split("On a full_stack episode")
     # short episode: 0.20 s unrecorded, logging 82/80 - 1 = +2.5 %, write 0.118 s = 59.0 %
     assert "2500 physics steps, 0.20 s unrecorded: the array logging +2.5 %" in short
@@ -43,7 +43,7 @@ def test_each_total_is_the_blocks_fraction_with_logging_and_write_apart() -> Non
 
 
 def test_a_negative_logging_cost_is_called_noise_not_a_saving() -> None:
-    text = _recording_sentences(block(full_recorded_s=1.35))
+    text = recording_sentences(block(full_recorded_s=1.35))
     full = text.split("On a full_stack episode")[1]
     assert "the array logging -25.0 %" in full and "in all -21.4 %" in full
     assert "ran faster than the unlogged one" in full and "run-to-run noise" in full
@@ -53,6 +53,6 @@ def test_a_negative_logging_cost_is_called_noise_not_a_saving() -> None:
 def test_without_the_full_episode_only_the_short_one_is_described() -> None:
     b = {k: v for k, v in block(1.836).items() if not k.startswith("full_episode_")}
     del b["recording_write_s_runs"]
-    text = _recording_sentences(b)
+    text = recording_sentences(b)
     assert text.startswith("Recording the benchmark's episode (2500 physics steps")
     assert "full_stack" not in text and "median of" not in text

@@ -301,7 +301,7 @@ def _write_outputs(
     wall = metrics.pop("wall_time_s")
     table = comparison_tables(metrics, run_label=label)
     if isinstance(metrics.get("benchmark"), dict):
-        from admittance_bench.run.benchmark import benchmark_table
+        from admittance_bench.report.speed_table import benchmark_table
 
         table += "\n" + benchmark_table(metrics["benchmark"])
     if isinstance(metrics.get("rate_map"), dict):

@@ -16,9 +16,9 @@ from admittance_bench.control.outer import (
     CriticController,
     IdentifiedController,
 )
-from admittance_bench.control.outer.critic_bank import NOMINAL_RATE
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
+from admittance_bench.report.rate_map_table import rate_map_plot, rate_map_table
 from admittance_bench.run.admittance import (
     desired_realizations,
     discrete_sequence,
@@ -223,55 +223,6 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, dict[str, dict[str, list[
 
 def rate_map_csv(rows: list[dict[str, Any]]) -> str:
     return csv_text(rows, COLUMNS)
-
-
-def rate_map_table(block: dict[str, Any]) -> str:
-    """Markdown: one table per score, learners by rate, mean ± std over seeds."""
-    summary = block["summary"]
-    rates = sorted({float(r) for by in summary.values() for r in by}, reverse=True)
-    n_seeds = len({r["seed"] for r in block["rows"]})
-    lines = [f"## Error versus rate of variation (eq. (76), model level, {n_seeds} seeds)", ""]
-    head = " | ".join(f"{r:g} ({r * NOMINAL_RATE:g} rad/sample)" for r in rates)
-    for score in SCORES:
-        pct = score != "cost_ratio"
-        lines += [f"### {score}" + (" [%]" if pct else ""), "", f"| learner | {head} |"]
-        lines.append("|---" * (len(rates) + 1) + "|")
-        for learner, by_rate in summary.items():
-            cells = []
-            for r in rates:
-                m, s = by_rate.get(repr(r), {}).get(score, [float("nan")] * 2)
-                k = 100.0 if pct else 1.0
-                cells.append(f"{k * m:.3g} ± {k * s:.2g}" if pct else f"{m:.4f} ± {s:.4f}")
-            lines.append(f"| {learner} | " + " | ".join(cells) + " |")
-        lines.append("")
-    if any(block["diverged"].values()):
-        lines.append(f"diverged rows (left out): {block['diverged']}")
-    return "\n".join(lines) + "\n"
-
-
-def rate_map_plot(block: dict[str, Any], path: Path) -> None:
-    """Log-log: gain_rel_error_mean (mean ± std over seeds) against the rate [rad/sample]."""
-    from matplotlib.ticker import NullFormatter
-
-    from admittance_bench.report._plotting import plt
-
-    fig, ax = plt.subplots(figsize=(6.0, 4.2))
-    for learner, by_rate in block["summary"].items():
-        rates = sorted(by_rate, key=float)
-        r = np.array([float(x) * NOMINAL_RATE for x in rates])
-        m = np.array([by_rate[x]["gain_rel_error_mean"][0] for x in rates])
-        s = np.array([by_rate[x]["gain_rel_error_mean"][1] for x in rates])
-        ax.errorbar(r, m, yerr=s, marker="o", capsize=3, label=learner)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set_xlabel("rate of variation of eq. (76) [rad/sample]")
-    ax.set_ylabel("mean relative gain error vs recursion (27) [-]")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def write_rate_map(run_dir: Path, block: dict[str, Any], record: bool = False) -> str:

@@ -14,6 +14,7 @@ from admittance_bench.control.admittance import greedy_rollout
 from admittance_bench.control.outer.policy import PolicyController
 from admittance_bench.env.presets import discrete_sequence
 from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
+from admittance_bench.report.learning_curve import curve_plot, train_rl_table
 from admittance_bench.rl import checkpoint as ckpt
 from admittance_bench.rl.model_env import AdmittanceModelEnv
 from admittance_bench.rl.skrl_agents import ENV_OPTIONS, check_config
@@ -136,44 +137,10 @@ def curve_csv(curve: list[dict[str, Any]]) -> str:
     return csv_text(curve, CURVE_COLUMNS)
 
 
-def curve_plot(block: dict[str, Any], path: Path) -> None:
-    """Env steps against the greedy cost ratio to LQR (mean and each held-out seed)."""
-    from admittance_bench.report._plotting import plt
-
-    steps = sorted({int(r["step"]) for r in block["curve"]})
-    by_seed: dict[int, list[float]] = {}
-    for r in block["curve"]:
-        by_seed.setdefault(int(r["seed"]), []).append(float(r["cost_ratio"]))
-    fig, ax = plt.subplots(figsize=(6.0, 4.0))
-    for seed, ratios in by_seed.items():
-        ax.plot(steps, ratios, color="0.7", lw=0.8, label=f"seed {seed}")
-    mean = np.mean(np.array(list(by_seed.values())), axis=0)
-    ax.plot(steps, mean, marker="o", color="C0", label="mean")
-    ax.axhline(1.0, color="k", ls="--", lw=0.8, label="LQR oracle (27)")
-    ax.set_yscale("log")
-    ax.set_xlabel("environment steps")
-    ax.set_ylabel("greedy cost (57) / LQR oracle's [-]")
-    ax.set_title(f"{block['algo']}, observe={block['observe']} (held-out seeds)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
 def write_train_rl(run_dir: Path, block: dict[str, Any]) -> str:
     """Write the checkpoint and the learning curve into run_dir (removing the policy from the
     block, which goes to metrics.json); returns the Markdown summary."""
     ckpt.save(run_dir, block.pop("_policy"))
     write_text_atomic(run_dir / "learning_curve.csv", curve_csv(block["curve"]))
     curve_plot(block, run_dir / "learning_curve.png")
-    wall = block["train_time_s"]
-    return (
-        f"## train_rl: {block['algo']}, observe={block['observe']}, "
-        f"{block['samples_used']} env steps\n\n"
-        "| greedy cost ratio to LQR | gain error vs (27) [%] | samples | training time [s] |\n"
-        "|---|---|---|---|\n"
-        f"| {block['cost_ratio']:.4f} ± {block['cost_ratio_std']:.4f} | "
-        f"{100 * block['gain_rel_error_mean']:.3g} | {block['samples_used']} | "
-        f"{'-' if wall is None else f'{wall:.0f}'} |\n"
-    )
+    return train_rl_table(block)
