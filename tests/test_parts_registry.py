@@ -37,6 +37,13 @@ def test_each_loop_is_importable_with_the_signature_of_its_kind(name: str) -> No
     assert len(params) == (3 if PARTS[name].over_rows else 2), params
 
 
+@pytest.mark.parametrize("name", [n for n, p in PARTS.items() if p.files is not None])
+def test_each_writer_of_own_files_takes_run_dir_block_and_record(name: str) -> None:
+    module, function = PARTS[name].files  # type: ignore[misc]
+    fn = getattr(importlib.import_module(module), function)
+    assert list(inspect.signature(fn).parameters) == ["run_dir", "block", "record"]
+
+
 def test_parts_run_in_registry_order_and_unknown_parts_are_refused() -> None:
     assert parts_of(["full_stack", "tracking", "admittance"]) == [
         "tracking",

@@ -42,7 +42,8 @@ class Part:
     ``eval_start_s``; ``sampled``: at the outer-loop period. ``series``: the float64 series it
     preallocates per row and stack (one row per physics step if ``per_step``, else per outer
     sample; 0: none counted). ``timed``: ``experiment.benchmark.task`` may time its loop.
-    ``rules``: the range rules of its keys.
+    ``rules``: the range rules of its keys. ``files`` (module, function): writes the part's own
+    files into the run folder, ``(run_dir, block, record) -> str``, returning its Markdown table.
     """
 
     loop: tuple[str, str]
@@ -56,6 +57,7 @@ class Part:
     per_step: bool = False
     timed: bool = False
     rules: tuple[Rule, ...] = ()
+    files: tuple[str, str] | None = None
 
 
 def _task_rules(part: str) -> tuple[Rule, ...]:
@@ -147,6 +149,7 @@ PARTS: dict[str, Part] = {
     ),
     "benchmark": Part(
         loop=("admittance_bench.run.benchmark", "run_benchmark"),
+        files=("admittance_bench.run.benchmark", "write_benchmark"),
         controllers=("outer", "clik", "inner"), scene="contact", env=True,
         rules=(
             (_BM + "episode_s", lambda v: num(v) and v > 0, "a duration > 0 [s]"),
@@ -160,6 +163,7 @@ PARTS: dict[str, Part] = {
     ),
     "rate_map": Part(
         loop=("admittance_bench.run.rate_map", "run_rate_map"),  # it builds its own learners
+        files=("admittance_bench.run.rate_map", "write_rate_map"),
         env=True, episode=True, sampled=True,
         rules=(
             (_RM + "rates", lambda v: len(v) > 0 and all(num(r) and r > 0 for r in v),
@@ -179,6 +183,7 @@ PARTS: dict[str, Part] = {
     "wipe": _task("wipe"),
     "train_rl": Part(
         loop=("admittance_bench.run.train_rl", "run_train_rl"),  # it builds its own agent
+        files=("admittance_bench.run.train_rl", "write_train_rl"),
         env=True,
         rules=(  # rl.algo and the environment's options are checked by rl.skrl_agents
             *[(f"rl.{k}", lambda v: integer(v) and v >= 1, "an integer >= 1")

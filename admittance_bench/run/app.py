@@ -300,18 +300,10 @@ def _write_outputs(
     # wall time varies between runs: keep it out of the reproducible metrics file
     wall = metrics.pop("wall_time_s")
     table = comparison_tables(metrics, run_label=label)
-    if isinstance(metrics.get("benchmark"), dict):
-        from admittance_bench.report.speed_table import benchmark_table
-
-        table += "\n" + benchmark_table(metrics["benchmark"])
-    if isinstance(metrics.get("rate_map"), dict):
-        from admittance_bench.run.rate_map import write_rate_map
-
-        table += "\n" + write_rate_map(run_dir, metrics["rate_map"], cfg.recorder.enabled)
-    if isinstance(metrics.get("train_rl"), dict):
-        from admittance_bench.run.train_rl import write_train_rl
-
-        table += "\n" + write_train_rl(run_dir, metrics["train_rl"])
+    for name, part in PARTS.items():  # the parts with files and a table of their own
+        if part.files is not None and isinstance(metrics.get(name), dict):
+            write = getattr(importlib.import_module(part.files[0]), part.files[1])
+            table += "\n" + write(run_dir, metrics[name], bool(cfg.recorder.enabled))
     io.write_text_atomic(run_dir / "table.md", table)
     episode = _nonempty(episode)
     if episode:

@@ -381,3 +381,10 @@ def _time_recording(cfg: DictConfig, series: Episode) -> float:
             tested_joint=str(cfg.experiment.tracking.joint),
         )  # fmt: skip
         return time.perf_counter() - start
+
+
+def write_benchmark(run_dir: Path, block: dict[str, Any], record: bool = False) -> str:
+    """The Markdown table of a ``benchmark`` block (its recordings are timed, not kept)."""
+    from admittance_bench.report.speed_table import benchmark_table
+
+    return benchmark_table(block)

@@ -137,9 +137,10 @@ def curve_csv(curve: list[dict[str, Any]]) -> str:
     return csv_text(curve, CURVE_COLUMNS)
 
 
-def write_train_rl(run_dir: Path, block: dict[str, Any]) -> str:
+def write_train_rl(run_dir: Path, block: dict[str, Any], record: bool = False) -> str:
     """Write the checkpoint and the learning curve into run_dir (removing the policy from the
-    block, which goes to metrics.json); returns the Markdown summary."""
+    block, which goes to metrics.json); returns the Markdown summary. (Its recording is none:
+    ``record`` is ignored.)"""
     ckpt.save(run_dir, block.pop("_policy"))
     write_text_atomic(run_dir / "learning_curve.csv", curve_csv(block["curve"]))
     curve_plot(block, run_dir / "learning_curve.png")

@@ -3,4 +3,3 @@ defaults:
   - /clik_transpose_schema@_here_
   - _self_
 name: transpose
-method: transpose

@@ -31,16 +31,16 @@ z_high:
   - [3.06, 2.0, 15.0, 40.0]
   - [2.09, 2.0, 5.0, 12.0]
   - [3.06, 2.0, 6.0, 14.0]
-# shared: one network on Z of the tested joint(s), outputs all 7 joints (the held joints' gravity
-# is learned too; Sec. IV-A). per_joint: one network per joint i on its own Z_i, output F-hat_i
-# only (the seven-joint tasks), each on its row of z_low/z_high (or one (4,) box for all)
-networks: shared
-# nodes of each per_joint network: 3 per axis of its Z_i (3^4 = 81; 567 for seven joints). On all
+# networks (default shared): one network on Z of the tested joint(s), outputs all 7 joints (the
+# held joints' gravity is learned too; Sec. IV-A). per_joint: one network per joint i on its own
+# Z_i, output F-hat_i only (the seven-joint tasks), each on its row of z_low/z_high (or one (4,)
+# box for all).
+# nodes_per_joint (default 81), nodes of each per_joint network: 3 per axis of its Z_i (3^4 = 81;
+# 567 for seven joints). On all
 # seven joints (experiments/inner_loop/seven_joints.py, home, 30 s) 81 tracks as well as 256 for
 # rbfnn (RMS s0..w2 3.5 12.8 5.1 9.9 1.5 5.1 0.4 mrad against 1.5 15.2 5.1 10.6 1.6 5.6 0.5) and
 # better for prbfnn (3.6 5.4 5.5 4.4 1.5 3.8 0.5 against 30.8 6.4 20.5 4.7 3.4 2.5 0.4: its wide
 # 256-node lattices lose nodes to pruning (75) the arm needs later), at a third of the cost
-nodes_per_joint: 81
 # Gamma: the paper prints Gamma^-1 in (63) and "learning rate Gamma = 0.01"; neither reading
 # learns on this Baxter (0.01: too slow to catch gravity; 100: unstable), 1.0 does
 learning_rate: 1.0
