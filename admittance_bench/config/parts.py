@@ -199,6 +199,8 @@ PARTS: dict[str, Part] = {
 }  # fmt: skip
 
 TIMED = tuple(name for name, part in PARTS.items() if part.timed)  # experiment.benchmark.task
+# the parts that run the whole stack of Fig. 1 in contact (outer loop, CLIK, inner loop)
+CONTACT_STACKS = tuple(name for name, part in PARTS.items() if part.controllers == _STACK)
 PARTS["benchmark"] = replace(
     PARTS["benchmark"], rules=(*PARTS["benchmark"].rules, one_of(_BM + "task", TIMED))
 )

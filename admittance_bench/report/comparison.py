@@ -12,6 +12,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+from admittance_bench.config.parts import PARTS
 from admittance_bench.report import paper_values as paper
 from admittance_bench.report.aggregate import Summary
 from admittance_bench.report.claims import ADMITTANCE_CLAIMS, TRACKING_CLAIMS, Claim
@@ -170,7 +171,7 @@ def _setting(config: Mapping[str, Any] | None, loop: str) -> str:
     env, sensor = _node(config, "env"), _node(config, "sensor")
     parts = []
     surface = _node(_node(config, "experiment"), loop).get("surface")
-    if loop in ("press3d", "wipe") and isinstance(surface, str):
+    if loop in PARTS and PARTS[loop].scene == "task" and isinstance(surface, str):
         parts.append(f"surface={surface}")
     if loop != "tracking" and env.get("name") is not None:
         name = str(env["name"])

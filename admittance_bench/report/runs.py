@@ -18,6 +18,7 @@ from typing import Any
 
 import yaml
 
+from admittance_bench.config.parts import CONTACT_STACKS
 from admittance_bench.errors import AdmittanceBenchError
 from admittance_bench.metrics.layout import ROLES
 
@@ -63,7 +64,7 @@ class Run:
 
 
 # the experiments whose top-level loop blocks are the MuJoCo loop's (copies of their task's)
-MUJOCO_LOOPS = ("full_stack", "press3d", "wipe")
+MUJOCO_LOOPS = CONTACT_STACKS
 # in the MuJoCo loops, metrics keys renamed since: old -> new. The full loop's cost_ratio is its
 # gains replayed on model (4), not on the loop's environment, which cost_ratio means elsewhere
 RENAMED_IN_MUJOCO = {"cost_ratio": "model_replay_cost_ratio"}
