@@ -1,36 +1,14 @@
-"""PRBFNN: the paper's dynamic RBFNN learning framework, eqs. (13)–(16) and (75), Sec. II-D-2.
-
-The law and the weight update are those of ``RbfnnController`` (61)–(63); after each weight step
-the node set adapts, per run, in this order:
-
-1. Pruning, (75) ("discard the nodes whose activation stays below π"). Each node keeps the running
-   maximum of its activation S_i over its current window and the window's age. A window lasts
-   ``prune_window_s`` from the node's creation (t = 0 for the lattice). At its end a node whose
-   maximum activation stayed below π (``prune_threshold``) is discarded (slot freed, weight
-   zeroed); a node that reached π starts a new window (``prune_repeat=True``) or is kept for good
-   (``prune_repeat=False``). The lattice nodes share their windows; an added node has its own.
-2. Adding, (13)–(16). Δ̄ is the mean of the m' = ``n_closest`` active centres nearest the input u
-   (14). If ‖u − Δ̄‖ > μ (``add_threshold``; the OCR prints "Δ̄ > μ" in (15), read here as the
-   input's distance from Δ̄; with m' = 1 this is "u farther than μ from every centre"), one node
-   is added at θ_e = Δ̄ + γ (u − Δ̄) (13, the OCR's ‖·‖ read as the vector difference, which puts
-   the node on the segment from Δ̄ to the input), σ_e = σ of the nearest node, W_e = 0 (16). At
-   most one node per run per step; with no free slot nothing is added and ``adds_refused`` counts
-   it. If every node has been pruned, the new node is placed at u.
-
-All distances, μ and σ are in the normalized input coordinates of ``RbfnnController``
-(the lattice box is [0, 1]^L). Node sets differ per run: the state is a padded array of
-``max_nodes`` slots with an active mask (R, N_max), one row per network (R = B, or B k with
-``networks="per_joint"``: each joint's network adds and prunes its own nodes).
-"""
+"""PRBFNN: the paper's dynamic RBFNN learning framework, eqs. (13)–(16) and (75), Sec. II-D-2."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from admittance_bench.control import rbf_kernels
+from admittance_bench.control.ranges import Range, real
 from admittance_bench.control.rbfnn import (
     DEFAULT_Z_HIGH,
     DEFAULT_Z_LOW,
@@ -42,7 +20,41 @@ from admittance_bench.errors import invalid
 
 
 class PrbfnnController(RbfnnController):
-    """Adaptive RBFNN with node pruning (75) and adding (13)–(16); an ``InnerController``."""
+    """Adaptive RBFNN with node pruning (75) and adding (13)–(16); an ``InnerController``.
+
+    The law and the weight update are those of ``RbfnnController`` (61)–(63); after each weight step
+    the node set adapts, per run, in this order:
+
+    1. Pruning, (75) ("discard the nodes whose activation stays below π"). Each node keeps the
+    running
+       maximum of its activation S_i over its current window and the window's age. A window lasts
+       ``prune_window_s`` from the node's creation (t = 0 for the lattice). At its end a node whose
+       maximum activation stayed below π (``prune_threshold``) is discarded (slot freed, weight
+       zeroed); a node that reached π starts a new window (``prune_repeat=True``) or is kept for
+       good
+       (``prune_repeat=False``). The lattice nodes share their windows; an added node has its own.
+    2. Adding, (13)–(16). Δ̄ is the mean of the m' = ``n_closest`` active centres nearest the input
+    u
+       (14). If ‖u − Δ̄‖ > μ (``add_threshold``; the OCR prints "Δ̄ > μ" in (15), read here as the
+       input's distance from Δ̄; with m' = 1 this is "u farther than μ from every centre"), one node
+       is added at θ_e = Δ̄ + γ (u − Δ̄) (13, the OCR's ‖·‖ read as the vector difference, which
+       puts
+       the node on the segment from Δ̄ to the input), σ_e = σ of the nearest node, W_e = 0 (16). At
+       most one node per run per step; with no free slot nothing is added and ``adds_refused``
+       counts
+       it. If every node has been pruned, the new node is placed at u.
+
+    All distances, μ and σ are in the normalized input coordinates of ``RbfnnController``
+    (the lattice box is [0, 1]^L). Node sets differ per run: the state is a padded array of
+    ``max_nodes`` slots with an active mask (R, N_max), one row per network (R = B, or B k with
+    ``networks="per_joint"``: each joint's network adds and prunes its own nodes).
+    """
+
+    RANGES: ClassVar[dict[str, Range]] = {
+        **RbfnnController.RANGES,
+        "prune_threshold": Range(lambda v: real(v) and v > 0, "a number pi > 0"),
+        "gamma": Range(lambda v: real(v) and 0 < v < 1, "0 < gamma < 1"),
+    }
 
     def __init__(
         self,
@@ -72,12 +84,10 @@ class PrbfnnController(RbfnnController):
         ``prune_window_s`` [s]; ``prune_repeat``; ``gamma`` γ ∈ (0, 1) and ``add_threshold`` μ
         (normalized units; default half the lattice spacing) of (13), (15); ``n_closest`` m' of
         (14); ``max_nodes`` slot capacity per network (default 1.5 × its lattice nodes)."""
-        if not prune_threshold > 0:
-            raise invalid("inner.prune_threshold", prune_threshold, "a number pi > 0")
+        self.RANGES["prune_threshold"].check("inner.prune_threshold", prune_threshold)
         if not prune_window_s > 0:
             raise invalid("inner.prune_window_s", prune_window_s, "a window > 0 [s]")
-        if not 0 < gamma < 1:
-            raise invalid("inner.gamma", gamma, "0 < gamma < 1")
+        self.RANGES["gamma"].check("inner.gamma", gamma)
         if isinstance(n_closest, bool) or int(n_closest) != n_closest or n_closest < 1:
             raise invalid("inner.n_closest", n_closest, "an integer >= 1")
         self.prune_threshold = float(prune_threshold)
@@ -85,7 +95,6 @@ class PrbfnnController(RbfnnController):
         self.prune_repeat = bool(prune_repeat)
         self.gamma = float(gamma)
         self.n_closest = int(n_closest)
-        self._add_threshold = add_threshold
         self._max_nodes = max_nodes
         super().__init__(
             kp, kv, z_low, z_high, nodes_initial, nn_joints, joints, width,

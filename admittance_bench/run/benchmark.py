@@ -1,47 +1,7 @@
-"""``experiment=benchmark``: the speed of the closed loop of Fig. 1 against bare ``mj_step``.
-
-Measured in one process, on the scene of the loop timed, with the model compiled exactly as that
-loop compiles it (``env`` plugin config, ``scene.timestep_s``). ``task`` selects the loop:
-``full_stack`` (Fig. 1 on ``scene.file``, scene_contact.xml by default, from ``scene.keyframe``)
-or a seven-joint task, ``press3d`` or ``wipe`` (``run.interaction.task_pass`` on the task's own
-scene from its start pose, with the task's CLIK as ``experiment=<task>`` composes it: damped least
-squares on position and orientation; the inner networks one per joint). Below, "the closed loop"
-is that loop and "its episode" is its settling plus interaction phase:
-
-- bare ``mj_step`` [µs/step]: from the ``scene.keyframe`` (home) pose, ``steps`` consecutive
-  ``mj_step`` calls with zero control; the median over ``repeats`` runs;
-- the closed loop, single: the loop at B = 1 (an MjData), the proposed stack
-  (``outer`` + ``inner``, e.g. critic + CLIK + PRBFNN + contact plugin + sensors + the
-  recorder's array logging) for an episode of
-  ``settle_s`` + ``episode_s``; its whole wall time (set-up included: nothing is subtracted)
-  divided by its physics steps; the median over ``repeats`` episodes;
-- the same closed loop with the recorder's logging off, and the time to write the episode's
-  ``.rrd`` from the arrays: what recording adds to a run;
-- what recording adds to a run of the experiment's own length: the same closed loop for an
-  episode of the task's own ``settle_s`` + ``duration_s`` (``experiment.full_stack``'s: 18 s by
-  default, what ``experiment=full_stack`` runs per stack), with logging and the ``.rrd`` written
-  and without, ``full_episode_repeats`` times (0: skipped); the short episode above is dominated
-  by the fixed cost of a recording (the Rerun stream, the 3D scene, the blueprint: tens of ms);
-- peak memory of the process (``ru_maxrss``).
-
-The runs are interleaved (bare, closed loop, closed loop without logging; ``repeats`` times) and
-each is timed by the wall clock (the documented keys) and by the process's CPU time (``*_cpu_*``
-keys), which leaves out the time the process waited while others ran on a shared machine.
-
-- the closed loop, batched: the same loop at B rows, the same episode for B runs (seeds
-  ``seed`` … ``seed`` + B − 1) on one ``mujoco.batch.Batch`` (one thread, as bare ``mj_step``), for
-  each B of ``batch_sizes`` in increasing order; its whole wall time divided by B × its physics
-  steps, after a bare ``mj_step`` run of its own for the ratio at the same load; once per size
-  (``repeats`` times for B <= 16). The documented ``batch_size`` is 64 when it is requested (the
-  largest size otherwise); ``batched`` holds every size, with the peak memory after it (sizes run
-  in increasing order, so the peak after the largest is that of the largest batch).
-
-A benchmark measures; no test asserts a time.
-"""
+"""``experiment=benchmark``: the speed of the closed loop of Fig. 1 against bare ``mj_step``."""
 
 from __future__ import annotations
 
-import math
 import platform
 import resource
 import statistics
@@ -58,42 +18,17 @@ from admittance_bench.assets import scene_path
 from admittance_bench.env.presets import plugin_config
 from admittance_bench.env.sim import load_model
 from admittance_bench.episode import Episode
-from admittance_bench.errors import invalid
 from admittance_bench.run.compose import compose_config
 from admittance_bench.run.full_stack import stack_pass
 from admittance_bench.run.interaction import start_keyframe, task_pass
 from admittance_bench.run.outcome import Stopped
 
-PREFIX = "experiment.benchmark"
 RUNS = ("bare_wall", "bare_cpu", "closed_wall", "closed_cpu", "plain_wall", "plain_cpu")
 NOTES_BATCHED = (
     "batched: the proposed stack for B runs (seeds seed .. seed+B-1) on one mujoco.batch.Batch, "
     "one thread; wall time per simulated physics step, set-up included"
 )
 DOCUMENTED_BATCH_SIZE = 64
-TASKS = ("full_stack", "press3d", "wipe")  # the loops experiment.benchmark.task selects
-
-
-def _check(part: DictConfig) -> None:
-    """Range checks of ``experiment.benchmark``; raise ``ConfigError`` naming the key."""
-    if part.task not in TASKS:
-        raise invalid(f"{PREFIX}.task", part.task, "full_stack, press3d or wipe")
-    for key in ("steps", "repeats"):
-        value = part[key]
-        if not (isinstance(value, int) and value >= 1):
-            raise invalid(f"{PREFIX}.{key}", value, "an integer >= 1")
-    value = part.full_episode_repeats
-    if not (isinstance(value, int) and value >= 0):
-        raise invalid(f"{PREFIX}.full_episode_repeats", value, "an integer >= 0")
-    for key, positive in (("episode_s", True), ("settle_s", False)):
-        value = float(part[key])
-        if not math.isfinite(value) or value < 0 or (positive and value == 0):
-            allowed = "a duration > 0 [s]" if positive else "a duration >= 0 [s]"
-            raise invalid(f"{PREFIX}.{key}", part[key], allowed)
-    sizes = list(part.batch_sizes)
-    if not sizes or any(not (isinstance(b, int) and b >= 1) for b in sizes):
-        allowed = "a non-empty list of integers >= 1"
-        raise invalid(f"{PREFIX}.batch_sizes", sizes, allowed)
 
 
 def _clock() -> tuple[float, float]:
@@ -245,9 +180,50 @@ def peak_rss_mib() -> float:
 def run_benchmark(
     cfg: DictConfig, progress: Callable[[str], None]
 ) -> tuple[dict[str, Any], Episode]:
-    """Measure bare ``mj_step`` and the closed loop single: the ``benchmark`` block."""
+    """Measure bare ``mj_step`` and the closed loop single: the ``benchmark`` block.
+
+    Measured in one process, on the scene of the loop timed, with the model compiled exactly as that
+    loop compiles it (``env`` plugin config, ``scene.timestep_s``). ``task`` selects the loop:
+    ``full_stack`` (Fig. 1 on ``scene.file``, scene_contact.xml by default, from ``scene.keyframe``)
+    or a seven-joint task, ``press3d`` or ``wipe`` (``run.interaction.task_pass`` on the task's own
+    scene from its start pose, with the task's CLIK as ``experiment=<task>`` composes it: damped
+    least
+    squares on position and orientation; the inner networks one per joint). Below, "the closed loop"
+    is that loop and "its episode" is its settling plus interaction phase:
+
+    - bare ``mj_step`` [µs/step]: from the ``scene.keyframe`` (home) pose, ``steps`` consecutive
+      ``mj_step`` calls with zero control; the median over ``repeats`` runs;
+    - the closed loop, single: the loop at B = 1 (an MjData), the proposed stack
+      (``outer`` + ``inner``, e.g. critic + CLIK + PRBFNN + contact plugin + sensors + the
+      recorder's array logging) for an episode of
+      ``settle_s`` + ``episode_s``; its whole wall time (set-up included: nothing is subtracted)
+      divided by its physics steps; the median over ``repeats`` episodes;
+    - the same closed loop with the recorder's logging off, and the time to write the episode's
+      ``.rrd`` from the arrays: what recording adds to a run;
+    - what recording adds to a run of the experiment's own length: the same closed loop for an
+      episode of the task's own ``settle_s`` + ``duration_s`` (``experiment.full_stack``'s: 18 s by
+      default, what ``experiment=full_stack`` runs per stack), with logging and the ``.rrd`` written
+      and without, ``full_episode_repeats`` times (0: skipped); the short episode above is dominated
+      by the fixed cost of a recording (the Rerun stream, the 3D scene, the blueprint: tens of ms);
+    - peak memory of the process (``ru_maxrss``).
+
+    The runs are interleaved (bare, closed loop, closed loop without logging; ``repeats`` times) and
+    each is timed by the wall clock (the documented keys) and by the process's CPU time (``*_cpu_*``
+    keys), which leaves out the time the process waited while others ran on a shared machine.
+
+    - the closed loop, batched: the same loop at B rows, the same episode for B runs (seeds
+      ``seed`` … ``seed`` + B − 1) on one ``mujoco.batch.Batch`` (one thread, as bare ``mj_step``),
+      for
+      each B of ``batch_sizes`` in increasing order; its whole wall time divided by B × its physics
+      steps, after a bare ``mj_step`` run of its own for the ratio at the same load; once per size
+      (``repeats`` times for B <= 16). The documented ``batch_size`` is 64 when it is requested (the
+      largest size otherwise); ``batched`` holds every size, with the peak memory after it (sizes
+      run
+      in increasing order, so the peak after the largest is that of the largest batch).
+
+    A benchmark measures; no test asserts a time.
+    """
     part = cfg.experiment.benchmark
-    _check(part)
     steps, repeats = int(part.steps), int(part.repeats)
     task = timed_task(cfg)
     model = task_model(cfg)
@@ -408,101 +384,8 @@ def _time_recording(cfg: DictConfig, series: Episode) -> float:
         return time.perf_counter() - start
 
 
-def _recording_cost(steps: int, unrecorded_s: float, logged_s: float, write_s: float) -> str:
-    """What recording adds to one episode, its two parts apart: the array logging while the loop
-    runs (logged against unlogged wall time, a difference of two noisy timings) and the ``.rrd``
-    write (a fixed cost per recording, so it weighs most on a short episode)."""
-    logging = logged_s / unrecorded_s - 1.0
-    total = (logged_s + write_s) / unrecorded_s - 1.0
-    text = (
-        f"{steps} physics steps, {unrecorded_s:.2f} s unrecorded: the array logging "
-        f"{100 * logging:+.1f} %, the .rrd write {write_s:.3f} s "
-        f"({100 * write_s / unrecorded_s:.1f} %); in all {100 * total:+.1f} %"
-    )
-    if logging < 0:
-        text += (
-            " (the logged episode ran faster than the unlogged one: the logging costs less than "
-            "the run-to-run noise of these timings)"
-        )
-    return text
+def write_benchmark(run_dir: Path, block: dict[str, Any], record: bool = False) -> str:
+    """The Markdown table of a ``benchmark`` block (its recordings are timed, not kept)."""
+    from admittance_bench.report.speed_table import benchmark_table
 
-
-def _recording_sentences(block: dict[str, Any]) -> str:
-    """The table's sentences on recording: this benchmark's episode, then (if measured) an episode
-    of ``experiment=full_stack``'s own length."""
-    steps = int(block["closed_loop_physics_steps"])
-    writes = block.get("recording_write_s_runs") or []
-    first = f"; median of {len(writes)} writes, the first {writes[0]:.3f} s" if writes else ""
-    text = (
-        "Recording the benchmark's episode ("
-        + _recording_cost(
-            steps,
-            block["closed_loop_unrecorded_us_per_step"] * steps * 1e-6,
-            block["closed_loop_single_us_per_step"] * steps * 1e-6,
-            block["recording_write_s"],
-        )
-        + f"{first}). "
-    )
-    if "full_episode_recording_overhead_fraction" in block:
-        text += (
-            "On a full_stack episode of the experiment's own length ("
-            + _recording_cost(
-                int(block["full_episode_physics_steps"]),
-                block["full_episode_unrecorded_s"],
-                block["full_episode_recorded_s"],
-                block["full_episode_recording_write_s"],
-            )
-            + "). "
-        )
-    return text
-
-
-def benchmark_table(block: dict[str, Any]) -> str:
-    """Markdown table of a ``benchmark`` block (``table.md`` of experiment=benchmark)."""
-
-    def us(value: Any) -> str:
-        return "n/a (not implemented)" if value is None else f"{value:.1f}"
-
-    def ratio(value: Any) -> str:
-        return "n/a" if value is None else f"{value:.1f}x"
-
-    bare, bare_cpu = block["bare_mj_step_us"], block["bare_mj_step_cpu_us"]
-    plain, plain_cpu = (
-        block["closed_loop_unrecorded_us_per_step"],
-        block["closed_loop_unrecorded_cpu_us_per_step"],
-    )
-    batched_rows = [
-        (f"closed loop batched (B = {b}, {entry['runs_ok']}/{b} runs ok, peak "
-         f"{entry['peak_rss_MiB']:.0f} MiB)", us(entry["wall_us"]), ratio(entry["ratio_to_bare"]),
-         us(entry["cpu_us"]), ratio(entry["ratio_to_bare_cpu"]))
-        for b, entry in (block.get("batched") or {}).items()
-    ]  # fmt: skip
-    if not batched_rows:
-        size = block["batch_size"] or max(block.get("batch_sizes_requested") or [0])
-        batched_rows = [(f"closed loop batched (B = {size})", us(None), "n/a", us(None), "n/a")]
-    rows = [
-        ("bare mj_step", us(bare), "1.0x", us(bare_cpu), "1.0x"),
-        (f"closed loop single ({block.get('stack', 'full stack')}, recorder logging)",
-         us(block["closed_loop_single_us_per_step"]), ratio(block["ratio_single_to_bare"]),
-         us(block["closed_loop_single_cpu_us_per_step"]), ratio(block["ratio_single_to_bare_cpu"])),
-        ("closed loop single, recorder logging off", us(plain), ratio(plain / bare),
-         us(plain_cpu), ratio(plain_cpu / bare_cpu)),
-        *batched_rows,
-    ]  # fmt: skip
-    lines = [
-        f"### Benchmark: {block.get('task', 'full_stack')} on {block['scene']}, "
-        f"dt = {1e3 * block['timestep_s']:g} ms, "
-        f"MuJoCo {block['mujoco_version']}",
-        "",
-        "| | wall µs per physics step | × bare | CPU µs per physics step | × bare (CPU) |",
-        "| --- | ---: | ---: | ---: | ---: |",
-        *("| " + " | ".join(row) + " |" for row in rows),
-        "",
-        f"{_recording_sentences(block)}Peak memory {block['peak_rss_MiB']:.0f} MiB "
-        f"(ru_maxrss). Medians of {block['repeats']} interleaved runs; CPU time leaves out the "
-        "time other processes of the machine took. Batched rows: ratios against a bare "
-        "mj_step run timed just before each batched episode (same load).",
-        "",
-        f"Note: {block['notes']}.",
-    ]
-    return "\n".join(lines) + "\n"
+    return benchmark_table(block)

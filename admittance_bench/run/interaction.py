@@ -51,7 +51,6 @@ from admittance_bench.run.surface_task import path_offset, surface_normal, tange
 
 __all__ = ["SERIES", "TASKS", "interaction", "press3d", "start_keyframe", "task_pass", "wipe"]
 
-TASKS = ("press3d", "wipe")
 SERIES = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": (), "force_N": (),
           "force_target_N": (), "gain": (2,), "stiffness": (), "damping": (), "hand_pos": (3,),
           "path_ref": (3,), "surface_pos": (3,), "surface_normal": (3,), "force_vec_N": (3,),

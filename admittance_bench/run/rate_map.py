@@ -1,26 +1,4 @@
-"""The error-versus-rate map: every learner on eq. (76) at several rates of variation, model level.
-
-For each rate r of ``experiment.rate_map.rates`` (``env.rate``: 1 = the paper's 0.05 rad/sample)
-and each learner of ``experiment.rate_map.learners``, the seeds run as one batch of B rows on the
-exact discrete model x_{k+1} = A_e(k) x_k + B_e(k) f_k of ``run.admittance`` (restarts of x_d as
-there; row b of a batch draws what ``run.admittance.simulate`` draws with its seed). Each row is
-scored over [eval_start_s, end] by:
-
-- ``gain_rel_error_mean``: mean ||iota_k - K_k|| / ||K_k||, iota_k the gain applied at k (learned
-  from the transitions up to k - 1), K_k the recursion (27) from P(0) = 0;
-- ``gain_rel_error_dare_mean``: the same against the frozen-time DARE (26) of sample k;
-- ``gain_norm_rel_error_mean``: mean | ||iota_k|| - ||K_k|| | / ||K_k||;
-- ``cost_ratio``: cost (57) of the greedy replay of iota (no exploration) over that of the oracle
-  LQR (the recursion's gains), on the same x_d realization (NaN where the oracle's cost is 0 or
-  the replay diverges).
-
-Learners (``LEARNERS``): ``critic`` (the paper's algorithm), ``critic_time_local`` (time-local
-critic of order 1, forgetting 0.9), ``critic_bank`` (32 critics over the phase of eq. (76)'s
-cycle at that rate), ``identified`` (environment row, order 2); ``dare`` is the
-frozen-time DARE of each sample, a model-based non-learner. A row whose state diverges is
-reported with NaN scores and counted in ``diverged``. Files: ``rate_map.{csv,md,png}`` and, with
-the recorder on, ``recording.rrd`` (``record.rate_map``).
-"""
+"""The error-versus-rate map: every learner on eq. (76) at several rates, model level."""
 
 from __future__ import annotations
 
@@ -32,6 +10,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.control.admittance import greedy_rollout
+from admittance_bench.control.interfaces import OuterController
 from admittance_bench.control.outer import (
     CriticBankController,
     CriticController,
@@ -39,6 +18,7 @@ from admittance_bench.control.outer import (
 )
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
 from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
+from admittance_bench.report.rate_map_table import rate_map_plot, rate_map_table
 from admittance_bench.run.admittance import (
     desired_realizations,
     discrete_sequence,
@@ -48,22 +28,20 @@ from admittance_bench.run.admittance import (
 from admittance_bench.run.bounds import Monitor, derive
 from admittance_bench.run.io import csv_text, write_text_atomic
 
-LEARNERS: dict[str, Callable[[float, float, float], Any]] = {
+LEARNERS: dict[str, Callable[[float, float, float], OuterController]] = {
     "critic": lambda S, R, rate: CriticController(S, R),
     "critic_time_local": lambda S, R, rate: CriticController(S, R, time_order=1, forgetting=0.9),
     "critic_bank": lambda S, R, rate: CriticBankController(S, R, rate=rate),
     "identified": lambda S, R, rate: IdentifiedController(S, R),
 }
-NON_LEARNERS = ("dare",)
 SCORES = (
     "gain_rel_error_mean", "gain_rel_error_dare_mean", "gain_norm_rel_error_mean", "cost_ratio",
 )  # fmt: skip
 COLUMNS = ("learner", "rate", "seed", *SCORES)
-NOMINAL_RATE = 0.05  # [rad/sample] of eq. (76) at env.rate = 1
 
 
 def simulate_batch(
-    controller: Any,
+    controller: OuterController,
     A_e: np.ndarray,
     B_e: np.ndarray,
     G: float,
@@ -157,6 +135,31 @@ def _desired_only(
 def run_rate_map(
     cfg: DictConfig, progress: Callable[[str], None]
 ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """For each rate r of ``experiment.rate_map.rates`` (``env.rate``: 1 = the paper's 0.05
+    rad/sample)
+    and each learner of ``experiment.rate_map.learners``, the seeds run as one batch of B rows on
+    the
+    exact discrete model x_{k+1} = A_e(k) x_k + B_e(k) f_k of ``run.admittance`` (restarts of x_d as
+    there; row b of a batch draws what ``run.admittance.simulate`` draws with its seed). Each row is
+    scored over [eval_start_s, end] by:
+
+    - ``gain_rel_error_mean``: mean ||iota_k - K_k|| / ||K_k||, iota_k the gain applied at k
+    (learned
+      from the transitions up to k - 1), K_k the recursion (27) from P(0) = 0;
+    - ``gain_rel_error_dare_mean``: the same against the frozen-time DARE (26) of sample k;
+    - ``gain_norm_rel_error_mean``: mean | ||iota_k|| - ||K_k|| | / ||K_k||;
+    - ``cost_ratio``: cost (57) of the greedy replay of iota (no exploration) over that of the
+    oracle
+      LQR (the recursion's gains), on the same x_d realization (NaN where the oracle's cost is 0 or
+      the replay diverges).
+
+    Learners (``LEARNERS``): ``critic`` (the paper's algorithm), ``critic_time_local`` (time-local
+    critic of order 1, forgetting 0.9), ``critic_bank`` (32 critics over the phase of eq. (76)'s
+    cycle at that rate), ``identified`` (environment row, order 2); ``dare`` is the
+    frozen-time DARE of each sample, a model-based non-learner. A row whose state diverges is
+    reported with NaN scores and counted in ``diverged``. Files: ``rate_map.{csv,md,png}`` and, with
+    the recorder on, ``recording.rrd`` (``record.rate_map``).
+    """
     part = cfg.experiment.rate_map
     period = float(cfg.env.period_s)
     samples = int(round(float(part.duration_s) / period))
@@ -220,55 +223,6 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, dict[str, dict[str, list[
 
 def rate_map_csv(rows: list[dict[str, Any]]) -> str:
     return csv_text(rows, COLUMNS)
-
-
-def rate_map_table(block: dict[str, Any]) -> str:
-    """Markdown: one table per score, learners by rate, mean ± std over seeds."""
-    summary = block["summary"]
-    rates = sorted({float(r) for by in summary.values() for r in by}, reverse=True)
-    n_seeds = len({r["seed"] for r in block["rows"]})
-    lines = [f"## Error versus rate of variation (eq. (76), model level, {n_seeds} seeds)", ""]
-    head = " | ".join(f"{r:g} ({r * NOMINAL_RATE:g} rad/sample)" for r in rates)
-    for score in SCORES:
-        pct = score != "cost_ratio"
-        lines += [f"### {score}" + (" [%]" if pct else ""), "", f"| learner | {head} |"]
-        lines.append("|---" * (len(rates) + 1) + "|")
-        for learner, by_rate in summary.items():
-            cells = []
-            for r in rates:
-                m, s = by_rate.get(repr(r), {}).get(score, [float("nan")] * 2)
-                k = 100.0 if pct else 1.0
-                cells.append(f"{k * m:.3g} ± {k * s:.2g}" if pct else f"{m:.4f} ± {s:.4f}")
-            lines.append(f"| {learner} | " + " | ".join(cells) + " |")
-        lines.append("")
-    if any(block["diverged"].values()):
-        lines.append(f"diverged rows (left out): {block['diverged']}")
-    return "\n".join(lines) + "\n"
-
-
-def rate_map_plot(block: dict[str, Any], path: Path) -> None:
-    """Log-log: gain_rel_error_mean (mean ± std over seeds) against the rate [rad/sample]."""
-    from matplotlib.ticker import NullFormatter
-
-    from admittance_bench.report._plotting import plt
-
-    fig, ax = plt.subplots(figsize=(6.0, 4.2))
-    for learner, by_rate in block["summary"].items():
-        rates = sorted(by_rate, key=float)
-        r = np.array([float(x) * NOMINAL_RATE for x in rates])
-        m = np.array([by_rate[x]["gain_rel_error_mean"][0] for x in rates])
-        s = np.array([by_rate[x]["gain_rel_error_mean"][1] for x in rates])
-        ax.errorbar(r, m, yerr=s, marker="o", capsize=3, label=learner)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set_xlabel("rate of variation of eq. (76) [rad/sample]")
-    ax.set_ylabel("mean relative gain error vs recursion (27) [-]")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def write_rate_map(run_dir: Path, block: dict[str, Any], record: bool = False) -> str:

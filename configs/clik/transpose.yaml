@@ -3,5 +3,3 @@ defaults:
   - /clik_transpose_schema@_here_
   - _self_
 name: transpose
-method: transpose
-gain: 20.0

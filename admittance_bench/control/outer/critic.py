@@ -1,63 +1,30 @@
-"""Critic learning of the optimal admittance gain, paper Sec. III-B, Algorithm 1, eqs. (29)-(42).
-
-Model-free: it never reads A_e, B_e. Q-function Q(chi, u) = z^T H z, z = [chi; u] (33), on the
-unique quadratic terms of z (``QuadraticBasis``). Per transition (chi_k, f_k) -> chi_{k+1}:
-
-- value-iteration target (31): g_k = r(chi_k, f_k) + Q_j(chi_{k+1}, iota_j chi_{k+1})
-  = r + chi_{k+1}^T P_j chi_{k+1}, with P_j = [I iota_j^T] H_j [I iota_j^T]^T (44), held fixed;
-- EWRLS (38)-(40) with forgetting factor beta fits W ~ vec H_{j+1}; covariance reset (41);
-- every ``target_window`` samples (after ``warmup``): policy improvement (35)
-  iota = -H_uu^{-1} H_u,chi, and the target advances to j + 1 (advancing it
-  every sample with the paper's RLS diverged; holding it over a window converged; with
-  ``retarget`` advancing every sample is exact value iteration on the weighted data);
-- exploration (42): f_k = iota chi_k + e_k, e_k white Gaussian with std ``noise_std`` [N].
-
-``retarget=True`` (default) keeps, beside the RLS covariance
-omega = (sum beta^{N-i} phi phi^T)^{-1}, the weighted sums b = sum beta^{N-i} phi_i r_i and
-C = sum beta^{N-i} phi_i phi_chi(chi_{i+1})^T, so that every advance of the target re-fits *all*
-weighted data to the *current* target,
-W_{j+1} = omega (b + C vec P_j): the exact EW least-squares fit of (38) with g(i) evaluated with
-Q_j, as (38) is written. With ``retarget=False`` the targets g(i) are computed once with the Q_j of
-their time and fed to the RLS recursion (39)-(40) as they come.
-
-Safeguard (the critic cannot check the true closed loop). The target advances only when the fit
-is a valid Q-function (finite, H_uu > 0); it is the PSD part of P = [I iota^T] H [I iota^T]^T
-(``target_projections`` counts clipped eigenvalues). The gain applied to the environment is the
-greedy one only if moreover max |iota| <= ``gain_max`` and, with ``rho_max`` set, the closed loop
-estimated from the observed transitions (``safeguard.TransitionStats``, a veto only) has spectral
-radius < rho_max; otherwise the last good gain is kept and ``safeguard_rejections`` counts it
-(``gain_bound_rejections`` those with an entry beyond ``gain_max``; ``samples_held_at_bound``
-the learning samples at which the applied gain is one held since such a rejection).
-
-Shapes: B runs, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 regressors.
-"""
+"""Critic learning of the optimal admittance gain, paper Sec. III-B, Algorithm 1, eqs. (29)-(42)."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from admittance_bench.control.admittance import augmented_weights, stage_cost
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
+from admittance_bench.control.outer.base import GainController, default_gain_max
 from admittance_bench.control.outer.common import (
     check_positive,
-    check_schedule,
-    exploration_scale,
     gain_array,
-    learning_rows,
     masked_call,
     rls_settings,
     weights,
 )
 from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import TransitionStats, psd_part
-from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
+from admittance_bench.control.outer.seeding import Seed, run_seeds
 from admittance_bench.control.outer.time_local import TimeLocalSums
+from admittance_bench.control.ranges import FORGETTING, Range
 from admittance_bench.errors import ConfigError, invalid
 
 
-class CriticController:
+class CriticController(GainController):
     """Q-learning value iteration with EWRLS; implements ``OuterController``.
 
     Args:
@@ -90,7 +57,42 @@ class CriticController:
             newest sample; needs ``retarget``, no covariance reset). Its contraction safeguard:
             a target advance whose fitted closed-loop Bellman operator has spectral radius >= 1
             is refused (``contraction_rejections``).
+
+    Model-free: it never reads A_e, B_e. Q-function Q(chi, u) = z^T H z, z = [chi; u] (33), on the
+    unique quadratic terms of z (``QuadraticBasis``). Per transition (chi_k, f_k) -> chi_{k+1}:
+
+    - value-iteration target (31): g_k = r(chi_k, f_k) + Q_j(chi_{k+1}, iota_j chi_{k+1})
+      = r + chi_{k+1}^T P_j chi_{k+1}, with P_j = [I iota_j^T] H_j [I iota_j^T]^T (44), held fixed;
+    - EWRLS (38)-(40) with forgetting factor beta fits W ~ vec H_{j+1}; covariance reset (41);
+    - every ``target_window`` samples (after ``warmup``): policy improvement (35)
+      iota = -H_uu^{-1} H_u,chi, and the target advances to j + 1 (with
+      ``retarget``, advancing every sample is exact value iteration on the weighted data);
+    - exploration (42): f_k = iota chi_k + e_k, e_k white Gaussian with std ``noise_std`` [N].
+
+    ``retarget=True`` (default) keeps, beside the RLS covariance
+    omega = (sum beta^{N-i} phi phi^T)^{-1}, the weighted sums b = sum beta^{N-i} phi_i r_i and
+    C = sum beta^{N-i} phi_i phi_chi(chi_{i+1})^T, so that every advance of the target re-fits *all*
+    weighted data to the *current* target,
+    W_{j+1} = omega (b + C vec P_j): the exact EW least-squares fit of (38) with g(i) evaluated with
+    Q_j, as (38) is written. With ``retarget=False`` the targets g(i) are computed once with the Q_j
+    of
+    their time and fed to the RLS recursion (39)-(40) as they come.
+
+    Safeguard (the critic cannot check the true closed loop). The target advances only when the fit
+    is a valid Q-function (finite, H_uu > 0); it is the PSD part of P = [I iota^T] H [I iota^T]^T
+    (``target_projections`` counts clipped eigenvalues). The gain applied to the environment is the
+    greedy one only if moreover max |iota| <= ``gain_max`` and, with ``rho_max`` set, the closed
+    loop
+    estimated from the observed transitions (``safeguard.TransitionStats``, a veto only) has
+    spectral
+    radius < rho_max; otherwise the last good gain is kept and ``safeguard_rejections`` counts it
+    (``gain_bound_rejections`` those with an entry beyond ``gain_max``; ``samples_held_at_bound``
+    the learning samples at which the applied gain is one held since such a rejection).
+
+    Shapes: B runs, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 regressors.
     """
+
+    RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}
 
     def __init__(
         self,
@@ -123,15 +125,13 @@ class CriticController:
             raise invalid("outer.target_window", target_window, "an integer >= 1")
         self.window = int(target_window)
         self.retarget = bool(retarget)
-        self.noise_std, self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
-            noise_std, K_beta, K_beta_min, max_covariance, initial_covariance
+        self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
+            K_beta, K_beta_min, max_covariance, initial_covariance
         )
-        self.schedule = check_schedule(noise_halflife, noise_floor)
+        self.explore(noise_std, noise_halflife, noise_floor)
         self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
-        # Default plausible gain scale from the cost alone: 10 sqrt(lambda_max(Q) / lambda_min(R)).
-        scale = np.sqrt(np.linalg.eigvalsh(self.Q)[-1] / np.linalg.eigvalsh(self.R)[0])
         self.gain_max = (
-            10.0 * max(float(scale), 1e-12)
+            default_gain_max(self.Q, self.R)
             if gain_max is None
             else check_positive("outer.gain_max", gain_max)
         )
@@ -168,7 +168,7 @@ class CriticController:
         seeds = run_seeds(seed, n_runs)
         Bn, p, q, d = n_runs, self.basis.size, self.basis_x.size, self.n + self.m
         self.n_runs = Bn
-        self._noise = GaussianNoise(seeds, self.m, self.noise_std)
+        self.reset_noise(seeds, self.m)
         self.W = np.zeros((Bn, p, 1))
         self.omega = np.broadcast_to(self.omega0 * np.eye(p), (Bn, p, p)).copy()
         self._b = np.zeros((Bn, p))  # omega_0^{-1} W_0 + sum beta^{N-i} phi_i r_i
@@ -189,30 +189,10 @@ class CriticController:
         self._held_at_bound = np.zeros(Bn, dtype=bool)  # gain held since a bound rejection
         self._local = TimeLocalSums(Bn, p, q, self.time_order, self.beta)
 
-    def admittance_gain(self, k: int) -> np.ndarray:
-        return self.iota.copy()
-
-    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
-        noise = self._noise.draw()
-        if self.schedule[0]:
-            noise = exploration_scale(k, *self.schedule) * noise
-        return np.einsum("bmn,bn->bm", self.iota, chi) + noise
-
-    def update(
-        self,
-        chi: np.ndarray,
-        f: np.ndarray,
-        chi_next: np.ndarray,
-        k: int,
-        learn: np.ndarray | None = None,
-    ) -> None:
-        """Learn from (chi, f) -> chi_next in the rows of ``learn`` (B,) bool (None: all).
-
-        The other rows keep their learning state, sample counters included, bit for bit.
-        """
-        rows = learning_rows(learn, self.n_runs)
-        if rows is not None and not rows.any():
-            return
+    def _learn(
+        self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int,
+        rows: np.ndarray | None,
+    ) -> None:  # fmt: skip
         masked_call(self._fit_state(), rows, lambda: self._absorb(chi, f, chi_next))
         counted = np.ones(self.n_runs, dtype=bool) if rows is None else rows
         self._samples += counted

@@ -1,63 +1,24 @@
-"""A bank of critics over the phase of a recurring environment: experience pooled across cycles.
-
-Model-free: it never reads A_e, B_e. It is told only the period of recurrence of the environment
-(``cycle`` [samples]; eq. (76) recurs every 2 pi / (0.05 rate) samples), i.e. which regime each
-sample belongs to, not what the regime is. The phase of sample k, phi_k = M (k mod cycle) / cycle,
-assigns it to the M experts (``kernel``):
-
-- ``"tent"`` (default): to experts floor(phi_k) and floor(phi_k) + 1 (mod M) with the linear
-  interpolation weights 1 - a, a (a = phi_k - floor(phi_k)); expert j is the Q-function at
-  phase j;
-- ``"bin"``: to expert floor(phi_k) alone (phase bins; a piecewise-constant environment whose
-  pieces are the bins is then fitted exactly).
-
-Each expert j holds the weighted sums of the critic's Bellman regression (``critic`` with
-``retarget``), with the target of the time-varying value iteration: a transition at k fits
-Q_k(chi, f) = r(chi, f) + chi_{k+1}^T P_k chi_{k+1}, P_k the value of the phase of k - 1, which is
-the same weighted interpolation of the experts' values V_i = [I iota_i^T] H_i [I iota_i^T]^T
-(44), PSD part. That is the forward recursion (27) (P_{k+1} = min_f Q_k) run over the phases, so
-on an exactly periodic environment the experts' fixed point is the periodic limit of (27), and
-with M = 1 (or a constant environment) it is the DARE. The sums are kept per source expert
-offset, so every re-fit is the exact weighted least squares for the current values:
-
-    W_j = M_j^+ (b_j + sum_s C_{j,s} vec V_{j - s}),
-    M_j = sum w_i phi_i phi_i^T, b_j = sum w_i phi_i r_i, C_{j,s} = sum w_i w'_i phi_i phi_x^T
-
-(w_i the weight of sample i on expert j, w'_i that of the phase of i - 1 on expert j - s). With
-a bin at least one sample wide, s takes the values -1, 0, 1, 2. ``forgetting`` beta discounts an
-expert's sums by beta^w whenever it receives a sample of weight w (1: a periodic environment,
-nothing forgotten: every cycle adds evidence about the same regimes).
-
-After each transition the touched experts are re-fitted; an expert's fit becomes its Q-function
-when it is valid (finite, H_ff > 0, at least ``warmup`` weighted samples), and its gain
-iota_j = -H_ff^{-1} H_f,chi (35) when moreover max |iota_j| <= ``gain_max`` (else the expert keeps
-its last good gain, counted in ``safeguard_rejections``). The gain applied at k is the same
-interpolation of the experts' gains at phi_k, learned from the transitions up to k - 1.
-
-Shapes: B runs, M experts, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 features,
-q = n (n + 1) / 2 value features, S slots of source offsets.
-"""
+"""A bank of critics over the phase of a recurring environment: experience pooled across cycles."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from admittance_bench.control.admittance import augmented_weights, stage_cost
 from admittance_bench.control.ewrls import check_forgetting
+from admittance_bench.control.outer.base import GainController, default_gain_max
 from admittance_bench.control.outer.common import (
     check_positive,
-    check_schedule,
-    exploration_scale,
     gain_array,
-    learning_rows,
     masked_call,
     weights,
 )
 from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import psd_part
-from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
+from admittance_bench.control.outer.seeding import Seed, run_seeds
+from admittance_bench.control.ranges import FORGETTING, Range
 from admittance_bench.errors import ConfigError, invalid
 
 NOMINAL_RATE = 0.05  # [rad/sample] of eq. (76) at env.rate = 1
@@ -65,7 +26,7 @@ KERNELS = ("tent", "bin")
 OFFSETS = (-1, 0, 1, 2)  # expert j - source expert, for bins at least one sample wide
 
 
-class CriticBankController:
+class CriticBankController(GainController):
     """Critic learning with one Q-function per phase of a recurring environment.
 
     Args:
@@ -83,7 +44,49 @@ class CriticBankController:
         gain_max: largest plausible |iota| entry (default 10 sqrt(lambda_max(Q) / lambda_min(R))).
         warmup: samples (sum of weights) an expert needs before its fit is used (default 2 p).
         rcond: relative cut-off of the singular values in the (Jacobi-scaled) fit.
+
+    Model-free: it never reads A_e, B_e. It is told only the period of recurrence of the environment
+    (``cycle`` [samples]; eq. (76) recurs every 2 pi / (0.05 rate) samples), i.e. which regime each
+    sample belongs to, not what the regime is. The phase of sample k, phi_k = M (k mod cycle) /
+    cycle,
+    assigns it to the M experts (``kernel``):
+
+    - ``"tent"`` (default): to experts floor(phi_k) and floor(phi_k) + 1 (mod M) with the linear
+      interpolation weights 1 - a, a (a = phi_k - floor(phi_k)); expert j is the Q-function at
+      phase j;
+    - ``"bin"``: to expert floor(phi_k) alone (phase bins; a piecewise-constant environment whose
+      pieces are the bins is then fitted exactly).
+
+    Each expert j holds the weighted sums of the critic's Bellman regression (``critic`` with
+    ``retarget``), with the target of the time-varying value iteration: a transition at k fits
+    Q_k(chi, f) = r(chi, f) + chi_{k+1}^T P_k chi_{k+1}, P_k the value of the phase of k - 1, which
+    is
+    the same weighted interpolation of the experts' values V_i = [I iota_i^T] H_i [I iota_i^T]^T
+    (44), PSD part. That is the forward recursion (27) (P_{k+1} = min_f Q_k) run over the phases, so
+    on an exactly periodic environment the experts' fixed point is the periodic limit of (27), and
+    with M = 1 (or a constant environment) it is the DARE. The sums are kept per source expert
+    offset, so every re-fit is the exact weighted least squares for the current values:
+
+        W_j = M_j^+ (b_j + sum_s C_{j,s} vec V_{j - s}),
+        M_j = sum w_i phi_i phi_i^T, b_j = sum w_i phi_i r_i, C_{j,s} = sum w_i w'_i phi_i phi_x^T
+
+    (w_i the weight of sample i on expert j, w'_i that of the phase of i - 1 on expert j - s). With
+    a bin at least one sample wide, s takes the values -1, 0, 1, 2. ``forgetting`` beta discounts an
+    expert's sums by beta^w whenever it receives a sample of weight w (1: a periodic environment,
+    nothing forgotten: every cycle adds evidence about the same regimes).
+
+    After each transition the touched experts are re-fitted; an expert's fit becomes its Q-function
+    when it is valid (finite, H_ff > 0, at least ``warmup`` weighted samples), and its gain
+    iota_j = -H_ff^{-1} H_f,chi (35) when moreover max |iota_j| <= ``gain_max`` (else the expert
+    keeps
+    its last good gain, counted in ``safeguard_rejections``). The gain applied at k is the same
+    interpolation of the experts' gains at phi_k, learned from the transitions up to k - 1.
+
+    Shapes: B runs, M experts, n states (chi), m inputs (f), d = n + m, p = d (d + 1) / 2 features,
+    q = n (n + 1) / 2 value features, S slots of source offsets.
     """
+
+    RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}
 
     def __init__(
         self,
@@ -124,12 +127,10 @@ class CriticBankController:
             raise invalid("outer.kernel", kernel, " or ".join(KERNELS))
         self.kernel = kernel
         self.beta = check_forgetting(forgetting, "outer.forgetting")
-        self.noise_std = check_positive("outer.noise_std", noise_std, allow_zero=True)
-        self.schedule = check_schedule(noise_halflife, noise_floor)
+        self.explore(noise_std, noise_halflife, noise_floor)
         self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
-        scale = np.sqrt(np.linalg.eigvalsh(self.Q)[-1] / np.linalg.eigvalsh(self.R)[0])
         self.gain_max = (
-            10.0 * max(float(scale), 1e-12)
+            default_gain_max(self.Q, self.R)
             if gain_max is None
             else check_positive("outer.gain_max", gain_max)
         )
@@ -164,7 +165,7 @@ class CriticBankController:
         seeds = run_seeds(seed, n_runs)
         Bn, M, p, q, d = n_runs, self.experts, self.basis.size, self.basis_x.size, self.n + self.m
         self.n_runs = Bn
-        self._noise = GaussianNoise(seeds, self.m, self.noise_std)
+        self.reset_noise(seeds, self.m)
         self.M = np.zeros((Bn, M, p, p))
         self.b = np.zeros((Bn, M, p))
         self.C = np.zeros((Bn, M, len(self._residues), p, q))
@@ -183,32 +184,18 @@ class CriticBankController:
             out += w * self.expert_gain[:, j]
         return out
 
-    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
-        noise = self._noise.draw()
-        if self.schedule[0]:
-            noise = exploration_scale(k, *self.schedule) * noise
+    def _acting_gain(self, k: int) -> np.ndarray:
         self.iota = self.admittance_gain(k)
-        return np.einsum("bmn,bn->bm", self.iota, chi) + noise
+        return self.iota
 
-    def update(
-        self,
-        chi: np.ndarray,
-        f: np.ndarray,
-        chi_next: np.ndarray,
-        k: int,
-        learn: np.ndarray | None = None,
-    ) -> None:
-        """Learn from (chi, f) -> chi_next at sample k in the rows of ``learn`` (B,) bool.
-
-        The other rows keep their learning state, counters included, bit for bit.
-        """
-        rows = learning_rows(learn, self.n_runs)
-        if rows is not None and not rows.any():
-            return
+    def _learn(
+        self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int,
+        rows: np.ndarray | None,
+    ) -> None:  # fmt: skip
         own = ["M", "b", "C", "weight", "H", "V", "expert_gain"]
         own += ["safeguard_rejections", "improvements", "target_projections"]
         state: list[tuple[object, str]] = [(self, a) for a in own]
-        masked_call(state, rows, lambda: self._learn(chi, f, chi_next, k))
+        masked_call(state, rows, lambda: self._absorb(chi, f, chi_next, k))
 
     def diagnostics(self) -> dict[str, Any]:
         return {
@@ -222,7 +209,7 @@ class CriticBankController:
         }
 
     # -- internals -------------------------------------------------------------------------
-    def _learn(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
+    def _absorb(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int) -> None:
         z = np.ascontiguousarray(np.concatenate([chi, f], axis=1))  # (B, d)
         phi = self.basis.features(z)  # (B, p)
         phi_x = self.basis_x.features(chi_next)  # (B, q)

@@ -1,64 +1,29 @@
-"""Indirect adaptive baseline: identify the environment by least squares, then LQR on it.
-
-Model-free in the sense of no prior knowledge of the environment; exploration (42) keeps the
-regressors exciting. Three regressions (``regressors``):
-
-- ``"env_row"`` (the admittance problem chi = [x; x_d], f scalar): only the environment
-  row x_{k+1} = a_k x_k + b_k f_k (4) is identified, with x_d not a regressor, by the time-local
-  exponentially weighted least squares of ``env_row.EnvRowFit`` (a(i), b(i) polynomials of order
-  ``time_order`` in time, forgetting ``forgetting``); G of (54) by its own scalar least squares
-  x_d' = G x_d over all samples. The augmented estimate (55) is A_hat = [[a, 0], [0, G]],
-  B_hat = [[b], [0]].
-- ``"env_force"`` (default): the same row solved for the force,
-  f_k = alpha_k x_k + gamma_k (x_{k+1} − x_k), fitted by the same time-local least squares with
-  f as the output (alpha, gamma polynomials in time); then b = 1 / gamma and
-  a = 1 − alpha / gamma. For the damper-spring (4) alpha = −K and gamma = −C / T: the fit follows
-  the stiffness and the damping themselves, which vary smoothly where B_e = −T / C does not (it
-  peaks where C is smallest), and its regressors, the position and its change, stay apart where
-  a stiff contact makes f nearly −K x. A fit with gamma >= 0 (no damping) gives no gain: the
-  last one is kept (``safeguard_rejections``).
-- ``"full"``: chi_{k+1} = [A B] [chi_k; f_k] with the EWRLS (38)-(41) of the critic, one output
-  per state (W = [A B]^T, shape (B, n + m, n)), order 0 in time; works for any (n, m) system.
-
-After every transition (chi_k, f_k) -> chi_{k+1} the gain applied at k + 1 comes from the estimate:
-
-- ``mode="recursion"`` (default): the forward Riccati recursion (25), (27) from P(0) = 0 on the
-  estimates: P_{k+1} from (A_hat_k, B_hat_k, P_k) and the gain K_{k+1} from
-  (A_hat_{k+1}, B_hat_{k+1}, P_{k+1}), where A_hat_k is the fit at the newest sample and
-  A_hat_{k+1} its extrapolation one sample ahead (equal to A_hat_k for ``"full"`` and order 0);
-- ``mode="dare"``: the DARE (26) of the estimate at k + 1 (kept from the last success when it has
-  none).
-
-The recursion starts once the fit has as many samples as coefficients. Safeguard: a gain that is
-not finite, has an entry beyond ``gain_max``, or whose P exceeds ``p_max`` is rejected (the
-recursion restarts from P = 0); ``safeguard_rejections`` counts it.
-"""
+"""Indirect adaptive baseline: identify the environment by least squares, then LQR on it."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from admittance_bench.control.admittance import augmented_weights
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
 from admittance_bench.control.lqr import riccati_step, solve_dare
+from admittance_bench.control.outer.base import GainController
 from admittance_bench.control.outer.common import (
     check_positive,
-    check_schedule,
-    exploration_scale,
     gain_array,
-    learning_rows,
     masked_call,
     rls_settings,
     weights,
 )
 from admittance_bench.control.outer.env_row import EnvRowFit
-from admittance_bench.control.outer.seeding import GaussianNoise, Seed, run_seeds
+from admittance_bench.control.outer.seeding import Seed, run_seeds
+from admittance_bench.control.ranges import FORGETTING, Range
 from admittance_bench.errors import ConfigError, invalid
 
 
-class IdentifiedController:
+class IdentifiedController(GainController):
     """Args: as ``CriticController`` (S, R, state_weight, forgetting, noise_std, K_beta,
     K_beta_min, max_covariance, initial_covariance, initial_gain, gain_max), plus
     noise_halflife, noise_floor (the exploration schedule of ``CriticController``),
@@ -66,7 +31,45 @@ class IdentifiedController:
     regressors: "env_force", "env_row" or "full" (see module doc); time_order: polynomial
     order in time of the row's fit (0 = constant over the forgetting window; ``"full"`` needs 0).
     ``regressors="full", time_order=0, forgetting=0.75`` is the EWRLS of the whole augmented model.
+
+    Model-free in the sense of no prior knowledge of the environment; exploration (42) keeps the
+    regressors exciting. Three regressions (``regressors``):
+
+    - ``"env_row"`` (the admittance problem chi = [x; x_d], f scalar): only the environment
+      row x_{k+1} = a_k x_k + b_k f_k (4) is identified, with x_d not a regressor, by the time-local
+      exponentially weighted least squares of ``env_row.EnvRowFit`` (a(i), b(i) polynomials of order
+      ``time_order`` in time, forgetting ``forgetting``); G of (54) by its own scalar least squares
+      x_d' = G x_d over all samples. The augmented estimate (55) is A_hat = [[a, 0], [0, G]],
+      B_hat = [[b], [0]].
+    - ``"env_force"`` (default): the same row solved for the force,
+      f_k = alpha_k x_k + gamma_k (x_{k+1} − x_k), fitted by the same time-local least squares with
+      f as the output (alpha, gamma polynomials in time); then b = 1 / gamma and
+      a = 1 − alpha / gamma. For the damper-spring (4) alpha = −K and gamma = −C / T: the fit
+      follows
+      the stiffness and the damping themselves, which vary smoothly where B_e = −T / C does not (it
+      peaks where C is smallest), and its regressors, the position and its change, stay apart where
+      a stiff contact makes f nearly −K x. A fit with gamma >= 0 (no damping) gives no gain: the
+      last one is kept (``safeguard_rejections``).
+    - ``"full"``: chi_{k+1} = [A B] [chi_k; f_k] with the EWRLS (38)-(41) of the critic, one output
+      per state (W = [A B]^T, shape (B, n + m, n)), order 0 in time; works for any (n, m) system.
+
+    After every transition (chi_k, f_k) -> chi_{k+1} the gain applied at k + 1 comes from the
+    estimate:
+
+    - ``mode="recursion"`` (default): the forward Riccati recursion (25), (27) from P(0) = 0 on the
+      estimates: P_{k+1} from (A_hat_k, B_hat_k, P_k) and the gain K_{k+1} from
+      (A_hat_{k+1}, B_hat_{k+1}, P_{k+1}), where A_hat_k is the fit at the newest sample and
+      A_hat_{k+1} its extrapolation one sample ahead (equal to A_hat_k for ``"full"`` and order 0);
+    - ``mode="dare"``: the DARE (26) of the estimate at k + 1 (kept from the last success when it
+    has
+      none).
+
+    The recursion starts once the fit has as many samples as coefficients. Safeguard: a gain that is
+    not finite, has an entry beyond ``gain_max``, or whose P exceeds ``p_max`` is rejected (the
+    recursion restarts from P = 0); ``safeguard_rejections`` counts it.
     """
+
+    RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}
 
     def __init__(
         self,
@@ -113,10 +116,10 @@ class IdentifiedController:
             )
         self.regressors, self.time_order = regressors, int(time_order)
         self.beta = check_forgetting(forgetting, "outer.forgetting")
-        self.noise_std, self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
-            noise_std, K_beta, K_beta_min, max_covariance, initial_covariance
+        self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
+            K_beta, K_beta_min, max_covariance, initial_covariance
         )
-        self.schedule = check_schedule(noise_halflife, noise_floor)
+        self.explore(noise_std, noise_halflife, noise_floor)
         self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
         self.gain_max = check_positive("outer.gain_max", gain_max)
         self.p_max = check_positive("outer.p_max", p_max)
@@ -140,7 +143,7 @@ class IdentifiedController:
         seeds = run_seeds(seed, n_runs)
         d = self.n + self.m
         self.n_runs = n_runs
-        self._noise = GaussianNoise(seeds, self.m, self.noise_std)
+        self.reset_noise(seeds, self.m)
         self.W = np.zeros((n_runs, d, self.n))
         self.omega = np.broadcast_to(self.omega0 * np.eye(d), (n_runs, d, d)).copy()
         self.P = np.zeros((n_runs, self.n, self.n))
@@ -152,34 +155,14 @@ class IdentifiedController:
         self._A = np.zeros((n_runs, self.n, self.n))
         self._B = np.zeros((n_runs, self.n, self.m))
 
-    def admittance_gain(self, k: int) -> np.ndarray:
-        return self.iota.copy()
-
-    def act(self, chi: np.ndarray, k: int) -> np.ndarray:
-        noise = self._noise.draw()
-        if self.schedule[0]:
-            noise = exploration_scale(k, *self.schedule) * noise
-        return np.einsum("bmn,bn->bm", self.iota, chi) + noise
-
-    def update(
-        self,
-        chi: np.ndarray,
-        f: np.ndarray,
-        chi_next: np.ndarray,
-        k: int,
-        learn: np.ndarray | None = None,
-    ) -> None:
-        """Learn from (chi, f) -> chi_next in the rows of ``learn`` (B,) bool (None: all).
-
-        The other rows keep their estimate, recursion state and gain bit for bit.
-        """
-        rows = learning_rows(learn, self.n_runs)
-        if rows is not None and not rows.any():
-            return
+    def _learn(
+        self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int,
+        rows: np.ndarray | None,
+    ) -> None:  # fmt: skip
         own = ["W", "omega", "P", "iota", "safeguard_rejections", "covariance_resets"]
         own += ["_g_sums", "_A", "_B"]
         state = [(self, a) for a in own] + [(self._fit, a) for a in ("M", "c", "samples")]
-        learn_step = self._learn if self.regressors == "full" else self._learn_row
+        learn_step = self._learn_full if self.regressors == "full" else self._learn_row
         masked_call(state, rows, lambda: learn_step(chi, f, chi_next))
 
     def _learn_row(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
@@ -225,7 +208,7 @@ class IdentifiedController:
         B[:, 0, 0] = b
         return A, B
 
-    def _learn(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
+    def _learn_full(self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray) -> None:
         """One transition into every row's estimate, then the gain of (25) on it."""
         z = np.concatenate([chi, f], axis=1)  # (B, d)
         self.W, self.omega = ewrls_update(self.W, self.omega, z, chi_next, self.beta)
