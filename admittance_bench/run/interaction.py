@@ -49,7 +49,7 @@ from admittance_bench.run.outcome import Stopped
 from admittance_bench.run.rows import diag_int, row_of, serving
 from admittance_bench.run.surface_task import path_offset, surface_normal, tangents
 
-__all__ = ["SERIES", "TASKS", "interaction", "press3d", "start_keyframe", "task_pass", "wipe"]
+__all__ = ["SERIES", "interaction", "press3d", "start_keyframe", "task_pass", "wipe"]
 
 SERIES = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": (), "force_N": (),
           "force_target_N": (), "gain": (2,), "stiffness": (), "damping": (), "hand_pos": (3,),
