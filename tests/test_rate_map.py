@@ -33,7 +33,7 @@ def test_rate_map_writes_its_files_with_one_row_per_learner_rate_and_seed(rate_m
     rows = list(csv.DictReader((rate_map_dir / "rate_map.csv").open()))
     assert list(rows[0]) == [
         "learner", "rate", "seed", "gain_rel_error_mean", "gain_rel_error_dare_mean",
-        "gain_norm_rel_error_mean", "cost_ratio",
+        "gain_norm_rel_error_mean", "cost_ratio", "samples_used",
     ]  # fmt: skip
     keys = {(r["learner"], float(r["rate"]), int(r["seed"])) for r in rows}
     assert len(rows) == len(keys) == 4 * 2 * 2

@@ -106,8 +106,11 @@ class BenchmarkPart:
     full_episode_repeats: int = 3
 
 
-# the learners of the rate map (run.rate_map.LEARNERS, and the non-learner "dare")
-RATE_MAP_LEARNERS = ("critic", "critic_time_local", "critic_bank", "identified", "dare")
+# the learners of the rate map (run.rate_map.LEARNERS, the non-learner "dare", and the deep RL
+# agents "sac", "ppo", trained at each rate with the rl.* settings: the rl extra)
+RATE_MAP_LEARNERS = (
+    "critic", "critic_time_local", "critic_bank", "identified", "dare", "sac", "ppo",
+)  # fmt: skip
 
 
 @dataclass

@@ -6,7 +6,15 @@ multilayer perceptron (``HIDDEN`` tanh units, a tanh output), the greedy policy 
 the same size. Everything random (network initialization, the agents' sampling, the minibatches,
 the environment's episodes) follows from the seed: ``skrl.utils.set_seed`` seeds skrl's JAX key,
 numpy and ``random``; SAC's uniform random actions before ``learning_starts`` come from a
-generator seeded with the seed; episode i of training resets with seed ``seed + i``.
+generator seeded with the seed. The first training episode resets with the seed skrl's
+Gymnasium wrapper derives from that key (the sum of its two words); the later episodes continue
+the environment's own generators (the start phase and the x_d restarts), so the whole sequence
+of training episodes follows from the run's seed.
+
+PPO's advantages (generalized advantage estimation) are computed by ``_gae_scan``, a
+``jax.lax.scan`` over the rollout in place of skrl's Python loop, which ``jax.jit`` unrolls:
+the same recursion in the same order, but compiled once in well under a second instead of
+minutes for a rollout of a few hundred steps.
 
 Needs the ``rl`` extra (``pip install -e ".[rl]"``): skrl, jax, flax, optax.
 """
@@ -119,6 +127,35 @@ def _models(algo: str, obs_space: Any, act_space: Any) -> dict[str, Any]:
     return models
 
 
+def _gae_scan(
+    rewards: Any, terminated: Any, truncated: Any, values: Any, last_values: Any,
+    discount_factor: float = 0.99, lambda_coefficient: float = 0.95,
+    time_limit_bootstrap: bool = False,
+) -> tuple[Any, Any]:  # fmt: skip
+    """skrl's ``_compute_gae`` (returns, normalized advantages) as a scan, step for step:
+    A_i = r_i - V_i + gamma not_done_i (V_{i+1} + lambda A_{i+1}), V_n = last_values."""
+    import jax
+    import jax.numpy as jnp
+
+    done = jnp.logical_or(terminated, truncated) if time_limit_bootstrap else terminated
+    not_done = jnp.logical_not(done)
+    next_values = jnp.concatenate([values[1:], last_values.reshape((1, *values.shape[1:]))])
+
+    def back(advantage: Any, i: Any) -> tuple[Any, Any]:
+        advantage = (
+            rewards[i]
+            - values[i]
+            + discount_factor * not_done[i] * (next_values[i] + lambda_coefficient * advantage)
+        )
+        return advantage, advantage
+
+    start = jnp.zeros(rewards.shape[1:], dtype=rewards.dtype)
+    _, advantages = jax.lax.scan(back, start, jnp.arange(rewards.shape[0]), reverse=True)
+    returns = advantages + values
+    advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+    return returns, advantages
+
+
 def make_agent(algo: str, env: Any, total_steps: int, settings: dict[str, Any]) -> Any:
     """The skrl agent of ``algo`` for the (wrapped) env, with ``settings`` over its defaults."""
     from skrl.memories.jax import RandomMemory
@@ -133,7 +170,17 @@ def make_agent(algo: str, env: Any, total_steps: int, settings: dict[str, Any]) 
         memory = RandomMemory(memory_size=total_steps, num_envs=1)
         return SAC(models=models, memory=memory, observation_space=env.observation_space,
                    action_space=env.action_space, cfg=sac)  # fmt: skip
+    import functools
+
+    import jax
     from skrl.agents.jax.ppo import PPO, PPO_CFG
+    from skrl.agents.jax.ppo import ppo as ppo_module
+
+    if not hasattr(ppo_module, "skrl_compute_gae"):  # keep the library's own, once
+        ppo_module.skrl_compute_gae = ppo_module._compute_gae
+    ppo_module._compute_gae = functools.partial(
+        jax.jit, static_argnames=("time_limit_bootstrap",)
+    )(_gae_scan)
 
     ppo = PPO_CFG(**settings)
     ppo.experiment.write_interval, ppo.experiment.checkpoint_interval = off.values()

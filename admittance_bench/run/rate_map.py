@@ -17,7 +17,14 @@ scored over [eval_start_s, end] by:
 Learners (``LEARNERS``): ``critic`` (the paper's algorithm), ``critic_time_local`` (time-local
 critic of order 1, forgetting 0.9), ``critic_bank`` (32 critics over the phase of eq. (76)'s
 cycle at that rate), ``identified`` (environment row, order 2); ``dare`` is the
-frozen-time DARE of each sample, a model-based non-learner. A row whose state diverges is
+frozen-time DARE of each sample, a model-based non-learner. ``sac`` and ``ppo`` (the ``rl``
+extra) are deep RL agents trained at each rate and seed by ``run.train_rl.train_policy`` with the
+``rl.*`` settings (``rl.total_steps`` steps, episodes of ``rl.episode_samples`` with resets, x0,
+xd0 and the x_d restarts of ``experiment.rate_map``); their greedy policy then runs the map's
+episode of that seed through ``outer=policy``, its gain the policy's Jacobian, and its
+``cost_ratio`` is its own cost over the oracle's (a policy does not explore). ``samples_used`` is
+what a learner learned from: the episode's samples for the online learners, ``rl.total_steps``
+for a deep RL agent, 0 for ``dare`` (it reads the model). A row whose state diverges is
 reported with NaN scores and counted in ``diverged``. Files: ``rate_map.{csv,md,png}`` and, with
 the recorder on, ``recording.rrd`` (``record.rate_map``).
 """
@@ -38,6 +45,7 @@ from admittance_bench.control.outer import (
     IdentifiedController,
 )
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
+from admittance_bench.errors import ConfigError
 from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
 from admittance_bench.run.admittance import (
     desired_realizations,
@@ -55,10 +63,11 @@ LEARNERS: dict[str, Callable[[float, float, float], Any]] = {
     "identified": lambda S, R, rate: IdentifiedController(S, R),
 }
 NON_LEARNERS = ("dare",)
+DEEP_RL = ("sac", "ppo")
 SCORES = (
     "gain_rel_error_mean", "gain_rel_error_dare_mean", "gain_norm_rel_error_mean", "cost_ratio",
 )  # fmt: skip
-COLUMNS = ("learner", "rate", "seed", *SCORES)
+COLUMNS = ("learner", "rate", "seed", *SCORES, "samples_used")
 NOMINAL_RATE = 0.05  # [rad/sample] of eq. (76) at env.rate = 1
 
 
@@ -154,6 +163,71 @@ def _desired_only(
     return desired_realizations(samples, G, xd0, seeds, restart, rnd)
 
 
+def _deep_rl_cfg(cfg: DictConfig, name: str, rate: float, seed: int) -> DictConfig:
+    """The train_rl config of learner ``name`` at ``rate`` and ``seed`` with the map's x_d."""
+    run = cfg.copy()
+    run.env.rate, run.seed, run.rl.algo = rate, seed, name
+    for key in ("x0", "xd0", "xd_restart_s", "xd_restart"):
+        run.experiment.admittance[key] = cfg.experiment.rate_map[key]
+    return run
+
+
+def _deep_rl_batch(
+    cfg: DictConfig, name: str, rate: float, seeds: Sequence[int], A_e: np.ndarray,
+    B_e: np.ndarray, monitor: Monitor, progress: Callable[[str], None],
+) -> dict[str, np.ndarray]:  # fmt: skip
+    """Per seed: train ``name`` at ``rate``, then its greedy policy over the map's episode."""
+    from admittance_bench.control.outer.policy import PolicyController
+    from admittance_bench.run.train_rl import train_policy
+
+    part, G = cfg.experiment.rate_map, float(cfg.admittance.G)
+    restart = int(round(float(part.xd_restart_s) / float(cfg.env.period_s)))
+    runs = []
+    for b, seed in enumerate(seeds):
+        progress(f"rate_map: training {name} at rate {rate:g}, seed {seed}, "
+                 f"{int(cfg.rl.total_steps)} steps")  # fmt: skip
+        policy = train_policy(_deep_rl_cfg(cfg, name, rate, seed))
+        one = Monitor([monitor.rows[b]], 1, monitor.S, monitor.R)
+        runs.append(simulate_batch(
+            PolicyController.from_policy(policy), A_e, B_e, G, part.x0, part.xd0, [seed],
+            restart, str(part.xd_restart) == "random", one,
+        ))  # fmt: skip
+    out = {k: np.concatenate([r[k] for r in runs], axis=1) for k in ("x", "x_d", "force")}
+    out["gain"] = np.concatenate([r["gain"] for r in runs], axis=1)
+    out["alive"] = np.concatenate([r["alive"] for r in runs])
+    return out
+
+
+def _own_cost_ratio(
+    traj: dict[str, np.ndarray], A_e: np.ndarray, B_e: np.ndarray, gain_lqr: np.ndarray,
+    S: float, R: float, x0: float,
+) -> list[float]:  # fmt: skip
+    """Per row: the cost (57) of the trajectory itself over the oracle's on its x_d."""
+    out = []
+    for b in range(traj["x"].shape[1]):
+        x_o, f_o = greedy_rollout(A_e, B_e, traj["x_d"][:, b], gain_lqr, x0)
+        oracle = quadratic_cost(x_o, traj["x_d"][:, b], f_o, S, R)
+        cost = quadratic_cost(traj["x"][:, b], traj["x_d"][:, b], traj["force"][:, b], S, R)
+        ok = bool(traj["alive"][b]) and oracle > 0.0 and np.isfinite(cost)
+        out.append(cost / oracle if ok else float("nan"))
+    return out
+
+
+def check_deep_rl(cfg: DictConfig) -> None:
+    """``ConfigError`` before anything runs if a deep RL learner of the map cannot train."""
+    from admittance_bench.rl.skrl_agents import check_config
+
+    part = cfg.experiment.rate_map
+    for name in [str(x) for x in part.learners if str(x) in DEEP_RL]:
+        if "rl" not in cfg:
+            raise ConfigError(
+                f"experiment.rate_map.learners={name!r} is invalid here: it needs the rl.* "
+                "settings of experiment=rate_map (this config has no rl)"
+            )
+        for rate in part.rates:
+            check_config(_deep_rl_cfg(cfg, name, float(rate), int(cfg.seed)))
+
+
 def run_rate_map(
     cfg: DictConfig, progress: Callable[[str], None]
 ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -167,6 +241,7 @@ def run_rate_map(
     time = np.arange(samples) * period
     rows: list[dict[str, Any]] = []
     diverged: dict[str, int] = {}
+    check_deep_rl(cfg)
     for rate in [float(r) for r in part.rates]:
         env = cfg.env.copy()
         env.rate = rate
@@ -187,17 +262,29 @@ def run_rate_map(
                     derive(cfg.bounds, A_e, B_e, refs[0], x_d[:, b], S, R, part.x0, restart)
                     for b in range(len(seeds))
                 ]
-                traj = simulate_batch(
-                    LEARNERS[name](S, R, rate), A_e, B_e, G, part.x0, part.xd0, seeds, restart,
-                    rnd, Monitor(bounds, len(seeds), S, R),
-                )  # fmt: skip
+                monitor = Monitor(bounds, len(seeds), S, R)
+                if name in DEEP_RL:
+                    traj = _deep_rl_batch(cfg, name, rate, seeds, A_e, B_e, monitor, progress)
+                else:
+                    traj = simulate_batch(
+                        LEARNERS[name](S, R, rate), A_e, B_e, G, part.x0, part.xd0, seeds,
+                        restart, rnd, monitor,
+                    )  # fmt: skip
                 x_d, gain, alive = traj["x_d"], traj["gain"], traj["alive"]
             diverged[name] = diverged.get(name, 0) + int((~alive).sum())
             scores = score_rows(
                 time, gain, x_d, alive, A_e, B_e, refs, S, R, part.x0, float(part.eval_start_s)
             )
+            if name in DEEP_RL:
+                own = _own_cost_ratio(traj, A_e, B_e, refs[0], S, R, part.x0)
+                for sc, ratio in zip(scores, own, strict=True):
+                    sc["cost_ratio"] = ratio
+            used = 0 if name in NON_LEARNERS else samples
+            used = int(cfg.rl.total_steps) if name in DEEP_RL else used
             for seed, sc in zip(seeds, scores, strict=True):
-                rows.append({"learner": name, "rate": rate, "seed": seed, **sc})
+                rows.append(
+                    {"learner": name, "rate": rate, "seed": seed, **sc, "samples_used": used}
+                )
     block = {"rows": rows, "summary": summarize(rows), "diverged": diverged}
     return {"rate_map": block}, {}
 
@@ -241,24 +328,54 @@ def rate_map_table(block: dict[str, Any]) -> str:
                 cells.append(f"{k * m:.3g} ± {k * s:.2g}" if pct else f"{m:.4f} ± {s:.4f}")
             lines.append(f"| {learner} | " + " | ".join(cells) + " |")
         lines.append("")
+    lines += ["### samples_used (what each learner learned from)", "", f"| learner | {head} |"]
+    lines.append("|---" * (len(rates) + 1) + "|")
+    for learner in summary:
+        used = {float(r["rate"]): r.get("samples_used", "") for r in block["rows"]
+                if r["learner"] == learner}  # fmt: skip
+        lines.append(f"| {learner} | " + " | ".join(str(used.get(r, "")) for r in rates) + " |")
+    lines.append("")
     if any(block["diverged"].values()):
         lines.append(f"diverged rows (left out): {block['diverged']}")
     return "\n".join(lines) + "\n"
 
 
 def rate_map_plot(block: dict[str, Any], path: Path) -> None:
-    """Log-log: gain_rel_error_mean (mean ± std over seeds) against the rate [rad/sample]."""
+    """Log-log: gain_rel_error_mean (mean ± std over seeds) against the rate [rad/sample]; with
+    a learner that used other than the episode's samples (deep RL, with resets), a second panel:
+    the greedy cost ratio against the samples used, one point per (learner, rate)."""
     from matplotlib.ticker import NullFormatter
 
     from admittance_bench.report._plotting import plt
 
-    fig, ax = plt.subplots(figsize=(6.0, 4.2))
-    for learner, by_rate in block["summary"].items():
+    used: dict[str, dict[float, int]] = {}
+    for row in block["rows"]:
+        if row.get("samples_used"):
+            used.setdefault(row["learner"], {})[float(row["rate"])] = int(row["samples_used"])
+    counts = {n for by in used.values() for n in by.values()}
+    two = len(counts) > 1
+    fig, axes = plt.subplots(1, 2 if two else 1, figsize=(11.0 if two else 6.0, 4.2))
+    ax = axes[0] if two else axes
+    for i, (learner, by_rate) in enumerate(block["summary"].items()):
         rates = sorted(by_rate, key=float)
         r = np.array([float(x) * NOMINAL_RATE for x in rates])
         m = np.array([by_rate[x]["gain_rel_error_mean"][0] for x in rates])
         s = np.array([by_rate[x]["gain_rel_error_mean"][1] for x in rates])
-        ax.errorbar(r, m, yerr=s, marker="o", capsize=3, label=learner)
+        ax.errorbar(r, m, yerr=s, marker="o", capsize=3, label=learner, color=f"C{i}")
+        if two and learner in used:
+            n = [used[learner].get(float(x), 0) for x in rates]
+            c = [by_rate[x]["cost_ratio"][0] for x in rates]
+            axes[1].plot(n, c, "o", color=f"C{i}", label=learner)
+            for n_i, c_i, x in zip(n, c, rates, strict=True):
+                axes[1].annotate(f"{float(x):g}", (n_i, c_i), fontsize=7,
+                                 xytext=(3, 3), textcoords="offset points")  # fmt: skip
+    if two:
+        axes[1].set_xscale("log")
+        axes[1].set_yscale("log")
+        axes[1].set_xlabel("samples used [-] (one episode online; deep RL: many, with resets)")
+        axes[1].set_ylabel("greedy cost (57) / LQR oracle's [-] (labels: env.rate)")
+        axes[1].grid(True, which="both", alpha=0.3)
+        axes[1].legend(fontsize=8)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.xaxis.set_minor_formatter(NullFormatter())

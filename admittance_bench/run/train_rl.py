@@ -51,6 +51,16 @@ def _settings(cfg: DictConfig) -> dict[str, Any]:
                      "mini_batches": int(rl.mini_batches)}  # fmt: skip
 
 
+def _meta(cfg: DictConfig) -> dict[str, Any]:
+    """What ``policy.json`` says of the policy: its observation, scale and training."""
+    rl = cfg.rl
+    return {
+        "algo": str(rl.algo), "observe": str(rl.observe), "history": int(rl.history),
+        "action_scale": float(rl.action_scale), "output": "tanh", "env": str(cfg.env.name),
+        "rate": float(cfg.env.rate), "seed": int(cfg.seed), "total_steps": int(rl.total_steps),
+    }  # fmt: skip
+
+
 class Evaluator:
     """The greedy policy on the held-out seeds over experiment.admittance's episode."""
 
@@ -92,11 +102,7 @@ def run_train_rl(
     check_config(cfg)
     rl = cfg.rl
     algo, total = str(rl.algo), int(rl.total_steps)
-    meta = {
-        "algo": algo, "observe": str(rl.observe), "history": int(rl.history),
-        "action_scale": float(rl.action_scale), "output": "tanh", "env": str(cfg.env.name),
-        "rate": float(cfg.env.rate), "seed": int(cfg.seed), "total_steps": total,
-    }  # fmt: skip
+    meta = _meta(cfg)
     evaluate = Evaluator(cfg)
     curve: list[dict[str, float]] = []
     latest: list[ckpt.MlpPolicy] = []
@@ -129,6 +135,22 @@ def run_train_rl(
         "_policy": latest[0],
     }  # fmt: skip
     return {"train_rl": block}, {}
+
+
+def train_policy(cfg: DictConfig) -> ckpt.MlpPolicy:
+    """The greedy policy after ``rl.total_steps`` steps of ``rl.algo`` on the env of ``cfg``,
+    without the learning curve's evaluations (``experiment=rate_map``'s deep RL learners)."""
+    from admittance_bench.rl.skrl_agents import train
+
+    check_config(cfg)
+    rl, total, meta = cfg.rl, int(cfg.rl.total_steps), _meta(cfg)
+    latest: list[ckpt.MlpPolicy] = []
+
+    def keep(step: int, weights: list[np.ndarray], biases: list[np.ndarray]) -> None:
+        latest[:] = [ckpt.MlpPolicy(tuple(weights), tuple(biases), meta)]
+
+    train(str(rl.algo), lambda: _env(cfg), int(cfg.seed), total, _settings(cfg), total, keep)
+    return latest[0]
 
 
 def curve_csv(curve: list[dict[str, Any]]) -> str:
