@@ -1,7 +1,7 @@
 """The deep RL table's results file: SAC and PPO beside the online learners and LQR.
 
     python -m admittance_bench.report.deep_rl_results TARGET.csv \\
-        --train SWEEP [SWEEP ...] --rate-map RUN [--full-stack RUN]
+        --train SWEEP [SWEEP ...] --rate-map RUN [--full-stack RUN] [--curves DIR]
 
 writes a long-format CSV (``learner, seed, status, quantity, value``) that a README table marker
 ``rows=learner cols=quantity value=value`` (``report.readme_tables``) turns into one row per
@@ -16,6 +16,10 @@ learner and one column per quantity, each cell the mean ± std over the seeds:
 - ``--full-stack``: an ``experiment=full_stack`` run with ``outer=policy``: the policy's gain
   error against (27) in the full loop and ``full-loop cost (57) / LQR's`` (its cost as run over
   the LQR stack's in the same run).
+
+``--curves DIR`` writes the learning curves of the train_rl runs, one figure per (algo, rate):
+``DIR/{algo}_rate{rate}.png``, the greedy cost ratio (mean over the held-out seeds) against the
+environment steps, one line per training seed and observation.
 
 LQR (27) is the reference, by definition: gain error 0, cost ratio 1, no samples (it reads the
 model). Each source's command is recorded as a ``# command:`` line.
@@ -158,16 +162,65 @@ def write(target: Path, train: list[Path], rate_map: Path, full_stack: Path | No
     target.write_text(head + buf.getvalue(), encoding="utf-8")
 
 
+def plot_curves(sweeps: list[Path], out_dir: Path) -> list[Path]:
+    """One learning-curve figure per (algo, rate) of the train_rl runs under ``sweeps``."""
+    import numpy as np
+
+    from admittance_bench.report._plotting import plt
+
+    curves: dict[tuple[str, str], list[tuple[str, int, list[int], list[float]]]] = {}
+    for sweep in sweeps:
+        for run in find_run_folders(sweep):
+            m = _metrics(run)
+            if m.get("status") != "ok" or "train_rl" not in m:
+                continue
+            b, rate = m["train_rl"], _rate(m["config"]["env"]["rate"])
+            steps = sorted({int(r["step"]) for r in b["curve"]})
+            mean = [float(np.mean([r["cost_ratio"] for r in b["curve"] if r["step"] == s]))
+                    for s in steps]  # fmt: skip
+            curves.setdefault((b["algo"], rate), []).append(
+                (b["observe"], int(m["seed"]), steps, mean)
+            )
+    written = []
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for (algo, rate), lines in sorted(curves.items()):
+        fig, ax = plt.subplots(figsize=(6.0, 4.0))
+        colours = {"none": "C0", "phase": "C1", "transitions": "C2"}
+        shown: set[str] = set()
+        for observe, _seed, steps, mean in sorted(lines):
+            label = None if observe in shown else f"observe={observe} (each line a seed)"
+            shown.add(observe)
+            ax.plot(steps, mean, marker="o", ms=3, color=colours.get(observe, "C3"), lw=1.0,
+                    label=label)  # fmt: skip
+        ax.axhline(1.0, color="k", ls="--", lw=0.8, label="LQR oracle (27)")
+        ax.set_yscale("log")
+        ax.set_xlabel("environment steps")
+        ax.set_ylabel("greedy cost (57) / LQR oracle's [-]")
+        ax.set_title(f"{algo}, env.rate={rate} (mean over the held-out seeds)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        path = out_dir / f"{algo}_rate{rate}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n")[0])
     parser.add_argument("target", help="the CSV to write")
     parser.add_argument("--train", nargs="+", required=True, metavar="SWEEP")
     parser.add_argument("--rate-map", required=True, metavar="RUN")
     parser.add_argument("--full-stack", metavar="RUN")
+    parser.add_argument("--curves", metavar="DIR", help="write the learning curves' figures")
     args = parser.parse_args(argv)
     try:
         full = Path(args.full_stack) if args.full_stack else None
         write(Path(args.target), [Path(s) for s in args.train], Path(args.rate_map), full)
+        if args.curves:
+            for path in plot_curves([Path(s) for s in args.train], Path(args.curves)):
+                print(f"{path}: written")
     except AdmittanceBenchError as err:
         print(f"{PROG}: error: {err}", file=sys.stderr)
         return 2
