@@ -1,7 +1,7 @@
 """The deep RL table's results file: SAC and PPO beside the online learners and LQR.
 
     python -m admittance_bench.report.deep_rl_results TARGET.csv \\
-        --train SWEEP [SWEEP ...] --rate-map RUN [--full-stack RUN] [--curves DIR]
+        --train SWEEP [SWEEP ...] --rate-map RUN [--full-stack RUN] [--short CSV] [--curves DIR]
 
 writes a long-format CSV (``learner, seed, status, quantity, value``) that a README table marker
 ``rows=learner cols=quantity value=value`` (``report.readme_tables``) turns into one row per
@@ -17,9 +17,10 @@ learner and one column per quantity, each cell the mean ± std over the seeds:
   error against (27) in the full loop and ``full-loop cost (57) / LQR's`` (its cost as run over
   the LQR stack's in the same run).
 
-``--curves DIR`` writes the learning curves of the train_rl runs, one figure per (algo, rate):
-``DIR/{algo}_rate{rate}.png``, the greedy cost ratio (mean over the held-out seeds) against the
-environment steps, one line per training seed and observation.
+``--short CSV`` writes the same rows with the cost ratios and the samples only (the top
+README's version). ``--curves DIR`` writes the learning curves of the train_rl runs, one figure
+per (algo, rate): ``DIR/{algo}_rate{rate}.png``, the greedy cost ratio (mean over the held-out
+seeds) against the environment steps, one line per training seed and observation.
 
 LQR (27) is the reference, by definition: gain error 0, cost ratio 1, no samples (it reads the
 model). Each source's command is recorded as a ``# command:`` line.
@@ -45,6 +46,7 @@ GAIN, RATIO, SAMPLES, WALL = (
     "gain error vs (27) [%]", "greedy cost ratio", "samples used", "training wall time [s]",
 )  # fmt: skip
 FULL_LOOP = "full-loop cost (57) / LQR's"
+SHORT = (RATIO, SAMPLES, FULL_LOOP)  # the short version's quantities
 
 
 def _metrics(run: Path) -> dict[str, Any]:
@@ -147,19 +149,28 @@ def _order(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return sorted(rows, key=key)  # stable: the order within a learner is kept
 
 
-def write(target: Path, train: list[Path], rate_map: Path, full_stack: Path | None) -> None:
+def write(
+    target: Path, train: list[Path], rate_map: Path, full_stack: Path | None,
+    short: Path | None = None,
+) -> None:  # fmt: skip
+    """``target`` from the sources; with ``short`` also the short version there (the greedy
+    cost ratios and the samples used only)."""
     rows = lqr_rows() + [r for s in train for r in train_rows(s)] + rate_map_rows(rate_map)
     commands = [rt.sweep_command(s) for s in train] + [rt.run_command(rate_map)]
     if full_stack is not None:
         rows += full_stack_rows(full_stack)
         commands.append(rt.run_command(full_stack))
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, COLUMNS, lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(_order(rows))
     head = "".join(f"{rt.COMMAND} {c}\n" for c in commands)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    target.write_text(head + buf.getvalue(), encoding="utf-8")
+    outputs = [(target, _order(rows))]
+    if short is not None:
+        outputs.append((short, [r for r in _order(rows) if r["quantity"] in SHORT]))
+    for path, chosen in outputs:
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, COLUMNS, lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(chosen)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(head + buf.getvalue(), encoding="utf-8")
 
 
 def plot_curves(sweeps: list[Path], out_dir: Path) -> list[Path]:
@@ -213,11 +224,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--train", nargs="+", required=True, metavar="SWEEP")
     parser.add_argument("--rate-map", required=True, metavar="RUN")
     parser.add_argument("--full-stack", metavar="RUN")
+    parser.add_argument("--short", metavar="CSV", help="also the short version (ratio, samples)")
     parser.add_argument("--curves", metavar="DIR", help="write the learning curves' figures")
     args = parser.parse_args(argv)
     try:
         full = Path(args.full_stack) if args.full_stack else None
-        write(Path(args.target), [Path(s) for s in args.train], Path(args.rate_map), full)
+        short = Path(args.short) if args.short else None
+        write(Path(args.target), [Path(s) for s in args.train], Path(args.rate_map), full, short)
         if args.curves:
             for path in plot_curves([Path(s) for s in args.train], Path(args.curves)):
                 print(f"{path}: written")
