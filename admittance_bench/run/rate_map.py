@@ -342,8 +342,8 @@ def rate_map_table(block: dict[str, Any]) -> str:
 
 def rate_map_plot(block: dict[str, Any], path: Path) -> None:
     """Log-log: gain_rel_error_mean (mean ± std over seeds) against the rate [rad/sample]; with
-    a learner that used other than the episode's samples (deep RL, with resets), a second panel:
-    the greedy cost ratio against the samples used, one point per (learner, rate)."""
+    a deep RL learner (or learners that used different numbers of samples), a second panel: the
+    greedy cost ratio against the samples used, one point per (learner, rate)."""
     from matplotlib.ticker import NullFormatter
 
     from admittance_bench.report._plotting import plt
@@ -353,7 +353,7 @@ def rate_map_plot(block: dict[str, Any], path: Path) -> None:
         if row.get("samples_used"):
             used.setdefault(row["learner"], {})[float(row["rate"])] = int(row["samples_used"])
     counts = {n for by in used.values() for n in by.values()}
-    two = len(counts) > 1
+    two = len(counts) > 1 or any(learner in DEEP_RL for learner in used)
     fig, axes = plt.subplots(1, 2 if two else 1, figsize=(11.0 if two else 6.0, 4.2))
     ax = axes[0] if two else axes
     for i, (learner, by_rate) in enumerate(block["summary"].items()):
