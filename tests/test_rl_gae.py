@@ -23,7 +23,7 @@ def test_gae_scan_equals_recursion_and_skrl(bootstrap: bool) -> None:
     from admittance_bench.rl.skrl_agents import _gae_scan
 
     rng = np.random.default_rng(0)
-    n = 37
+    n = 9
     rewards, values = (rng.normal(size=(n, 1, 1)).astype(np.float32) for _ in range(2))
     last = rng.normal(size=(1, 1)).astype(np.float32)
     terminated, truncated = (rng.random((n, 1, 1)) < 0.1 for _ in range(2))

@@ -170,17 +170,13 @@ def make_agent(algo: str, env: Any, total_steps: int, settings: dict[str, Any]) 
         memory = RandomMemory(memory_size=total_steps, num_envs=1)
         return SAC(models=models, memory=memory, observation_space=env.observation_space,
                    action_space=env.action_space, cfg=sac)  # fmt: skip
-    import functools
-
     import jax
     from skrl.agents.jax.ppo import PPO, PPO_CFG
     from skrl.agents.jax.ppo import ppo as ppo_module
 
     if not hasattr(ppo_module, "skrl_compute_gae"):  # keep the library's own, once
         ppo_module.skrl_compute_gae = ppo_module._compute_gae
-    ppo_module._compute_gae = functools.partial(
-        jax.jit, static_argnames=("time_limit_bootstrap",)
-    )(_gae_scan)
+    ppo_module._compute_gae = jax.jit(_gae_scan, static_argnames=("time_limit_bootstrap",))
 
     ppo = PPO_CFG(**settings)
     ppo.experiment.write_interval, ppo.experiment.checkpoint_interval = off.values()
