@@ -1,4 +1,9 @@
-"""The error-versus-rate map: every learner on eq. (76) at several rates, model level."""
+"""The error-versus-rate map: every learner on eq. (76) at several rates, model level.
+
+Learners: the online learners of ``LEARNERS``, the frozen-time DARE (``dare``, a model-based
+non-learner), and the deep RL agents ``sac`` and ``ppo`` (the ``rl`` extra), trained at each
+rate and seed with the ``rl.*`` settings. ``samples_used`` is what a learner learned from.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +14,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig
 
+from admittance_bench.config.experiment import DEEP_RL_LEARNERS as DEEP_RL
 from admittance_bench.control.admittance import greedy_rollout
 from admittance_bench.control.interfaces import OuterController
 from admittance_bench.control.outer import (
@@ -17,6 +23,7 @@ from admittance_bench.control.outer import (
     IdentifiedController,
 )
 from admittance_bench.control.outer.seeding import child_seed, run_seeds
+from admittance_bench.errors import ConfigError
 from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
 from admittance_bench.report.rate_map_table import rate_map_plot, rate_map_table
 from admittance_bench.run.admittance import (
@@ -34,10 +41,11 @@ LEARNERS: dict[str, Callable[[float, float, float], OuterController]] = {
     "critic_bank": lambda S, R, rate: CriticBankController(S, R, rate=rate),
     "identified": lambda S, R, rate: IdentifiedController(S, R),
 }
+NON_LEARNERS = ("dare",)
 SCORES = (
     "gain_rel_error_mean", "gain_rel_error_dare_mean", "gain_norm_rel_error_mean", "cost_ratio",
 )  # fmt: skip
-COLUMNS = ("learner", "rate", "seed", *SCORES)
+COLUMNS = ("learner", "rate", "seed", *SCORES, "samples_used")
 
 
 def simulate_batch(
@@ -132,6 +140,71 @@ def _desired_only(
     return desired_realizations(samples, G, xd0, seeds, restart, rnd)
 
 
+def _deep_rl_cfg(cfg: DictConfig, name: str, rate: float, seed: int) -> DictConfig:
+    """The train_rl config of learner ``name`` at ``rate`` and ``seed`` with the map's x_d."""
+    run = cfg.copy()
+    run.env.rate, run.seed, run.rl.algo = rate, seed, name
+    for key in ("x0", "xd0", "xd_restart_s", "xd_restart"):
+        run.experiment.admittance[key] = cfg.experiment.rate_map[key]
+    return run
+
+
+def _deep_rl_batch(
+    cfg: DictConfig, name: str, rate: float, seeds: Sequence[int], A_e: np.ndarray,
+    B_e: np.ndarray, monitor: Monitor, progress: Callable[[str], None],
+) -> dict[str, np.ndarray]:  # fmt: skip
+    """Per seed: train ``name`` at ``rate``, then its greedy policy over the map's episode."""
+    from admittance_bench.control.outer.policy import PolicyController
+    from admittance_bench.run.train_rl import train_policy
+
+    part, G = cfg.experiment.rate_map, float(cfg.admittance.G)
+    restart = int(round(float(part.xd_restart_s) / float(cfg.env.period_s)))
+    runs = []
+    for b, seed in enumerate(seeds):
+        progress(f"rate_map: training {name} at rate {rate:g}, seed {seed}, "
+                 f"{int(cfg.rl.total_steps)} steps")  # fmt: skip
+        policy = train_policy(_deep_rl_cfg(cfg, name, rate, seed))
+        one = Monitor([monitor.rows[b]], 1, monitor.S, monitor.R)
+        runs.append(simulate_batch(
+            PolicyController.from_policy(policy), A_e, B_e, G, part.x0, part.xd0, [seed],
+            restart, str(part.xd_restart) == "random", one,
+        ))  # fmt: skip
+    out = {k: np.concatenate([r[k] for r in runs], axis=1) for k in ("x", "x_d", "force")}
+    out["gain"] = np.concatenate([r["gain"] for r in runs], axis=1)
+    out["alive"] = np.concatenate([r["alive"] for r in runs])
+    return out
+
+
+def _own_cost_ratio(
+    traj: dict[str, np.ndarray], A_e: np.ndarray, B_e: np.ndarray, gain_lqr: np.ndarray,
+    S: float, R: float, x0: float,
+) -> list[float]:  # fmt: skip
+    """Per row: the cost (57) of the trajectory itself over the oracle's on its x_d."""
+    out = []
+    for b in range(traj["x"].shape[1]):
+        x_o, f_o = greedy_rollout(A_e, B_e, traj["x_d"][:, b], gain_lqr, x0)
+        oracle = quadratic_cost(x_o, traj["x_d"][:, b], f_o, S, R)
+        cost = quadratic_cost(traj["x"][:, b], traj["x_d"][:, b], traj["force"][:, b], S, R)
+        ok = bool(traj["alive"][b]) and oracle > 0.0 and np.isfinite(cost)
+        out.append(cost / oracle if ok else float("nan"))
+    return out
+
+
+def check_deep_rl(cfg: DictConfig) -> None:
+    """``ConfigError`` before anything runs if a deep RL learner of the map cannot train."""
+    from admittance_bench.rl.skrl_agents import check_config
+
+    part = cfg.experiment.rate_map
+    for name in [str(x) for x in part.learners if str(x) in DEEP_RL]:
+        if "rl" not in cfg:
+            raise ConfigError(
+                f"experiment.rate_map.learners={name!r} is invalid here: it needs the rl.* "
+                "settings of experiment=rate_map (this config has no rl)"
+            )
+        for rate in part.rates:
+            check_config(_deep_rl_cfg(cfg, name, float(rate), int(cfg.seed)))
+
+
 def run_rate_map(
     cfg: DictConfig, progress: Callable[[str], None]
 ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -170,6 +243,7 @@ def run_rate_map(
     time = np.arange(samples) * period
     rows: list[dict[str, Any]] = []
     diverged: dict[str, int] = {}
+    check_deep_rl(cfg)
     for rate in [float(r) for r in part.rates]:
         env = cfg.env.copy()
         env.rate = rate
@@ -190,17 +264,29 @@ def run_rate_map(
                     derive(cfg.bounds, A_e, B_e, refs[0], x_d[:, b], S, R, part.x0, restart)
                     for b in range(len(seeds))
                 ]
-                traj = simulate_batch(
-                    LEARNERS[name](S, R, rate), A_e, B_e, G, part.x0, part.xd0, seeds, restart,
-                    rnd, Monitor(bounds, len(seeds), S, R),
-                )  # fmt: skip
+                monitor = Monitor(bounds, len(seeds), S, R)
+                if name in DEEP_RL:
+                    traj = _deep_rl_batch(cfg, name, rate, seeds, A_e, B_e, monitor, progress)
+                else:
+                    traj = simulate_batch(
+                        LEARNERS[name](S, R, rate), A_e, B_e, G, part.x0, part.xd0, seeds,
+                        restart, rnd, monitor,
+                    )  # fmt: skip
                 x_d, gain, alive = traj["x_d"], traj["gain"], traj["alive"]
             diverged[name] = diverged.get(name, 0) + int((~alive).sum())
             scores = score_rows(
                 time, gain, x_d, alive, A_e, B_e, refs, S, R, part.x0, float(part.eval_start_s)
             )
+            if name in DEEP_RL:
+                own = _own_cost_ratio(traj, A_e, B_e, refs[0], S, R, part.x0)
+                for sc, ratio in zip(scores, own, strict=True):
+                    sc["cost_ratio"] = ratio
+            used = 0 if name in NON_LEARNERS else samples
+            used = int(cfg.rl.total_steps) if name in DEEP_RL else used
             for seed, sc in zip(seeds, scores, strict=True):
-                rows.append({"learner": name, "rate": rate, "seed": seed, **sc})
+                rows.append(
+                    {"learner": name, "rate": rate, "seed": seed, **sc, "samples_used": used}
+                )
     block = {"rows": rows, "summary": summarize(rows), "diverged": diverged}
     return {"rate_map": block}, {}
 
