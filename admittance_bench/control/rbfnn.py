@@ -346,14 +346,17 @@ class RbfnnController:
         ``tracking_errors`` is (61) in numpy."""
         if not dt > 0:
             raise invalid("dt", dt, "a control period > 0 [s]")
-        arrays = {"q": q, "dq": dq, "q_r": q_r, "dq_r": dq_r, "ddq_r": ddq_r, "tau_e": tau_e}
-        _check_shapes(arrays, (self.n_runs, self.n))  # the compiled law reads them unchecked
+        shape = (self.n_runs, self.n)
+        arm = (_rows(q), _rows(dq), _rows(q_r), _rows(dq_r), _rows(ddq_r), _rows(tau_e))
+        for row in arm:  # the compiled law reads them unchecked; a wrong shape is named
+            if row.shape != shape:
+                arrays = dict(q=q, dq=dq, q_r=q_r, dq_r=dq_r, ddq_r=ddq_r, tau_e=tau_e)
+                _check_shapes(arrays, shape)
         b, (r, cap) = self.n_runs, self.widths.shape
         tau, f_hat, e_v = np.empty((b, self.n)), np.empty((b, self.n)), np.empty((b, self.n))
         s, d2, u = np.empty((r, cap)), np.empty((r, cap)), np.empty((r, self.input_dim))
         step = dt * self.rate
         decay = 1.0 - step * self.sigma_modification if self.sigma_modification else 1.0
-        arm = (_rows(q), _rows(dq), _rows(q_r), _rows(dq_r), _rows(ddq_r), _rows(tau_e))
         if self.per_joint:
             out = (tau, e_v, u, f_hat, s, d2, np.empty((r, 1)), np.empty((r, 1)))
             self._joint_step(arm, step, decay, out, dt)

@@ -72,6 +72,19 @@ def _hold_torque(
     return out
 
 
+@numba.njit(cache=True)
+def hold_into(
+    ctrl: np.ndarray, actuator: np.ndarray, q_hold: np.ndarray, kp: np.ndarray, kd: np.ndarray,
+    qpos_adr: np.ndarray, dof_adr: np.ndarray, qpos: np.ndarray, qvel: np.ndarray,
+    qfrc_bias: np.ndarray,
+) -> None:  # fmt: skip
+    """``ArmHold.torque`` of one MjData's (nq,), (nv,), (nv,) arrays written into its ``ctrl``
+    (nu,) at ``actuator``: the same expression as ``_hold_torque``, bit for bit."""
+    for i in range(q_hold.size):
+        e = q_hold[i] - qpos[qpos_adr[i]]
+        ctrl[actuator[i]] = kp[i] * e - kd[i] * qvel[dof_adr[i]] + qfrc_bias[dof_adr[i]]
+
+
 class InverseDynamics:
     """F = M(q) α̇ + C(q, q̇) q̇ + G(q) − (joint passive forces) for the arm's joints, on a private
     MjData whose contact surfaces are parked out of reach (the environment is not part of F)."""

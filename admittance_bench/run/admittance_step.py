@@ -63,6 +63,12 @@ class AdmittanceStep:
         self.push_N = np.zeros(n)  # the hand's exploration push along u [N] (torque)
         after = float(part.get("greedy_after_s", 0.0))
         self.greedy_from = int(round(after / period)) if after > 0.0 else None  # sample
+        # the config's values, read once here (a DictConfig lookup costs microseconds)
+        self.contact_only = bool(part.learn_in_contact_only)
+        self.force_limit_N = part.force_limit_N
+        self.reference = str(part.reference)
+        self.iota_x_min, self.integral_gain = part.iota_x_min, part.integral_gain
+        self.max_depth_m = part.max_depth_m
 
     def __call__(
         self, k: int, x: np.ndarray, x_d: float | np.ndarray, f_meas: np.ndarray,
@@ -74,13 +80,13 @@ class AdmittanceStep:
         period that ended at k, the mean penetration [m], mean measured force [N] and whether
         the hand touched throughout (each (B,)), for ``transitions=averaged``; returns the new
         x_r [m] (B,)."""
-        part, ell, n = self.part, self.ell, self.n
+        ell, n = self.ell, self.n
         f_norm = f_meas / self.scale
         chi = np.stack([x, np.full(n, x_d)], axis=1)
         chi = np.where(alive[:, None], chi, 0.0)  # dead rows: harmless zeros
         f_now = np.where(alive, f_norm, 0.0)[:, None]
         touching = f_meas < 0.0
-        in_model = (touching & self.touched) | (not part.learn_in_contact_only)
+        in_model = (touching & self.touched) | (not self.contact_only)
         prev = self.chi_prev
         start, force, end = prev, self.f_prev, chi  # the transition learned from
         if mean is not None and prev is not None:
@@ -88,7 +94,7 @@ class AdmittanceStep:
             start = np.stack([np.where(alive, x_mean, 0.0), prev[:, 1]], axis=1)
             force = np.where(alive, f_mean / self.scale, 0.0)[:, None]
             end = np.stack([start[:, 0] + chi[:, 0] - prev[:, 0], chi[:, 1]], axis=1)
-            in_model = in_model & (held | (not part.learn_in_contact_only))
+            in_model = in_model & (held | (not self.contact_only))
         learn = in_model & alive & (self.chi_prev is not None) & (not restarted)
         for g in self.outers:
             t = g.take
@@ -96,7 +102,7 @@ class AdmittanceStep:
                 g.ctrl.update(t(start) / ell, t(force) / ell, t(end) / ell, k - 1, t(learn))
             self.iota[g.rows] = g.ctrl.admittance_gain(k)
             self.f_star[g.rows] = ell * g.ctrl.act(t(chi) / ell, k)[:, 0]  # (58) + e
-        lim = part.force_limit_N / self.scale
+        lim = self.force_limit_N / self.scale
         e = np.zeros(n)  # the exploration e_k [normalized force units]
         greedy_now = self.greedy_from is not None and k >= self.greedy_from
         if self.mode != "force" or greedy_now:  # f* greedy; e enters x_r or the torques
@@ -106,16 +112,16 @@ class AdmittanceStep:
             self.push_N = self.gain_N * e if self.mode == "torque" else self.push_N
         self.f_clip = f_clip = np.clip(self.f_star, -lim, lim)
         x_r = self.x_r
-        if part.reference == "solve":
+        if self.reference == "solve":
             i_x = self.iota[:, 0, 0]
-            ok = np.abs(i_x) > part.iota_x_min
+            ok = np.abs(i_x) > self.iota_x_min
             target = np.where(ok, x + (f_norm - f_clip) / np.where(ok, i_x, 1.0), x_d)
             target = x_r + self.lowpass * (target - x_r)
         else:
-            target = x_r + part.integral_gain * (f_norm - f_clip)
+            target = x_r + self.integral_gain * (f_norm - f_clip)
         step = np.clip(target - x_r, -self.step_max, self.step_max)
-        self.x_r = np.clip(x_r + step, self.x_lo, part.max_depth_m)
+        self.x_r = np.clip(x_r + step, self.x_lo, self.max_depth_m)
         self.chi_prev, self.f_prev, self.touched = chi, f_now, touching
         if self.mode == "reference":
-            return np.clip(self.x_r + self.gain_m * e, self.x_lo, part.max_depth_m)
+            return np.clip(self.x_r + self.gain_m * e, self.x_lo, self.max_depth_m)
         return self.x_r

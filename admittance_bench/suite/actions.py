@@ -29,6 +29,14 @@ def check_action(
     entry finite. Rejected, before anything is simulated: another shape, a scalar, booleans,
     complex numbers, strings or objects, NaN and Inf. ``what`` says what the entries are.
     """
+    try:
+        array = np.asarray(action)
+        if array.dtype.kind in "iuf" and array.shape == tuple(shape):
+            values = array.astype(np.float64)
+            if np.isfinite(values).all():  # the common case: a good action, nothing to say
+                return values
+    except (TypeError, ValueError):  # ragged nested lists
+        pass
     allowed = f"{int(np.prod(shape))} finite {what} of shape {tuple(shape)}"
     try:
         array = np.asarray(action)

@@ -84,6 +84,7 @@ class Environment(control.Environment):
     """
 
     termination_reason: str | None = None  # why the last episode ended early, else None
+    _action_shape: tuple[int, ...] | None = None  # the action spec's shape, read on first step
     _reset_next_step: bool  # control.Environment's
 
     def reset(self) -> dm_env.TimeStep:
@@ -93,7 +94,9 @@ class Environment(control.Environment):
     def step(self, action: Any) -> dm_env.TimeStep:
         if self._reset_next_step:
             return self.reset()
-        action = check_action(action, self.action_spec().shape)
+        if self._action_shape is None:  # the task's spec is fixed: built once, not per step
+            self._action_shape = tuple(self.action_spec().shape)
+        action = check_action(action, self._action_shape)
         start_s = float(self._physics.data.time)
         try:
             return super().step(action)

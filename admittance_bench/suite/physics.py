@@ -23,11 +23,15 @@ from pathlib import Path
 from typing import Any
 
 import mujoco
+import numba
 import numpy as np
+from absl import logging
 from dm_control import mujoco as dm_mujoco
+from dm_control.mujoco import engine as dm_engine
 from dm_control.mujoco.wrapper import core
+from dm_control.rl import control
 
-from admittance_bench.env.arm import ArmHold
+from admittance_bench.env.arm import ArmHold, hold_into
 from admittance_bench.env.sim import CONTACT_SENSOR, load_model
 from admittance_bench.errors import ModelError, RenderError
 from admittance_bench.robot import RIGHT_ARM
@@ -103,13 +107,48 @@ class BaxterPhysics(dm_mujoco.Physics):
 
     def step(self, nstep: int = 1) -> None:
         """``nstep`` physics steps, the hold's torques recomputed before each (same ``legacy_step``
-        semantics: (mj_step2, mj_step1) n times is mj_step2, mj_step n − 1 times, mj_step1)."""
-        if self._hold is None:
+        semantics: (mj_step2, mj_step1) n times is mj_step2, mj_step n − 1 times, mj_step1).
+
+        What ``nstep`` calls of dm_control's ``step(1)`` do, without their Python: the hold's
+        torques written into ``ctrl`` by one compiled call (``arm.hold_into``), then the same
+        MuJoCo calls, then the same check for new MuJoCo warnings after every physics step
+        (``PhysicsError`` with dm_control's message, or its log line inside
+        ``suppress_physics_errors``)."""
+        hold = self._hold
+        if hold is None:
             super().step(nstep)
             return
+        m, d = self.model.ptr, self.data.ptr
+        ctrl, qpos, qvel, bias = d.ctrl, d.qpos, d.qvel, d.qfrc_bias
+        act, q_hold, kp, kd = hold.actuator, hold.q_hold, hold.kp, hold.kd
+        qpos_adr, dof_adr = hold.qpos_adr, hold.dof_adr
+        warnings, before = self._warnings, self._warnings_before
+        if not self.legacy_step:
+            two = False
+        else:
+            two = m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4.value
+        np.copyto(before, warnings)
         for _ in range(nstep):
-            self.data.ctrl[self._hold.actuator] = self._hold.torque(self.data.ptr)
-            super().step(1)
+            hold_into(ctrl, act, q_hold, kp, kd, qpos_adr, dof_adr, qpos, qvel, bias)
+            if two:
+                mujoco.mj_step2(m, d)
+                mujoco.mj_step1(m, d)
+            else:
+                mujoco.mj_step(m, d)
+                if self.legacy_step:  # RK4: dm_control syncs the derived fields
+                    mujoco.mj_step1(m, d)
+            if _new_warning(warnings, before):  # (then ``before`` is this step's counts)
+                self._physics_warning()
+
+    def _physics_warning(self) -> None:
+        """What dm_control's ``check_invalid_state`` does on a new MuJoCo warning."""
+        new = np.greater(self._warnings, self._warnings_before)
+        names = np.compress(new, list(mujoco.mjtWarning.__members__))
+        message = dm_engine._INVALID_PHYSICS_STATE.format(warning_names=", ".join(names))
+        if self._warnings_cause_exception:
+            raise control.PhysicsError(message)
+        logging.warning(message)
+        np.copyto(self._warnings_before, self._warnings)  # the next step's start
 
     def set_arm_torque(self, tau: np.ndarray) -> None:
         """Right-arm motor commands [N m] (7,), held over the next ``step``."""
@@ -207,3 +246,14 @@ class BaxterPhysics(dm_mujoco.Physics):
         mujoco.mj_kinematics(m, d)
         d.mocap_pos[mocap] += np.asarray(point, dtype=float) - d.site_xpos[self._surface]
         mujoco.mj_forward(m, d)
+
+
+@numba.njit(cache=True)
+def _new_warning(warnings: np.ndarray, before: np.ndarray) -> bool:
+    """Whether a MuJoCo warning count went up since ``before`` (dm_control's test); when none
+    did, ``before`` becomes the counts now (the next physics step's start)."""
+    for i in range(warnings.size):
+        if warnings[i] > before[i]:
+            return True
+    before[:] = warnings
+    return False
