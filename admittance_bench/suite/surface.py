@@ -135,8 +135,9 @@ class SurfaceTask(ArmTask):
         self._log["force_N"].append(f)
         self._log["path_error_m"].append(float(np.linalg.norm(self.tangential_error(physics))))
         self._log["contact_force_N"].append(float(np.linalg.norm(contact)))
-        self._log["cost"].append(self.step_cost(physics))
-        self._log["reward"].append(self.get_reward(physics))
+        cost = self.step_cost(physics)  # once: get_reward's own expression on it
+        self._log["cost"].append(cost)
+        self._log["reward"].append(float(np.exp(-cost / self.cost_scale)))
 
     def episode_metrics(self) -> dict[str, float]:
         """Over the steps so far: ``force_rms_N``, ``force_peak_abs_N``, ``force_final_abs_N``
