@@ -103,3 +103,24 @@ def test_hold_into_writes_the_hold_torque_bit_for_bit() -> None:
     by_hand = (hold.kp * (hold.q_hold - d.qpos[hold.qpos_adr]) - hold.kd * d.qvel[hold.dof_adr]
                + d.qfrc_bias[hold.dof_adr])  # fmt: skip
     np.testing.assert_array_equal(ctrl[hold.actuator], by_hand)
+
+
+@pytest.mark.parametrize("name", ["contact", "press3d", "wipe"])
+def test_the_step_log_is_what_the_task_functions_give(name: str) -> None:
+    env = suite.load(name, {"random": 0})
+    env.reset()
+    rng = np.random.default_rng(3)
+    spec, task = env.action_spec(), env.task
+    for _ in range(20):
+        step = env.step(rng.uniform(spec.minimum, spec.maximum))
+        log = {key: values[-1] for key, values in task._log.items()}
+        physics = env.physics
+        assert log["reward"] == step.reward == task.get_reward(physics)
+        assert log["time"] == physics.time()
+        assert log["x"] == physics.interaction_position()
+        assert log["x_d"] == task.desired_position(physics.time())
+        assert log["force_N"] == float(physics.contact()[0])
+        if "cost" in log:
+            assert log["cost"] == task.step_cost(physics)
+            e_t = task.tangential_error(physics)
+            assert log["path_error_m"] == float(np.linalg.norm(e_t))

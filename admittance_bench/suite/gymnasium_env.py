@@ -107,10 +107,11 @@ class AdmittanceBenchEnv(gymnasium.Env[Any, np.ndarray]):
         return self._env
 
     def _observation(self, observation: Mapping[str, np.ndarray]) -> Any:
+        # the tasks' observations are new float64 arrays at every step: no second copy
         if self._flat:
-            return np.array(observation["observations"], dtype=np.float64)
+            return np.asarray(observation["observations"], dtype=np.float64)
         return collections.OrderedDict(
-            (k, np.array(v, dtype=np.float64)) for k, v in observation.items()
+            (k, np.asarray(v, dtype=np.float64)) for k, v in observation.items()
         )
 
     def reset(

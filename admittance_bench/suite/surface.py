@@ -127,17 +127,21 @@ class SurfaceTask(ArmTask):
 
     def after_step(self, physics: BaxterPhysics) -> None:
         super().after_step(physics)
-        f = float(physics.contact()[0])
+        reading = physics.contact()[0]
+        f, t = float(reading), physics.time()
+        x, x_d = physics.interaction_position(), self.desired_position(t)
+        e_t = self.tangential_error(physics)
         contact = f * physics.interaction_direction() + physics.friction()  # on the hand [N]
-        self._log["time"].append(physics.time())
-        self._log["x"].append(physics.interaction_position())
-        self._log["x_d"].append(self.desired_position(physics.time()))
+        e, f_norm = x - x_d, reading / self.force_scale  # step_cost's expression, read once
+        cost = float(self.S * (e * e + e_t @ e_t) + self.R * f_norm * f_norm)
+        self._log["time"].append(t)
+        self._log["x"].append(x)
+        self._log["x_d"].append(x_d)
         self._log["force_N"].append(f)
-        self._log["path_error_m"].append(float(np.linalg.norm(self.tangential_error(physics))))
+        self._log["path_error_m"].append(float(np.linalg.norm(e_t)))
         self._log["contact_force_N"].append(float(np.linalg.norm(contact)))
-        cost = self.step_cost(physics)  # once: get_reward's own expression on it
         self._log["cost"].append(cost)
-        self._log["reward"].append(float(np.exp(-cost / self.cost_scale)))
+        self._log["reward"].append(float(np.exp(-cost / self.cost_scale)))  # get_reward's
 
     def episode_metrics(self) -> dict[str, float]:
         """Over the steps so far: ``force_rms_N``, ``force_peak_abs_N``, ``force_final_abs_N``

@@ -243,11 +243,15 @@ class ContactTask(ArmTask):
 
     def after_step(self, physics: BaxterPhysics) -> None:
         super().after_step(physics)
-        self._log["time"].append(physics.time())
-        self._log["x"].append(physics.interaction_position())
-        self._log["x_d"].append(self.desired_position(physics.time()))
-        self._log["force_N"].append(float(physics.contact()[0]))
-        self._log["reward"].append(self.get_reward(physics))
+        t, x, f = physics.time(), physics.interaction_position(), physics.contact()[0]
+        x_d = self.desired_position(t)
+        e, f_norm = x - x_d, f / self.force_scale  # step_cost's and get_reward's expressions
+        cost = self.S * e * e + self.R * f_norm * f_norm  # on the readings taken once
+        self._log["time"].append(t)
+        self._log["x"].append(x)
+        self._log["x_d"].append(x_d)
+        self._log["force_N"].append(float(f))
+        self._log["reward"].append(float(np.exp(-cost / self.cost_scale)))
 
     def episode_metrics(self) -> dict[str, float]:
         """Over the steps taken so far: ``force_rms_N``, ``force_peak_abs_N``, ``force_final_abs_N``
