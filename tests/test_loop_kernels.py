@@ -159,3 +159,18 @@ def test_held_torque_matches_an_arm_hold() -> None:
     lk.held_torque(hold.q_hold, hold.kp, hold.kd, hold.qpos_adr, hold.dof_adr, data.qpos[None],
                    data.qvel[None], data.qfrc_bias[None], tau_e, held, tau)  # fmt: skip
     same_bits(tau[0], hold.torque(data) - 0.5)
+
+
+@pytest.mark.parametrize("b", SIZES)
+def test_any_at_limit_is_the_numpy_test(b: int) -> None:
+    from admittance_bench.env.physics import _any_at_limit
+
+    rng = np.random.default_rng(50 + b)
+    low, high = np.array([-50.0, -np.inf, -15.0]), np.array([50.0, np.inf, 15.0])
+    for _ in range(50):
+        torque = rng.uniform(-60.0, 60.0, size=(b, 3)) * (rng.random((b, 3)) < 0.1)
+        torque[rng.random((b, 3)) < 0.05] = np.nan
+        if rng.random() < 0.3:
+            torque[rng.integers(b), 0] = 50.0  # exactly at the limit: MuJoCo's clamp
+        want = bool(((torque <= low) | (torque >= high)).any())
+        assert _any_at_limit(torque, low, high) == want

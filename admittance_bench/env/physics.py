@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import mujoco
+import numba
 import numpy as np
 from mujoco.batch import Batch, SimulationError
 
@@ -117,9 +118,9 @@ class Physics:
         clamps it there); kill the live rows that held one there longer than ``torque_hold_s``."""
         if not np.isfinite(self.torque_hold_s):
             return
+        if not self._holding and not _any_at_limit(arm_torque, self._torque_low, self._torque_high):
+            return  # the common case, one compiled test: no torque at a limit
         at = (arm_torque <= self._torque_low) | (arm_torque >= self._torque_high)
-        if not self._holding and not at.any():  # the common case: no torque at a limit
-            return
         self._at_limit = np.where(at, self._at_limit + 1, 0)
         self._holding = bool(self._at_limit.any())
         held = self._at_limit * float(self.model.opt.timestep)
@@ -305,3 +306,13 @@ def physics(
     if n == 1:
         return DataPhysics(model, arm_joints, site)
     return BatchPhysics(model, n, arm_joints, site, nthread)
+
+
+@numba.njit(cache=True)
+def _any_at_limit(torque: np.ndarray, low: np.ndarray, high: np.ndarray) -> bool:
+    """Whether any torque (B, n) is at or beyond its ctrlrange limit (n,) (NaN is not)."""
+    for b in range(torque.shape[0]):
+        for i in range(torque.shape[1]):
+            if torque[b, i] <= low[i] or torque[b, i] >= high[i]:
+                return True
+    return False
