@@ -50,6 +50,7 @@ class Physics:
         sensor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR)
         self._contact_adr = int(model.sensor_adr[sensor]) if sensor >= 0 else -1
         self.qvel_limit = np.inf  # a joint speed beyond it is a divergence [rad/s]
+        self._timestep = model.opt.timestep  # [s], read once (an attribute lookup costs µs)
         # an arm torque at its ctrlrange limit for longer than this is a divergence [s]
         self.torque_hold_s = np.inf
         limited = model.actuator_ctrllimited[self.actuator].astype(bool)
@@ -181,6 +182,10 @@ class DataPhysics(Physics):
         self.xpos, self.xquat = d.xpos[None], d.xquat[None]
         self.xaxis, self.xanchor = d.xaxis[None], d.xanchor[None]
         self._time = np.zeros(1)
+        # the row's own views, made once: each MjData attribute access makes a new one, and
+        # d.warning.number (a live view of the counts) costs several µs
+        self._ctrl, self._qpos, self._qvel = d.ctrl, d.qpos, d.qvel
+        self._warnings = d.warning.number
 
     @property
     def time(self) -> np.ndarray:
@@ -206,13 +211,13 @@ class DataPhysics(Physics):
         (1, nu); nothing if the row is dead."""
         if self.dead:
             return
-        d = self.data
-        d.ctrl[:] = other_ctrl[0]
-        d.ctrl[self.actuator] = arm_torque[0]
-        t_next = d.time + self.model.opt.timestep  # MuJoCo resets time on bad QACC
+        d, ctrl = self.data, self._ctrl
+        ctrl[:] = other_ctrl[0]
+        ctrl[self.actuator] = arm_torque[0]
+        t_next = d.time + self._timestep  # MuJoCo resets time on bad QACC
         mujoco.mj_step(self.model, d)
         self._jac = None
-        if not state_ok(d.qpos, d.qvel, d.warning.number, self.qvel_limit):
+        if not state_ok(self._qpos, self._qvel, self._warnings, self.qvel_limit):
             self.kill(0, self._reason(d.qpos, d.qvel, d.warning.number, t_next))
         self._check_torques(arm_torque, t_next)
 
@@ -269,7 +274,7 @@ class BatchPhysics(Physics):
         """One physics step of the live rows with arm torques [N m] (B, n_arm)."""
         self.ctrl[:] = other_ctrl
         self.ctrl[:, self.actuator] = arm_torque
-        t_next = self._time_rows + self.model.opt.timestep  # MuJoCo resets time on bad QACC
+        t_next = self._time_rows + self._timestep  # MuJoCo resets time on bad QACC
         try:
             self.batch.step(self._live())
         except SimulationError as err:

@@ -25,6 +25,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--top", type=int, default=15, help="functions listed, by time")
     parser.add_argument("--batch", type=int, default=1, help="B runs in one pass")
+    parser.add_argument(
+        "--cpu", action="store_true",
+        help="profile the process's CPU time (time.process_time) instead of the wall clock: on a "
+        "shared host the wall clock charges the time other processes take to whatever runs",
+    )  # fmt: skip
     parser.add_argument("overrides", nargs="*", help="the app's KEY=VALUE overrides")
     args = parser.parse_args()
     cfg = stack_config(compose_config(["experiment=benchmark", *args.overrides]), True)
@@ -35,16 +40,18 @@ def main() -> None:
         cfgs.append(run)
     steps = physics_steps(cfg)[0] * args.batch
     closed_loop_pass(cfgs, lambda message: None)  # warm-up: imports, first compilation
-    profile = cProfile.Profile()
-    start = time.perf_counter()
+    profile = cProfile.Profile(time.process_time) if args.cpu else cProfile.Profile()
+    clock = time.process_time if args.cpu else time.perf_counter
+    start = clock()
     profile.enable()
     closed_loop_pass(cfgs, lambda message: None)
     profile.disable()
-    wall = time.perf_counter() - start
+    wall = clock() - start
     stats = pstats.Stats(profile)
     rows = sorted(stats.stats.items(), key=lambda item: item[1][2], reverse=True)  # type: ignore[attr-defined]
     print(f"one episode of {args.batch} runs, {steps} physics steps in all, "
-          f"{1e6 * wall / steps:.1f} us/step under cProfile")  # fmt: skip
+          f"{1e6 * wall / steps:.1f} us/step under cProfile"
+          f"{' (CPU time)' if args.cpu else ''}")  # fmt: skip
     print(f"{'own us/step':>12} {'cum us/step':>12} {'calls/step':>10}  function")
     for (path, line, name), (_, calls, own, cum, _) in rows[: args.top]:
         where = f"{path.split('/admittance_bench/')[-1]}:{line}({name})"
