@@ -5,7 +5,10 @@ per pass, x_r, the push and the path once per outer period): the critically damp
 x_r, the Cartesian reference p_r = p0 + path + (x_f − x0) u, CLIK, the sensor's reading of the
 force on the hand, tau_e = Jᵀ f_e (61) (minus the exploration push Jᵀ (push_N u)), the inner
 loop's torques, and the holds (the left arm; the right arm's held joints by PD + true bias).
-It reads no config and checks no shapes; the loop steps the physics after it.
+It reads no config and checks no shapes; the loop steps the physics after it. The reference
+point and its feedforward, the averaged transition's sums, tau_e and the held joints' torques are
+compiled (``control.loop_kernels``, bit for bit numpy's expressions); CLIK, the sensor and the
+inner controllers are called as before (a custom Python inner controller works unchanged).
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from typing import Any
 import numba
 import numpy as np
 
+from admittance_bench.control import loop_kernels as lk
 from admittance_bench.run.timing import compile_seconds
 
 
@@ -84,11 +88,14 @@ def physics_step(a: StepArrays, sub: int, measured: np.ndarray | None, s: Stages
     outer sample took at step 0, (B, 3) [N], or None)."""
     sim = s.sim
     _smoother_step(a.smooth_x, a.smooth_v, a.x_r, a.omega, a.dt, a.x_f, a.v_f)
-    if a.offset is None:
-        p_r = a.p0 + (a.x_f - a.x0)[:, None] * a.u
+    if a.offset is None:  # p_r (and the feedforward v_f u) in one compiled call
+        p_r = np.empty_like(a.p0)
+        velocity = a.dls and a.v_path is None and a.dx.shape[1] == 3
+        lk.reference_point(a.p0, a.x_f, a.x0, a.u, a.v_f, p_r, a.dx, velocity)
     else:
         p_r = a.p0 + a.offset[sub] + (a.x_f - a.x0)[:, None] * a.u
-    if a.dls:
+        velocity = False
+    if a.dls and not velocity:
         if a.v_path is None:
             a.dx[:] = a.v_f[:, None] * a.u
         else:
@@ -107,14 +114,11 @@ def physics_step(a: StepArrays, sub: int, measured: np.ndarray | None, s: Stages
         a.F_e = s.sensor.read(a.F_n + a.F_t if a.friction else a.F_n)
     if a.averaged and a.record and sub > 0:  # steps 1 .. substeps - 1; the next sample adds
         # its own reading: step i's state with the force its step applies
-        f_u = np.sum(a.u * a.F_e, axis=1)
-        a.sums[0] += np.sum((sim.hand_position() - a.p_s) * a.u, axis=1)
-        a.sums[1] += f_u
-        a.held_contact[:] &= f_u < 0.0
-    Jt = sim.hand_jacobian().transpose(0, 2, 1)  # (B, 7, 3)
-    tau_e = np.matmul(Jt, a.F_e[:, :, None])[:, :, 0]  # J^T f_e (61)
-    if a.push:  # the exploration push at the hand, J^T (push_N u), with tau_e's sign
-        tau_e = tau_e - np.matmul(Jt, (a.push_N[:, None] * a.u)[:, :, None])[:, :, 0]
+        lk.averaged_sums(sim.hand_position(), a.p_s, a.u, a.F_e, a.sums, a.held_contact)
+    jac = sim.hand_jacobian()  # (B, 3, 7)
+    tau_e = np.empty((jac.shape[0], jac.shape[2]))  # a new array: the controllers may keep it
+    # J^T f_e (61), minus the exploration push at the hand J^T (push_N u) (tau_e's sign)
+    lk.transpose_force(jac, a.F_e, a.push_N, a.u, a.push, tau_e)
     for g in s.inners:
         c0, t0 = compile_seconds(), wallclock.perf_counter()
         t = g.take
@@ -123,10 +127,10 @@ def physics_step(a: StepArrays, sub: int, measured: np.ndarray | None, s: Stages
         )
         took = wallclock.perf_counter() - t0 - (compile_seconds() - c0)  # no compiling
         a.spent[g.sel] += took / g.rows.size
-    if a.held.size:
-        a.tau[:, a.held] = (
-            s.hold_right.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias) - tau_e[:, a.held]
-        )
+    if a.held.size:  # PD + true bias minus tau_e on the held joints, into the torque rows
+        h = s.hold_right
+        lk.held_torque(h.q_hold, h.kp, h.kd, h.qpos_adr, h.dof_adr, sim.qpos, sim.qvel,
+                       sim.qfrc_bias, tau_e, a.held, a.tau)  # fmt: skip
     a.ctrl[:, s.hold.actuator] = s.hold.torque_of(sim.qpos, sim.qvel, sim.qfrc_bias)
 
 
