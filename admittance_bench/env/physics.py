@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import mujoco
+import numba
 import numpy as np
 from mujoco.batch import Batch, SimulationError
 
@@ -49,6 +50,7 @@ class Physics:
         sensor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, CONTACT_SENSOR)
         self._contact_adr = int(model.sensor_adr[sensor]) if sensor >= 0 else -1
         self.qvel_limit = np.inf  # a joint speed beyond it is a divergence [rad/s]
+        self._timestep = model.opt.timestep  # [s], read once (an attribute lookup costs µs)
         # an arm torque at its ctrlrange limit for longer than this is a divergence [s]
         self.torque_hold_s = np.inf
         limited = model.actuator_ctrllimited[self.actuator].astype(bool)
@@ -117,9 +119,9 @@ class Physics:
         clamps it there); kill the live rows that held one there longer than ``torque_hold_s``."""
         if not np.isfinite(self.torque_hold_s):
             return
+        if not self._holding and not _any_at_limit(arm_torque, self._torque_low, self._torque_high):
+            return  # the common case, one compiled test: no torque at a limit
         at = (arm_torque <= self._torque_low) | (arm_torque >= self._torque_high)
-        if not self._holding and not at.any():  # the common case: no torque at a limit
-            return
         self._at_limit = np.where(at, self._at_limit + 1, 0)
         self._holding = bool(self._at_limit.any())
         held = self._at_limit * float(self.model.opt.timestep)
@@ -180,6 +182,10 @@ class DataPhysics(Physics):
         self.xpos, self.xquat = d.xpos[None], d.xquat[None]
         self.xaxis, self.xanchor = d.xaxis[None], d.xanchor[None]
         self._time = np.zeros(1)
+        # the row's own views, made once: each MjData attribute access makes a new one, and
+        # d.warning.number (a live view of the counts) costs several µs
+        self._ctrl, self._qpos, self._qvel = d.ctrl, d.qpos, d.qvel
+        self._warnings = d.warning.number
 
     @property
     def time(self) -> np.ndarray:
@@ -205,13 +211,13 @@ class DataPhysics(Physics):
         (1, nu); nothing if the row is dead."""
         if self.dead:
             return
-        d = self.data
-        d.ctrl[:] = other_ctrl[0]
-        d.ctrl[self.actuator] = arm_torque[0]
-        t_next = d.time + self.model.opt.timestep  # MuJoCo resets time on bad QACC
+        d, ctrl = self.data, self._ctrl
+        ctrl[:] = other_ctrl[0]
+        ctrl[self.actuator] = arm_torque[0]
+        t_next = d.time + self._timestep  # MuJoCo resets time on bad QACC
         mujoco.mj_step(self.model, d)
         self._jac = None
-        if not state_ok(d.qpos, d.qvel, d.warning.number, self.qvel_limit):
+        if not state_ok(self._qpos, self._qvel, self._warnings, self.qvel_limit):
             self.kill(0, self._reason(d.qpos, d.qvel, d.warning.number, t_next))
         self._check_torques(arm_torque, t_next)
 
@@ -268,7 +274,7 @@ class BatchPhysics(Physics):
         """One physics step of the live rows with arm torques [N m] (B, n_arm)."""
         self.ctrl[:] = other_ctrl
         self.ctrl[:, self.actuator] = arm_torque
-        t_next = self._time_rows + self.model.opt.timestep  # MuJoCo resets time on bad QACC
+        t_next = self._time_rows + self._timestep  # MuJoCo resets time on bad QACC
         try:
             self.batch.step(self._live())
         except SimulationError as err:
@@ -305,3 +311,13 @@ def physics(
     if n == 1:
         return DataPhysics(model, arm_joints, site)
     return BatchPhysics(model, n, arm_joints, site, nthread)
+
+
+@numba.njit(cache=True)
+def _any_at_limit(torque: np.ndarray, low: np.ndarray, high: np.ndarray) -> bool:
+    """Whether any torque (B, n) is at or beyond its ctrlrange limit (n,) (NaN is not)."""
+    for b in range(torque.shape[0]):
+        for i in range(torque.shape[1]):
+            if torque[b, i] <= low[i] or torque[b, i] >= high[i]:
+                return True
+    return False
