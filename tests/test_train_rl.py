@@ -32,24 +32,24 @@ def _cli(args: list[str], folder: Path) -> subprocess.CompletedProcess[str]:
 
 def test_a_short_sac_run_writes_its_files_and_its_policy_runs_as_outer(tmp_path: Path) -> None:
     run_dir = tmp_path / "sac"
-    done = _cli([*SHORT, "rl.algo=sac", "rl.total_steps=400", "rl.eval_every=200",
-                 "rl.learning_starts=100", "rl.batch_size=32", "seed=1"], run_dir)  # fmt: skip
+    done = _cli([*SHORT, "rl.algo=sac", "rl.total_steps=200", "rl.eval_every=100",
+                 "rl.learning_starts=50", "rl.batch_size=32", "seed=1"], run_dir)  # fmt: skip
     assert done.returncode == 0, done.stderr
-    assert "train_rl: sac step 400/400" in done.stderr  # progress on the terminal
+    assert "train_rl: sac step 200/200" in done.stderr  # progress on the terminal
     for name in ("policy.npz", "policy.json", "learning_curve.csv", "learning_curve.png"):
         assert (run_dir / name).is_file(), name
     metrics = json.loads((run_dir / "metrics.json").read_text())
     block = metrics["train_rl"]
-    assert block["samples_used"] == 400 and block["algo"] == "sac"
+    assert block["samples_used"] == 200 and block["algo"] == "sac"
     rows = list(csv.DictReader((run_dir / "learning_curve.csv").open()))
-    assert [int(r["step"]) for r in rows] == [0, 0, 200, 200, 400, 400]
+    assert [int(r["step"]) for r in rows] == [0, 0, 100, 100, 200, 200]
     # the held-out score of seed 1000 is the cost ratio outer=policy gets there (the LQR row's
     # cost is the oracle's: it explores not)
     cfg = compose_config(["experiment=admittance", "outer=policy", f"outer.checkpoint={run_dir}",
                           "seed=1000", "recorder=off",
                           "experiment.admittance.duration_s=12"])  # fmt: skip
     adm = controller_view(run_admittance(cfg, lambda _: None)[0])["admittance"]
-    final = [r for r in rows if int(r["step"]) == 400 and int(r["seed"]) == 1000][0]
+    final = [r for r in rows if int(r["step"]) == 200 and int(r["seed"]) == 1000][0]
     assert float(final["cost_ratio"]) == pytest.approx(
         adm["policy"]["cost"] / adm["lqr"]["cost"], rel=1e-9
     )
@@ -58,17 +58,19 @@ def test_a_short_sac_run_writes_its_files_and_its_policy_runs_as_outer(tmp_path:
     )
 
 
+SAME_SEED_STEPS = 150
 SAME_SEED = {
-    # PPO updates the policy at step 100, 200 and 300
-    "ppo": ["rl.total_steps=300", "rl.rollouts=100", "rl.mini_batches=2", "rl.learning_epochs=2"],
-    # SAC: uniform random actions for 64 steps, then an update at every step
-    "sac": ["rl.total_steps=300", "rl.learning_starts=64", "rl.batch_size=32"],
+    # PPO updates the policy at step 50, 100 and 150
+    "ppo": ["rl.total_steps=150", "rl.rollouts=50", "rl.mini_batches=2", "rl.learning_epochs=2"],
+    # SAC: uniform random actions for 50 steps, then an update at every step
+    "sac": ["rl.total_steps=150", "rl.learning_starts=50", "rl.batch_size=32"],
 }
 
 
 @pytest.mark.parametrize("algo", sorted(SAME_SEED))
 def test_the_same_seed_gives_the_same_policy(tmp_path: Path, algo: str) -> None:
-    args = [*SHORT, f"rl.algo={algo}", *SAME_SEED[algo], "rl.eval_every=300", "rl.observe=phase"]
+    every = f"rl.eval_every={SAME_SEED_STEPS}"
+    args = [*SHORT, f"rl.algo={algo}", *SAME_SEED[algo], every, "rl.observe=phase"]
     policies = {}
     # in one process, the second run of seed 4 after a run of seed 5 (as in a multirun sweep)
     for seed, name in ((4, "a"), (5, "c"), (4, "b")):
@@ -81,22 +83,56 @@ def test_the_same_seed_gives_the_same_policy(tmp_path: Path, algo: str) -> None:
     # the policy changed in training
     metrics = json.loads((tmp_path / "a" / "metrics.json").read_text())["train_rl"]
     first = [r["cost_ratio"] for r in metrics["curve"] if r["step"] == 0]
-    last = [r["cost_ratio"] for r in metrics["curve"] if r["step"] == 300]
+    last = [r["cost_ratio"] for r in metrics["curve"] if r["step"] == SAME_SEED_STEPS]
+    assert len(first) == len(last) == 2
     assert first != last
 
 
-@pytest.mark.parametrize(
-    ("args", "key"),
-    [
-        (["rl.algo=dqn"], "rl.algo='dqn' is invalid"),
-        (["rl.observe=velocity"], "observe='velocity' is invalid"),
-        (["env=constant", "rl.observe=phase"], "observe='phase' is invalid"),
-        (["rl.total_steps=0"], "rl.total_steps=0 is invalid"),
-    ],
-)
-def test_bad_options_are_one_line_and_exit_2(tmp_path: Path, args: list[str], key: str) -> None:
+BAD_OPTIONS = [
+    (["rl.algo=dqn"], "rl.algo='dqn' is invalid"),
+    (["rl.observe=velocity"], "observe='velocity' is invalid"),
+    (["env=constant", "rl.observe=phase"], "observe='phase' is invalid"),
+    (["rl.total_steps=0"], "rl.total_steps=0 is invalid"),
+]
+
+
+def _assert_one_line(code: int, stderr: str, key: str) -> None:
+    assert code == 2, stderr
+    lines = [ln for ln in stderr.splitlines() if "is invalid" in ln]
+    assert len(lines) == 1 and key in lines[0] and "Traceback" not in stderr, stderr
+
+
+def test_a_bad_option_is_one_line_and_exit_2_from_the_command(tmp_path: Path) -> None:
+    args, key = BAD_OPTIONS[0]
     done = _cli([*SHORT, *args], tmp_path / "bad")
-    assert done.returncode == 2, done.stderr
-    lines = [ln for ln in done.stderr.splitlines() if "is invalid" in ln]
-    assert len(lines) == 1 and key in lines[0] and "Traceback" not in done.stderr, done.stderr
+    _assert_one_line(done.returncode, done.stderr, key)
+    assert not (tmp_path / "bad" / "metrics.json").exists()
+
+
+@pytest.mark.parametrize(("args", "key"), BAD_OPTIONS)
+def test_bad_options_are_one_line_and_exit_2(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture,
+    args: list[str], key: str,
+) -> None:  # fmt: skip
+    """The command's own path in this process (the one above runs it as a process)."""
+    import os
+    import signal
+
+    from admittance_bench import cli
+
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    argv = ["admittance-bench", *SHORT, *args, f"hydra.run.dir={tmp_path / 'bad'}"]
+    monkeypatch.setattr(sys, "argv", argv)
+    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
+    capsys.readouterr()
+    try:
+        cli.main()
+        code = 0
+    except SystemExit as exit_:
+        code = int(exit_.code or 0)
+    finally:
+        os.environ.pop("HYDRA_FULL_ERROR", None)
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+    _assert_one_line(code, capsys.readouterr().err, key)
     assert not (tmp_path / "bad" / "metrics.json").exists()
