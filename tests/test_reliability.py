@@ -8,6 +8,7 @@ files of the run folder inspected afterwards.
 from __future__ import annotations
 
 import datetime
+import functools
 import json
 import math
 import os
@@ -524,11 +525,11 @@ def test_a_hard_killed_run_is_reported_missing_and_finished_by_the_same_command(
 
     sweep = tmp_path / "sweep"
     args = ("-m", "hydra/launcher=basic", "experiment=tracking", "seed=0,1",
-            "experiment.tracking.duration_s=30", "experiment.record_timings=false",
+            "experiment.tracking.duration_s=10", "experiment.record_timings=false",
             f"hydra.sweep.dir={sweep}")  # fmt: skip
     proc = cli_process(*args, cwd=tmp_path)
     _wait_for(proc, "wrote")  # job 0 is complete
-    _wait_for(proc, "tracking: rbfnn 5.0/30.0 s")  # job 1 is stepping
+    _wait_for(proc, "tracking: rbfnn 5.0/10.0 s")  # job 1 is stepping (5 s and prbfnn to go)
     proc.kill()  # SIGKILL: no handler runs, nothing more is written
     proc.communicate(timeout=60)
     assert proc.returncode == -signal.SIGKILL
@@ -829,9 +830,12 @@ def _leaf_keys(node: object, prefix: str) -> list[str]:
     return keys
 
 
+@functools.cache
 def _every_key() -> list[tuple[tuple[str, ...], str]]:
     """(overrides that make the key exist, key) for every key of every group's options, the
-    experiment's, the top level's, and every key of every launcher (with -m)."""
+    experiment's, the top level's, and every key of every launcher (with -m). Composed when the
+    property test draws its first key (st.deferred), not when the module is collected: every
+    worker collects the module, one runs the test."""
     from hydra import compose, initialize_config_dir
 
     from admittance_bench.config.schema import register_schemas
@@ -856,11 +860,9 @@ def _every_key() -> list[tuple[tuple[str, ...], str]]:
 
 from admittance_bench.run.launchers import RULES as LAUNCHER_RULES  # noqa: E402
 
-EVERY_KEY = _every_key()
-
 
 @settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
-@given(key=st.sampled_from(EVERY_KEY), value=st.sampled_from(BAD_VALUES))
+@given(key=st.deferred(lambda: st.sampled_from(_every_key())), value=st.sampled_from(BAD_VALUES))
 def test_a_bad_value_of_any_key_runs_to_a_status_or_is_rejected_in_one_line(
     key: tuple[tuple[str, ...], str], value: str, tmp_path_factory: pytest.TempPathFactory
 ) -> None:
