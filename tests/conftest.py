@@ -11,6 +11,11 @@ processes (the xdist workers and the command-line runs they start inherit it), m
 ``JAX_COMPILATION_CACHE_DIR`` names one, and removed at the end. A cached program is the one the
 compiler made for the same program text, so the results are the same (tests/test_train_rl.py
 compares a run's policy with a run of the same seed whose programs came from the cache).
+
+The longest tests (10-30 s each on an idle 2-core machine) run first: pytest-xdist's worksteal
+hands each worker a contiguous share of the collection and a worker that is done takes from the
+others' remaining tests, so with the long ones at the start the last tests are short ones and no
+core waits for a long test at the end. The order changes nothing else: every test is still run.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import os
 import shutil
 import tempfile
 
+import pytest
 from hypothesis import settings
 
 settings.register_profile("default", derandomize=True)
@@ -32,3 +38,27 @@ if "JAX_COMPILATION_CACHE_DIR" not in os.environ:
     atexit.register(shutil.rmtree, _jax_cache, ignore_errors=True)
 # every program, however quick to compile (the default caches those of 1 s and more only)
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
+
+# node-id prefixes of the longest tests, longest first (pytest --durations=30 lists them)
+LONG_FIRST = (
+    "tests/test_train_rl.py::test_the_same_seed_gives_the_same_policy",
+    "tests/test_train_rl.py::test_a_short_sac_run",
+    "tests/test_suite_gymnasium.py::test_gymnasium_checker_passes_twice_headless",
+    "tests/test_launchers.py::test_joblib_multirun_finishes",
+    "tests/test_launchers.py::test_submitit_local_multirun_finishes",
+    "tests/test_reliability.py::test_a_bad_value_of_any_key",
+    "tests/test_reliability.py::test_a_sigterm_in_a_submitit_local_sweep",
+    "tests/test_reliability.py::test_a_hard_killed_run",
+    "tests/test_batched.py::test_batched_launcher_writes_each_job",
+)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The tests of LONG_FIRST first, in its order; the others after them, in their order."""
+
+    def rank(item: pytest.Item) -> int:
+        return next(
+            (i for i, p in enumerate(LONG_FIRST) if item.nodeid.startswith(p)), len(LONG_FIRST)
+        )
+
+    items.sort(key=rank)  # stable: the collection's order within a rank
