@@ -50,6 +50,8 @@ LONG_FIRST = (
     "tests/test_reliability.py::test_a_sigterm_in_a_submitit_local_sweep",
     "tests/test_reliability.py::test_a_hard_killed_run",
     "tests/test_batched.py::test_batched_launcher_writes_each_job",
+    "tests/test_per_joint.py::test_one_joint_gives_the_shared_networks_estimate_to_the_bit",
+    "tests/test_outer_policy.py::test_a_bad_checkpoint_is_one_line_and_exit_2",
 )
 
 
