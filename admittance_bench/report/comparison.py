@@ -135,16 +135,21 @@ def _admittance_table(block: Mapping[str, Mapping[str, Any]], paper_columns: boo
 
 def _claims_table(claims: tuple[Claim, ...], blocks: Mapping[str, Any]) -> list[str]:
     """One verdict row per claim: the number it rests on, the threshold, the verdict."""
+    return _table(["paper", "claim", "ours", "threshold", "verdict"], claims_rows(claims, blocks))
+
+
+def claims_rows(claims: tuple[Claim, ...], blocks: Mapping[str, Any]) -> list[list[str]]:
+    """The cells of the claims table: paper, claim, ours, threshold, verdict."""
     rows = []
     for claim in claims:
         value, verdict = claim.verdict(blocks)
         threshold = "—" if claim.threshold is None else f"{claim.relation} {claim.threshold:g}"
         number = "—" if value is None else f"{format_value(value)} ({claim.quantity})"
         rows.append([claim.figure, claim.text, number, threshold, f"**{verdict}**"])
-    return _table(["paper", "claim", "ours", "threshold", "verdict"], rows)
+    return rows
 
 
-def _by_name(block: Mapping[str, Any]) -> dict[str, Mapping[str, Any]]:
+def by_name(block: Mapping[str, Any]) -> dict[str, Mapping[str, Any]]:
     """Controller blocks by controller name, for the paper's claims (which name them)."""
     out: dict[str, Mapping[str, Any]] = {}
     for label, values in block.items():
@@ -320,7 +325,7 @@ def comparison_tables(
         ]
         if as_paper:
             lines += ["", "The paper's claims (Sec. IV-A):", ""]
-            lines += _claims_table(TRACKING_CLAIMS, _by_name(tracking))
+            lines += _claims_table(TRACKING_CLAIMS, by_name(tracking))
     admittance = metrics.get("admittance")
     if isinstance(admittance, Mapping) and admittance and not mujoco:
         as_paper = _paper_setting(cfg, "admittance")
@@ -337,7 +342,7 @@ def comparison_tables(
                 "",
                 "The paper gives no numbers for Sec. IV-B, only these claims (S = R = 1):",
             ]
-            lines += [""] + _claims_table(ADMITTANCE_CLAIMS, _by_name(admittance))
+            lines += [""] + _claims_table(ADMITTANCE_CLAIMS, by_name(admittance))
     for name, title in _TASK_TITLES.items():
         block = metrics.get(name)
         if isinstance(block, Mapping) and (block.get("admittance") or block.get("tracking")):

@@ -16,6 +16,10 @@ of the printed tables, titled as printed, without the timing rows (``controller_
 machine-dependent) and the non-numeric ones (``model_replay``, stated in the README); the final
 gain ι is two rows, ι_x and ι_d.
 
+It also writes ``claims_sec4a.csv`` and ``claims_sec4b.csv``: the verdict of each of the paper's
+claims on this run (``report.claims``: the number it rests on, the threshold, the verdict), as the
+run prints them, for the README's ``layout=wide`` tables.
+
 ``--envs SWEEP`` writes ``sec4b_envs.csv`` from a multirun of ``experiment=admittance`` over
 ``env``: the Sec. IV-B rows of every run, its ``controller`` column ``critic, env=constant`` (the
 controller and the run's environment), the command from the sweep's ``multirun.yaml``.
@@ -31,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from admittance_bench.report import comparison
+from admittance_bench.report.claims import ADMITTANCE_CLAIMS, TRACKING_CLAIMS, Claim
 from admittance_bench.report.readme_tables import COMMAND, run_command, sweep_command
 from admittance_bench.report.runs import controller_view, find_run_folders
 from admittance_bench.report.tasks import as_run_vs_lqr, display
@@ -106,6 +111,16 @@ def write(name: str, command: str, rows: list[tuple[Any, ...]]) -> Path:
     return path
 
 
+def claims_csv(command: str, claims: tuple[Claim, ...], blocks: dict[str, Any]) -> str:
+    """The verdict rows of the printed claims table, as a ``layout=wide`` results file."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(["paper", "claim", "ours", "threshold", "verdict"])
+    for row in comparison.claims_rows(claims, blocks):
+        writer.writerow(row)
+    return f"{COMMAND} {command}\n{buf.getvalue()}"
+
+
 def _metrics(run: Path) -> dict[str, Any]:
     return controller_view(json.loads((run / "metrics.json").read_text(encoding="utf-8")))
 
@@ -125,6 +140,12 @@ def paper_run(run: Path) -> None:
     for name, rows in parts.items():
         seeded = [(metrics["seed"], metrics["status"], q, c, repr(v)) for q, c, v in rows]
         print(f"{write(name, command, seeded)}: {len(rows)} rows, written by {command}")
+    blocks = {"claims_sec4a": (TRACKING_CLAIMS, metrics["tracking"]),
+              "claims_sec4b": (ADMITTANCE_CLAIMS, metrics["admittance"])}  # fmt: skip
+    for name, (claims, block) in blocks.items():
+        path = OUT / f"{name}.csv"
+        path.write_text(claims_csv(command, claims, comparison.by_name(block)), encoding="utf-8")
+        print(f"{path}: {len(claims)} claims, written by {command}")
 
 
 def env_sweep(sweep: Path) -> None:
