@@ -57,3 +57,16 @@ def test_the_results_file_has_a_row_per_learner_and_seed_and_the_commands(tmp_pa
     # rate 1 before 0.1; the reference first
     names = list(dict.fromkeys(r["learner"] for r in results.rows))
     assert names == ["LQR (27), the reference", critic, sac]
+
+
+def test_the_curves_figure_has_one_file_per_algorithm_and_rate(tmp_path: Path) -> None:
+    sweep = tmp_path / "sweep"
+    for seed, rate in enumerate([1.0, 1.0, 0.1]):
+        curve = [{"step": s, "cost_ratio": 2.0 / (1 + s / 100)} for s in (0, 100, 200)]
+        block = {"algo": "sac", "observe": "none", "curve": curve}
+        cfg = {"rl": {"algo": "sac", "observe": "none"}, "env": {"rate": rate}}
+        _run(sweep / str(seed), ["experiment=train_rl", f"seed={seed}"],
+             {"status": "ok", "seed": seed, "config": cfg, "train_rl": block})  # fmt: skip
+    written = drl.plot_curves([sweep], tmp_path / "curves")
+    assert sorted(p.name for p in written) == ["sac_rate0.1.png", "sac_rate1.png"]
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in written)

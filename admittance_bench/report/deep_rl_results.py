@@ -38,6 +38,7 @@ from typing import Any
 
 from admittance_bench.errors import AdmittanceBenchError
 from admittance_bench.report import readme_tables as rt
+from admittance_bench.report.learning_curve import cost_ratio_axes
 from admittance_bench.report.runs import controller_view, find_run_folders
 
 PROG = "python -m admittance_bench.report.deep_rl_results"
@@ -203,13 +204,7 @@ def plot_curves(sweeps: list[Path], out_dir: Path) -> list[Path]:
             shown.add(observe)
             ax.plot(steps, mean, marker="o", ms=3, color=colours.get(observe, "C3"), lw=1.0,
                     label=label)  # fmt: skip
-        ax.axhline(1.0, color="k", ls="--", lw=0.8, label="LQR oracle (27)")
-        ax.set_yscale("log")
-        ax.set_xlabel("environment steps")
-        ax.set_ylabel("greedy cost (57) / LQR oracle's [-]")
-        ax.set_title(f"{algo}, env.rate={rate} (mean over the held-out seeds)")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+        cost_ratio_axes(ax, f"{algo}, env.rate={rate} (mean over the held-out seeds)")
         fig.tight_layout()
         path = out_dir / f"{algo}_rate{rate}.png"
         fig.savefig(path, dpi=110)

@@ -8,6 +8,17 @@ from typing import Any
 import numpy as np
 
 
+def cost_ratio_axes(ax: Any, title: str) -> None:
+    """A learning curve's axes: the LQR oracle's line at 1, log cost ratio against steps."""
+    ax.axhline(1.0, color="k", ls="--", lw=0.8, label="LQR oracle (27)")
+    ax.set_yscale("log")
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("greedy cost (57) / LQR oracle's [-]")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+
+
 def curve_plot(block: dict[str, Any], path: Path) -> None:
     """Env steps against the greedy cost ratio to LQR (mean and each held-out seed)."""
     from admittance_bench.report._plotting import plt
@@ -21,13 +32,7 @@ def curve_plot(block: dict[str, Any], path: Path) -> None:
         ax.plot(steps, ratios, color="0.7", lw=0.8, label=f"seed {seed}")
     mean = np.mean(np.array(list(by_seed.values())), axis=0)
     ax.plot(steps, mean, marker="o", color="C0", label="mean")
-    ax.axhline(1.0, color="k", ls="--", lw=0.8, label="LQR oracle (27)")
-    ax.set_yscale("log")
-    ax.set_xlabel("environment steps")
-    ax.set_ylabel("greedy cost (57) / LQR oracle's [-]")
-    ax.set_title(f"{block['algo']}, observe={block['observe']} (held-out seeds)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    cost_ratio_axes(ax, f"{block['algo']}, observe={block['observe']} (held-out seeds)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
