@@ -181,6 +181,18 @@ class Clik:
         ``dx_r`` (B, 3 or 6) [m/s]: optional velocity feedforward, "dls" only.
         Returns copies of (q_r (B, n) [rad], q̇_r (B, n) [rad/s], q̈_r (B, n) [rad/s²]).
         """
+        q_r, dq_r, ddq_r = self.advance(x_r, dt, dx_r, quat_r)
+        return q_r.copy(), dq_r.copy(), ddq_r.copy()
+
+    def advance(
+        self,
+        x_r: np.ndarray,
+        dt: float | None = None,
+        dx_r: np.ndarray | None = None,
+        quat_r: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``step``, returning CLIK's own (q_r, q̇_r, q̈_r) arrays, not copies: valid until the
+        next step or reset (for a caller that copies them out at once)."""
         dt = self.dt if dt is None else dt
         if dt is None or not dt > 0:
             raise invalid("dt", dt, "> 0 [s]")
@@ -197,7 +209,7 @@ class Clik:
             self.joints.upper, self.clip_to_limits, self.dq_r, self._ddq_r, self._first,
         )  # fmt: skip
         self._first = False
-        return self.q_r.copy(), self.dq_r.copy(), self._ddq_r.copy()
+        return self.q_r, self.dq_r, self._ddq_r
 
 
 @numba.njit(cache=True)

@@ -95,11 +95,6 @@ def _check_shapes(arrays: dict[str, np.ndarray], shape: tuple[int, int]) -> None
             raise invalid(f"{name}.shape", np.shape(value), f"{shape}")
 
 
-def _rows(x: np.ndarray) -> np.ndarray:
-    """(B, n) float64, C-contiguous (what the compiled law takes)."""
-    return np.ascontiguousarray(x, dtype=np.float64)
-
-
 class RbfnnController:
     """Conventional adaptive RBFNN controller (fixed lattice); an ``InnerController``.
 
@@ -352,7 +347,8 @@ class RbfnnController:
         if not dt > 0:
             raise invalid("dt", dt, "a control period > 0 [s]")
         shape = (self.n_runs, self.n)
-        arm = (_rows(q), _rows(dq), _rows(q_r), _rows(dq_r), _rows(ddq_r), _rows(tau_e))
+        c, f = np.ascontiguousarray, np.float64  # (B, n) float64 rows, as the compiled law reads
+        arm = (c(q, f), c(dq, f), c(q_r, f), c(dq_r, f), c(ddq_r, f), c(tau_e, f))
         for row in arm:  # the compiled law reads them unchecked; a wrong shape is named
             if row.shape != shape:
                 arrays = dict(q=q, dq=dq, q_r=q_r, dq_r=dq_r, ddq_r=ddq_r, tau_e=tau_e)

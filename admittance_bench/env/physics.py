@@ -12,6 +12,7 @@ same numbers to the bit: ``mujoco.batch`` steps each row as ``mj_step`` steps an
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import mujoco
@@ -117,7 +118,7 @@ class Physics:
     def _check_torques(self, arm_torque: np.ndarray, t: np.ndarray | float) -> None:
         """Count the steps each arm torque (B, n_arm) [N m] has been at its ctrlrange limit (MuJoCo
         clamps it there); kill the live rows that held one there longer than ``torque_hold_s``."""
-        if not np.isfinite(self.torque_hold_s):
+        if not math.isfinite(self.torque_hold_s):
             return
         if not self._holding and not _any_at_limit(arm_torque, self._torque_low, self._torque_high):
             return  # the common case, one compiled test: no torque at a limit

@@ -22,7 +22,7 @@ import numba
 import numpy as np
 
 from admittance_bench.control import loop_kernels as lk
-from admittance_bench.run.timing import compile_seconds
+from admittance_bench.run.timing import COMPILING
 
 
 @dataclass
@@ -82,6 +82,11 @@ class Stages:
     hold: Any
     hold_right: Any
 
+    def __post_init__(self) -> None:
+        # CLIK's step without the copies of its outputs (copied into the step's arrays at once);
+        # a CLIK without ``advance`` is called through ``step``
+        self.clik_step = getattr(self.clik, "advance", None) or self.clik.step
+
 
 def physics_step(a: StepArrays, sub: int, measured: np.ndarray | None, s: Stages) -> None:
     """Step ``sub`` of the period: a's outputs for it (``measured``: the sensor's reading the
@@ -100,7 +105,7 @@ def physics_step(a: StepArrays, sub: int, measured: np.ndarray | None, s: Stages
             a.dx[:] = a.v_f[:, None] * a.u
         else:
             a.dx[:, :3] = a.v_f[:, None] * a.u + a.v_path[sub]
-    qa, dqa, ddqa = s.clik.step(
+    qa, dqa, ddqa = s.clik_step(
         p_r, a.dt, dx_r=a.dx if a.dls else None, quat_r=a.quat if a.oriented else None
     )
     a.q_r[:, a.cols], a.dq_r[:, a.cols], a.ddq_r[:, a.cols] = qa, dqa, ddqa
@@ -120,12 +125,15 @@ def physics_step(a: StepArrays, sub: int, measured: np.ndarray | None, s: Stages
     # J^T f_e (61), minus the exploration push at the hand J^T (push_N u) (tau_e's sign)
     lk.transpose_force(jac, a.F_e, a.push_N, a.u, a.push, tau_e)
     for g in s.inners:
-        c0, t0 = compile_seconds(), wallclock.perf_counter()
-        t = g.take
-        a.tau[g.sel] = g.ctrl.torque(
-            t(a.q), t(a.dq), t(a.q_r), t(a.dq_r), t(a.ddq_r), t(tau_e), a.dt
-        )
-        took = wallclock.perf_counter() - t0 - (compile_seconds() - c0)  # no compiling
+        c0, t0 = COMPILING.seconds, wallclock.perf_counter()
+        if g.whole:  # one controller for all rows: its arrays as they are
+            a.tau[:] = g.ctrl.torque(a.q, a.dq, a.q_r, a.dq_r, a.ddq_r, tau_e, a.dt)
+        else:
+            t = g.take
+            a.tau[g.sel] = g.ctrl.torque(
+                t(a.q), t(a.dq), t(a.q_r), t(a.dq_r), t(a.ddq_r), t(tau_e), a.dt
+            )
+        took = wallclock.perf_counter() - t0 - (COMPILING.seconds - c0)  # no compiling
         a.spent[g.sel] += took / g.rows.size
     if a.held.size:  # PD + true bias minus tau_e on the held joints, into the torque rows
         h = s.hold_right

@@ -9,10 +9,25 @@ from __future__ import annotations
 
 from numba.core import event
 
-_COMPILING = event.TimingListener()
-event.register("numba:compile", _COMPILING)
+
+class _Compiling(event.TimingListener):
+    """numba's ``TimingListener`` keeping its total in a plain attribute, ``seconds`` [s], that a
+    loop at the physics rate reads without a call."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.seconds = 0.0
+
+    def on_end(self, event: event.Event) -> None:
+        super().on_end(event)
+        if self.done:
+            self.seconds = float(self.duration)
+
+
+COMPILING = _Compiling()
+event.register("numba:compile", COMPILING)
 
 
 def compile_seconds() -> float:
     """Seconds spent compiling numba functions in this process so far [s]."""
-    return float(_COMPILING.duration) if _COMPILING.done else 0.0
+    return COMPILING.seconds
