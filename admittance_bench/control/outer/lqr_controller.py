@@ -46,8 +46,13 @@ class LQRController(GainController):
         state_weight: np.ndarray | None = None,
         mode: str = "recursion",
     ):
+        if system_model is not None and not callable(system_model):
+            raise invalid("outer.system_model", system_model,
+                          "a function k -> (A, B), passed from Python, not a config value")  # fmt: skip
         if (env_model is None) == (system_model is None):
-            raise invalid("env_model", env_model, "exactly one of env_model and system_model")
+            given = "a function" if system_model is not None else None
+            raise invalid("outer.system_model", given,
+                          "exactly one of the environment's model and system_model")  # fmt: skip
         if mode not in ("recursion", "dare"):
             raise invalid("outer.mode", mode, "recursion or dare")
         if system_model is not None:
