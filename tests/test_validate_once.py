@@ -1,4 +1,5 @@
-"""One command-line run validates its config once (the check before Hydra, not again in the run)."""
+"""One command-line run validates its config once and builds the critic once (the check before
+Hydra checks its parameters through the class, without building it)."""
 
 from __future__ import annotations
 
@@ -14,11 +15,12 @@ from admittance_bench.config import validate as validation
 from admittance_bench.control.outer import CriticController
 
 
-def test_one_cli_run_validates_once_and_builds_the_critic_once_per_check_and_once_per_run(
+def test_one_cli_run_validates_once_and_builds_the_critic_once(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
 ) -> None:
-    counts = {"validated": 0, "critic": 0}
+    counts = {"validated": 0, "critic": 0, "critic_checked": 0}
     checks, init = validation._validate, CriticController.__init__
+    parameters = CriticController.check_parameters.__func__  # type: ignore[attr-defined]
 
     def counted_checks(cfg: object) -> None:
         counts["validated"] += 1
@@ -28,10 +30,15 @@ def test_one_cli_run_validates_once_and_builds_the_critic_once_per_check_and_onc
         counts["critic"] += 1
         init(self, *args, **kwargs)  # type: ignore[arg-type]
 
+    def counted_parameters(cls: type, **params: object) -> object:
+        counts["critic_checked"] += 1
+        return parameters(cls, **params)
+
     monkeypatch.setattr(validation, "_VALIDATED", set())
     monkeypatch.setattr(validation, "_validate", counted_checks)
     # with the constructor's signature: the config schema is read from it
     monkeypatch.setattr(CriticController, "__init__", functools.wraps(init)(counted_init))
+    monkeypatch.setattr(CriticController, "check_parameters", classmethod(counted_parameters))
     monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
     argv = ["experiment=admittance", "outer=critic", "recorder=off",
             "experiment.admittance.duration_s=2", "experiment.admittance.eval_start_s=1",
@@ -43,6 +50,7 @@ def test_one_cli_run_validates_once_and_builds_the_critic_once_per_check_and_onc
         os.environ.pop("HYDRA_FULL_ERROR", None)
     assert (tmp_path / "run" / "metrics.json").is_file()
     assert counts["validated"] == 1
-    # the check constructs it once with a one-sample environment model (config.buildable), the
-    # run once with the experiment's own
-    assert counts["critic"] == 2
+    # the check before the run validates its parameters through the class (no instance); the run
+    # builds it once, and its constructor applies the same check
+    assert counts["critic"] == 1
+    assert counts["critic_checked"] == 2

@@ -18,6 +18,40 @@ from admittance_bench.errors import invalid
 
 def instantiate(node: DictConfig, key: str, **runtime: Any) -> Any:
     """Instantiate the controller config at ``key`` (e.g. ``outer``) with its run-time arguments."""
+    cls, kwargs = _arguments(node, key, runtime)
+    try:
+        return cls(**kwargs)
+    except TypeError as err:
+        raise _rejected(key, node, err) from None
+
+
+def check_or_build(node: DictConfig, key: str, **runtime: Any) -> Any | None:
+    """Check the controller config at ``key`` as ``instantiate`` would build it: through its
+    class's ``check_parameters`` (the constructor's own checks, no instance; returns None) where
+    the class has one, else by building it (returns the controller)."""
+    cls, kwargs = _arguments(node, key, runtime)
+    check = getattr(cls, "check_parameters", None)
+    if check is None:
+        return instantiate(node, key, **runtime)
+    try:
+        inspect.signature(cls).bind(**kwargs)
+    except TypeError as err:  # worded as the constructor's own rejection
+        raise _rejected(key, node, TypeError(f"{cls.__qualname__}.__init__() {err}")) from None
+    check(**kwargs)
+    return None
+
+
+def _rejected(key: str, node: DictConfig, err: TypeError) -> Exception:
+    return invalid(
+        f"{key}._target_",
+        node.get("_target_"),
+        "the parameters its constructor takes",
+        f"rejected its parameters: {err}",
+    )
+
+
+def _arguments(node: DictConfig, key: str, runtime: dict[str, Any]) -> tuple[Any, dict[str, Any]]:
+    """The class of the config at ``key`` and its constructor's arguments."""
     if not isinstance(node, DictConfig):
         group = {"baseline_outer": "outer", "baseline_inner": "inner"}.get(key, key)
         raise invalid(
@@ -44,12 +78,4 @@ def instantiate(node: DictConfig, key: str, **runtime: Any) -> Any:
     kwargs.pop("_target_", None)
     kwargs.pop("name", None)
     kwargs.update(extra)
-    try:
-        return cls(**kwargs)
-    except TypeError as err:
-        raise invalid(
-            f"{key}._target_",
-            target,
-            "the parameters its constructor takes",
-            f"rejected its parameters: {err}",
-        ) from None
+    return cls, kwargs

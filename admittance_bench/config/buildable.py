@@ -2,8 +2,9 @@
 
 ``check_parts(cfg)`` loads every scene the experiment's parts use (cached), lets the contact
 plugin judge the ``env`` config (the C plugin for the MuJoCo parts, its Python twin
-``EnvironmentModel.from_config`` for the model-level part: same rules, same messages), and
-constructs every controller the parts build with the run-time arguments they will get. Each
+``EnvironmentModel.from_config`` for the model-level part: same rules, same messages), and checks
+every controller the parts build with the run-time arguments they will get (by its class's
+``check_parameters`` where it has one, else by constructing it). Each
 failure is a ``ConfigError`` of one line naming the key, the value and what is allowed.
 """
 
@@ -18,7 +19,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from admittance_bench.assets import scene_path
-from admittance_bench.config.build import instantiate
+from admittance_bench.config.build import check_or_build
 from admittance_bench.config.experiment import start_keyframe
 from admittance_bench.config.parts import PARTS
 from admittance_bench.env.compliant import EnvironmentModel
@@ -73,12 +74,16 @@ def _keyframe(model: Any, key: str, name: str) -> None:
 
 
 def _construct(cfg: DictConfig, key: str, **runtime: Any) -> None:
-    """Build (and reset) the controller at ``key`` as the run will; its rejection is one line."""
+    """Check the controller at ``key`` with the arguments the run gives it: through its class's
+    ``check_parameters`` where it has one, else built (and reset) as the run will build it; its
+    rejection is one line."""
     if key not in cfg:
         group = {"baseline_outer": "outer", "baseline_inner": "inner"}.get(key, key)
         raise invalid(key, None, f"an option of the {group} group", "missing")
     try:
-        ctrl = instantiate(cfg[key], key, **runtime)
+        ctrl = check_or_build(cfg[key], key, **runtime)
+        if ctrl is None:  # checked by its class, not built
+            return
         if hasattr(ctrl, "reset") and key != "clik":
             ctrl.reset(1, int(cfg.seed))
         if key.endswith("outer"):  # one action on chi = [x; x_d] (1, 2): f (1, 1), iota (1, 1, 2)

@@ -16,7 +16,7 @@ import hashlib
 import json
 import signal
 import threading
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from types import FrameType
 from typing import Any
 
@@ -103,24 +103,6 @@ def attach(
     if getattr(err, "stopped_at", None) is None:
         at = {"episode": episode, "step": step, "time_s": time_s}
         err.stopped_at = {k: v for k, v in at.items() if v is not None}  # type: ignore[attr-defined]
-
-
-class Stop:
-    """Where a loop that cannot catch its own stop keeps its partial record: the loop sets
-    ``partial`` to a function returning (series, step, time_s, episode) at any moment; the caller
-    that catches the stop calls ``attach``."""
-
-    def __init__(self) -> None:
-        self.partial: Callable[[], tuple[dict[str, np.ndarray], Any, Any, str]] | None = None
-
-    def attach(
-        self, err: BaseException, earlier: Mapping[str, np.ndarray], metrics: Mapping[str, Any]
-    ) -> None:
-        """``attach(err, ...)`` with the loop's record and the ``earlier`` episodes' series."""
-        if self.partial is not None:
-            series, step, time_s, episode = self.partial()
-            attach(err, series, step, time_s, episode)
-        attach(err, earlier, None, None, metrics=metrics if earlier else None)
 
 
 def partial(err: BaseException) -> dict[str, np.ndarray]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from typing import Any, ClassVar
 
 import numpy as np
@@ -11,6 +12,7 @@ from admittance_bench.control.ewrls import check_forgetting, covariance_reset, e
 from admittance_bench.control.outer.base import GainController, default_gain_max
 from admittance_bench.control.outer.common import (
     check_positive,
+    check_schedule,
     gain_array,
     masked_call,
     rls_settings,
@@ -93,6 +95,27 @@ class CriticController(GainController):
     """
 
     RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}
+    # the settings ``check_parameters`` derives from the constructor's parameters
+    Q: np.ndarray
+    R: np.ndarray
+    n: int
+    m: int
+    beta: float
+    window: int
+    retarget: bool
+    K_beta: float
+    K_beta_min: float
+    max_cov: float | None
+    omega0: float
+    initial_gain: np.ndarray
+    gain_max: float
+    basis: QuadraticBasis
+    basis_x: QuadraticBasis
+    warmup: int
+    rho_max: float | None
+    backups: int
+    beta_safeguard: float
+    time_order: int
 
     def __init__(
         self,
@@ -118,41 +141,52 @@ class CriticController(GainController):
         noise_halflife: int = 0,
         noise_floor: float = 0.0,
     ):
-        self.Q, self.R = weights(S, R, state_weight, augmented_weights)
-        self.n, self.m = self.Q.shape[0], self.R.shape[0]
-        self.beta = check_forgetting(forgetting, "outer.forgetting")
+        params = {k: v for k, v in locals().items() if k != "self"}
+        vars(self).update(self.check_parameters(**params))
+        self.n_runs = 0
+
+    @classmethod
+    def check_parameters(cls, **params: Any) -> dict[str, Any]:
+        """The constructor's settings from its parameters, or the ``ConfigError`` of the first bad
+        one; the check before a run calls it without building the controller."""
+        bound = inspect.signature(cls).bind(**params)
+        bound.apply_defaults()
+        p = bound.arguments
+        Q, R = weights(p["S"], p["R"], p["state_weight"], augmented_weights)
+        n, m = Q.shape[0], R.shape[0]
+        beta = check_forgetting(p["forgetting"], "outer.forgetting")
+        target_window, retarget = p["target_window"], bool(p["retarget"])
         if not (isinstance(target_window, int | np.integer) and target_window >= 1):
             raise invalid("outer.target_window", target_window, "an integer >= 1")
-        self.window = int(target_window)
-        self.retarget = bool(retarget)
-        self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
-            K_beta, K_beta_min, max_covariance, initial_covariance
+        K_beta, K_beta_min, max_cov, omega0 = rls_settings(
+            p["K_beta"], p["K_beta_min"], p["max_covariance"], p["initial_covariance"]
         )
-        self.explore(noise_std, noise_halflife, noise_floor)
-        self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
-        self.gain_max = (
-            default_gain_max(self.Q, self.R)
-            if gain_max is None
-            else check_positive("outer.gain_max", gain_max)
+        noise_std = check_positive("outer.noise_std", p["noise_std"], allow_zero=True)
+        schedule = check_schedule(p["noise_halflife"], p["noise_floor"])
+        initial_gain = gain_array("outer.initial_gain", p["initial_gain"], m, n)
+        gain_max = (
+            default_gain_max(Q, R)
+            if p["gain_max"] is None
+            else check_positive("outer.gain_max", p["gain_max"])
         )
-        self.basis = QuadraticBasis(self.n + self.m)
-        self.basis_x = QuadraticBasis(self.n)
-        self.warmup = 2 * self.basis.size if warmup is None else int(warmup)
-        if self.warmup < 0:
-            raise invalid("outer.warmup", warmup, "an integer >= 0")
-        self.rho_max = None if rho_max is None else check_positive("outer.rho_max", rho_max)
+        basis, basis_x = QuadraticBasis(n + m), QuadraticBasis(n)
+        warmup = 2 * basis.size if p["warmup"] is None else int(p["warmup"])
+        if warmup < 0:
+            raise invalid("outer.warmup", p["warmup"], "an integer >= 0")
+        rho_max = p["rho_max"]
+        rho_max = None if rho_max is None else check_positive("outer.rho_max", rho_max)
+        backups = p["backups"]
         if not (isinstance(backups, int | np.integer) and backups >= 1):
             raise invalid("outer.backups", backups, "an integer >= 1")
         if backups > 1 and not retarget:
             raise invalid(
                 "outer.backups", backups, "1 unless outer.retarget=true (re-fit to a target)"
             )
-        self.backups = int(backups)
-        self.beta_safeguard = (
-            self.beta
-            if safeguard_forgetting is None
-            else check_forgetting(safeguard_forgetting, "outer.safeguard_forgetting")
+        safeguard = p["safeguard_forgetting"]
+        beta_safeguard = (
+            beta if safeguard is None else check_forgetting(safeguard, "outer.safeguard_forgetting")
         )
+        time_order = p["time_order"]
         if not (isinstance(time_order, int | np.integer) and 0 <= time_order <= 2):
             raise ConfigError(f"outer.time_order={time_order!r} is invalid: allowed is 0, 1 or 2")
         if time_order > 0 and not retarget:
@@ -160,8 +194,14 @@ class CriticController(GainController):
                 f"outer.time_order={time_order!r} is invalid with outer.retarget=false: "
                 "allowed is 0"
             )
-        self.time_order = int(time_order)
-        self.n_runs = 0
+        return {
+            "Q": Q, "R": R, "n": n, "m": m, "beta": beta, "window": int(target_window),
+            "retarget": retarget, "K_beta": K_beta, "K_beta_min": K_beta_min,
+            "max_cov": max_cov, "omega0": omega0, "noise_std": noise_std, "schedule": schedule,
+            "initial_gain": initial_gain, "gain_max": gain_max, "basis": basis,
+            "basis_x": basis_x, "warmup": warmup, "rho_max": rho_max, "backups": int(backups),
+            "beta_safeguard": beta_safeguard, "time_order": int(time_order),
+        }  # fmt: skip
 
     # -- OuterController -------------------------------------------------------------------
     def reset(self, n_runs: int, seed: Seed) -> None:
