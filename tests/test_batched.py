@@ -21,6 +21,7 @@ from admittance_bench.run.app import run, run_all
 from admittance_bench.run.compose import compose_config
 from admittance_bench.run.full_stack import full_stack
 from admittance_bench.run.io import _jsonable
+from admittance_bench.run.outcome import Stopped
 from admittance_bench.run.plan import batch_key, plan
 from admittance_bench.run.rows import group_rows
 from admittance_bench.run.tracking import tracking
@@ -42,16 +43,14 @@ def assert_same_series(single: dict, batched: dict) -> None:
 
 def assert_same_outcome(single: Any, batched: Any) -> None:
     """Two outcomes of a part: equal results, or equal stops (message, location, partial)."""
-    from admittance_bench.run import status
-
-    if isinstance(single, BaseException):
-        assert isinstance(batched, BaseException) and type(single) is type(batched)
-        assert str(single) == str(batched)
-        assert status.stopped_at(single) == status.stopped_at(batched)
-        assert same_json(status.partial_metrics(single), status.partial_metrics(batched))
-        assert_same_series(status.partial(single), status.partial(batched))
+    if isinstance(single, Stopped):
+        assert isinstance(batched, Stopped) and type(single.error) is type(batched.error)
+        assert single.reason == batched.reason
+        assert single.location == batched.location
+        assert same_json(single.metrics, batched.metrics)
+        assert_same_series(single.series, batched.series)
         return
-    assert not isinstance(batched, BaseException), batched
+    assert not isinstance(batched, Stopped), batched
     assert same_json(single[0], batched[0])
     assert_same_series(single[1], batched[1])
 
@@ -105,7 +104,7 @@ def test_full_stack_rows_equal_their_single_runs_including_diverging_rows() -> N
         for cfg, result in zip(cfgs, batched, strict=True):
             (single,) = full_stack([cfg], quiet)
             assert_same_outcome(single, result)
-        assert all(isinstance(r, BaseException) for r in batched) == (extras is diverging)
+        assert all(isinstance(r, Stopped) for r in batched) == (extras is diverging)
     # the seeds matter: the critic's exploration differs, so do its metrics
     critic = [r[0]["admittance"]["proposed"] for r in full_stack(
         [compose_config(SHORT_STACK + extra) for extra in ok[:2]], quiet)]  # fmt: skip
@@ -119,7 +118,7 @@ def test_full_stack_branches_solve_reading_and_dls_clik_equal_single_runs() -> N
     cfgs = [compose_config(SHORT_STACK + extra + [f"seed={s}"]) for s in (3, 4)]
     for cfg, result in zip(cfgs, full_stack(cfgs, quiet), strict=True):
         (single,) = full_stack([cfg], quiet)
-        assert not isinstance(result, BaseException), result
+        assert not isinstance(result, Stopped), result
         assert_same_outcome(single, result)
 
 
@@ -134,8 +133,8 @@ def test_tracking_rows_equal_their_single_runs_including_a_diverging_row() -> No
     for cfg, result in zip(cfgs, batched, strict=True):
         (single,) = tracking([cfg], quiet)
         assert_same_outcome(single, result)
-    assert [isinstance(r, BaseException) for r in batched] == [False, False, False, True]
-    assert "beyond the limit 3 rad/s" in str(batched[3])
+    assert [isinstance(r, Stopped) for r in batched] == [False, False, False, True]
+    assert "beyond the limit 3 rad/s" in batched[3].reason
     pruned = [int(r[0]["tracking"]["proposed"]["nodes_pruned"]) for r in batched[:2]]
     assert pruned[1] > 0 == pruned[0]  # the short prune window of run 1 did act
 

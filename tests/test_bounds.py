@@ -22,12 +22,12 @@ from admittance_bench.env.presets import discrete_sequence
 from admittance_bench.env.sim import load_model
 from admittance_bench.errors import ConfigError
 from admittance_bench.robot import RIGHT_ARM
-from admittance_bench.run import status
 from admittance_bench.run.admittance import desired_realizations, lqr_reference_gains
 from admittance_bench.run.app import run
 from admittance_bench.run.bounds import Bounds, Monitor, derive
 from admittance_bench.run.compose import compose_config
 from admittance_bench.run.full_stack import full_stack
+from admittance_bench.run.outcome import Stopped
 
 NODE = OmegaConf.create({"factor": 100.0, "force_N": None, "position": None, "workspace_m": 0.5,
                          "cost": None, "gain": None, "torque_hold_s": 1.0})  # fmt: skip
@@ -172,10 +172,10 @@ def test_full_loop_rows_diverge_by_bounds_alone_and_in_a_batch_without_stopping_
     for cfg, result in zip(cfgs, batched, strict=True):
         (single,) = full_stack([cfg], quiet)
         assert_same_outcome(single, result)
-    assert not isinstance(batched[0], BaseException), batched[0]
-    assert isinstance(batched[1], BaseException)
-    assert str(batched[1]).startswith("gain max |iota| 40 beyond the bound 10 (bounds.gain)")
-    assert str(batched[1]).endswith("full_stack/fixed+prbfnn, sample 0")
+    assert not isinstance(batched[0], Stopped), batched[0]
+    assert isinstance(batched[1], Stopped)
+    assert batched[1].reason.startswith("gain max |iota| 40 beyond the bound 10 (bounds.gain)")
+    assert batched[1].reason.endswith("full_stack/fixed+prbfnn, sample 0")
 
 
 @pytest.mark.parametrize("rows", [1, 2])
@@ -316,16 +316,16 @@ def test_an_unstable_or_growing_gain_diverges_in_every_contact_task_alone_and_in
     for cfg, result in zip(cfgs, batched, strict=True):
         (single,) = part([cfg])
         assert_same_outcome(single, result)
-    assert not isinstance(batched[0], BaseException), batched[0]
+    assert not isinstance(batched[0], Stopped), batched[0]
     samples = len(batched[0][1][f"{task}/fixed+pd/time"])
     k, bound = _amplification_crossing(cfgs[1], task, np.full(samples, -2.0))
     assert 0 <= k < samples - 1  # within the episode: the test can fail
-    unstable = str(batched[1])
+    unstable = batched[1].reason
     assert unstable.startswith("admittance amplification on model (4)"), unstable
     assert f"beyond the bound {bound:.4g} (bounds.amplification)" in unstable
     assert unstable.endswith(f"{task}/fixed+pd, sample {k}")
-    assert status.stopped_at(batched[1])["step"] == k
-    growing = str(batched[2])
+    assert batched[1].location["step"] == k
+    growing = batched[2].reason
     assert "(bounds." in growing and f"{task}/custom+pd, sample " in growing
     k_g, _ = _amplification_crossing(cfgs[2], task, -0.1 * 1.05 ** np.arange(samples))
     # the gain passes 100 (bounds.gain) at k = 142; the amplification passes its bound first

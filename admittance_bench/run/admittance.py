@@ -36,6 +36,7 @@ from admittance_bench.metrics.admittance import (
 from admittance_bench.metrics.layout import ROLE_OF_KEY, named
 from admittance_bench.run import status
 from admittance_bench.run.bounds import Monitor, derive, located
+from admittance_bench.run.outcome import Stopped
 from admittance_bench.run.stack_names import stack_group
 
 LEARN_ALL = np.ones(1, dtype=bool)  # the one run learns from every transition
@@ -89,7 +90,7 @@ def simulate(
     group: str = "admittance",
     period: float = 1.0,
     monitor: Monitor | None = None,
-) -> dict[str, np.ndarray]:
+) -> dict[str, np.ndarray] | Stopped:
     """One closed-loop episode of an outer controller on the discrete model (one run).
 
     Every ``restart_every`` > 0 samples the desired trajectory restarts: x_d ~ N(0, xd0^2) from
@@ -97,7 +98,8 @@ def simulate(
     the controller learns from chi_{k+1} = A_bar chi_k + B_bar f_k, then x_d jumps. The
     controller's noise and the restarts come from two children of ``seed``, as in
     experiments/outer_loop, so the same seed gives the same episode there and here. A
-    ``monitor`` (``run.bounds``) stops the episode as diverged at the first bound it crosses.
+    ``monitor`` (``run.bounds``) stops the episode as diverged at the first bound it crosses;
+    a stopped episode is returned as its ``Stopped``, with samples 0 .. k-1.
     """
     samples = A_e.shape[0]
     run_seed = run_seeds(seed, 1)[0]
@@ -131,14 +133,13 @@ def simulate(
             chi = chi_next
     except BaseException as err:  # diverged or interrupted at sample k: keep 0 .. k-1
         series = {"time": np.arange(k) * period, "x": xs, "x_d": xds, "force": fs, "gain": gains}
-        status.attach(err, status.rows(series, k, group), k, k * period, group)
-        raise
+        return Stopped(err, group, status.rows(series, k, group), k, k * period)
     return {"x": xs, "x_d": xds, "force": fs, "gain": gains}
 
 
 def run_admittance(
     cfg: DictConfig, progress: Callable[[str], None]
-) -> tuple[dict[str, Any], Episode]:
+) -> tuple[dict[str, Any], Episode] | Stopped:
     part = cfg.experiment.admittance
     period = float(cfg.env.period_s)
     samples = int(round(part.duration_s / period))
@@ -166,17 +167,13 @@ def run_admittance(
         progress(f"admittance: {node.name} over {samples} samples")
         other = "outer" if key == "baseline_outer" else "baseline_outer"
         group = stack_group("admittance", cfg, (key,), (other,))
-        try:
-            traj = simulate(
-                controller, A_e, B_e, G, part.x0, part.xd0, int(cfg.seed), restart,
-                part.xd_restart == "random", group=group, period=period,
-                monitor=Monitor(bounds, 1, S, R),
-            )  # fmt: skip
-        except BaseException as err:  # keep the episodes that finished
-            status.attach(
-                err, episode, None, None, metrics={"admittance": block} if block else None
-            )
-            raise
+        traj = simulate(
+            controller, A_e, B_e, G, part.x0, part.xd0, int(cfg.seed), restart,
+            part.xd_restart == "random", group=group, period=period,
+            monitor=Monitor(bounds, 1, S, R),
+        )  # fmt: skip
+        if isinstance(traj, Stopped):  # with the episodes that finished
+            return traj.after(episode, {"admittance": block} if block else None)
         x_r, _ = modified_reference(traj["force"], traj["x_d"], traj["gain"][:, None, :])
         # the relative gain errors are undefined where the LQR gain is zero (S = 0): null
         window = time >= float(part.eval_start_s)

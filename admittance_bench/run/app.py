@@ -29,10 +29,11 @@ from admittance_bench.episode import Episode
 from admittance_bench.errors import ConfigError, DivergenceError, ModelError
 from admittance_bench.metrics.layout import METRICS_VERSION
 from admittance_bench.run import io, status
+from admittance_bench.run.outcome import Stopped
 from admittance_bench.run.plan import plan
 
 PartResult = tuple[dict[str, Any], Episode]
-Outcome = Any  # a part's PartResult for one run, or the BaseException that stopped it
+Outcome = Any  # a part's PartResult for one run, or the Stopped of how it stopped
 Progress = Callable[[str], None]
 
 
@@ -45,15 +46,15 @@ def _part(name: str, cfgs: Sequence[DictConfig], say: Progress, nthread: int) ->
         return outcomes
     out: list[Outcome] = []
     for cfg in cfgs:
-        if out and isinstance(out[-1], KeyboardInterrupt):  # the runs after it never start
-            out.append(out[-1])
+        if out and isinstance(out[-1], Stopped) and isinstance(out[-1].error, KeyboardInterrupt):
+            out.append(out[-1])  # the runs after it never start
             continue
         try:
             out.append(fn(cfg, say))
         except (ConfigError, ModelError):
             raise
-        except BaseException as err:
-            out.append(err)
+        except BaseException as err:  # a stop outside the part's loop (e.g. a bug)
+            out.append(Stopped(err))
     return out
 
 
@@ -139,7 +140,7 @@ def _run_group(
     name = cfgs[going[0]].experiment.name
     parts = parts_of(cfgs[going[0]].experiment.parts)
     episodes: list[Episode] = [{} for _ in range(n)]
-    stops: list[BaseException | None] = [None] * n
+    stops: list[Stopped | None] = [None] * n
     pose_parts: list[str | None] = [None] * n  # the last part that logged body poses (robot/*)
     started = time.perf_counter()
     deferred = _SignalsDeferred()
@@ -154,11 +155,11 @@ def _run_group(
             outcomes = _part(part, [cfgs[r] for r in going], say, nthread)
             still = []
             for r, outcome in zip(going, outcomes, strict=True):
-                if isinstance(outcome, BaseException):  # diverged, interrupted, or a bug
+                if isinstance(outcome, Stopped):  # diverged, interrupted, or a bug
                     deferred.start()  # first: a second Ctrl-C waits until the files are written
                     stops[r] = outcome
                     _stopped(metrics[r], episodes[r], part, outcome, say)
-                    if _has_poses(status.partial(outcome)):
+                    if _has_poses(outcome.series):
                         pose_parts[r] = part
                     continue
                 block, part_episode = outcome
@@ -172,9 +173,10 @@ def _run_group(
         raise  # a user error found late: nothing but Hydra's record is written
     except BaseException as err:  # a stop outside a part's own handling (e.g. in a progress line)
         deferred.start()
+        stopped = Stopped(err)
         for r in going:
-            stops[r] = err
-            _stopped(metrics[r], episodes[r], part, err, say)
+            stops[r] = stopped
+            _stopped(metrics[r], episodes[r], part, stopped, say)
     wall = time.perf_counter() - started
     deferred.start()
     try:
@@ -186,8 +188,8 @@ def _run_group(
     finally:
         deferred.finish()
     for stop in stops:
-        if stop is not None and not isinstance(stop, DivergenceError):
-            raise stop
+        if stop is not None and not isinstance(stop.error, DivergenceError):
+            raise stop.error
     return metrics
 
 
@@ -208,19 +210,19 @@ def _finished_ok(run_dir: Path, digest: str) -> dict[str, Any] | None:
 
 
 def _stopped(
-    metrics: dict[str, Any], episode: Episode, part: str, err: BaseException, say: Progress
+    metrics: dict[str, Any], episode: Episode, part: str, stop: Stopped, say: Progress
 ) -> None:
-    """Status, reason, location and the partial episode of a part stopped by ``err``."""
-    kind = status.status_of(err)
+    """Status, reason, location and the partial episode of a part stopped as ``stop`` says."""
+    err, kind = stop.error, stop.status
     if kind == "diverged":
         reason = f"{part}: {err}"
     elif kind == "interrupted":
         reason = f"{part}: {status.signal_name(err)} received"
     else:
         reason = f"{part}: {type(err).__name__}: {err}".splitlines()[0]
-    metrics.update(status.partial_metrics(err))
-    metrics.update(status=kind, reason=reason, stopped_at={"part": part, **status.stopped_at(err)})
-    episode.update(status.partial(err))
+    metrics.update(stop.metrics)
+    metrics.update(status=kind, reason=reason, stopped_at={"part": part, **stop.location})
+    episode.update(stop.series)
     at = metrics["stopped_at"]
     where = ", ".join(f"{k} {at[k]}" for k in ("episode", "step", "time_s") if k in at)
     say(f"{metrics['experiment']}: {kind} ({reason}){' at ' + where if where else ''}")

@@ -122,14 +122,16 @@ def physics_steps(cfg: DictConfig) -> tuple[int, int]:
     return (settle + samples) * substeps, samples
 
 
-def time_stack(cfg: DictConfig, progress: Callable[[str], None]) -> tuple[float, float, Episode]:
+def time_stack(
+    cfg: DictConfig, progress: Callable[[str], None]
+) -> tuple[float, float, Episode] | Stopped:
     """One episode of the timed loop of ``cfg`` (outer + inner): (wall [s], CPU time [s],
-    series)."""
+    series), or how it stopped."""
     wall, cpu = _clock()
     (result,) = closed_loop_pass([cfg], progress)
     wall_end, cpu_end = _clock()
     if isinstance(result, Stopped):
-        raise result.as_error()
+        return result
     return wall_end - wall, cpu_end - cpu, result[-1]
 
 
@@ -179,7 +181,7 @@ def peak_rss_mib() -> float:
 
 def run_benchmark(
     cfg: DictConfig, progress: Callable[[str], None]
-) -> tuple[dict[str, Any], Episode]:
+) -> tuple[dict[str, Any], Episode] | Stopped:
     """Measure bare ``mj_step`` and the closed loop single: the ``benchmark`` block.
 
     Measured in one process, on the scene of the loop timed, with the model compiled exactly as that
@@ -241,10 +243,16 @@ def run_benchmark(
         wall, cpu = bare_mj_step_us(model, keyframe, steps)
         runs["bare_wall"].append(wall)
         runs["bare_cpu"].append(cpu)
-        wall, cpu, series = time_stack(recorded, _quiet)
+        timed = time_stack(recorded, _quiet)
+        if isinstance(timed, Stopped):
+            return timed
+        wall, cpu, series = timed
         runs["closed_wall"].append(wall / n_steps * 1e6)
         runs["closed_cpu"].append(cpu / n_steps * 1e6)
-        wall, cpu, _ = time_stack(unrecorded, _quiet)
+        timed = time_stack(unrecorded, _quiet)
+        if isinstance(timed, Stopped):
+            return timed
+        wall, cpu, _ = timed
         runs["plain_wall"].append(wall / n_steps * 1e6)
         runs["plain_cpu"].append(cpu / n_steps * 1e6)
     # the stack's own samples, <task>/<stack>/time (not its poses' <task>/<stack>/robot/time)
@@ -260,6 +268,8 @@ def run_benchmark(
     write_s = statistics.median(writes)
     recorded_run_us = closed + 1e6 * write_s / n_steps
     full = _time_full_episode(cfg, int(part.full_episode_repeats), progress)
+    if isinstance(full, Stopped):
+        return full
     # the batches last: what they leave in memory slows what comes after (the writes, measured)
     batched = _time_batched(recorded, model, keyframe, steps, repeats, part.batch_sizes, progress)
     sizes = sorted(batched)
@@ -330,10 +340,10 @@ def _time_batched(
 
 def _time_full_episode(
     cfg: DictConfig, repeats: int, progress: Callable[[str], None]
-) -> dict[str, Any]:
+) -> dict[str, Any] | Stopped:
     """Recording on an episode of the timed task's own length (``experiment.full_stack``'s by
     default): ``full_episode_*`` keys (logged episode + .rrd write against the episode without
-    logging, medians)."""
+    logging, medians), or how a timed episode stopped."""
     if repeats == 0:
         return {}
     on, off = _recorder(cfg, True), _recorder(cfg, False)
@@ -343,10 +353,16 @@ def _time_full_episode(
     )
     logged, plain, writes = [], [], []
     for _ in range(repeats):
-        wall, _, series = time_stack(on, _quiet)
+        timed = time_stack(on, _quiet)
+        if isinstance(timed, Stopped):
+            return timed
+        wall, _, series = timed
         logged.append(wall)
         writes.append(_time_recording(on, series))
-        plain.append(time_stack(off, _quiet)[0])
+        untimed = time_stack(off, _quiet)
+        if isinstance(untimed, Stopped):
+            return untimed
+        plain.append(untimed[0])
     run_s, write_s, plain_s = (statistics.median(v) for v in (logged, writes, plain))
     return {
         "full_episode_physics_steps": steps,

@@ -434,7 +434,7 @@ def both_stacks(
     name: str, cfgs: Sequence[DictConfig], kinds: Sequence[str], one_pass: PassFn, namer: Namer
 ) -> list[Any]:
     """The baseline stack and then the proposed one for every run: per run ({name: ...} metrics
-    block, episode), or the exception that stopped it (``Stopped.as_error``), with the finished
+    block, episode), or how it stopped (``Stopped``), with the finished
     stack's blocks and series. A run stopped in the baseline does not run the proposed stack."""
     n = len(cfgs)
     kept: list[dict[str, dict[str, Any]]] = [{kind: {} for kind in kinds} for _ in range(n)]
@@ -455,7 +455,7 @@ def both_stacks(
         for r, res in zip(going, done, strict=True):
             if isinstance(res, Stopped):  # the stacks after it never run
                 earlier = episodes[r]
-                outcomes[r] = res.as_error(earlier, blocks[r] if earlier else None)
+                outcomes[r] = res.after(earlier, blocks[r] if earlier else None)
                 continue
             outer, inner = str(cfgs[r][outer_key].name), str(cfgs[r][inner_key].name)
             role = ROLE_OF_KEY[outer_key]

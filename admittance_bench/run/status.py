@@ -3,9 +3,8 @@
 - ``RunInterrupted`` is the ``KeyboardInterrupt`` that SIGTERM raises once ``handle_signals`` is
   installed, so that Ctrl-C (SIGINT) and SIGTERM take the same path: the run writes what it has,
   with status ``interrupted``, and the process stops.
-- A loop that stops at step ``step`` (an exception: a ``DivergenceError``, an interruption, a bug)
-  calls ``attach(err, series, step, time_s)`` before re-raising, so the run can still record the
-  episode up to that point (``partial(err)``).
+- ``status_of(err)`` is the status of a run stopped by ``err`` (a loop returns the stop as a
+  ``run.outcome.Stopped``, with the episode recorded up to it).
 - ``config_hash`` names a resolved config (without Hydra's and the ``rerun`` flag) so that a
   re-run of a multirun can skip runs that already ended ok with the same config.
 """
@@ -80,44 +79,6 @@ def status_of(err: BaseException) -> str:
     if isinstance(err, KeyboardInterrupt):
         return "interrupted"
     return "failed"
-
-
-# the attributes ``attach`` sets on an exception
-ATTACHED = ("partial_series", "partial_metrics", "stopped_at")
-
-
-def attach(
-    err: BaseException,
-    series: Mapping[str, np.ndarray],
-    step: int | None,
-    time_s: float | None,
-    episode: str | None = None,
-    metrics: Mapping[str, Any] | None = None,
-) -> None:
-    """Give ``err`` the series recorded before it and where it happened (the first, innermost
-    attach gives the location; outer callers add the series and metrics blocks they finished)."""
-    previous: dict[str, np.ndarray] = getattr(err, "partial_series", {})
-    err.partial_series = {**series, **previous}  # type: ignore[attr-defined]
-    done: dict[str, Any] = getattr(err, "partial_metrics", {})
-    err.partial_metrics = {**(metrics or {}), **done}  # type: ignore[attr-defined]
-    if getattr(err, "stopped_at", None) is None:
-        at = {"episode": episode, "step": step, "time_s": time_s}
-        err.stopped_at = {k: v for k, v in at.items() if v is not None}  # type: ignore[attr-defined]
-
-
-def partial(err: BaseException) -> dict[str, np.ndarray]:
-    """The series ``err`` carries (empty when it was raised outside any loop)."""
-    return dict(getattr(err, "partial_series", {}))
-
-
-def partial_metrics(err: BaseException) -> dict[str, Any]:
-    """The metrics blocks finished before ``err`` (e.g. the baseline's episode of a part)."""
-    return dict(getattr(err, "partial_metrics", {}))
-
-
-def stopped_at(err: BaseException) -> dict[str, Any]:
-    """{"episode", "step", "time_s"} where ``err`` stopped the run (what is known of it)."""
-    return dict(getattr(err, "stopped_at", None) or {})
 
 
 def rows(out: Mapping[str, np.ndarray], n: int, group: str) -> dict[str, np.ndarray]:

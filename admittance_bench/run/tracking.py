@@ -39,7 +39,7 @@ from admittance_bench.run.timing import compile_seconds
 
 KEYS = ("baseline_inner", "inner")
 EpisodeResult = tuple[dict[str, Any], Episode]
-Outcome = Any  # a part's result for one run, or the BaseException that stopped it
+Outcome = Any  # a part's result for one run, or the Stopped of how it stopped
 
 
 def desired(t: float, amplitude: float, time_scale: float) -> tuple[float, float, float]:
@@ -244,8 +244,8 @@ def instantiate_inner(node: DictConfig, key: str, j: int, model: Any) -> InnerCo
 def tracking(
     cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
 ) -> list[Outcome]:
-    """Both episodes for every run: per run ({"tracking": ...}, episode), or the exception that
-    stopped it, with the finished episode's block and series attached."""
+    """Both episodes for every run: per run ({"tracking": ...}, episode), or how it stopped
+    (``Stopped``), with the finished episode's block and series."""
     n = len(cfgs)
     blocks: list[dict[str, Any]] = [{} for _ in range(n)]
     episodes: list[Episode] = [{} for _ in range(n)]
@@ -258,8 +258,8 @@ def tracking(
         still = []
         for r, res in zip(going, done, strict=True):
             if isinstance(res, Stopped):  # the episodes after it never run
-                block = {"tracking": blocks[r]} if blocks[r] else None
-                outcomes[r] = res.as_error(episodes[r], block)
+                block = {"tracking": blocks[r]} if blocks[r] and episodes[r] else None
+                outcomes[r] = res.after(episodes[r], block)
                 continue
             blocks[r][ROLE_OF_KEY[key]] = named(str(cfgs[r][key].name), res[0])
             episodes[r].update(res[1])

@@ -20,6 +20,7 @@ from admittance_bench.rl.model_env import AdmittanceModelEnv
 from admittance_bench.rl.skrl_agents import ENV_OPTIONS, check_config
 from admittance_bench.run.admittance import lqr_reference_gains, simulate
 from admittance_bench.run.io import csv_text, write_text_atomic
+from admittance_bench.run.outcome import Stopped
 
 CURVE_COLUMNS = ("step", "seed", "cost_ratio", "gain_rel_error_mean")
 
@@ -71,6 +72,8 @@ class Evaluator:
                 self.part.x0, self.part.xd0, seed, self.restart,
                 str(self.part.xd_restart) == "random", group="train_rl", period=self.period,
             )  # fmt: skip
+            if isinstance(traj, Stopped):  # an evaluation that stops stops the training run
+                raise traj.error
             cost = quadratic_cost(traj["x"], traj["x_d"], traj["force"], self.S, self.R)
             x_o, f_o = greedy_rollout(self.A_e, self.B_e, traj["x_d"], self.gain_lqr, self.part.x0)
             oracle = quadratic_cost(x_o, traj["x_d"], f_o, self.S, self.R)
