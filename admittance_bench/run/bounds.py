@@ -1,25 +1,8 @@
 """When a run has diverged although every number stays finite: the bounds of the ``bounds`` group.
 
-Every outer sample, each row (run) is checked against four bounds; the first it crosses ends it
-``diverged``, its reason naming the quantity, its value, the bound and its key, the time, the
-episode (the stack's row of the part) and the sample:
-
-- the interaction force, |f| > ``force_N``;
-- the position, |x| > ``position`` on model (4), or the hand farther than ``workspace_m`` from the
-  surface in MuJoCo;
-- the running cost (57), sum_k S (x_k - x_d,k)^2 + R f_k^2 > ``cost``;
-- the outer gain, max |iota| entry > ``gain``;
-- in MuJoCo, the admittance's amplification: the factor by which the applied gains' closed loop
-  on model (4), x_{k+1} = (a_k + b_k iota_x,k) x_k, has grown the outer loop's state since x_d
-  last restarted, > ``amplification``. The loop's own x_r is clamped (``max_depth_m``) and cannot
-  show it: an unstable gain leaves the hand held while its unclamped command grows.
-
-The fifth, an arm torque held at its motor's limit for ``torque_hold_s``, is checked at every
-physics step by ``env.physics``. A bound left null is derived from the task: ``factor`` times the
-LQR's own episode on model (4) (the gains (27) along the environment's sequence and the run's
-x_d; ``derive``), so a run is stopped only orders of magnitude beyond
-what the task asks for.
-"""
+``Monitor`` checks every row (run) at every outer sample against the force, position, running
+cost, gain and (in MuJoCo) amplification bounds; ``derive`` fills the bounds left null from the
+LQR's own episode on model (4)."""
 
 from __future__ import annotations
 
@@ -148,7 +131,29 @@ def _crossed(name: str, value: float, bound: float, key: str, unit: str, t: floa
 
 
 class Monitor:
-    """The running checks of B rows: call it once per outer sample with that sample's values."""
+    """The running checks of B rows: call it once per outer sample with that sample's values.
+
+    Every outer sample, each row (run) is checked against four bounds; the first it crosses ends
+    it ``diverged``, its reason naming the quantity, its value, the bound and its key, the time,
+    the episode (the stack's row of the part) and the sample:
+
+    - the interaction force, |f| > ``force_N``;
+    - the position, |x| > ``position`` on model (4), or the hand farther than ``workspace_m``
+      from the surface in MuJoCo;
+    - the running cost (57), sum_k S (x_k - x_d,k)^2 + R f_k^2 > ``cost``;
+    - the outer gain, max |iota| entry > ``gain``;
+    - in MuJoCo, the admittance's amplification: the factor by which the applied gains' closed
+      loop on model (4), x_{k+1} = (a_k + b_k iota_x,k) x_k, has grown the outer loop's state
+      since x_d last restarted, > ``amplification``. The loop's own x_r is clamped
+      (``max_depth_m``) and cannot show it: an unstable gain leaves the hand held while its
+      unclamped command grows.
+
+    The fifth, an arm torque held at its motor's limit for ``torque_hold_s``, is checked at every
+    physics step by ``env.physics``. A bound left null is derived from the task: ``factor`` times
+    the LQR's own episode on model (4) (the gains (27) along the environment's sequence and the
+    run's x_d; ``derive``), so a run is stopped only orders of magnitude beyond what the task
+    asks for.
+    """
 
     def __init__(
         self, bounds: Bounds | list[Bounds], n: int, S: float, R: float, position_unit: str = ""

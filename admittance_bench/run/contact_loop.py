@@ -1,22 +1,7 @@
 """The contact loop: one stack of a contact experiment over B runs (full_stack, press3d, wipe).
 
-``ContactLoop(task, cfgs, outer_key, inner_key, progress, nthread).run()`` runs, for every run of
-``cfgs`` (one row each: B = 1 an MjData, B > 1 a ``mujoco.batch``), the stack ``cfgs[r][outer_key]``
-+ ``cfgs[r][inner_key]`` on the task's scene with the compliant environment:
-
-1. set-up: the physics, the sensor, the bounds, the controllers (one instance per group of equal
-   configs), CLIK, the holds;
-2. settling: the inner loop holds the start pose for ``settle_s``;
-3. the task places the surface (``ContactTask.place``: the point p_s, the direction u);
-4. per outer sample k (``env.period_s``): the penetration x_k = u · (p_hand − p_s) and the
-   measured force, the outer loop (``run.admittance_step.AdmittanceStep``), then the period's
-   physics steps (``run.contact_step.physics_step``) toward the new x_r, then the bounds;
-5. finish: per run the task's metrics and series, or a ``run.outcome.Stopped``.
-
-A row that diverges is masked and stopped with what it recorded until then; the others go on, so
-each row computes what its run computes alone, to the bit. ``both_stacks`` runs the baseline
-stack and then the proposed one, the part's result per run. What differs between experiments is
-a ``ContactTask``: the scene, the surface and path, the series and the metrics.
+``ContactLoop`` runs the stack; ``both_stacks`` runs the baseline stack and then the proposed one.
+What differs between experiments is a ``ContactTask``.
 """
 
 from __future__ import annotations
@@ -111,7 +96,27 @@ class ContactTask:
 
 
 class ContactLoop:
-    """One stack of ``task`` over the rows of ``cfgs`` (see the module doc)."""
+    """One stack of ``task`` over the rows of ``cfgs``.
+
+    ``ContactLoop(task, cfgs, outer_key, inner_key, progress, nthread).run()`` runs, for every run
+    of ``cfgs`` (one row each: B = 1 an MjData, B > 1 a ``mujoco.batch``), the stack
+    ``cfgs[r][outer_key]`` + ``cfgs[r][inner_key]`` on the task's scene with the compliant
+    environment:
+
+    1. set-up: the physics, the sensor, the bounds, the controllers (one instance per group of equal
+       configs), CLIK, the holds;
+    2. settling: the inner loop holds the start pose for ``settle_s``;
+    3. the task places the surface (``ContactTask.place``: the point p_s, the direction u);
+    4. per outer sample k (``env.period_s``): the penetration x_k = u · (p_hand − p_s) and the
+       measured force, the outer loop (``run.admittance_step.AdmittanceStep``), then the period's
+       physics steps (``run.contact_step.physics_step``) toward the new x_r, then the bounds;
+    5. finish: per run the task's metrics and series, or a ``run.outcome.Stopped``.
+
+    A row that diverges is masked and stopped with what it recorded until then; the others go on, so
+    each row computes what its run computes alone, to the bit. ``both_stacks`` runs the baseline
+    stack and then the proposed one, the part's result per run. What differs between experiments is
+    a ``ContactTask``: the scene, the surface and path, the series and the metrics.
+    """
 
     def __init__(
         self, task: ContactTask, cfgs: Sequence[DictConfig], outer_key: str, inner_key: str,

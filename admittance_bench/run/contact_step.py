@@ -1,15 +1,4 @@
-"""One physics step of the contact loops: from the held reference x_r to the torques of B rows.
-
-``physics_step(a, sub, measured, stages)`` runs, over the arrays ``a`` (``StepArrays``: set once
-per pass, x_r, the push and the path once per outer period): the critically damped smoothing of
-x_r, the Cartesian reference p_r = p0 + path + (x_f − x0) u, CLIK, the sensor's reading of the
-force on the hand, tau_e = Jᵀ f_e (61) (minus the exploration push Jᵀ (push_N u)), the inner
-loop's torques, and the holds (the left arm; the right arm's held joints by PD + true bias).
-It reads no config and checks no shapes; the loop steps the physics after it. The reference
-point and its feedforward, the averaged transition's sums, tau_e and the held joints' torques are
-compiled (``control.loop_kernels``, bit for bit numpy's expressions); CLIK, the sensor and the
-inner controllers are called as before (a custom Python inner controller works unchanged).
-"""
+"""One physics step of the contact loops: from the held reference x_r to the torques of B rows."""
 
 from __future__ import annotations
 
@@ -85,7 +74,18 @@ class Stages:
 
 def physics_step(a: StepArrays, sub: int, measured: np.ndarray | None, s: Stages) -> None:
     """Step ``sub`` of the period: a's outputs for it (``measured``: the sensor's reading the
-    outer sample took at step 0, (B, 3) [N], or None)."""
+    outer sample took at step 0, (B, 3) [N], or None).
+
+    ``physics_step(a, sub, measured, stages)`` runs, over the arrays ``a`` (``StepArrays``: set once
+    per pass, x_r, the push and the path once per outer period): the critically damped smoothing of
+    x_r, the Cartesian reference p_r = p0 + path + (x_f − x0) u, CLIK, the sensor's reading of the
+    force on the hand, tau_e = Jᵀ f_e (61) (minus the exploration push Jᵀ (push_N u)), the inner
+    loop's torques, and the holds (the left arm; the right arm's held joints by PD + true bias). It
+    reads no config and checks no shapes; the loop steps the physics after it. The reference point
+    and its feedforward, the averaged transition's sums, tau_e and the held joints' torques are
+    compiled (``control.loop_kernels``, bit for bit numpy's expressions); CLIK, the sensor and the
+    inner controllers are called in Python (a custom inner controller works unchanged).
+    """
     sim = s.sim
     _smoother_step(a.smooth_x, a.smooth_v, a.x_r, a.omega, a.dt, a.x_f, a.v_f)
     if a.offset is None:  # p_r (and the feedforward v_f u) in one compiled call

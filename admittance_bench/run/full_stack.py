@@ -5,21 +5,6 @@ model, ``run.groups``), the baseline stack (``baseline_outer`` + ``baseline_inne
 proposed one (``outer`` + ``inner``), each as one pass of the contact loop (``run.contact_loop``)
 over the runs' rows (one row per run; B = 1 is a single run on an MjData, B > 1 a
 ``mujoco.batch``). A run whose baseline diverged does not run the proposed stack.
-
-One pass (one outer period ``env.period_s`` per sample k, ``substeps`` physics steps per period):
-the inner loop first holds the start pose for ``settle_s`` (and learns gravity there); the surface
-is then placed ``surface_gap_m`` ahead of the hand along u (direction ``motion``: the hand's
-motion for the active joint). At every sample the outer loop
-(``run.admittance_step.AdmittanceStep``: learning on its mask, f* = iota chi + exploration, the
-modified reference x_r) reads the penetration x_k = u · (p_hand − p_s) and the measured force.
-Per physics step a critically damped filter (``smoothing_rad_s``) smooths x_r, CLIK turns
-p_r = p_home + (x_r − x_r(0)) u into q_r, the inner loop gives the torques with tau_e = Jᵀ f_e,
-and with ``hold_others`` the right arm's inactive joints are held by PD + true bias
-(``ArmHold``) instead.
-
-Rows are independent: every controller is vectorized over its rows (one instance per group of
-equal configs), so each row computes what its run computes alone, to the bit. A row that diverges
-(``Physics``, or the hand beyond 0.5 m) is masked and reported with what it recorded until then.
 """
 
 from __future__ import annotations
@@ -57,13 +42,30 @@ SERIES = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": (), "fo
           "force_measured_N": ()}  # fmt: skip
 assert set(COMMON_SERIES) <= set(SERIES)
 StackResult = tuple[dict[str, Any], dict[str, Any], dict[str, Any]]
-Outcome = Any  # a part's result for one run, or the BaseException that stopped it
+Outcome = Any  # a part's result for one run, or the Stopped of how it stopped
 
 FORCE_KEYS = ("force_rms_N", "force_peak_abs_N", "force_final_abs_N")  # normalized -> N
 
 
 class FullStackTask(ContactTask):
-    """Fig. 1: joint ``tracking.joint`` tracked, the surface across the hand's motion."""
+    """Fig. 1: joint ``tracking.joint`` tracked, the surface across the hand's motion.
+
+    One pass (one outer period ``env.period_s`` per sample k, ``substeps`` physics steps per
+    period): the inner loop first holds the start pose for ``settle_s`` (and learns gravity there);
+    the surface is then placed ``surface_gap_m`` ahead of the hand along u (direction ``motion``:
+    the hand's motion for the active joint). At every sample the outer loop
+    (``run.admittance_step.AdmittanceStep``: learning on its mask, f* = iota chi + exploration, the
+    modified reference x_r) reads the penetration x_k = u · (p_hand − p_s) and the measured force.
+    Per physics step a critically damped filter (``smoothing_rad_s``) smooths x_r, CLIK turns p_r =
+    p_home + (x_r − x_r(0)) u into q_r, the inner loop gives the torques with tau_e = Jᵀ f_e, and
+    with ``hold_others`` the right arm's inactive joints are held by PD + true bias (``ArmHold``)
+    instead.
+
+    Rows are independent: every controller is vectorized over its rows (one instance per group of
+    equal configs), so each row computes what its run computes alone, to the bit. A row that
+    diverges (``Physics``, or the hand beyond 0.5 m) is masked and reported with what it recorded
+    until then.
+    """
 
     name = "full_stack"
     series = SERIES
@@ -197,8 +199,8 @@ def _named(kind: str, outer: str, inner: str, block: dict[str, Any]) -> dict[str
 def full_stack(
     cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
 ) -> list[Outcome]:
-    """Both stacks for every run: per run ({"full_stack": ...} metrics block, episode), or the
-    exception that stopped it, with the finished stack's blocks and series attached."""
+    """Both stacks for every run: per run ({"full_stack": ...} metrics block, episode), or how it
+    stopped (``Stopped``), with the finished stack's blocks and series."""
 
     def one_pass(rows: Sequence[DictConfig], outer_key: str, inner_key: str) -> list[Any]:
         return stack_pass(rows, outer_key, inner_key, progress, nthread)

@@ -5,29 +5,6 @@ that may share a model), the baseline stack (``baseline_outer`` + ``baseline_inn
 the proposed one (``outer`` + ``inner``), each as one pass of the contact loop
 (``run.contact_loop``) over the runs' rows (one row per run; B = 1 an MjData, B > 1 a
 ``mujoco.batch``), as ``run.full_stack`` does.
-
-One pass, on ``experiment.<task>.scene`` from its keyframe (``auto``: ``table`` for the table,
-``home`` for the wall): the inner loop holds the start pose for ``settle_s``; the surface is then
-placed ``gap_m`` ahead of the start pose (the pose CLIK holds, not the hand, which may have
-sagged into it) along u = −n, n the configured outward normal (``surface``, ``tilt_deg``:
-``run.surface_task``). The outer loop is full_stack's (``run.admittance_step.AdmittanceStep``):
-at every sample the outer controller reads the force and the penetration x_k = u · (p_hand −
-p_s), learns from (chi_{k−1}, f_{k−1}) → chi_k in scaled units on the rows of its mask, gives
-f* = iota chi bounded to ``force_limit_N``, and x_r follows (``reference``), bounded and rate
-limited. Per physics step x_r is smoothed, and CLIK (all seven joints, position and orientation
-with ``clik.orientation``) tracks the pose p_r = p_home + (x_f − x_r(0)) u + path(t), the start
-orientation held, with the velocity feedforward of both for ``clik=dls``; the inner loop gives
-all seven torques with tau_e = Jᵀ f_e. f_e is the force on the hand (the normal force and the
-plugin's friction) as the ``sensor`` measures it, once per physics step; the series and metrics
-keep the true force (``force_N``, ``force_vec_N``, ``friction_vec_N``). The
-networks of ``inner=rbfnn`` and ``prbfnn`` are those of ``experiment.<task>.networks`` (it
-replaces ``inner.networks`` on the task: ``per_joint``, one network per joint of ``nn_joints``,
-by default). The path (``wipe``) is tangential: ``line`` or ``circle``
-at ``path_speed_m_s``, from ``path_start_s`` after the contact phase starts.
-
-Rows are independent (one controller instance per group of equal configs), so each row
-computes what its run computes alone, to the bit. A row that diverges (``Physics``, or the hand
-beyond ``workspace_m`` from its start) is masked and reported with what it recorded until then.
 """
 
 from __future__ import annotations
@@ -64,7 +41,31 @@ KINDS = ("admittance", "tracking", "task")
 
 
 class SurfaceTask(ContactTask):
-    """All seven joints press the configured surface, along the configured path."""
+    """All seven joints press the configured surface, along the configured path.
+
+    One pass, on ``experiment.<task>.scene`` from its keyframe (``auto``: ``table`` for the table,
+    ``home`` for the wall): the inner loop holds the start pose for ``settle_s``; the surface is
+    then placed ``gap_m`` ahead of the start pose (the pose CLIK holds, not the hand, which may have
+    sagged into it) along u = −n, n the configured outward normal (``surface``, ``tilt_deg``:
+    ``run.surface_task``). The outer loop is full_stack's (``run.admittance_step.AdmittanceStep``):
+    at every sample the outer controller reads the force and the penetration x_k = u · (p_hand −
+    p_s), learns from (chi_{k−1}, f_{k−1}) → chi_k in scaled units on the rows of its mask, gives f*
+    = iota chi bounded to ``force_limit_N``, and x_r follows (``reference``), bounded and rate
+    limited. Per physics step x_r is smoothed, and CLIK (all seven joints, position and orientation
+    with ``clik.orientation``) tracks the pose p_r = p_home + (x_f − x_r(0)) u + path(t), the start
+    orientation held, with the velocity feedforward of both for ``clik=dls``; the inner loop gives
+    all seven torques with tau_e = Jᵀ f_e. f_e is the force on the hand (the normal force and the
+    plugin's friction) as the ``sensor`` measures it, once per physics step; the series and metrics
+    keep the true force (``force_N``, ``force_vec_N``, ``friction_vec_N``). The networks of
+    ``inner=rbfnn`` and ``prbfnn`` are those of ``experiment.<task>.networks`` (it replaces
+    ``inner.networks`` on the task: ``per_joint``, one network per joint of ``nn_joints``, by
+    default). The path (``wipe``) is tangential: ``line`` or ``circle`` at ``path_speed_m_s``, from
+    ``path_start_s`` after the contact phase starts.
+
+    Rows are independent (one controller instance per group of equal configs), so each row computes
+    what its run computes alone, to the bit. A row that diverges (``Physics``, or the hand beyond
+    ``workspace_m`` from its start) is masked and reported with what it recorded until then.
+    """
 
     series = SERIES
     tracked = slice(None)
@@ -188,7 +189,7 @@ def interaction(
     task: str, cfgs: Sequence[DictConfig], progress: Callable[[str], None], nthread: int = 1
 ) -> list[Outcome]:
     """Both stacks of ``task`` for every run: per run ({task: ...} metrics block, episode), or
-    the exception that stopped it, with the finished stack's blocks and series attached."""
+    how it stopped (``Stopped``), with the finished stack's blocks and series."""
 
     def one_pass(rows: Sequence[DictConfig], outer_key: str, inner_key: str) -> list[Any]:
         return task_pass(task, rows, outer_key, inner_key, progress, nthread)

@@ -1,18 +1,6 @@
 """The geometry of the seven-joint interaction tasks: the surface's pose, the tangential path.
 
-Pure functions, arrays in and out, shared by ``run.interaction`` and its tests.
-
-- ``surface_normal(surface, tilt_deg)``: the outward unit normal n of the configured surface,
-  ``table`` (+z, pressed from above) or ``wall`` (−x, facing the robot), tilted by ``tilt_deg``
-  about the world y-axis (a positive tilt turns a table's normal towards +x, a wall's towards
-  +z). The interaction direction is u = −n.
-- ``tangents(normal)``: the surface's tangential frame (t1, t2): t1 the world y-axis projected on
-  the surface plane (the robot's lateral direction), t2 = n × t1.
-- ``path_offset(kind, t, ...)``: the tangential reference path relative to the start point,
-  position [m] and velocity [m/s]: ``none`` (held), ``line`` (back and forth along t1 over
-  ``size_m``: s = (L/2)(1 − cos(2 v t / L)), peak speed v) or ``circle`` (radius ``size_m`` in
-  the (t1, t2) plane through the start point, its speed ramped from 0 to v over ``ramp_s``).
-"""
+Pure functions, arrays in and out, shared by ``run.interaction`` and its tests."""
 
 from __future__ import annotations
 
@@ -25,7 +13,11 @@ PATHS = ("none", "line", "circle")
 
 
 def surface_normal(surface: str, tilt_deg: float) -> np.ndarray:
-    """Outward unit normal (3,) of ``surface`` tilted by ``tilt_deg`` [deg] about world y."""
+    """Outward unit normal (3,) of ``surface`` tilted by ``tilt_deg`` [deg] about world y.
+
+    ``table``: +z, pressed from above; ``wall``: −x, facing the robot. A positive tilt turns a
+    table's normal towards +x, a wall's towards +z. The interaction direction is u = −n.
+    """
     if surface not in SURFACES:
         raise invalid("surface", surface, f"one of {sorted(SURFACES)}")
     a = np.deg2rad(float(tilt_deg))
@@ -35,7 +27,8 @@ def surface_normal(surface: str, tilt_deg: float) -> np.ndarray:
 
 
 def tangents(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(t1, t2), unit (3,) each: world y projected on the plane of ``normal`` (3,), and n × t1."""
+    """(t1, t2), unit (3,) each: world y projected on the plane of ``normal`` (3,) (the robot's
+    lateral direction), and n × t1."""
     n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
     y = np.array([0.0, 1.0, 0.0])
     t1 = y - (y @ n) * n
@@ -55,7 +48,12 @@ def path_offset(
     t2: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """Tangential offset from the start point [m] (3,) and its rate [m/s] (3,) at time t [s]
-    of the path (zero for t <= 0); ``t1``, ``t2`` the surface's tangents (3,)."""
+    of the path (zero for t <= 0); ``t1``, ``t2`` the surface's tangents (3,).
+
+    ``none``: held; ``line``: back and forth along t1 over ``size_m``,
+    s = (L/2)(1 − cos(2 v t / L)), peak speed v; ``circle``: radius ``size_m`` in the (t1, t2)
+    plane through the start point, its speed ramped from 0 to v over ``ramp_s``.
+    """
     if kind == "none" or t <= 0.0:
         return np.zeros(3), np.zeros(3)
     if kind == "line":
