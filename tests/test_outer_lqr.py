@@ -88,7 +88,8 @@ def test_lqr_controller_generic_system_model():
 @pytest.mark.parametrize(
     "kwargs,match",
     [
-        ({}, "exactly one of env_model and system_model"),
+        ({}, "exactly one of the environment's model and system_model"),
+        ({"system_model": "abc"}, "^outer.system_model='abc' is invalid: allowed is a function"),
         ({"env_model": eq76, "system_model": eq76}, "exactly one"),
         (
             {"env_model": eq76, "mode": "bogus"},

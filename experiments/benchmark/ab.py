@@ -71,6 +71,15 @@ STANDARD_FINDERS = ("importlib._bootstrap", "importlib._bootstrap_external", "_f
 # --- the child: measure in the tree on sys.path[0] -------------------------------------------
 
 
+def _timed(benchmark, cfg):  # type: ignore[no-untyped-def]
+    """``benchmark.time_stack``'s (wall, cpu, episode); a run that stopped raises its error (a
+    ref from before the typed stop returns the tuple or raises itself)."""
+    result = benchmark.time_stack(cfg, benchmark._quiet)
+    if hasattr(result, "error"):
+        raise result.error
+    return result
+
+
 def _use_tree(root: Path) -> None:
     """Import ``admittance_bench`` from ``root``: drop import hooks (an editable install's) that
     would resolve it elsewhere, and fail loudly if it still comes from somewhere else."""
@@ -117,10 +126,10 @@ def _loop_rows(task: str, batch: int, rows: list[str], out: dict[str, float]) ->
     prefix = "" if task == "full_stack" else "press_"
     if prefix + "b64" in rows:
         benchmark.batched_closed_loop_us_per_sim_step(cfg, 2)  # warm-up: the batched kernels
-    benchmark.time_stack(cfg, benchmark._quiet)  # warm-up: imports, compiled kernels
+    _timed(benchmark, cfg)  # warm-up: imports, compiled kernels
     if prefix + "single" in rows:
         before = _bare(model, keyframe)
-        cpu = benchmark.time_stack(cfg, benchmark._quiet)[1]
+        cpu = _timed(benchmark, cfg)[1]
         after = _bare(model, keyframe)
         out[prefix + "single"] = 1e6 * cpu / steps / ((before + after) / 2)
         if task == "full_stack":

@@ -19,6 +19,14 @@ from admittance_bench.assets import scene_path
 from admittance_bench.env.sim import load_model
 from admittance_bench.run import benchmark
 from admittance_bench.run.compose import compose_config
+from admittance_bench.run.outcome import Stopped
+
+
+def _timed(stack):  # type: ignore[no-untyped-def]
+    result = benchmark.time_stack(stack, benchmark._quiet)
+    if isinstance(result, Stopped):
+        raise result.error  # the timed run stopped: its own error, not a failed unpacking
+    return result
 
 
 def main() -> None:
@@ -30,11 +38,11 @@ def main() -> None:
     stack = benchmark.stack_config(cfg, False)
     model = load_model(scene_path(cfg.scene.file), timestep=cfg.scene.timestep_s)
     steps, _ = benchmark.physics_steps(stack)
-    benchmark.time_stack(stack, benchmark._quiet)  # compiled kernels loaded, caches warm
+    _timed(stack)  # compiled kernels loaded, caches warm
     ratios = []
     for _ in range(args.repeats):
         _, before = benchmark.bare_mj_step_us(model, "home", 2000)
-        _, cpu, _ = benchmark.time_stack(stack, benchmark._quiet)
+        _, cpu, _ = _timed(stack)
         _, after = benchmark.bare_mj_step_us(model, "home", 2000)
         ratios.append(1e6 * cpu / steps / ((before + after) / 2))
     spread = ", ".join(f"{r:.2f}" for r in ratios)

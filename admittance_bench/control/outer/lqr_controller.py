@@ -47,8 +47,8 @@ class LQRController(GainController):
         mode: str = "recursion",
     ):
         if system_model is not None and not callable(system_model):
-            raise invalid("outer.system_model", system_model,
-                          "a function k -> (A, B), passed from Python, not a config value")  # fmt: skip
+            allowed = "a function k -> (A, B), passed from Python, not a config value"
+            raise invalid("outer.system_model", system_model, allowed)
         if (env_model is None) == (system_model is None):
             given = "a function" if system_model is not None else None
             raise invalid("outer.system_model", given,
