@@ -290,6 +290,14 @@ def table(results: dict[str, list[dict[str, float]]], names: dict[str, str], bat
     return "\n".join(lines)
 
 
+def host_line() -> str:
+    """The host, its cores, Python, the load average and the time: the header of a timing table."""
+    load = os.getloadavg()
+    when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    return (f"{os.uname().nodename}, {os.cpu_count()} cores, Python {sys.version.split()[0]}; "
+            f"load average {load[0]:.1f}; {when}")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ref", help="git ref to compare with (a branch, tag or commit)")
@@ -319,10 +327,7 @@ def main() -> None:
         for side in order:
             print(f"round {r + 1}/{args.rounds}: {names[side]}", file=sys.stderr, flush=True)
             results[side].append(run_side(*sides[side], args))
-    load = os.getloadavg()
-    when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    print(f"{os.uname().nodename}, {os.cpu_count()} cores, Python {sys.version.split()[0]}; "
-          f"load average {load[0]:.1f}; {when}")  # fmt: skip
+    print(host_line())
     print(f"python experiments/benchmark/ab.py {' '.join(sys.argv[1:])}")
     print(f"medians of {args.rounds} alternating rounds (each value in brackets), CPU time\n")
     print(table(results, names, args.batch))

@@ -83,10 +83,7 @@ def main() -> None:
                           file=sys.stderr, flush=True)  # fmt: skip
                     wall = run_once(*sides[side], variant.split(), out)
                     walls.setdefault((variant, side), []).append(wall)
-    load = os.getloadavg()
-    when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    print(f"{os.uname().nodename}, {os.cpu_count()} cores, Python {sys.version.split()[0]}; "
-          f"load average {load[0]:.1f}; {when}")  # fmt: skip
+    print(ab.host_line())
     print(f"python experiments/benchmark/wall.py {' '.join(sys.argv[1:])}")
     print(f"wall time [s] of one whole run, medians of {args.rounds} alternating rounds\n")
     print(f"| `admittance-bench` | {names['current']} | {names['ref']} | ref / current |")
