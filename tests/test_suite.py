@@ -184,6 +184,24 @@ CONFORMANCE = {
     "contact_flat": ("contact", {"env": "slow"}, {"flat_observation": True, "legacy_step": False}),
     "tracking_timestep": ("tracking", {}, {"control_timestep": 0.002, "legacy_step": False}),
     "tracking_scaled": ("tracking", {"error_scale_rad": 0.1}, {}),
+    # action="admittance": the agent commands the outer loop (short settling, exact inner model)
+    **{
+        f"{name}_admittance": (
+            name,
+            {
+                "action": "admittance",
+                "inner": "computed_torque",
+                "overrides": [f"experiment.{part}.settle_s=0.05"],
+            },
+            {},
+        )
+        for name, part in (("contact", "full_stack"), ("press3d", "press3d"))
+    },
+    "wipe_admittance_flat": (
+        "wipe",
+        {"action": "admittance", "overrides": ["experiment.wipe.settle_s=0.05"]},
+        {"flat_observation": True},
+    ),
     "contact_overrides": (
         "contact",
         {"cost_scale": 1e-2, "overrides": ["admittance.S=2", "experiment.full_stack.depth_m=0.01"]},
@@ -332,7 +350,7 @@ def test_readme_examples_run_verbatim(
     """Each README's dm_env and Gymnasium examples, exactly as printed: 200 steps of 10 ms on the
     slow profile, a return in [0, 200] (rewards in (0, 1]) and the episode's metrics."""
     blocks = [b.split("```", 1)[0] for b in readme.read_text().split("```python\n")[1:]]
-    (code,) = [b for b in blocks if call in b]
+    (code,) = [b for b in blocks if call in b and 'action="admittance"' not in b]
     exec(compile(code, str(readme), "exec"), {})
     ret, metrics = capsys.readouterr().out.split(" ", 1)
     assert 0.0 <= float(ret) <= 200.0 and "'steps': 200" in metrics

@@ -144,10 +144,19 @@ CHECK_TWICE = textwrap.dedent(
     import admittance_bench.suite
     from gymnasium.utils.env_checker import check_env
     ADVICE = ("recommend using a symmetric and normalized space", "is probably too")
+    PART = {"Contact": "full_stack", "Press3d": "press3d", "Wipe": "wipe"}
     for attempt in range(2):  # the second round in the same interpreter must not abort
         for name in sys.argv[1:]:
-            env = gymnasium.make(name, time_limit=0.05, init_noise_rad=0.02,
-                                 render_mode="rgb_array")
+            if name.endswith("+admittance"):  # action="admittance": the first round only
+                if attempt:
+                    continue
+                part = PART[name.split("/")[1].split("-")[0]]
+                env = gymnasium.make(name.split("+")[0], time_limit=0.05, action="admittance",
+                                     inner="computed_torque", render_mode="rgb_array",
+                                     overrides=[f"experiment.{part}.settle_s=0.05"])
+            else:
+                env = gymnasium.make(name, time_limit=0.05, init_noise_rad=0.02,
+                                     render_mode="rgb_array")
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 try:
@@ -160,7 +169,7 @@ CHECK_TWICE = textwrap.dedent(
                 if not any(a in str(w.message) for a in ADVICE):
                     print(name, "warning", w.message)
             env.reset(seed=0)
-            obs, *_ = env.step(np.zeros(7))  # every other method works, rendering or not
+            obs, *_ = env.step(np.zeros(env.action_space.shape))  # every other method works
             print(name, "stepped")
     """
 )
@@ -184,7 +193,8 @@ def _verdicts(done: subprocess.CompletedProcess[str], ids: list[str]) -> dict[st
     assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr[-2000:]
     assert "GLFW" not in done.stderr, done.stderr
     lines = [line.split(" ", 1) for line in done.stdout.splitlines()]
-    assert [i for i, what in lines if what == "stepped"] == ids * 2, done.stdout
+    twice = ids + [i for i in ids if not i.endswith("+admittance")]
+    assert [i for i, what in lines if what == "stepped"] == twice, done.stdout
     assert [line for line in lines if line[1].startswith("warning")] == []
     verdicts: dict[str, set[str]] = {i: set() for i in ids}
     for i, what in lines:
@@ -196,8 +206,10 @@ def _verdicts(done: subprocess.CompletedProcess[str], ids: list[str]) -> dict[st
 def test_gymnasium_checker_passes_twice_headless_on_every_task() -> None:
     """Gymnasium's checker with its render check on every id, twice in one fresh interpreter on a
     machine without a display or MUJOCO_GL: it passes where an offscreen backend loads (EGL,
-    OSMesa), else it fails in one line (RenderError); nothing aborts, no other warning."""
+    OSMesa), else it fails in one line (RenderError); nothing aborts, no other warning. The
+    contact tasks with action="admittance" once (their rendering is the torque tasks')."""
     ids = [env_id(name) for name in suite.ALL_TASKS]
+    ids += [f"{env_id(name)}+admittance" for name in ("contact", "press3d", "wipe")]
     for verdict in _verdicts(_python(CHECK_TWICE, *ids), ids).values():
         assert len(verdict) == 1, verdict  # the same verdict in both rounds
         (line,) = verdict

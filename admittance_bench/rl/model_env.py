@@ -25,6 +25,11 @@ STARTS = ("zero", "random")
 DEFAULT_ACTION_SCALE = 4.0
 
 
+def stage_cost(S: float, R: float, x: float, x_d: float, f: float) -> float:
+    """The summand of (57): chi^T S_bar chi + R f^2 = S (x - x_d)^2 + R f^2 (f normalized)."""
+    return S * (x - x_d) ** 2 + R * f**2
+
+
 def check_options(observe: Any, history: Any) -> None:
     if observe not in OBSERVE:
         raise invalid("observe", observe, f"one of {list(OBSERVE)}")
@@ -188,7 +193,7 @@ class AdmittanceModelEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         f = self.action_scale * float(np.clip(a[0], -1.0, 1.0))
         k = self._k0 + self._j
         x, xd = self._x, self._xd
-        cost = self.S * (x - xd) ** 2 + self.R * f**2  # chi^T S_bar chi + R f^2 (57)
+        cost = stage_cost(self.S, self.R, x, xd, f)
         self._x = float(self.A_e[k] * x + self.B_e[k] * f)
         self._xd = self.G * xd
         self._past = [(x, f), *self._past[:-1]]

@@ -40,6 +40,7 @@ COMMON_SERIES = {"time": (), "x": (), "x_d": (), "x_r": (), "x_f": (), "force": 
                  "force_N": (), "gain": (2,), "stiffness": (), "damping": (), "hand_pos": (3,),
                  "q": (7,), "q_r": (7,), "force_measured_N": ()}  # fmt: skip
 Result = tuple[Any, ...]  # a task's per-run result: its metrics blocks, then its series
+Measured = tuple[np.ndarray, ...]  # an outer sample's readings (``ContactLoop.measure``)
 
 
 class ContactTask:
@@ -328,9 +329,10 @@ class ContactLoop:
         self.outer_step = AdmittanceStep(part, self.outers, x_home, self.period, self.scale)
         self.x_d = np.full(self.n, float(part.depth_m))
 
-    def _sample(self, k: int) -> bool:
-        """Outer sample k and its period; False when no row is alive after it."""
-        a, sim, out = self.a, self.sim, self.out
+    def measure(self) -> Measured:
+        """The outer sample's readings: the plugin's sensor (B, 5), the force on the hand as the
+        sensor measures it (B, 3) [N] and along u (B,) [N], the hand (B, 3) [m], x (B,) [m]."""
+        a, sim = self.a, self.sim
         reading = sim.contact()  # (B, 5)
         F_true = reading[:, 0:1] * a.u
         if a.friction:
@@ -342,6 +344,13 @@ class ContactLoop:
         )  # fmt: skip
         hand = sim.hand_position()
         x = np.matmul((hand - a.p_s)[:, None, :], a.u[:, :, None])[:, 0, 0]
+        return reading, F_meas, f_meas, hand, x
+
+    def _sample(self, k: int, measured: Measured | None = None) -> bool:
+        """Outer sample k (its readings ``measured``, else taken now) and its period; False when
+        no row is alive after it."""
+        a, sim, out = self.a, self.sim, self.out
+        reading, F_meas, f_meas, hand, x = self.measure() if measured is None else measured
         restarted = bool(self.restart) and k % self.restart == 0  # x_d jumped
         f_u = np.sum(a.u * F_meas, axis=1)  # the last step of the period just ended
         a.held_contact[:] &= f_u < 0.0

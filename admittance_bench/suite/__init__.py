@@ -40,6 +40,11 @@ from admittance_bench.config.experiment import start_keyframe
 from admittance_bench.env.presets import plugin_config
 from admittance_bench.errors import ConfigError, invalid
 from admittance_bench.run.surface_task import surface_normal
+from admittance_bench.suite.admittance_level import (
+    AdmittanceLevelEnvironment,
+    admittance_environment,
+    check_action_option,
+)
 from admittance_bench.suite.environment import (
     app_config,
     check_overrides,
@@ -79,14 +84,23 @@ def tracking(
 def contact(
     time_limit: float | None = None, random: Any = None, env: str = "paper",
     overrides: Sequence[str] = (), cost_scale: float = 1e-3, init_noise_rad: float = 0.0,
+    action: str = "torque", inner: str = "prbfnn",
     environment_kwargs: Mapping[str, Any] | None = None,
-) -> control.Environment:  # fmt: skip
+) -> control.Environment | AdmittanceLevelEnvironment:  # fmt: skip
     """Fig. 1's interaction in MuJoCo with the ``env`` profile of the app (``env=<name>``): the
     contact plugin configured by ``plugin_config``, x_d, S, R, G, depth and duration from
-    ``experiment.full_stack`` and ``admittance``; control period ``env.period_s`` by default."""
+    ``experiment.full_stack`` and ``admittance``; control period ``env.period_s`` by default.
+    ``action="admittance"``: the agent commands the outer loop of ``experiment=full_stack``
+    (``suite/admittance_level.py``), ``inner`` its inner controller."""
     envs = env_profiles()
     if not isinstance(env, str) or env not in envs:
         raise ConfigError(f"env={env!r} is invalid: allowed is one of {envs}")
+    if _admittance(action, inner, overrides):
+        over = [f"env={env}", *overrides]
+        return admittance_environment(
+            "contact", inner, over, time_limit, random, cost_scale, init_noise_rad,
+            environment_kwargs,
+        )  # fmt: skip
     cfg = app_config([f"env={env}", *overrides])
     part = cfg.experiment.full_stack
     physics = BaxterPhysics.from_scene(
@@ -109,26 +123,41 @@ def contact(
 
 
 @SUITE.add("benchmarking", "contact")
-def contact_constant(**kwargs: Any) -> control.Environment:
+def contact_constant(**kwargs: Any) -> control.Environment | AdmittanceLevelEnvironment:
     """``contact`` on ``env=constant`` (eq. (76) frozen at k = 0)."""
     return contact(env="constant", **kwargs)
 
 
 @SUITE.add("benchmarking", "contact")
-def contact_slow(**kwargs: Any) -> control.Environment:
+def contact_slow(**kwargs: Any) -> control.Environment | AdmittanceLevelEnvironment:
     """``contact`` on ``env=slow`` (eq. (76) varying 20 times more slowly)."""
     return contact(env="slow", **kwargs)
 
 
+def _admittance(action: Any, inner: Any, overrides: Any) -> bool:
+    """Whether the task's action is the admittance's command (``action``, ``inner`` checked)."""
+    check_action_option(action)
+    check_overrides(overrides)
+    if action == "torque" and inner != "prbfnn":
+        raise invalid("inner", inner, "'prbfnn' (unused) with action='torque'; "
+                      "an inner controller runs with action='admittance'")  # fmt: skip
+    return action == "admittance"
+
+
 def _surface_task(
     task: str, time_limit: float | None, random: Any, env: str, overrides: Sequence[str],
-    cost_scale: float, init_noise_rad: float, environment_kwargs: Mapping[str, Any] | None,
-) -> control.Environment:  # fmt: skip
+    cost_scale: float, init_noise_rad: float, action: str, inner: str,
+    environment_kwargs: Mapping[str, Any] | None,
+) -> control.Environment | AdmittanceLevelEnvironment:  # fmt: skip
     """``experiment=<task>`` of the app as a dm_control environment (``suite/surface.py``)."""
     envs = env_profiles()
     if not isinstance(env, str) or env not in envs:
         raise ConfigError(f"env={env!r} is invalid: allowed is one of {envs}")
-    check_overrides(overrides)
+    if _admittance(action, inner, overrides):
+        over = [f"env={env}", *overrides]
+        return admittance_environment(
+            task, inner, over, time_limit, random, cost_scale, init_noise_rad, environment_kwargs
+        )
     cfg = app_config([f"experiment={task}", f"env={env}", *overrides])
     part = cfg.experiment[task]
     physics = BaxterPhysics.from_scene(
@@ -154,25 +183,27 @@ def _surface_task(
 def press3d(
     time_limit: float | None = None, random: Any = None, env: str = "paper",
     overrides: Sequence[str] = (), cost_scale: float = 1e-3, init_noise_rad: float = 0.0,
+    action: str = "torque", inner: str = "prbfnn",
     environment_kwargs: Mapping[str, Any] | None = None,
-) -> control.Environment:  # fmt: skip
+) -> control.Environment | AdmittanceLevelEnvironment:  # fmt: skip
     """``experiment=press3d``: all seven joints press the configured surface (``surface``,
     ``tilt_deg``, ``gap_m``, depth, duration from ``experiment.press3d``), the hand's tangential
     position held; the ``env`` profile in the plugin."""
     return _surface_task("press3d", time_limit, random, env, overrides, cost_scale,
-                         init_noise_rad, environment_kwargs)  # fmt: skip
+                         init_noise_rad, action, inner, environment_kwargs)  # fmt: skip
 
 
 @SUITE.add("benchmarking", "contact", "seven_joint")
 def wipe(
     time_limit: float | None = None, random: Any = None, env: str = "paper",
     overrides: Sequence[str] = (), cost_scale: float = 1e-3, init_noise_rad: float = 0.0,
+    action: str = "torque", inner: str = "prbfnn",
     environment_kwargs: Mapping[str, Any] | None = None,
-) -> control.Environment:  # fmt: skip
+) -> control.Environment | AdmittanceLevelEnvironment:  # fmt: skip
     """``experiment=wipe``: ``press3d`` plus a tangential path on the surface (``path``, speed,
     size from ``experiment.wipe``) against the plugin's friction (``env.friction_*``)."""
     return _surface_task("wipe", time_limit, random, env, overrides, cost_scale,
-                         init_noise_rad, environment_kwargs)  # fmt: skip
+                         init_noise_rad, action, inner, environment_kwargs)  # fmt: skip
 
 
 def env_profiles() -> list[str]:
@@ -202,7 +233,7 @@ def load(
     task_name: str,
     task_kwargs: Mapping[str, Any] | None = None,
     environment_kwargs: Mapping[str, Any] | None = None,
-) -> control.Environment:
+) -> control.Environment | AdmittanceLevelEnvironment:
     """The environment of a registered task, like ``dm_control.suite.load`` without a domain.
 
     ``task_kwargs`` go to the task's factory (``time_limit``, ``random``, ``overrides``, ...),

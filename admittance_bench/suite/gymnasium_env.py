@@ -136,7 +136,8 @@ class AdmittanceBenchEnv(gymnasium.Env[Any, np.ndarray]):
         """Hold the torques ``action`` [N m] (7,) over one control step."""
         if not self._running:
             raise invalid("step", "before reset or after the episode ended", "env.reset() first")
-        step = self._env.step(check_action(action, self.action_space.shape or ()))
+        what = getattr(self._env, "action_what", "torques [N m]")
+        step = self._env.step(check_action(action, self.action_space.shape or (), what=what))
         info: dict[str, Any] = {}
         terminated = truncated = False
         if step.last():
