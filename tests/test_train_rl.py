@@ -21,8 +21,8 @@ from admittance_bench.run.admittance import run_admittance  # noqa: E402
 from admittance_bench.run.app import run  # noqa: E402
 from admittance_bench.run.compose import compose_config  # noqa: E402
 
-SHORT = ["experiment=train_rl", "recorder=off", "rl.eval_seeds=[1000,1001]",
-         "experiment.admittance.duration_s=12"]  # fmt: skip
+BASE = ["experiment=train_rl", "rl.eval_seeds=[1000,1001]", "experiment.admittance.duration_s=12"]
+SHORT = [*BASE, "recorder=off"]
 
 
 def _cli(args: list[str], folder: Path) -> subprocess.CompletedProcess[str]:
@@ -32,17 +32,19 @@ def _cli(args: list[str], folder: Path) -> subprocess.CompletedProcess[str]:
 
 def test_a_short_sac_run_writes_its_files_and_its_policy_runs_as_outer(tmp_path: Path) -> None:
     run_dir = tmp_path / "sac"
-    done = _cli([*SHORT, "rl.algo=sac", "rl.total_steps=200", "rl.eval_every=100",
+    done = _cli([*BASE, "rl.algo=sac", "rl.total_steps=200", "rl.eval_every=100",
                  "rl.learning_starts=50", "rl.batch_size=32", "seed=1"], run_dir)  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert "train_rl: sac step 200/200" in done.stderr  # progress on the terminal
-    for name in ("policy.npz", "policy.json", "learning_curve.csv", "learning_curve.png"):
+    for name in ("policy.npz", "policy.json", "learning_curve.csv", "learning_curve.png",
+                 "recording.rrd"):  # fmt: skip
         assert (run_dir / name).is_file(), name
     metrics = json.loads((run_dir / "metrics.json").read_text())
     block = metrics["train_rl"]
     assert block["samples_used"] == 200 and block["algo"] == "sac"
     rows = list(csv.DictReader((run_dir / "learning_curve.csv").open()))
     assert [int(r["step"]) for r in rows] == [0, 0, 100, 100, 200, 200]
+    _assert_the_recording_is_the_curve(run_dir / "recording.rrd", rows)
     # the held-out score of seed 1000 is the cost ratio outer=policy gets there (the LQR row's
     # cost is the oracle's: it explores not)
     cfg = compose_config(["experiment=admittance", "outer=policy", f"outer.checkpoint={run_dir}",
@@ -56,6 +58,53 @@ def test_a_short_sac_run_writes_its_files_and_its_policy_runs_as_outer(tmp_path:
     assert float(final["gain_rel_error_mean"]) == pytest.approx(
         adm["policy"]["gain_rel_error_mean"], rel=1e-9
     )
+
+
+def _assert_the_recording_is_the_curve(path: Path, rows: list[dict[str, str]]) -> None:
+    """The .rrd holds learning_curve.csv: per held-out seed and score its values on the
+    env_steps timeline, their mean, the oracle's 1, the summary and the figure."""
+    from test_record import read
+
+    rec = read(path)
+    for score, entity in (("cost_ratio", "cost_ratio"), ("gain_rel_error_mean", "gain_rel_error")):
+        per_seed = []
+        for seed in ("1000", "1001"):
+            cols = rec[(f"/train_rl/{entity}/seed_{seed}", False)]
+            assert cols["env_steps"] == [0, 100, 200]
+            values = [v[0] for v in cols["Scalars:scalars"]]
+            assert values == [float(r[score]) for r in rows if r["seed"] == seed]
+            per_seed.append(values)
+        mean = [v[0] for v in rec[(f"/train_rl/{entity}/mean", False)]["Scalars:scalars"]]
+        np.testing.assert_allclose(mean, np.mean(per_seed, axis=0), rtol=1e-15)
+    lqr = rec[("/train_rl/cost_ratio/lqr", False)]["Scalars:scalars"]
+    assert [v[0] for v in lqr] == [1.0, 1.0, 1.0]
+    assert ("/train_rl/table", True) in rec and ("/train_rl/plot", True) in rec
+
+
+def test_the_learning_curve_views_state_their_units_and_have_few_lines() -> None:
+    """Every plot of the train_rl recording names its unit and the x axis's (env_steps), holds
+    at most MAX_LINES lines, each named in the title (legend hidden)."""
+    import rerun.blueprint as rrb
+    from test_record_blueprint import views
+
+    from admittance_bench.record.panels import MAX_LINES
+    from admittance_bench.record.train_rl import curve_lines, train_rl_blueprint
+
+    curve = [{"step": t, "seed": s, "cost_ratio": 1.0 + t + s, "gain_rel_error_mean": 0.5}
+             for t in (0, 10, 20) for s in range(5)]  # fmt: skip
+    steps, lines = curve_lines({"curve": curve})
+    assert steps.tolist() == [0, 10, 20] and len(lines["cost_ratio"]) == 5 + 2
+    np.testing.assert_allclose(lines["cost_ratio"]["mean"], [3.0, 13.0, 23.0])
+    layout = train_rl_blueprint(lines)
+    plots = [v for v in views(layout.root_container) if isinstance(v, rrb.TimeSeriesView)]
+    shown = []
+    for v in plots:
+        assert "[1]" in v.name and "env_steps [steps]" in v.name, v.name
+        assert len(v.contents) <= MAX_LINES
+        assert v.properties["PlotLegend"].visible.as_arrow_array().to_pylist() == [False]
+        assert all(e.rsplit("/", 1)[1] in v.name for e in v.contents)
+        shown += v.contents
+    assert len(shown) == 7 + 6  # every line once (the gain error has no oracle line)
 
 
 SAME_SEED_STEPS = 150

@@ -164,9 +164,14 @@ def curve_csv(curve: list[dict[str, Any]]) -> str:
 
 def write_train_rl(run_dir: Path, block: dict[str, Any], record: bool = False) -> str:
     """Write the checkpoint and the learning curve into run_dir (removing the policy from the
-    block, which goes to metrics.json); returns the Markdown summary. (Its recording is none:
-    ``record`` is ignored.)"""
+    block, which goes to metrics.json), and with ``record`` the ``recording.rrd`` of
+    ``record.train_rl`` (the learning curve as a panel); returns the Markdown summary."""
     ckpt.save(run_dir, block.pop("_policy"))
     write_text_atomic(run_dir / "learning_curve.csv", curve_csv(block["curve"]))
     curve_plot(block, run_dir / "learning_curve.png")
-    return train_rl_table(block)
+    table = train_rl_table(block)
+    if record:
+        from admittance_bench.record.train_rl import record_train_rl
+
+        record_train_rl(run_dir / "recording.rrd", block, table, run_dir / "learning_curve.png")
+    return table
