@@ -185,3 +185,34 @@ def test_bad_options_are_one_line_and_exit_2(
             signal.signal(sig, handler)
     _assert_one_line(code, capsys.readouterr().err, key)
     assert not (tmp_path / "bad" / "metrics.json").exists()
+
+
+def test_the_contact_evaluator_against_the_full_loop_and_a_linear_policy() -> None:
+    """rl.task=contact (here with a short settling and the exact-model inner loop, which the
+    environment takes from the run's config): the oracle's cost is the cost (57) of the app's
+    full loop with outer=lqr on the same seed, and a linear policy a = x - x_d has the gain
+    (force_limit_N / force_scale) [1, -1] at every sample, scored against (27) as gain_errors
+    scores it."""
+    from test_suite_admittance import _full_loop
+
+    from admittance_bench.metrics.admittance import gain_errors, quadratic_cost
+    from admittance_bench.rl.checkpoint import MlpPolicy
+    from admittance_bench.rl.contact_env import ContactEvaluator
+
+    cfg = compose_config(["experiment=train_rl", "recorder=off", "rl.task=contact",
+                          "rl.episode_samples=300", "rl.eval_seeds=[7]", "inner=computed_torque",
+                          "experiment.full_stack.settle_s=0.1"])  # fmt: skip
+    evaluate = ContactEvaluator(cfg)
+    policy = MlpPolicy((np.array([[1.0, -1.0, 0.0, 0.0, 0.0]]),), (np.zeros(1),), {})
+    (row,) = evaluate(policy)
+    task = evaluate.env.dm_env.task
+    assert task.k == 300 and task.seed == np.random.RandomState(7).randint(0, 2**31 - 1)
+    full = _full_loop(task, ["outer=lqr"])
+    oracle = quadratic_cost(full["x"], full["x_d"], full["force_N"] / task.loop.scale, 1.0, 1.0)
+    assert evaluate.oracle[7] == pytest.approx(oracle, rel=1e-12)
+    mine = task.episode_metrics()["cost"]
+    assert row["cost_ratio"] == pytest.approx(mine / oracle, rel=1e-12)
+    iota = np.tile(task.force_limit_N / task.loop.scale * np.array([1.0, -1.0]), (300, 1))
+    time = np.arange(300) * task.period
+    expected = gain_errors(time, iota, task.loop.gain_lqr[:300], task.eval_start_s)
+    assert row["gain_rel_error_mean"] == pytest.approx(expected["gain_rel_error_mean"], rel=1e-12)

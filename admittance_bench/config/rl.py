@@ -10,6 +10,9 @@ from dataclasses import dataclass, field
 class RLSchema:
     algo: str = "sac"  # sac | ppo (skrl, JAX backend)
     total_steps: int = 20000  # the budget: environment steps of training
+    # what it trains on: admittance (Admittance-v0, the model level) or contact (Contact-v0 with
+    # action="admittance": the full loop in MuJoCo, the agent as its outer loop; rl/contact_env.py)
+    task: str = "admittance"
     # Admittance-v0's options: what the policy observes, how a training episode runs
     observe: str = "none"  # none | phase | transitions
     history: int = 2  # transitions observed (observe=transitions)

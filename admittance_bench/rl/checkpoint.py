@@ -94,6 +94,9 @@ def load(run_dir: str | Path, key: str = "outer.checkpoint") -> MlpPolicy:
         raise invalid(key, str(run_dir), allowed, f"policy.json lacks one of {META_KEYS}")
     if meta["observe"] not in OBSERVE:
         raise invalid(key, str(run_dir), allowed, f"observe={meta['observe']!r} is unknown")
+    if meta.get("task", "admittance") != "admittance":
+        raise invalid(key, str(run_dir), allowed, f"trained with rl.task={meta['task']!r}: "
+                      "its policy reads that task's observation, not chi")  # fmt: skip
     size = observation_size(str(meta["observe"]), int(meta["history"]))
     shapes_ok = n >= 1 and weights[0].ndim == 2 and weights[-1].shape[0] == 1
     for i in range(1, n):

@@ -31,6 +31,7 @@ from admittance_bench.errors import ConfigError, invalid
 
 HIDDEN = (64, 64)
 ALGOS = ("sac", "ppo")
+TASKS = ("admittance", "contact")  # rl.task: Admittance-v0, or Contact-v0 with action="admittance"
 ENV_OPTIONS = ("observe", "history", "episode_samples", "start", "action_scale", "reward_scale")
 
 
@@ -48,10 +49,16 @@ def check_config(cfg: DictConfig) -> None:
             "rl.learning_starts", cfg.rl.learning_starts,
             f"an integer >= rl.batch_size = {cfg.rl.batch_size} for sac",
         )  # fmt: skip
+    task = str(cfg.rl.get("task", "admittance"))
+    if task not in TASKS:
+        raise invalid("rl.task", task, f"one of {list(TASKS)}")
     try:
         AdmittanceModelEnv(cfg, **{k: cfg.rl[k] for k in ENV_OPTIONS})
     except ConfigError as err:
         raise ConfigError(f"rl.{err}") from None
+    if task == "contact" and str(cfg.rl.observe) != "none":
+        raise invalid("rl.observe", cfg.rl.observe, "none with rl.task=contact (the task's own "
+                      "observation: x, x_d, force, x_r, time)")  # fmt: skip
     try:
         import skrl  # noqa: F401
     except ImportError:

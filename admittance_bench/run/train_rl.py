@@ -25,7 +25,16 @@ from admittance_bench.run.outcome import Stopped
 CURVE_COLUMNS = ("step", "seed", "cost_ratio", "gain_rel_error_mean")
 
 
-def _env(cfg: DictConfig) -> AdmittanceModelEnv:
+def _contact(cfg: DictConfig) -> bool:
+    return str(cfg.rl.get("task", "admittance")) == "contact"
+
+
+def _env(cfg: DictConfig) -> Any:
+    """Admittance-v0 of the run's config, or Contact-v0 with action="admittance" (``rl.task``)."""
+    if _contact(cfg):
+        from admittance_bench.rl.contact_env import contact_env
+
+        return contact_env(cfg)
     return AdmittanceModelEnv(cfg, **{k: cfg.rl[k] for k in ENV_OPTIONS})
 
 
@@ -47,6 +56,7 @@ def _meta(cfg: DictConfig) -> dict[str, Any]:
         "algo": str(rl.algo), "observe": str(rl.observe), "history": int(rl.history),
         "action_scale": float(rl.action_scale), "output": "tanh", "env": str(cfg.env.name),
         "rate": float(cfg.env.rate), "seed": int(cfg.seed), "total_steps": int(rl.total_steps),
+        "task": str(rl.get("task", "admittance")),
     }  # fmt: skip
 
 
@@ -98,7 +108,10 @@ def run_train_rl(
     of the LQR oracle's greedy replay (the recursion (27)) on the same x_d realization;
     ``gain_rel_error_mean`` of its gain, the Jacobian d f / d chi (``control.outer.policy``),
     against
-    (27) over [eval_start_s, end]. Files: ``policy.npz`` and ``policy.json`` (the checkpoint,
+    (27) over [eval_start_s, end]. With ``rl.task=contact`` the environment is ``Contact-v0`` with
+    ``action="admittance"`` and the scores those of ``rl.contact_env.ContactEvaluator`` (the full
+    loop's episodes of ``rl.episode_samples`` samples against the LQR's own command).
+    Files: ``policy.npz`` and ``policy.json`` (the checkpoint,
     ``rl.checkpoint``), ``learning_curve.csv`` (step, seed, cost_ratio, gain_rel_error_mean) and
     ``learning_curve.png``.
     """
@@ -108,7 +121,11 @@ def run_train_rl(
     rl = cfg.rl
     algo, total = str(rl.algo), int(rl.total_steps)
     meta = _meta(cfg)
-    evaluate = Evaluator(cfg)
+    evaluate: Any = Evaluator(cfg)
+    if _contact(cfg):
+        from admittance_bench.rl.contact_env import ContactEvaluator
+
+        evaluate = ContactEvaluator(cfg)
     curve: list[dict[str, float]] = []
     latest: list[ckpt.MlpPolicy] = []
     started = time.perf_counter()
@@ -129,7 +146,7 @@ def run_train_rl(
     wall = time.perf_counter() - started
     final = [r for r in curve if r["step"] == total]
     block: dict[str, Any] = {
-        "algo": algo, "observe": str(rl.observe), "samples_used": total,
+        "algo": algo, "task": meta["task"], "observe": str(rl.observe), "samples_used": total,
         "episodes_used": -(-total // int(rl.episode_samples)),
         "eval_seeds": evaluate.seeds,
         "cost_ratio": float(np.mean([r["cost_ratio"] for r in final])),

@@ -8,8 +8,9 @@ dm_control; here a bad one fails with a one-line ``ConfigError`` before any epis
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import dm_env
@@ -40,11 +41,30 @@ def app_config(overrides: Sequence[str]) -> DictConfig:
 
     check_overrides(overrides)
     try:
-        cfg = compose_config(list(overrides))
+        with _own_hydra():
+            cfg = compose_config(list(overrides))
     except (HydraException, OmegaConfBaseException) as err:
         raise ConfigError(f"overrides: {one_line(err, overrides)}") from None
     validate(cfg)
     return cfg
+
+
+@contextlib.contextmanager
+def _own_hydra() -> Iterator[None]:
+    """Compose with the app's own config even inside a running Hydra app (``experiment=train_rl``
+    builds a suite task; a user's Hydra script may too): its global Hydra state is set aside and
+    put back afterwards."""
+    from hydra.core.global_hydra import GlobalHydra
+
+    state = GlobalHydra.instance()
+    running = state.hydra if state.is_initialized() else None
+    state.clear()
+    try:
+        yield
+    finally:
+        state.clear()
+        if running is not None:
+            state.initialize(running)
 
 
 def check_overrides(overrides: Any) -> None:
