@@ -16,8 +16,8 @@ and as Gymnasium environments ``admittance_bench/<Task>-v0`` (registered on impo
 # - ``press3d``, ``wipe`` (benchmarking, contact, seven_joint): the app's ``experiment=press3d`` and
 #   ``experiment=wipe``: all seven joints press a planar surface at its configured pose, ``wipe``
 #   along a tangential path against friction (``suite/surface.py``).
-# - ``action="admittance"`` (``contact``, ``press3d``, ``wipe``): the agent commands the outer loop's
-#   force f* of the app's own contact loop instead of the torques (``suite/admittance_level.py``).
+# - ``action="admittance"`` (``contact``, ``press3d``, ``wipe``): the agent commands the outer
+#   loop's force f* of the app's contact loop, not the torques (``suite/admittance_level.py``).
 #
 # Every factory takes ``time_limit`` [s] (default: the app's experiment duration), ``random``
 # (seed),
