@@ -142,6 +142,7 @@ BAD_OPTIONS = [
     (["rl.observe=velocity"], "observe='velocity' is invalid"),
     (["env=constant", "rl.observe=phase"], "observe='phase' is invalid"),
     (["rl.total_steps=0"], "rl.total_steps=0 is invalid"),
+    (["rl.task=torque"], "rl.task='torque' is invalid"),
 ]
 
 
@@ -216,3 +217,20 @@ def test_the_contact_evaluator_against_the_full_loop_and_a_linear_policy() -> No
     time = np.arange(300) * task.period
     expected = gain_errors(time, iota, task.loop.gain_lqr[:300], task.eval_start_s)
     assert row["gain_rel_error_mean"] == pytest.approx(expected["gain_rel_error_mean"], rel=1e-12)
+
+
+def test_a_contact_checkpoint_is_refused_by_outer_policy_in_one_line(tmp_path: Path) -> None:
+    """A policy of rl.task=contact reads (x, x_d, force, x_r, time); outer=policy feeds chi."""
+    from admittance_bench.errors import ConfigError
+    from admittance_bench.rl import checkpoint as ckpt
+
+    meta = {"observe": "none", "history": 2, "action_scale": 4.0, "task": "contact"}
+    ckpt.save(tmp_path, ckpt.MlpPolicy((np.zeros((1, 2)),), (np.zeros(1),), meta))
+    with pytest.raises(ConfigError, match=r"trained with rl.task='contact'") as err:
+        ckpt.load(tmp_path)
+    assert "\n" not in str(err.value)
+    ckpt.save(
+        tmp_path,
+        ckpt.MlpPolicy((np.zeros((1, 2)),), (np.zeros(1),), {**meta, "task": "admittance"}),
+    )
+    assert ckpt.load(tmp_path).meta["task"] == "admittance"
