@@ -61,8 +61,10 @@ class AdmittanceBenchEnv(gymnasium.Env[Any, np.ndarray]):
     the suite's one-line ``ConfigError``.
 
     - **Spaces** from the dm_env specs: the action a ``Box`` of the motor torques [N m] within the
-      ctrlrange; the observation a ``Dict`` of unbounded float64 ``Box`` es in the spec's order, or
-      with ``environment_kwargs={"flat_observation": True}`` the one flat ``Box``.
+      ctrlrange (with ``action="admittance"``: the force command a in [-1, 1],
+      ``suite/admittance_level.py``); the observation a ``Dict`` of unbounded float64 ``Box`` es
+      in the spec's order, or with ``environment_kwargs={"flat_observation": True}`` the one flat
+      ``Box``.
     - **Seeding**: ``reset(seed=s)`` seeds the task's ``numpy.random.RandomState`` with s (what
       ``random=s`` does in ``suite.load``), so the same seed gives the same episode as that dm_env
       environment; ``reset()`` continues its stream.
