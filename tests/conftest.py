@@ -41,8 +41,9 @@ os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0")
 
 # node-id prefixes of the longest tests, longest first (pytest --durations=30 lists them)
 LONG_FIRST = (
-    "tests/test_train_rl.py::test_the_same_seed_gives_the_same_policy",
     "tests/test_train_rl.py::test_a_short_sac_run",
+    "tests/test_train_rl.py::test_sac_the_same_seed",
+    "tests/test_train_rl.py::test_ppo_the_same_seed",
     "tests/test_suite_gymnasium.py::test_gymnasium_checker_passes_twice_headless",
     "tests/test_launchers.py::test_joblib_multirun_finishes",
     "tests/test_launchers.py::test_submitit_local_multirun_finishes",

@@ -30,20 +30,33 @@ def _cli(args: list[str], folder: Path) -> subprocess.CompletedProcess[str]:
     return subprocess.run(cmd, capture_output=True, text=True, timeout=900)
 
 
-def test_a_short_sac_run_writes_its_files_and_its_policy_runs_as_outer(tmp_path: Path) -> None:
-    run_dir = tmp_path / "sac"
-    done = _cli([*BASE, "rl.algo=sac", "rl.total_steps=200", "rl.eval_every=100",
-                 "rl.learning_starts=50", "rl.batch_size=32", "seed=1"], run_dir)  # fmt: skip
+# 120 steps: uniform random actions for 50, then an update at every step; scored at 0, 60, 120
+SAC = ["rl.algo=sac", "rl.total_steps=120", "rl.eval_every=60", "rl.learning_starts=50",
+       "rl.batch_size=32"]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def sac_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, subprocess.CompletedProcess]:
+    """One short SAC training from the command line (seed 1, the recorder on), shared by the
+    test of its files and the same-seed test."""
+    run_dir = tmp_path_factory.mktemp("train_rl") / "sac"
+    return run_dir, _cli([*BASE, *SAC, "seed=1"], run_dir)
+
+
+def test_a_short_sac_run_writes_its_files_and_its_policy_runs_as_outer(
+    sac_run: tuple[Path, subprocess.CompletedProcess],
+) -> None:
+    run_dir, done = sac_run
     assert done.returncode == 0, done.stderr
-    assert "train_rl: sac step 200/200" in done.stderr  # progress on the terminal
+    assert "train_rl: sac step 120/120" in done.stderr  # progress on the terminal
     for name in ("policy.npz", "policy.json", "learning_curve.csv", "learning_curve.png",
                  "recording.rrd"):  # fmt: skip
         assert (run_dir / name).is_file(), name
     metrics = json.loads((run_dir / "metrics.json").read_text())
     block = metrics["train_rl"]
-    assert block["samples_used"] == 200 and block["algo"] == "sac"
+    assert block["samples_used"] == 120 and block["algo"] == "sac"
     rows = list(csv.DictReader((run_dir / "learning_curve.csv").open()))
-    assert [int(r["step"]) for r in rows] == [0, 0, 100, 100, 200, 200]
+    assert [int(r["step"]) for r in rows] == [0, 0, 60, 60, 120, 120]
     _assert_the_recording_is_the_curve(run_dir / "recording.rrd", rows)
     # the held-out score of seed 1000 is the cost ratio outer=policy gets there (the LQR row's
     # cost is the oracle's: it explores not)
@@ -51,7 +64,7 @@ def test_a_short_sac_run_writes_its_files_and_its_policy_runs_as_outer(tmp_path:
                           "seed=1000", "recorder=off",
                           "experiment.admittance.duration_s=12"])  # fmt: skip
     adm = controller_view(run_admittance(cfg, lambda _: None)[0])["admittance"]
-    final = [r for r in rows if int(r["step"]) == 200 and int(r["seed"]) == 1000][0]
+    final = [r for r in rows if int(r["step"]) == 120 and int(r["seed"]) == 1000][0]
     assert float(final["cost_ratio"]) == pytest.approx(
         adm["policy"]["cost"] / adm["lqr"]["cost"], rel=1e-9
     )
@@ -70,7 +83,7 @@ def _assert_the_recording_is_the_curve(path: Path, rows: list[dict[str, str]]) -
         per_seed = []
         for seed in ("1000", "1001"):
             cols = rec[(f"/train_rl/{entity}/seed_{seed}", False)]
-            assert cols["env_steps"] == [0, 100, 200]
+            assert cols["env_steps"] == [0, 60, 120]
             values = [v[0] for v in cols["Scalars:scalars"]]
             assert values == [float(r[score]) for r in rows if r["seed"] == seed]
             per_seed.append(values)
@@ -107,34 +120,50 @@ def test_the_learning_curve_views_state_their_units_and_have_few_lines() -> None
     assert len(shown) == 7 + 6  # every line once (the gain error has no oracle line)
 
 
-SAME_SEED_STEPS = 150
-SAME_SEED = {
-    # PPO updates the policy at step 50, 100 and 150
-    "ppo": ["rl.total_steps=150", "rl.rollouts=50", "rl.mini_batches=2", "rl.learning_epochs=2"],
-    # SAC: uniform random actions for 50 steps, then an update at every step
-    "sac": ["rl.total_steps=150", "rl.learning_starts=50", "rl.batch_size=32"],
-}
+def _policy(folder: Path) -> dict[str, np.ndarray]:
+    with np.load(folder / "policy.npz") as data:
+        return {k: data[k] for k in data.files}
 
 
-@pytest.mark.parametrize("algo", sorted(SAME_SEED))
-def test_the_same_seed_gives_the_same_policy(tmp_path: Path, algo: str) -> None:
-    every = f"rl.eval_every={SAME_SEED_STEPS}"
-    args = [*SHORT, f"rl.algo={algo}", *SAME_SEED[algo], every, "rl.observe=phase"]
-    policies = {}
-    # in one process, the second run of seed 4 after a run of seed 5 (as in a multirun sweep)
-    for seed, name in ((4, "a"), (5, "c"), (4, "b")):
-        run(compose_config([*args, f"seed={seed}"]), tmp_path / name)
-        with np.load(tmp_path / name / "policy.npz") as data:
-            policies[name] = {k: data[k] for k in data.files}
-    a, b, c = policies["a"], policies["b"], policies["c"]
-    assert all(np.array_equal(a[k], b[k]) for k in a)
-    assert not all(np.array_equal(a[k], c[k]) for k in a)
-    # the policy changed in training
-    metrics = json.loads((tmp_path / "a" / "metrics.json").read_text())["train_rl"]
-    first = [r["cost_ratio"] for r in metrics["curve"] if r["step"] == 0]
-    last = [r["cost_ratio"] for r in metrics["curve"] if r["step"] == SAME_SEED_STEPS]
+def _changed_in_training(folder: Path, last_step: int) -> None:
+    """Both held-out scores at the last step differ from those at step 0."""
+    curve = json.loads((folder / "metrics.json").read_text())["train_rl"]["curve"]
+    first = [r["cost_ratio"] for r in curve if r["step"] == 0]
+    last = [r["cost_ratio"] for r in curve if r["step"] == last_step]
     assert len(first) == len(last) == 2
     assert first != last
+
+
+def test_sac_the_same_seed_gives_the_same_policy_in_another_process(
+    tmp_path: Path, sac_run: tuple[Path, subprocess.CompletedProcess]
+) -> None:
+    """The command line's run of seed 1 (its own process, programs compiled there) against this
+    process's run of seed 1 after one of seed 2 (as in a multirun sweep; programs from JAX's
+    cache): the same policy; seed 2's differs. The recorder does not touch the training."""
+    cli_dir, done = sac_run
+    assert done.returncode == 0, done.stderr
+    for seed, name in ((2, "c"), (1, "b")):
+        run(compose_config([*SHORT, *SAC, f"seed={seed}"]), tmp_path / name)
+    a, b, c = _policy(cli_dir), _policy(tmp_path / "b"), _policy(tmp_path / "c")
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    assert not all(np.array_equal(a[k], c[k]) for k in a)
+    _changed_in_training(cli_dir, 120)
+
+
+# PPO updates the policy at step 50 and 100
+PPO = ["rl.algo=ppo", "rl.total_steps=100", "rl.rollouts=50", "rl.mini_batches=2",
+       "rl.learning_epochs=2", "rl.eval_every=100", "rl.observe=phase"]  # fmt: skip
+
+
+def test_ppo_the_same_seed_gives_the_same_policy(tmp_path: Path) -> None:
+    """In one process, the second run of seed 4 after a run of seed 5 (as in a multirun sweep),
+    with the phase observation."""
+    for seed, name in ((4, "a"), (5, "c"), (4, "b")):
+        run(compose_config([*SHORT, *PPO, f"seed={seed}"]), tmp_path / name)
+    a, b, c = (_policy(tmp_path / name) for name in "abc")
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    assert not all(np.array_equal(a[k], c[k]) for k in a)
+    _changed_in_training(tmp_path / "a", 100)
 
 
 BAD_OPTIONS = [
