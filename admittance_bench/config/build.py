@@ -28,7 +28,8 @@ def instantiate(node: DictConfig, key: str, **runtime: Any) -> Any:
 def check_or_build(node: DictConfig, key: str, **runtime: Any) -> Any | None:
     """Check the controller config at ``key`` as ``instantiate`` would build it: through its
     class's ``check_parameters`` (the constructor's own checks, no instance; returns None) where
-    the class has one, else by building it (returns the controller)."""
+    the class has one (every built-in controller), else by building it (returns the controller).
+    A ``TypeError`` is worded as ``instantiate`` words the constructor's."""
     cls, kwargs = _arguments(node, key, runtime)
     check = getattr(cls, "check_parameters", None)
     if check is None:
@@ -37,7 +38,10 @@ def check_or_build(node: DictConfig, key: str, **runtime: Any) -> Any | None:
         inspect.signature(cls).bind(**kwargs)
     except TypeError as err:  # worded as the constructor's own rejection
         raise _rejected(key, node, TypeError(f"{cls.__qualname__}.__init__() {err}")) from None
-    check(**kwargs)
+    try:
+        check(**kwargs)
+    except TypeError as err:
+        raise _rejected(key, node, err) from None
     return None
 
 

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from admittance_bench.control.interfaces import InnerTelemetry
+from admittance_bench.control.ranges import arguments
 from admittance_bench.control.rbfnn import PAPER_KP, PAPER_KV, positive_vector, tracking_errors
 from admittance_bench.errors import invalid
 from admittance_bench.kinematics.joints import hold_configuration, select_joints
@@ -143,6 +144,9 @@ class PdGravityController(_ModelBased):
     i.e. (62) with F̂ replaced by the true gravity; same gains as the networks (paper defaults).
     """
 
+    kv: np.ndarray
+    gravity_compensation: bool
+
     def __init__(
         self,
         model: mujoco.MjModel,
@@ -152,10 +156,23 @@ class PdGravityController(_ModelBased):
         gravity_compensation: bool = True,
     ) -> None:
         """kp (n,) [1/s], kv (n,) [N m s/rad]."""
+        params = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        settings = self.check_parameters(**params)
         super().__init__(model, joints)
-        self.kp = positive_vector("inner.kp", kp, self.n)
-        self.kv = positive_vector("inner.kv", kv, self.n)
-        self.gravity_compensation = bool(gravity_compensation)
+        vars(self).update(settings)
+
+    @classmethod
+    def check_parameters(cls, **params: Any) -> dict[str, Any]:
+        """The constructor's settings (``kp``, ``kv``, ``gravity_compensation``), or the
+        ``ConfigError`` of the first bad parameter; the check before a run calls it without
+        building the controller (the joints are looked up in ``model``, no copy of it is made)."""
+        p = arguments(cls, params)
+        n = select_joints(p["model"], p["joints"]).n
+        return {
+            "kp": positive_vector("inner.kp", p["kp"], n),
+            "kv": positive_vector("inner.kv", p["kv"], n),
+            "gravity_compensation": bool(p["gravity_compensation"]),
+        }
 
     def torque(
         self,
@@ -186,6 +203,8 @@ class ComputedTorqueController(_ModelBased):
     the M → M − h ∂f/∂v of implicit damping); ``discrete=False`` imposes the continuous q̈ = a.
     """
 
+    kd: np.ndarray
+
     def __init__(
         self,
         model: mujoco.MjModel,
@@ -195,9 +214,22 @@ class ComputedTorqueController(_ModelBased):
         discrete: bool = True,
     ) -> None:
         """kp [1/s²], kd [1/s]: scalars or (n,)."""
+        params = {k: v for k, v in locals().items() if k not in ("self", "__class__")}
+        settings = self.check_parameters(**params)
         super().__init__(model, joints, discrete)
-        self.kp = positive_vector("inner.kp", _per_joint(kp, self.n), self.n)
-        self.kd = positive_vector("inner.kd", _per_joint(kd, self.n), self.n)
+        vars(self).update(settings)
+
+    @classmethod
+    def check_parameters(cls, **params: Any) -> dict[str, Any]:
+        """The constructor's gains (``kp``, ``kd``), or the ``ConfigError`` of the first bad
+        parameter; the check before a run calls it without building the controller (the joints
+        are looked up in ``model``, no copy of it is made)."""
+        p = arguments(cls, params)
+        n = select_joints(p["model"], p["joints"]).n
+        return {
+            "kp": positive_vector("inner.kp", _per_joint(p["kp"], n), n),
+            "kd": positive_vector("inner.kd", _per_joint(p["kd"], n), n),
+        }
 
     def torque(
         self,

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import mujoco
 import numba
 import numpy as np
 
+from admittance_bench.control.ranges import arguments
 from admittance_bench.errors import invalid
 from admittance_bench.kinematics.chain import SiteChain
-from admittance_bench.kinematics.joints import hold_configuration, select_joints
+from admittance_bench.kinematics.joints import JointSelection, hold_configuration, select_joints
 
 METHODS = ("transpose", "dls")
 
@@ -46,6 +48,20 @@ class Clik:
     bits it gives alone).
     """
 
+    # the settings ``check_parameters`` derives from the constructor's parameters
+    model: mujoco.MjModel
+    joints: JointSelection
+    site_id: int
+    orientation: bool
+    task_dim: int
+    gain: np.ndarray
+    method: str
+    damping: float
+    orientation_weight: float
+    clip_to_limits: bool
+    dt: float | None
+    chain: SiteChain
+
     def __init__(
         self,
         model: mujoco.MjModel,
@@ -63,38 +79,49 @@ class Clik:
         [rad²/(m² s)], for "dls" [1/s]. ``damping`` λ of "dls" [m]. ``orientation_weight`` [m/rad]
         scales the orientation rows of the error and Jacobian. ``dt`` [s]: the control period
         ``step`` uses when it is not given one."""
-        if method not in METHODS:
-            raise invalid("clik.method", method, f"one of {list(METHODS)}")
-        self.model = model
-        self.joints = select_joints(model, joints)
-        self.site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
-        if self.site_id < 0:
-            raise invalid("clik.site", site, "a site of the model")
-        self.orientation = bool(orientation)
-        self.task_dim = 6 if self.orientation else 3
-        k = np.asarray(gain, dtype=float)
-        if k.shape not in ((), (self.task_dim,)) or not np.all(k > 0):
-            raise invalid("clik.gain", gain, f"> 0, a scalar or {self.task_dim} values")
-        k = np.broadcast_to(k, (self.task_dim,)).copy()
-        if not damping >= 0:
-            raise invalid("clik.damping", damping, ">= 0 [m]")
-        if not orientation_weight > 0:
-            raise invalid("clik.orientation_weight", orientation_weight, "> 0 [m/rad]")
-        self.gain = k  # (m,)
-        self.method = method
-        self.damping = float(damping)
-        self.orientation_weight = float(orientation_weight)
-        self.clip_to_limits = bool(clip_to_limits)
-        if dt is not None and not dt > 0:
-            raise invalid("clik.dt", dt, "> 0 [s]")
-        self.dt = dt
-        self.chain = SiteChain(model, self.site_id, self.joints)
+        params = {k: v for k, v in locals().items() if k != "self"}
+        vars(self).update(self.check_parameters(**params))
         self._weight = np.ones(self.task_dim)  # (m,) task-row weights
         self._weight[3:] = self.orientation_weight
         self.hold = np.zeros((0, model.nq))  # (B, nq): the configuration of the held joints
         self.q_r = np.zeros((0, self.joints.n))
         self.dq_r = np.zeros((0, self.joints.n))
         self._first = True
+
+    @classmethod
+    def check_parameters(cls, **params: Any) -> dict[str, Any]:
+        """The constructor's settings, or the ``ConfigError`` of the first bad parameter; the
+        check before a run calls it without building the controller. The joints and the site are
+        looked up in ``model`` and the site's chain is read from it (``SiteChain``: a few arrays,
+        its compiled kinematics run only when CLIK steps)."""
+        p = arguments(cls, params)
+        model, method, gain = p["model"], p["method"], p["gain"]
+        if method not in METHODS:
+            raise invalid("clik.method", method, f"one of {list(METHODS)}")
+        joints = select_joints(model, p["joints"])
+        site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, p["site"])
+        if site_id < 0:
+            raise invalid("clik.site", p["site"], "a site of the model")
+        orientation = bool(p["orientation"])
+        task_dim = 6 if orientation else 3
+        k = np.asarray(gain, dtype=float)
+        if k.shape not in ((), (task_dim,)) or not np.all(k > 0):
+            raise invalid("clik.gain", gain, f"> 0, a scalar or {task_dim} values")
+        k = np.broadcast_to(k, (task_dim,)).copy()
+        damping, orientation_weight, dt = p["damping"], p["orientation_weight"], p["dt"]
+        if not damping >= 0:
+            raise invalid("clik.damping", damping, ">= 0 [m]")
+        if not orientation_weight > 0:
+            raise invalid("clik.orientation_weight", orientation_weight, "> 0 [m/rad]")
+        if dt is not None and not dt > 0:
+            raise invalid("clik.dt", dt, "> 0 [s]")
+        return {
+            "model": model, "joints": joints, "site_id": site_id, "orientation": orientation,
+            "task_dim": task_dim, "gain": k, "method": method, "damping": float(damping),
+            "orientation_weight": float(orientation_weight),
+            "clip_to_limits": bool(p["clip_to_limits"]), "dt": dt,
+            "chain": SiteChain(model, site_id, joints),
+        }  # fmt: skip
 
     @property
     def n_runs(self) -> int:

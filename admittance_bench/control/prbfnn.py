@@ -55,6 +55,14 @@ class PrbfnnController(RbfnnController):
         "prune_threshold": Range(lambda v: real(v) and v > 0, "a number pi > 0"),
         "gamma": Range(lambda v: real(v) and 0 < v < 1, "0 < gamma < 1"),
     }
+    # the settings ``check_parameters`` derives, beside those of ``RbfnnController``
+    prune_threshold: float
+    prune_window_s: float
+    prune_repeat: bool
+    gamma: float
+    n_closest: int
+    _capacity: int
+    add_threshold: float
 
     def __init__(
         self,
@@ -84,26 +92,9 @@ class PrbfnnController(RbfnnController):
         ``prune_window_s`` [s]; ``prune_repeat``; ``gamma`` γ ∈ (0, 1) and ``add_threshold`` μ
         (normalized units; default half the lattice spacing) of (13), (15); ``n_closest`` m' of
         (14); ``max_nodes`` slot capacity per network (default 1.5 × its lattice nodes)."""
-        self.RANGES["prune_threshold"].check("inner.prune_threshold", prune_threshold)
-        if not prune_window_s > 0:
-            raise invalid("inner.prune_window_s", prune_window_s, "a window > 0 [s]")
-        self.RANGES["gamma"].check("inner.gamma", gamma)
-        if isinstance(n_closest, bool) or int(n_closest) != n_closest or n_closest < 1:
-            raise invalid("inner.n_closest", n_closest, "an integer >= 1")
-        self.prune_threshold = float(prune_threshold)
-        self.prune_window_s = float(prune_window_s)
-        self.prune_repeat = bool(prune_repeat)
-        self.gamma = float(gamma)
-        self.n_closest = int(n_closest)
-        self._max_nodes = max_nodes
-        super().__init__(
-            kp, kv, z_low, z_high, nodes_initial, nn_joints, joints, width,
-            learning_rate, gain_inverse, sigma_modification, initial_weight, networks,
-            nodes_per_joint,
-        )  # fmt: skip
-        self.add_threshold = 0.5 * self.spacing if add_threshold is None else float(add_threshold)
-        if not self.add_threshold > 0:
-            raise invalid("inner.add_threshold", add_threshold, "a number > 0")
+        params = {k: v for k, v in locals().items() if k != "self"}
+        vars(self).update(self.check_parameters(**params))
+        self.reset(1, 0)
         # the structure rules' parameters, as the compiled ``adapt`` takes them
         self._rule = np.zeros(rbf_kernels.RULE_SIZE)
         self._rule[rbf_kernels.WINDOW_S] = self.prune_window_s
@@ -114,15 +105,39 @@ class PrbfnnController(RbfnnController):
         self._rule[rbf_kernels.GAMMA] = self.gamma
         self._rule[rbf_kernels.WIDTH0] = self.width
 
-    def capacity(self) -> int:
-        cap = (3 * self.nodes_initial) // 2 if self._max_nodes is None else self._max_nodes
-        if isinstance(cap, bool) or int(cap) != cap or cap < self.nodes_initial:
+    @classmethod
+    def _settings(cls, p: dict[str, Any]) -> dict[str, Any]:
+        """The structure rules' settings, then those of ``RbfnnController``, the slot capacity
+        and the adding threshold (in the order the constructor has always checked them)."""
+        cls.RANGES["prune_threshold"].check("inner.prune_threshold", p["prune_threshold"])
+        if not p["prune_window_s"] > 0:
+            raise invalid("inner.prune_window_s", p["prune_window_s"], "a window > 0 [s]")
+        cls.RANGES["gamma"].check("inner.gamma", p["gamma"])
+        n_closest = p["n_closest"]
+        if isinstance(n_closest, bool) or int(n_closest) != n_closest or n_closest < 1:
+            raise invalid("inner.n_closest", n_closest, "an integer >= 1")
+        out = super()._settings(p)
+        nodes_initial, max_nodes = out["nodes_initial"], p["max_nodes"]
+        cap = (3 * nodes_initial) // 2 if max_nodes is None else max_nodes
+        if isinstance(cap, bool) or int(cap) != cap or cap < nodes_initial:
             raise invalid(
                 "inner.max_nodes",
-                self._max_nodes,
-                f"an integer >= nodes_initial={self.nodes_initial} (the lattice's nodes)",
+                max_nodes,
+                f"an integer >= nodes_initial={nodes_initial} (the lattice's nodes)",
             )
-        return int(cap)
+        add = p["add_threshold"]
+        add_threshold = 0.5 * out["spacing"] if add is None else float(add)
+        if not add_threshold > 0:
+            raise invalid("inner.add_threshold", add, "a number > 0")
+        return {
+            **out, "prune_threshold": float(p["prune_threshold"]),
+            "prune_window_s": float(p["prune_window_s"]), "prune_repeat": bool(p["prune_repeat"]),
+            "gamma": float(p["gamma"]), "n_closest": int(n_closest), "_capacity": int(cap),
+            "add_threshold": add_threshold,
+        }  # fmt: skip
+
+    def capacity(self) -> int:
+        return self._capacity
 
     def reset(self, n_runs: int, seed: int | np.random.SeedSequence = 0) -> None:
         """Start B = n_runs runs from the lattice (deterministic: ``seed`` unused)."""

@@ -7,6 +7,7 @@ config before anything runs, whether or not the experiment builds it.
 
 from __future__ import annotations
 
+import inspect
 import math
 import numbers
 from collections.abc import Callable
@@ -41,3 +42,12 @@ class Range:
 
 
 FORGETTING = Range(lambda v: real(v) and 0 < v <= 1, "0 < beta <= 1")
+
+
+def arguments(cls: type, params: dict[str, Any]) -> dict[str, Any]:
+    """The constructor arguments of ``cls`` given by keyword in ``params``, with its defaults for
+    the others (the ``TypeError`` of a call for a parameter it does not take): what a class's
+    ``check_parameters`` reads, so each default is the constructor's own."""
+    bound = inspect.signature(cls).bind(**params)
+    bound.apply_defaults()
+    return dict(bound.arguments)

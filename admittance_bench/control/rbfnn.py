@@ -10,7 +10,7 @@ import numpy as np
 
 from admittance_bench.control import rbf, rbf_kernels
 from admittance_bench.control.interfaces import InnerTelemetry
-from admittance_bench.control.ranges import Range, whole
+from admittance_bench.control.ranges import Range, arguments, whole
 from admittance_bench.errors import invalid
 
 PAPER_KP = (40.0, 30.0, 25.0, 30.0, 20.0, 6.0, 7.0)  # diag K_p [1/s], Sec. IV-A
@@ -95,6 +95,50 @@ def _check_shapes(arrays: dict[str, np.ndarray], shape: tuple[int, int]) -> None
             raise invalid(f"{name}.shape", np.shape(value), f"{shape}")
 
 
+def _boxes(
+    z_low: Any, z_high: Any, n: int, nn_joints: np.ndarray, per_joint: bool, input_dim: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The lattice boxes: (L,) each (``shared``), or (k, 4), a row per network joint."""
+    try:
+        low, high = np.asarray(z_low, dtype=float), np.asarray(z_high, dtype=float)
+    except (TypeError, ValueError):
+        raise invalid(
+            "inner.z_low", (z_low, z_high), "numbers, (4,) or (n, 4) (z_low, z_high shown)"
+        ) from None
+    k = nn_joints.size
+    if low.shape == (n, 4) and high.shape == (n, 4):  # a row per joint
+        low, high = low[nn_joints], high[nn_joints]  # (k, 4)
+    elif low.shape == (4,) and high.shape == (4,):  # per quantity, for every joint
+        low, high = np.tile(low, (k, 1)), np.tile(high, (k, 1))
+    elif per_joint:
+        raise invalid("z_low.shape", (low.shape, high.shape), f"(4,) or ({n}, 4) for each")
+    if per_joint:
+        flat = rbf.check_bounds(low.ravel(), high.ravel(), 4 * k)
+        return flat[0].reshape(k, 4), flat[1].reshape(k, 4)
+    if low.ndim == 2:  # (k, 4) -> [q_j..., q̇_j..., α_j..., α̇_j...]
+        low, high = low.T.ravel(), high.T.ravel()
+    return rbf.check_bounds(low, high, input_dim)
+
+
+def _joint_indices(
+    nn_joints: Sequence[int] | Sequence[str] | None, n: int, joint_names: tuple[str, ...] | None
+) -> np.ndarray:
+    """The network joints as indices into the n joints (names looked up in ``joint_names``)."""
+    if nn_joints is None:
+        return np.arange(n)
+    items = list(nn_joints)
+    if items and all(isinstance(j, str) for j in items):
+        if joint_names is None or not set(items) <= set(joint_names):
+            raise invalid("inner.nn_joints", items, f"names among inner.joints={joint_names}")
+        items = [joint_names.index(j) for j in items]
+    idx = np.asarray(items, dtype=int)
+    if idx.ndim != 1 or idx.size == 0 or np.any(idx < 0) or np.any(idx >= n):
+        raise invalid("inner.nn_joints", items, f"indices in [0, {n})")
+    if np.unique(idx).size != idx.size:
+        raise invalid("inner.nn_joints", idx.tolist(), "unique indices")
+    return idx
+
+
 class RbfnnController:
     """Conventional adaptive RBFNN controller (fixed lattice); an ``InnerController``.
 
@@ -127,6 +171,27 @@ class RbfnnController:
     """
 
     RANGES: ClassVar[dict[str, Range]] = {"nodes_initial": NODES}
+    # the settings ``check_parameters`` derives from the constructor's parameters
+    kp: np.ndarray
+    n: int
+    kv: np.ndarray
+    joint_names: tuple[str, ...] | None
+    nn_joints: np.ndarray
+    networks: str
+    per_joint: bool
+    n_networks: int
+    input_dim: int
+    z_low: np.ndarray
+    z_high: np.ndarray
+    lattice: np.ndarray
+    nodes_initial: int
+    spacing: float
+    width: float
+    learning_rate: float
+    gain_inverse: bool
+    rate: float
+    sigma_modification: float
+    initial_weight: float
 
     def __init__(
         self,
@@ -161,82 +226,60 @@ class RbfnnController:
         - ``learning_rate`` Γ, ``gain_inverse``, ``sigma_modification`` ϱ: weight law (63).
         - ``initial_weight``: Ŵ_0.
         """
-        self.kp = positive_vector("inner.kp", kp)
-        self.n = self.kp.size
-        self.kv = positive_vector("inner.kv", kv, self.n)
-        self.joint_names = None if joints is None else tuple(joints)
-        if self.joint_names is not None and len(self.joint_names) != self.n:
-            raise invalid(
-                "inner.joints", list(self.joint_names), f"{self.n} names, one per inner.kp"
-            )
-        self.nn_joints = self._joint_indices(nn_joints)
+        params = {k: v for k, v in locals().items() if k != "self"}
+        vars(self).update(self.check_parameters(**params))
+        self.reset(1, 0)
+
+    @classmethod
+    def check_parameters(cls, **params: Any) -> dict[str, Any]:
+        """The constructor's settings from its parameters, or the ``ConfigError`` of the first bad
+        one; the check before a run calls it without building the controller (it derives the
+        lattice, at most ``rbf.MAX_LATTICE_NODES`` nodes, but allocates no network)."""
+        return cls._settings(arguments(cls, params))
+
+    @classmethod
+    def _settings(cls, p: dict[str, Any]) -> dict[str, Any]:
+        """The settings of the law and the lattice from the arguments ``p`` (all of them)."""
+        kp = positive_vector("inner.kp", p["kp"])
+        n = kp.size
+        kv = positive_vector("inner.kv", p["kv"], n)
+        joint_names = None if p["joints"] is None else tuple(p["joints"])
+        if joint_names is not None and len(joint_names) != n:
+            raise invalid("inner.joints", list(joint_names), f"{n} names, one per inner.kp")
+        nn_joints = _joint_indices(p["nn_joints"], n, joint_names)
+        networks = p["networks"]
         if networks not in NETWORKS:
             raise invalid("inner.networks", networks, " or ".join(NETWORKS))
-        self.networks = str(networks)
-        self.per_joint = self.networks == "per_joint"
-        k = self.nn_joints.size
-        self.n_networks = k if self.per_joint else 1  # networks per run
-        self.input_dim = 4 if self.per_joint else 4 * k
-        self.z_low, self.z_high = self._boxes(z_low, z_high)
-        if self.per_joint:
-            per_dim = _nodes_per_dim(nodes_per_joint, 4, "inner.nodes_per_joint")
+        per_joint = networks == "per_joint"
+        k = nn_joints.size
+        input_dim = 4 if per_joint else 4 * k
+        z_low, z_high = _boxes(p["z_low"], p["z_high"], n, nn_joints, per_joint, input_dim)
+        if per_joint:
+            per_dim = _nodes_per_dim(p["nodes_per_joint"], 4, "inner.nodes_per_joint")
         else:
-            per_dim = _nodes_per_dim(nodes_initial, self.input_dim)
-        self.lattice = rbf.lattice(per_dim, self.input_dim)  # (N0, L)
-        self.nodes_initial = self.lattice.shape[0]
-        self.spacing = rbf.lattice_spacing(per_dim, self.input_dim)
-        self.width = self.spacing if width is None else float(width)
-        if not self.width > 0:
-            raise invalid("inner.width", width, "a width > 0")
+            per_dim = _nodes_per_dim(p["nodes_initial"], input_dim)
+        lattice = rbf.lattice(per_dim, input_dim)  # (N0, L)
+        spacing = rbf.lattice_spacing(per_dim, input_dim)
+        width = spacing if p["width"] is None else float(p["width"])
+        if not width > 0:
+            raise invalid("inner.width", p["width"], "a width > 0")
+        learning_rate, sigma_modification = p["learning_rate"], p["sigma_modification"]
         if not learning_rate > 0:
             raise invalid("inner.learning_rate", learning_rate, "a rate > 0")
         if not sigma_modification >= 0:
             raise invalid("inner.sigma_modification", sigma_modification, "a number >= 0")
-        self.learning_rate = float(learning_rate)
-        self.gain_inverse = bool(gain_inverse)
-        self.rate = 1.0 / self.learning_rate if self.gain_inverse else self.learning_rate
-        self.sigma_modification = float(sigma_modification)
-        self.initial_weight = float(initial_weight)
-        self.reset(1, 0)
-
-    def _boxes(self, z_low: Any, z_high: Any) -> tuple[np.ndarray, np.ndarray]:
-        """The lattice boxes: (L,) each (``shared``), or (k, 4), a row per network joint."""
-        try:
-            low, high = np.asarray(z_low, dtype=float), np.asarray(z_high, dtype=float)
-        except (TypeError, ValueError):
-            raise invalid(
-                "inner.z_low", (z_low, z_high), "numbers, (4,) or (n, 4) (z_low, z_high shown)"
-            ) from None
-        k = self.nn_joints.size
-        if low.shape == (self.n, 4) and high.shape == (self.n, 4):  # a row per joint
-            low, high = low[self.nn_joints], high[self.nn_joints]  # (k, 4)
-        elif low.shape == (4,) and high.shape == (4,):  # per quantity, for every joint
-            low, high = np.tile(low, (k, 1)), np.tile(high, (k, 1))
-        elif self.per_joint:
-            raise invalid("z_low.shape", (low.shape, high.shape), f"(4,) or ({self.n}, 4) for each")
-        if self.per_joint:
-            flat = rbf.check_bounds(low.ravel(), high.ravel(), 4 * k)
-            return flat[0].reshape(k, 4), flat[1].reshape(k, 4)
-        if low.ndim == 2:  # (k, 4) -> [q_j..., q̇_j..., α_j..., α̇_j...]
-            low, high = low.T.ravel(), high.T.ravel()
-        return rbf.check_bounds(low, high, self.input_dim)
-
-    def _joint_indices(self, nn_joints: Sequence[int] | Sequence[str] | None) -> np.ndarray:
-        if nn_joints is None:
-            return np.arange(self.n)
-        items = list(nn_joints)
-        if items and all(isinstance(j, str) for j in items):
-            if self.joint_names is None or not set(items) <= set(self.joint_names):
-                raise invalid(
-                    "inner.nn_joints", items, f"names among inner.joints={self.joint_names}"
-                )
-            items = [self.joint_names.index(j) for j in items]
-        idx = np.asarray(items, dtype=int)
-        if idx.ndim != 1 or idx.size == 0 or np.any(idx < 0) or np.any(idx >= self.n):
-            raise invalid("inner.nn_joints", items, f"indices in [0, {self.n})")
-        if np.unique(idx).size != idx.size:
-            raise invalid("inner.nn_joints", idx.tolist(), "unique indices")
-        return idx
+        gain_inverse = bool(p["gain_inverse"])
+        return {
+            "kp": kp, "n": n, "kv": kv, "joint_names": joint_names, "nn_joints": nn_joints,
+            "networks": str(networks), "per_joint": per_joint,
+            "n_networks": k if per_joint else 1,  # networks per run
+            "input_dim": input_dim, "z_low": z_low, "z_high": z_high, "lattice": lattice,
+            "nodes_initial": lattice.shape[0], "spacing": spacing, "width": width,
+            "learning_rate": float(learning_rate), "gain_inverse": gain_inverse,
+            "rate": 1.0 / float(learning_rate) if gain_inverse else float(learning_rate),
+            "sigma_modification": float(sigma_modification),
+            "initial_weight": float(p["initial_weight"]),
+        }  # fmt: skip
 
     # --- state -------------------------------------------------------------------------------
     def capacity(self) -> int:

@@ -3,6 +3,8 @@ admittance f = iota chi (58) plus the exploration noise e_k of (42)."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from admittance_bench.control.outer.common import (
@@ -18,6 +20,15 @@ def default_gain_max(Q: np.ndarray, R: np.ndarray) -> float:
     """Largest plausible |iota| entry from the cost: 10 sqrt(lambda_max(Q) / lambda_min(R))."""
     scale = np.sqrt(np.linalg.eigvalsh(Q)[-1] / np.linalg.eigvalsh(R)[0])
     return 10.0 * max(float(scale), 1e-12)
+
+
+def exploration(noise_std: float, noise_halflife: int, noise_floor: float) -> dict[str, Any]:
+    """The validated exploration settings of a ``GainController`` (``noise_std``, ``schedule``),
+    for its ``check_parameters``."""
+    return {
+        "noise_std": check_positive("outer.noise_std", noise_std, allow_zero=True),
+        "schedule": check_schedule(noise_halflife, noise_floor),
+    }
 
 
 class OuterBase:
@@ -62,11 +73,6 @@ class GainController(OuterBase):
     noise_std: float = 0.0
     schedule: tuple[int, float] = (0, 0.0)
     _noise: GaussianNoise | None = None
-
-    def explore(self, noise_std: float, noise_halflife: int, noise_floor: float) -> None:
-        """Validated exploration settings (from the constructor)."""
-        self.noise_std = check_positive("outer.noise_std", noise_std, allow_zero=True)
-        self.schedule = check_schedule(noise_halflife, noise_floor)
 
     def reset_noise(self, seeds: list[np.random.SeedSequence], m: int) -> None:
         """One noise stream per run (from ``reset``)."""

@@ -2,17 +2,15 @@
 
 from __future__ import annotations
 
-import inspect
 from typing import Any, ClassVar
 
 import numpy as np
 
 from admittance_bench.control.admittance import augmented_weights, stage_cost
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
-from admittance_bench.control.outer.base import GainController, default_gain_max
+from admittance_bench.control.outer.base import GainController, default_gain_max, exploration
 from admittance_bench.control.outer.common import (
     check_positive,
-    check_schedule,
     gain_array,
     masked_call,
     rls_settings,
@@ -22,7 +20,7 @@ from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import TransitionStats, psd_part
 from admittance_bench.control.outer.seeding import Seed, run_seeds
 from admittance_bench.control.outer.time_local import TimeLocalSums
-from admittance_bench.control.ranges import FORGETTING, Range
+from admittance_bench.control.ranges import FORGETTING, Range, arguments
 from admittance_bench.errors import ConfigError, invalid
 
 
@@ -149,9 +147,7 @@ class CriticController(GainController):
     def check_parameters(cls, **params: Any) -> dict[str, Any]:
         """The constructor's settings from its parameters, or the ``ConfigError`` of the first bad
         one; the check before a run calls it without building the controller."""
-        bound = inspect.signature(cls).bind(**params)
-        bound.apply_defaults()
-        p = bound.arguments
+        p = arguments(cls, params)
         Q, R = weights(p["S"], p["R"], p["state_weight"], augmented_weights)
         n, m = Q.shape[0], R.shape[0]
         beta = check_forgetting(p["forgetting"], "outer.forgetting")
@@ -161,8 +157,7 @@ class CriticController(GainController):
         K_beta, K_beta_min, max_cov, omega0 = rls_settings(
             p["K_beta"], p["K_beta_min"], p["max_covariance"], p["initial_covariance"]
         )
-        noise_std = check_positive("outer.noise_std", p["noise_std"], allow_zero=True)
-        schedule = check_schedule(p["noise_halflife"], p["noise_floor"])
+        explore = exploration(p["noise_std"], p["noise_halflife"], p["noise_floor"])
         initial_gain = gain_array("outer.initial_gain", p["initial_gain"], m, n)
         gain_max = (
             default_gain_max(Q, R)
@@ -197,7 +192,7 @@ class CriticController(GainController):
         return {
             "Q": Q, "R": R, "n": n, "m": m, "beta": beta, "window": int(target_window),
             "retarget": retarget, "K_beta": K_beta, "K_beta_min": K_beta_min,
-            "max_cov": max_cov, "omega0": omega0, "noise_std": noise_std, "schedule": schedule,
+            "max_cov": max_cov, "omega0": omega0, **explore,
             "initial_gain": initial_gain, "gain_max": gain_max, "basis": basis,
             "basis_x": basis_x, "warmup": warmup, "rho_max": rho_max, "backups": int(backups),
             "beta_safeguard": beta_safeguard, "time_order": int(time_order),

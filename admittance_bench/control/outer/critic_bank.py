@@ -8,7 +8,7 @@ import numpy as np
 
 from admittance_bench.control.admittance import augmented_weights, stage_cost
 from admittance_bench.control.ewrls import check_forgetting
-from admittance_bench.control.outer.base import GainController, default_gain_max
+from admittance_bench.control.outer.base import GainController, default_gain_max, exploration
 from admittance_bench.control.outer.common import (
     check_positive,
     gain_array,
@@ -18,7 +18,7 @@ from admittance_bench.control.outer.common import (
 from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import psd_part
 from admittance_bench.control.outer.seeding import Seed, run_seeds
-from admittance_bench.control.ranges import FORGETTING, Range
+from admittance_bench.control.ranges import FORGETTING, Range, arguments
 from admittance_bench.errors import ConfigError, invalid
 
 NOMINAL_RATE = 0.05  # [rad/sample] of eq. (76) at env.rate = 1
@@ -87,6 +87,22 @@ class CriticBankController(GainController):
     """
 
     RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}
+    # the settings ``check_parameters`` derives from the constructor's parameters
+    Q: np.ndarray
+    R: np.ndarray
+    n: int
+    m: int
+    cycle: float
+    experts: int
+    kernel: str
+    beta: float
+    initial_gain: np.ndarray
+    gain_max: float
+    basis: QuadraticBasis
+    basis_x: QuadraticBasis
+    warmup: float
+    rcond: float
+    _residues: list[int]
 
     def __init__(
         self,
@@ -107,44 +123,55 @@ class CriticBankController(GainController):
         warmup: float | None = None,
         rcond: float = 1e-12,
     ):
-        self.Q, self.R = weights(S, R, state_weight, augmented_weights)
-        self.n, self.m = self.Q.shape[0], self.R.shape[0]
-        rate_ = check_positive("outer.rate", rate)
-        self.cycle = (
+        params = {k: v for k, v in locals().items() if k != "self"}
+        vars(self).update(self.check_parameters(**params))
+        self.n_runs = 0
+
+    @classmethod
+    def check_parameters(cls, **params: Any) -> dict[str, Any]:
+        """The constructor's settings from its parameters, or the ``ConfigError`` of the first bad
+        one; the check before a run calls it without building the controller."""
+        p = arguments(cls, params)
+        Q, R = weights(p["S"], p["R"], p["state_weight"], augmented_weights)
+        n, m = Q.shape[0], R.shape[0]
+        rate_ = check_positive("outer.rate", p["rate"])
+        cycle = (
             2.0 * np.pi / (NOMINAL_RATE * rate_)
-            if cycle is None
-            else check_positive("outer.cycle", cycle)
+            if p["cycle"] is None
+            else check_positive("outer.cycle", p["cycle"])
         )
-        largest = int(np.floor(self.cycle))
+        largest, experts = int(np.floor(cycle)), p["experts"]
         if not (isinstance(experts, int | np.integer) and 1 <= experts <= max(largest, 1)):
             raise ConfigError(
                 f"outer.experts={experts!r} is invalid: allowed is an integer in 1 .. "
                 f"{max(largest, 1)} (phase bins at least one sample of the cycle "
-                f"{self.cycle:g} wide)"
+                f"{cycle:g} wide)"
             )
-        self.experts = int(experts)
-        if kernel not in KERNELS:
-            raise invalid("outer.kernel", kernel, " or ".join(KERNELS))
-        self.kernel = kernel
-        self.beta = check_forgetting(forgetting, "outer.forgetting")
-        self.explore(noise_std, noise_halflife, noise_floor)
-        self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
-        self.gain_max = (
-            default_gain_max(self.Q, self.R)
-            if gain_max is None
-            else check_positive("outer.gain_max", gain_max)
+        if p["kernel"] not in KERNELS:
+            raise invalid("outer.kernel", p["kernel"], " or ".join(KERNELS))
+        beta = check_forgetting(p["forgetting"], "outer.forgetting")
+        explore = exploration(p["noise_std"], p["noise_halflife"], p["noise_floor"])
+        initial_gain = gain_array("outer.initial_gain", p["initial_gain"], m, n)
+        gain_max = (
+            default_gain_max(Q, R)
+            if p["gain_max"] is None
+            else check_positive("outer.gain_max", p["gain_max"])
         )
-        self.basis = QuadraticBasis(self.n + self.m)
-        self.basis_x = QuadraticBasis(self.n)
-        self.warmup = (
-            2.0 * self.basis.size
-            if warmup is None
-            else check_positive("outer.warmup", warmup, allow_zero=True)
+        basis, basis_x = QuadraticBasis(n + m), QuadraticBasis(n)
+        warmup = (
+            2.0 * basis.size
+            if p["warmup"] is None
+            else check_positive("outer.warmup", p["warmup"], allow_zero=True)
         )
-        self.rcond = check_positive("outer.rcond", rcond)
-        # source-offset slots: the distinct residues of OFFSETS modulo M
-        self._residues = sorted({o % self.experts for o in OFFSETS})
-        self.n_runs = 0
+        rcond = check_positive("outer.rcond", p["rcond"])
+        return {
+            "Q": Q, "R": R, "n": n, "m": m, "cycle": cycle, "experts": int(experts),
+            "kernel": p["kernel"], "beta": beta, **explore, "initial_gain": initial_gain,
+            "gain_max": gain_max, "basis": basis, "basis_x": basis_x, "warmup": warmup,
+            "rcond": rcond,
+            # source-offset slots: the distinct residues of OFFSETS modulo M
+            "_residues": sorted({o % int(experts) for o in OFFSETS}),
+        }  # fmt: skip
 
     # -- phases ------------------------------------------------------------------------------
     def phase_weights(self, k: int) -> list[tuple[int, float]]:

@@ -9,16 +9,26 @@ import numpy as np
 from admittance_bench.control.outer.base import GainController
 from admittance_bench.control.outer.common import gain_array
 from admittance_bench.control.outer.seeding import Seed, run_seeds
+from admittance_bench.control.ranges import arguments
 
 
 class FixedController(GainController):
     """Args: gain: iota [N/m] of shape (m, n) (e.g. [[iota_x, iota_d]]) or (B, m, n) per run."""
 
+    gain: np.ndarray  # (m, n) or (B, m, n), from ``check_parameters``
+
     def __init__(self, gain: np.ndarray):
-        g = np.asarray(gain, dtype=float)
-        shape = g.shape[-2:] if g.ndim >= 2 else (1, g.size)
-        self.gain = gain_array("outer.gain", g, *shape)
+        vars(self).update(self.check_parameters(gain=gain))
         self.n_runs = 0
+
+    @classmethod
+    def check_parameters(cls, **params: Any) -> dict[str, Any]:
+        """The constructor's setting (``gain``, finite) from its parameter, or the
+        ``ConfigError`` naming it; the check before a run calls it without building the
+        controller."""
+        g = np.asarray(arguments(cls, params)["gain"], dtype=float)
+        shape = g.shape[-2:] if g.ndim >= 2 else (1, g.size)
+        return {"gain": gain_array("outer.gain", g, *shape)}
 
     def reset(self, n_runs: int, seed: Seed) -> None:
         run_seeds(seed, n_runs)  # validates; no random numbers

@@ -9,7 +9,7 @@ import numpy as np
 from admittance_bench.control.admittance import augmented_weights
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
 from admittance_bench.control.lqr import riccati_step, solve_dare
-from admittance_bench.control.outer.base import GainController
+from admittance_bench.control.outer.base import GainController, exploration
 from admittance_bench.control.outer.common import (
     check_positive,
     gain_array,
@@ -19,7 +19,7 @@ from admittance_bench.control.outer.common import (
 )
 from admittance_bench.control.outer.env_row import EnvRowFit
 from admittance_bench.control.outer.seeding import Seed, run_seeds
-from admittance_bench.control.ranges import FORGETTING, Range
+from admittance_bench.control.ranges import FORGETTING, Range, arguments
 from admittance_bench.errors import ConfigError, invalid
 
 
@@ -70,6 +70,22 @@ class IdentifiedController(GainController):
     """
 
     RANGES: ClassVar[dict[str, Range]] = {"forgetting": FORGETTING}
+    # the settings ``check_parameters`` derives from the constructor's parameters
+    Q: np.ndarray
+    R: np.ndarray
+    n: int
+    m: int
+    mode: str
+    regressors: str
+    time_order: int
+    beta: float
+    K_beta: float
+    K_beta_min: float
+    max_cov: float | None
+    omega0: float
+    initial_gain: np.ndarray
+    gain_max: float
+    p_max: float
 
     def __init__(
         self,
@@ -92,19 +108,28 @@ class IdentifiedController(GainController):
         noise_halflife: int = 0,
         noise_floor: float = 0.0,
     ):
-        self.Q, self.R = weights(S, R, state_weight, augmented_weights)
-        self.n, self.m = self.Q.shape[0], self.R.shape[0]
+        params = {k: v for k, v in locals().items() if k != "self"}
+        vars(self).update(self.check_parameters(**params))
+        self.n_runs = 0
+
+    @classmethod
+    def check_parameters(cls, **params: Any) -> dict[str, Any]:
+        """The constructor's settings from its parameters, or the ``ConfigError`` of the first bad
+        one; the check before a run calls it without building the controller."""
+        p = arguments(cls, params)
+        Q, R = weights(p["S"], p["R"], p["state_weight"], augmented_weights)
+        n, m = Q.shape[0], R.shape[0]
+        mode, regressors, time_order = p["mode"], p["regressors"], p["time_order"]
         if mode not in ("recursion", "dare"):
             raise invalid("outer.mode", mode, "recursion or dare")
-        self.mode = mode
         if regressors not in ("env_row", "env_force", "full"):
             raise ConfigError(
                 f"outer.regressors={regressors!r} is invalid: allowed is env_row, env_force or full"
             )
-        if regressors != "full" and (self.n, self.m) != (2, 1):
+        if regressors != "full" and (n, m) != (2, 1):
             raise ConfigError(
-                f"outer.regressors={regressors!r} is invalid for a state of size {self.n} and "
-                f"{self.m} inputs: allowed is full ({regressors} needs chi = [x, x_d] and a "
+                f"outer.regressors={regressors!r} is invalid for a state of size {n} and "
+                f"{m} inputs: allowed is full ({regressors} needs chi = [x, x_d] and a "
                 "scalar f)"
             )
         if not (isinstance(time_order, int | np.integer) and 0 <= time_order <= 4):
@@ -114,16 +139,19 @@ class IdentifiedController(GainController):
                 f"outer.time_order={time_order!r} is invalid with outer.regressors=full: "
                 "allowed is 0"
             )
-        self.regressors, self.time_order = regressors, int(time_order)
-        self.beta = check_forgetting(forgetting, "outer.forgetting")
-        self.K_beta, self.K_beta_min, self.max_cov, self.omega0 = rls_settings(
-            K_beta, K_beta_min, max_covariance, initial_covariance
+        beta = check_forgetting(p["forgetting"], "outer.forgetting")
+        K_beta, K_beta_min, max_cov, omega0 = rls_settings(
+            p["K_beta"], p["K_beta_min"], p["max_covariance"], p["initial_covariance"]
         )
-        self.explore(noise_std, noise_halflife, noise_floor)
-        self.initial_gain = gain_array("outer.initial_gain", initial_gain, self.m, self.n)
-        self.gain_max = check_positive("outer.gain_max", gain_max)
-        self.p_max = check_positive("outer.p_max", p_max)
-        self.n_runs = 0
+        explore = exploration(p["noise_std"], p["noise_halflife"], p["noise_floor"])
+        return {
+            "Q": Q, "R": R, "n": n, "m": m, "mode": mode, "regressors": regressors,
+            "time_order": int(time_order), "beta": beta, "K_beta": K_beta,
+            "K_beta_min": K_beta_min, "max_cov": max_cov, "omega0": omega0, **explore,
+            "initial_gain": gain_array("outer.initial_gain", p["initial_gain"], m, n),
+            "gain_max": check_positive("outer.gain_max", p["gain_max"]),
+            "p_max": check_positive("outer.p_max", p["p_max"]),
+        }  # fmt: skip
 
     @property
     def A_hat(self) -> np.ndarray:

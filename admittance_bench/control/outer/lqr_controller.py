@@ -18,6 +18,7 @@ from admittance_bench.control.lqr import riccati_step, solve_dare_batched
 from admittance_bench.control.outer.base import GainController
 from admittance_bench.control.outer.common import weights
 from admittance_bench.control.outer.seeding import Seed, run_seeds
+from admittance_bench.control.ranges import arguments
 from admittance_bench.errors import invalid
 
 SystemModel = Callable[[int], tuple[np.ndarray, np.ndarray]]
@@ -35,6 +36,12 @@ class LQRController(GainController):
         mode: "recursion" (27) or "dare" (26).
     """
 
+    # the settings ``check_parameters`` derives from the constructor's parameters
+    model: SystemModel
+    Q: np.ndarray
+    R: np.ndarray
+    mode: str
+
     def __init__(
         self,
         env_model: EnvModel | None = None,
@@ -46,6 +53,17 @@ class LQRController(GainController):
         state_weight: np.ndarray | None = None,
         mode: str = "recursion",
     ):
+        params = {k: v for k, v in locals().items() if k != "self"}
+        vars(self).update(self.check_parameters(**params))
+        self.n_runs = 0
+
+    @classmethod
+    def check_parameters(cls, **params: Any) -> dict[str, Any]:
+        """The constructor's settings (``model``, ``Q``, ``R``, ``mode``) from its parameters, or
+        the ``ConfigError`` of the first bad one; the check before a run calls it without building
+        the controller (the model is wrapped by (55)-(56), not evaluated: the run evaluates it)."""
+        p = arguments(cls, params)
+        env_model, system_model, mode = p["env_model"], p["system_model"], p["mode"]
         if system_model is not None and not callable(system_model):
             allowed = "a function k -> (A, B), passed from Python, not a config value"
             raise invalid("outer.system_model", system_model, allowed)
@@ -56,13 +74,12 @@ class LQRController(GainController):
         if mode not in ("recursion", "dare"):
             raise invalid("outer.mode", mode, "recursion or dare")
         if system_model is not None:
-            self.model: SystemModel = system_model
+            model: SystemModel = system_model
         else:
             assert env_model is not None
-            self.model = augmented_model(env_model, G)
-        self.Q, self.R = weights(S, R, state_weight, augmented_weights)
-        self.mode = mode
-        self.n_runs = 0
+            model = augmented_model(env_model, p["G"])
+        Q, R_ = weights(p["S"], p["R"], p["state_weight"], augmented_weights)
+        return {"model": model, "Q": Q, "R": R_, "mode": mode}
 
     def _system(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         A, B = self.model(k)

@@ -17,6 +17,7 @@ import numpy as np
 
 from admittance_bench.control.outer.base import OuterBase
 from admittance_bench.control.outer.seeding import Seed, run_seeds
+from admittance_bench.control.ranges import arguments
 from admittance_bench.rl import checkpoint as ckpt
 from admittance_bench.rl.observation import phase_angle
 
@@ -24,22 +25,39 @@ from admittance_bench.rl.observation import phase_angle
 class PolicyController(OuterBase):
     """Args: checkpoint: the run folder of an ``experiment=train_rl`` run (policy.npz/json)."""
 
+    policy: ckpt.MlpPolicy
+    observe: str
+    history: int
+    scale: float
+    rate: float
+
     def __init__(self, checkpoint: str = ""):
-        self._use(ckpt.load(checkpoint))
+        vars(self).update(self.check_parameters(checkpoint=checkpoint))
+        self.n_runs = 0
+
+    @classmethod
+    def check_parameters(cls, **params: Any) -> dict[str, Any]:
+        """The constructor's settings from its checkpoint, or the ``ConfigError`` naming
+        ``outer.checkpoint``. The check is the loading: the two small files are read and the
+        policy's layers checked against the observation it was trained on (no controller is
+        built; the run reads the files again)."""
+        return cls._settings(ckpt.load(arguments(cls, params)["checkpoint"]))
 
     @classmethod
     def from_policy(cls, policy: ckpt.MlpPolicy) -> PolicyController:
         """The controller of a policy in memory (its ``meta`` as ``policy.json`` holds)."""
         ctrl = cls.__new__(cls)
-        ctrl._use(policy)
+        vars(ctrl).update(cls._settings(policy))
+        ctrl.n_runs = 0
         return ctrl
 
-    def _use(self, policy: ckpt.MlpPolicy) -> None:
-        self.policy = policy
-        meta = self.policy.meta
-        self.observe, self.history = str(meta["observe"]), int(meta["history"])
-        self.scale, self.rate = float(meta["action_scale"]), float(meta.get("rate", 1.0))
-        self.n_runs = 0
+    @staticmethod
+    def _settings(policy: ckpt.MlpPolicy) -> dict[str, Any]:
+        meta = policy.meta
+        return {
+            "policy": policy, "observe": str(meta["observe"]), "history": int(meta["history"]),
+            "scale": float(meta["action_scale"]), "rate": float(meta.get("rate", 1.0)),
+        }  # fmt: skip
 
     def reset(self, n_runs: int, seed: Seed) -> None:
         run_seeds(seed, n_runs)  # validates; no random numbers
