@@ -25,24 +25,25 @@ def instantiate(node: DictConfig, key: str, **runtime: Any) -> Any:
         raise _rejected(key, node, err) from None
 
 
-def check_or_build(node: DictConfig, key: str, **runtime: Any) -> Any | None:
+def check_or_build(node: DictConfig, key: str, **runtime: Any) -> tuple[Any, dict[str, Any]]:
     """Check the controller config at ``key`` as ``instantiate`` would build it: through its
-    class's ``check_parameters`` (the constructor's own checks, no instance; returns None) where
-    the class has one (every built-in controller), else by building it (returns the controller).
-    A ``TypeError`` is worded as ``instantiate`` words the constructor's."""
+    class's ``check_parameters`` (the constructor's own checks, no instance) where the class has
+    one (every built-in controller), else by building it. Returns (the controller, {}) when it
+    was built, (None, the settings ``check_parameters`` returned) when it was not. A
+    ``TypeError`` is worded as ``instantiate`` words the constructor's."""
     cls, kwargs = _arguments(node, key, runtime)
     check = getattr(cls, "check_parameters", None)
     if check is None:
-        return instantiate(node, key, **runtime)
+        return instantiate(node, key, **runtime), {}
     try:
         inspect.signature(cls).bind(**kwargs)
     except TypeError as err:  # worded as the constructor's own rejection
         raise _rejected(key, node, TypeError(f"{cls.__qualname__}.__init__() {err}")) from None
     try:
-        check(**kwargs)
+        settings = check(**kwargs)
     except TypeError as err:
         raise _rejected(key, node, err) from None
-    return None
+    return None, settings if isinstance(settings, dict) else {}
 
 
 def _rejected(key: str, node: DictConfig, err: TypeError) -> Exception:

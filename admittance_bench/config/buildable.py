@@ -3,9 +3,10 @@
 ``check_parts(cfg)`` loads every scene the experiment's parts use (cached), lets the contact
 plugin judge the ``env`` config (the C plugin for the MuJoCo parts, its Python twin
 ``EnvironmentModel.from_config`` for the model-level part: same rules, same messages), and checks
-every controller the parts build with the run-time arguments they will get (by its class's
-``check_parameters`` where it has one, else by constructing it). Each
-failure is a ``ConfigError`` of one line naming the key, the value and what is allowed.
+every controller the parts build with the run-time arguments they will get: by its class's
+``check_parameters`` where it has one (every built-in controller: none is built here), else by
+constructing it. Each failure is a ``ConfigError`` of one line naming the key, the value and
+what is allowed.
 """
 
 from __future__ import annotations
@@ -73,22 +74,31 @@ def _keyframe(model: Any, key: str, name: str) -> None:
         raise invalid(key, name, f"a keyframe of the scene {names}")
 
 
+def _action_shapes(ctrl: Any, settings: dict[str, Any]) -> tuple[tuple[int, ...], ...] | None:
+    """The shapes of f and iota of an outer controller's action on chi (1, 2): the built
+    controller's, else those of the sizes n (chi) and m (f) among the settings its class's
+    ``check_parameters`` returned (None where it names none)."""
+    if ctrl is not None:
+        return np.shape(ctrl.act(np.zeros((1, 2)), 0)), np.shape(ctrl.admittance_gain(0))
+    if {"n", "m"} <= settings.keys():
+        return (1, settings["m"]), (1, settings["m"], settings["n"])
+    return None
+
+
 def _construct(cfg: DictConfig, key: str, **runtime: Any) -> None:
     """Check the controller at ``key`` with the arguments the run gives it: through its class's
-    ``check_parameters`` where it has one, else built (and reset) as the run will build it; its
-    rejection is one line."""
+    ``check_parameters`` where it has one (an outer one's sizes n, m among its settings), else
+    built (and reset) as the run will build it; its rejection is one line."""
     if key not in cfg:
         group = {"baseline_outer": "outer", "baseline_inner": "inner"}.get(key, key)
         raise invalid(key, None, f"an option of the {group} group", "missing")
     try:
-        ctrl = check_or_build(cfg[key], key, **runtime)
-        if ctrl is None:  # checked by its class, not built
-            return
-        if hasattr(ctrl, "reset") and key != "clik":
+        ctrl, settings = check_or_build(cfg[key], key, **runtime)
+        if ctrl is not None and hasattr(ctrl, "reset") and key != "clik":
             ctrl.reset(1, int(cfg.seed))
         if key.endswith("outer"):  # one action on chi = [x; x_d] (1, 2): f (1, 1), iota (1, 1, 2)
-            shapes = (np.shape(ctrl.act(np.zeros((1, 2)), 0)), np.shape(ctrl.admittance_gain(0)))
-            if shapes != ((1, 1), (1, 1, 2)):
+            shapes = _action_shapes(ctrl, settings)
+            if shapes is not None and shapes != ((1, 1), (1, 1, 2)):
                 raise ValueError(f"f, iota of shapes {shapes}, expected (1, 1) and (1, 1, 2)")
     except AdmittanceBenchError as err:
         own = {"baseline_outer": "outer", "baseline_inner": "inner"}.get(key)

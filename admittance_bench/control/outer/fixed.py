@@ -15,7 +15,10 @@ from admittance_bench.control.ranges import arguments
 class FixedController(GainController):
     """Args: gain: iota [N/m] of shape (m, n) (e.g. [[iota_x, iota_d]]) or (B, m, n) per run."""
 
-    gain: np.ndarray  # (m, n) or (B, m, n), from ``check_parameters``
+    # the settings ``check_parameters`` derives: the gain (m, n) or (B, m, n), n states, m inputs
+    gain: np.ndarray
+    n: int
+    m: int
 
     def __init__(self, gain: np.ndarray):
         vars(self).update(self.check_parameters(gain=gain))
@@ -23,12 +26,12 @@ class FixedController(GainController):
 
     @classmethod
     def check_parameters(cls, **params: Any) -> dict[str, Any]:
-        """The constructor's setting (``gain``, finite) from its parameter, or the
-        ``ConfigError`` naming it; the check before a run calls it without building the
-        controller."""
+        """The constructor's settings (``gain``, finite, and its sizes ``n``, ``m``) from its
+        parameter, or the ``ConfigError`` naming it; the check before a run calls it without
+        building the controller."""
         g = np.asarray(arguments(cls, params)["gain"], dtype=float)
-        shape = g.shape[-2:] if g.ndim >= 2 else (1, g.size)
-        return {"gain": gain_array("outer.gain", g, *shape)}
+        m, n = g.shape[-2:] if g.ndim >= 2 else (1, g.size)
+        return {"gain": gain_array("outer.gain", g, m, n), "n": n, "m": m}
 
     def reset(self, n_runs: int, seed: Seed) -> None:
         run_seeds(seed, n_runs)  # validates; no random numbers

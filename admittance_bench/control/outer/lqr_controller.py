@@ -40,6 +40,8 @@ class LQRController(GainController):
     model: SystemModel
     Q: np.ndarray
     R: np.ndarray
+    n: int
+    m: int
     mode: str
 
     def __init__(
@@ -59,9 +61,10 @@ class LQRController(GainController):
 
     @classmethod
     def check_parameters(cls, **params: Any) -> dict[str, Any]:
-        """The constructor's settings (``model``, ``Q``, ``R``, ``mode``) from its parameters, or
-        the ``ConfigError`` of the first bad one; the check before a run calls it without building
-        the controller (the model is wrapped by (55)-(56), not evaluated: the run evaluates it)."""
+        """The constructor's settings (``model``, ``Q``, ``R``, their sizes ``n``, ``m``,
+        ``mode``), or the ``ConfigError`` of the first bad parameter; the check before a run calls
+        it without building the controller (the model is wrapped by (55)-(56), not evaluated: the
+        run evaluates it)."""
         p = arguments(cls, params)
         env_model, system_model, mode = p["env_model"], p["system_model"], p["mode"]
         if system_model is not None and not callable(system_model):
@@ -79,7 +82,7 @@ class LQRController(GainController):
             assert env_model is not None
             model = augmented_model(env_model, p["G"])
         Q, R_ = weights(p["S"], p["R"], p["state_weight"], augmented_weights)
-        return {"model": model, "Q": Q, "R": R_, "mode": mode}
+        return {"model": model, "Q": Q, "R": R_, "n": Q.shape[0], "m": R_.shape[0], "mode": mode}
 
     def _system(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         A, B = self.model(k)

@@ -30,6 +30,8 @@ class PolicyController(OuterBase):
     history: int
     scale: float
     rate: float
+    n: int
+    m: int
 
     def __init__(self, checkpoint: str = ""):
         vars(self).update(self.check_parameters(checkpoint=checkpoint))
@@ -57,6 +59,7 @@ class PolicyController(OuterBase):
         return {
             "policy": policy, "observe": str(meta["observe"]), "history": int(meta["history"]),
             "scale": float(meta["action_scale"]), "rate": float(meta.get("rate", 1.0)),
+            "n": 2, "m": 1,  # it acts on chi = [x; x_d] with one force
         }  # fmt: skip
 
     def reset(self, n_runs: int, seed: Seed) -> None:
