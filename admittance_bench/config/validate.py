@@ -4,7 +4,8 @@ Types are checked by OmegaConf against the schemas in ``schema.py`` while Hydra 
 config; the ranges, which dataclasses cannot express, are checked here before anything runs:
 the rules below, the scene (file, keyframe, the contact plugin's acceptance of the ``env``
 config: the plugin is the judge of its own values) and every controller the experiment's parts
-build (constructed once, as the run will, so a gain it rejects fails here and not an hour in).
+build (checked by its class's ``check_parameters`` with the run's arguments, without building it,
+so a gain it rejects fails here and not an hour in).
 """
 
 from __future__ import annotations
@@ -119,7 +120,7 @@ def _check_controller_ranges(cfg: DictConfig) -> None:
             continue
         try:
             cls = hydra.utils.get_class(str(node._target_))
-        except Exception:  # reported with its key when the controllers are built (buildable)
+        except Exception:  # reported with its key when the controllers are checked (buildable)
             continue
         for name, rng in getattr(cls, "RANGES", {}).items():
             if name in node:
