@@ -6,7 +6,8 @@ The runs go through ``cli.main`` in a child process: Hydra configures logging an
 directory of the process it runs in, which must not leak into the other tests of a worker. The
 child counts the calls of every built-in controller class (``config.schema.CONTROLLERS``): its
 constructor's (``__init__``, the outermost call per instance, by the instance's exact class) and
-its ``check_parameters`` (by the class it is called on), apart inside the validation and after it.
+its ``check_parameters`` (by the class it is called on), counted apart before, inside and after
+the validation.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -85,7 +87,8 @@ finally:
 """
 
 
-def _counted_run(tmp_path: Path, argv: list[str]) -> dict:
+def _counted_run(tmp_path: Path, argv: list[str]) -> dict[str, Any]:
+    """The counts of one CLI run of ``argv`` (recorder off), which must end ok."""
     counts_file = tmp_path / "counts.json"
     script = COUNTING_RUN.replace("COUNTS", repr(str(counts_file)))
     argv = [*argv, "recorder=off", f"hydra.run.dir={tmp_path / 'run'}"]
