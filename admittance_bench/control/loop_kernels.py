@@ -23,6 +23,10 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from admittance_bench.control import rbf_kernels as rk
+from admittance_bench.control.clik import dls_rate, integrate, orientation_error, transpose_rate
+from admittance_bench.kinematics.chain import joint_jacobian, solve_chain
+
 
 @numba.njit(cache=True)
 def reference_point(
@@ -104,4 +108,191 @@ def held_torque(
             tau[b, held[i]] = hold - tau_e[b, held[i]]
 
 
-__all__ = ["along", "averaged_sums", "held_torque", "reference_point", "transpose_force"]
+@numba.njit(cache=True)
+def smoother_step(
+    x: np.ndarray, v: np.ndarray, x_r: np.ndarray, omega: float, dt: float,
+    x_f: np.ndarray, v_f: np.ndarray,
+) -> None:  # fmt: skip
+    """x_f'' = ω² (x_r − x_f) − 2 ω x_f' (critically damped), semi-implicit Euler over dt [s],
+    in place on x, v (B,); x_f, v_f (B,) get the filter's output; ω = 0 passes x_r through."""
+    for b in range(x.size):
+        if omega == 0.0:
+            v[b] = (x_r[b] - x[b]) / dt
+            x[b] = x_r[b]
+            v_f[b] = 0.0
+        else:
+            v[b] += dt * (omega * omega * (x_r[b] - x[b]) - 2.0 * omega * v[b])
+            x[b] += dt * v[b]
+            v_f[b] = v[b]
+        x_f[b] = x[b]
+
+
+# ------------------------------------------------------------- the whole physics-rate pass
+#
+# ``shared_pass`` and ``joint_pass`` are one physics step of the contact loop over B rows for the
+# built-in inner controllers (RBFNN and PRBFNN, the shared network or one per joint): everything
+# ``run.contact_step.physics_step`` does between two ``mj_step`` calls, in its order and with its
+# expressions (the kernels it calls, called here from one compiled function). Its arguments, in
+# groups (plain tuples, prepared once per outer period by ``run.contact_step.CompiledStep``):
+#
+# - ``flags`` (bools, the entries named below);
+# - ``step`` = (dt [s], ω [rad/s], the path's row ``sub``, CLIK's λ², the law's step and decay);
+# - ``ref`` = (x_r, smooth_x, smooth_v, x_f, v_f, p0, x0, u, offset, v_path, p_r, dx, quat);
+# - ``clik`` = (hold qpos (B, nq), CLIK's q_r, q̇_r, q̈_r (B, n_c), the chain's arrays and
+#   outputs, gain (m,), row weights (m,), lower, upper (n_c,), scratch err (B, m), weighted
+#   Jacobian (B, m, n_c), v (B, m), cols (n_c,));
+# - ``sim`` = (qpos, qvel, qfrc_bias, sensordata, site_xpos, xaxis, xanchor, jnt_ids, slide,
+#   qpos_adr, dof_adr) of the physics, ``where`` = (the contact sensor's address, the hand site);
+# - ``arm`` = (q, q̇, q_r, q̇_r, q̈_r, τ_e) (B, 7), the step's arrays, as the law reads them;
+# - ``force`` = (F_n, F_t, F_e, measured, p_s, sums, held_contact, push_N);
+# - ``law``, ``net``, ``out`` (8 entries: ``joint_torque_step``'s), ``adapt`` = (window,
+#   counters, rule): as ``rbf_kernels`` takes them;
+# - ``holds`` = (the left arm's q_hold, kp, kd, qpos_adr, dof_adr, actuator; the right arm's
+#   q_hold, kp, kd, qpos_adr, dof_adr, held; ctrl (B, nu), τ (B, 7)).
+#
+# They return -1, or the first row whose DLS matrix is singular (then nothing after CLIK's rate
+# ran: the caller raises CLIK's error).
+
+HAS_PATH, VELOCITY, DLS, ORIENTED, FRICTION, MEASURED, SUMS, PUSH, CLIP, FIRST = range(10)
+HELD, ADAPT, PER_JOINT = 10, 11, 12
+N_FLAGS = 13
+DT, OMEGA, SUB, DAMPING2, LAW_STEP, LAW_DECAY = range(6)
+
+
+@numba.njit(cache=True)
+def shared_pass(flags, step, ref, clik, sim, where, arm, force, law, net, out, adapt, holds):
+    """One physics step's controllers over B rows, the shared network (the notes above)."""
+    singular = _reference(flags, step, ref, clik, sim, where, arm, force)
+    if singular >= 0:
+        return singular
+    rk.torque_step(arm, law, net, step[LAW_STEP], step[LAW_DECAY], out[:6])
+    if flags[ADAPT]:
+        window, counters, rule = adapt
+        rk.adapt(out[2], out[4], out[5], step[DT], net, window, counters, rule)
+    _holds(flags, sim, arm, holds)
+    return -1
+
+
+@numba.njit(cache=True)
+def joint_pass(flags, step, ref, clik, sim, where, arm, force, law, net, out, adapt, holds):
+    """``shared_pass`` with one network per joint (``rbf_kernels.joint_torque_step``)."""
+    singular = _reference(flags, step, ref, clik, sim, where, arm, force)
+    if singular >= 0:
+        return singular
+    law_step, decay = step[LAW_STEP], step[LAW_DECAY]
+    if flags[ADAPT]:
+        window, counters, rule = adapt
+        rk.joint_adapt_step(arm, law, net, law_step, decay, out, step[DT], window, counters, rule)
+    else:
+        rk.joint_torque_step(arm, law, net, law_step, decay, out)
+    _holds(flags, sim, arm, holds)
+    return -1
+
+
+@numba.njit(cache=True)
+def _reference(flags, step, ref, clik, sim, where, arm, force):
+    """The pass up to the inner law: x_f, p_r, CLIK, q and q̇, the forces, the sums, τ_e."""
+    x_r, smooth_x, smooth_v, x_f, v_f, p0, x0, u, offset, v_path, p_r, dx, quat = ref
+    hold, cq_r, cdq_r, cddq_r, arrays, chain_out, gain, weight, lower, upper = clik[:10]
+    err, jw, v, cols = clik[10:]
+    qpos, qvel, qfrc_bias, sensordata, site_xpos, xaxis, xanchor = sim[:7]
+    jnt_ids, slide, qpos_adr, dof_adr = sim[7:]
+    adr, site = where
+    q, dq, q_r, dq_r, ddq_r, tau_e = arm
+    F_n, F_t, F_e, measured, p_s, sums, held_contact, push_N = force
+    dt, sub = step[DT], int(step[SUB])
+    n_rows = x_r.shape[0]
+    smoother_step(smooth_x, smooth_v, x_r, step[OMEGA], dt, x_f, v_f)
+    # p_r and the feedforward (``physics_step``'s expressions)
+    if not flags[HAS_PATH]:
+        reference_point(p0, x_f, x0, u, v_f, p_r, dx, flags[VELOCITY])
+    else:
+        for b in range(n_rows):
+            s = x_f[b] - x0[b]
+            for i in range(3):
+                p_r[b, i] = p0[b, i] + offset[sub, i] + s * u[b, i]
+    if flags[DLS] and not flags[VELOCITY]:
+        for b in range(n_rows):
+            for i in range(3):
+                if flags[HAS_PATH]:
+                    dx[b, i] = v_f[b] * u[b, i] + v_path[sub, i]
+                else:
+                    dx[b, i] = v_f[b] * u[b, i]
+    # CLIK (``Clik.advance``): the task error and Jacobian at q_r, the rate, the integration
+    solve_chain(hold, cq_r, arrays, chain_out)
+    pos, xmat, cquat, jac = chain_out
+    m, n_c = err.shape[1], jac.shape[2]
+    for b in range(n_rows):
+        for r in range(m):
+            err[b, r] = p_r[b, r] - pos[b, r] if r < 3 else 0.0
+    if flags[ORIENTED]:
+        orientation_error(cquat, quat, xmat, err)
+        for b in range(n_rows):
+            for r in range(m):
+                err[b, r] = err[b, r] * weight[r]
+                for i in range(n_c):
+                    jw[b, r, i] = jac[b, r, i] * weight[r]
+    else:
+        for b in range(n_rows):
+            for r in range(3):
+                for i in range(n_c):
+                    jw[b, r, i] = jac[b, r, i]
+    if flags[DLS]:
+        for b in range(n_rows):
+            for r in range(m):
+                v[b, r] = dx[b, r] * weight[r] + gain[r] * err[b, r]
+        rate, singular = dls_rate(jw, v, step[DAMPING2])
+        if singular >= 0:
+            return singular
+    else:
+        rate = transpose_rate(jw, gain, err)
+    integrate(cq_r, rate, dt, lower, upper, flags[CLIP], cdq_r, cddq_r, flags[FIRST])
+    for b in range(n_rows):
+        for c in range(cols.size):
+            q_r[b, cols[c]] = cq_r[b, c]
+            dq_r[b, cols[c]] = cdq_r[b, c]
+            ddq_r[b, cols[c]] = cddq_r[b, c]
+        for i in range(qpos_adr.size):
+            q[b, i] = qpos[b, qpos_adr[i]]
+            dq[b, i] = qvel[b, dof_adr[i]]
+        # the force on the hand, and what the controllers read of it (the ideal sensor)
+        f = sensordata[b, adr]
+        for i in range(3):
+            F_n[b, i] = f * u[b, i]
+            if flags[FRICTION]:
+                F_t[b, i] = sensordata[b, adr + 5 + i]
+            if flags[MEASURED]:
+                F_e[b, i] = measured[b, i]
+            elif flags[FRICTION]:
+                F_e[b, i] = F_n[b, i] + F_t[b, i]
+            else:
+                F_e[b, i] = F_n[b, i]
+    if flags[SUMS]:
+        averaged_sums(site_xpos[:, site], p_s, u, F_e, sums, held_contact)
+    jac_e = joint_jacobian(xaxis, xanchor, site_xpos, site, jnt_ids, slide)
+    transpose_force(jac_e, F_e, push_N, u, flags[PUSH], tau_e)
+    return -1
+
+
+@numba.njit(cache=True)
+def _holds(flags, sim, arm, holds):
+    """The holds after the law: the right arm's held joints into τ, the left arm's into ctrl."""
+    qpos, qvel, qfrc_bias = sim[0], sim[1], sim[2]
+    tau_e, tau = arm[5], holds[13]
+    if flags[HELD]:
+        held_torque(holds[6], holds[7], holds[8], holds[9], holds[10], qpos, qvel, qfrc_bias,
+                    tau_e, holds[11], tau)  # fmt: skip
+    lq, lkp, lkd, lqpos_adr, ldof_adr, actuator = holds[:6]
+    ctrl = holds[12]
+    for b in range(qpos.shape[0]):
+        for i in range(lq.size):
+            e = lq[i] - qpos[b, lqpos_adr[i]]
+            ctrl[b, actuator[i]] = (
+                lkp[i] * e - lkd[i] * qvel[b, ldof_adr[i]] + qfrc_bias[b, ldof_adr[i]]
+            )
+
+
+__all__ = [
+    "along", "averaged_sums", "held_torque", "joint_pass", "reference_point", "shared_pass",
+    "smoother_step", "transpose_force",
+]  # fmt: skip

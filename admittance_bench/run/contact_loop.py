@@ -247,6 +247,7 @@ class ContactLoop:
             F_e=np.zeros((n, 3)), tau=np.empty((n, 7)), ctrl=np.zeros((n, self.model.nu)),
             spent=np.zeros(n),
         )  # fmt: skip
+        self.stages.prepare(self.a)  # the compiled pass, or the Python path
         # x_d's restarts ("random": depth_m |z|, z ~ N(0, 1) from each run's own stream, a child
         # of its seed apart from the controllers')
         self.restarts = [

@@ -7,11 +7,15 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import numba
 import numpy as np
 
 from admittance_bench.control import loop_kernels as lk
+from admittance_bench.control.clik import Clik
+from admittance_bench.control.prbfnn import PrbfnnController
+from admittance_bench.control.rbfnn import RbfnnController
 from admittance_bench.run.timing import COMPILING
+
+COMPILED = True  # False: every run takes the Python path (for comparing the two)
 
 
 @dataclass
@@ -75,6 +79,14 @@ class Stages:
         # CLIK's step without the copies of its outputs (copied into the step's arrays at once);
         # a CLIK without ``advance`` is called through ``step``
         self.clik_step = getattr(self.clik, "advance", None) or self.clik.step
+        self.compiled: CompiledStep | None = None
+        self.path = "python"  # which path ``physics_step`` takes (``prepare``)
+
+    def prepare(self, a: StepArrays) -> None:
+        """Pick the path of ``physics_step`` for the arrays ``a``: "compiled" (one compiled call,
+        ``CompiledStep``) when every stage is a built-in one it covers, else "python"."""
+        self.compiled = CompiledStep(a, self) if COMPILED and CompiledStep.covers(a, self) else None
+        self.path = "python" if self.compiled is None else "compiled"
 
 
 def physics_step(a: StepArrays, sub: int, measured: np.ndarray | None, s: Stages) -> None:
@@ -91,6 +103,9 @@ def physics_step(a: StepArrays, sub: int, measured: np.ndarray | None, s: Stages
     compiled (``control.loop_kernels``, bit for bit numpy's expressions); CLIK, the sensor and the
     inner controllers are called in Python (a custom inner controller works unchanged).
     """
+    if s.compiled is not None:
+        s.compiled(a, sub, measured)
+        return
     sim = s.sim
     _smoother_step(a.smooth_x, a.smooth_v, a.x_r, a.omega, a.dt, a.x_f, a.v_f)
     if a.offset is None:  # p_r (and the feedforward v_f u) in one compiled call
@@ -156,19 +171,119 @@ class Smoother:
         return x_f, v_f
 
 
-@numba.njit(cache=True)
-def _smoother_step(
-    x: np.ndarray, v: np.ndarray, x_r: np.ndarray, omega: float, dt: float,
-    x_f: np.ndarray, v_f: np.ndarray,
-) -> None:  # fmt: skip
-    """``Smoother.step`` in place on x, v (B,); x_f, v_f (B,) get the filter's output."""
-    for b in range(x.size):
-        if omega == 0.0:
-            v[b] = (x_r[b] - x[b]) / dt
-            x[b] = x_r[b]
-            v_f[b] = 0.0
-        else:
-            v[b] += dt * (omega * omega * (x_r[b] - x[b]) - 2.0 * omega * v[b])
-            x[b] += dt * v[b]
-            v_f[b] = v[b]
-        x_f[b] = x[b]
+_smoother_step = lk.smoother_step  # the kernel's former home
+
+
+class CompiledStep:
+    """``physics_step`` as one compiled call (``control.loop_kernels.shared_pass`` or
+    ``joint_pass``) per physics step, over arrays gathered once per outer period; Python's share
+    per step is the call, the timing of the inner loop and the inner controller's last outputs.
+
+    It covers (``covers``): the ideal sensor, CLIK (``control.clik.Clik``, either method; DLS with
+    the orientation only along a path), one inner controller for all rows that is exactly
+    ``RbfnnController`` or ``PrbfnnController`` (shared or per-joint networks). Anything else (a
+    sensor with noise, bias, low-pass or delay; a custom inner controller; several groups of
+    rows) takes the Python path."""
+
+    @staticmethod
+    def covers(a: StepArrays, s: Stages) -> bool:
+        """Whether the compiled pass computes this step (the class doc)."""
+        if not (getattr(s.sensor, "ideal", False) and type(s.clik) is Clik):
+            return False
+        if s.clik.orientation != a.oriented or (a.oriented and a.dls):
+            return False
+        if s.clik.method != ("dls" if a.dls else "transpose"):
+            return False
+        if len(s.inners) != 1 or not s.inners[0].whole:
+            return False
+        ctrl = s.inners[0].ctrl
+        return type(ctrl) in (RbfnnController, PrbfnnController) and ctrl.n == a.tau.shape[1]
+
+    def __init__(self, a: StepArrays, s: Stages):
+        self.s, n = s, a.tau.shape[0]
+        clik, ctrl = s.clik, s.inners[0].ctrl
+        self.ctrl, self.clik = ctrl, clik
+        if clik.chain.pos.shape[0] != n:
+            clik.chain._alloc(n)
+        m, n_c = clik.task_dim, clik.joints.n
+        self.scratch = (np.zeros((n, m)), np.zeros((n, m, n_c)), np.zeros((n, m)))
+        # the step's own arrays, written in place (the Python path makes new ones)
+        a.q, a.dq, a.F_e = np.zeros((n, 7)), np.zeros((n, 7)), np.zeros((n, 3))
+        a.F_n, a.F_t = np.zeros((n, 3)), np.zeros((n, 3))
+        self.tau_e = np.zeros((n, 7))
+        r, cap = ctrl.widths.shape
+        self.f_hat = np.zeros((n, ctrl.n))
+        self.out = (
+            a.tau, np.empty((n, ctrl.n)), np.empty((r, ctrl.input_dim)), self.f_hat,
+            np.empty((r, cap)), np.empty((r, cap)), np.empty((r, 1)), np.empty((r, 1)),
+        )  # fmt: skip
+        self.adaptive = isinstance(ctrl, PrbfnnController)
+        self.kernel = lk.joint_pass if ctrl.per_joint else lk.shared_pass
+        self.no_path = np.zeros((1, 3))
+        self.dt = a.dt
+        self.args: tuple = ()
+        self.flags: tuple = ()
+
+    def _period(self, a: StepArrays, measured: np.ndarray | None) -> None:
+        """The arguments of the period's steps (arrays a task may replace between periods)."""
+        s, clik, ctrl, sim = self.s, self.clik, self.ctrl, self.s.sim
+        has_path = a.offset is not None
+        velocity = a.dls and not has_path and a.dx.shape[1] == 3
+        flags = [False] * lk.N_FLAGS
+        flags[lk.HAS_PATH], flags[lk.VELOCITY], flags[lk.DLS] = has_path, velocity, a.dls
+        flags[lk.ORIENTED], flags[lk.FRICTION], flags[lk.PUSH] = a.oriented, a.friction, a.push
+        flags[lk.CLIP], flags[lk.HELD] = clik.clip_to_limits, bool(a.held.size)
+        flags[lk.ADAPT], flags[lk.PER_JOINT] = self.adaptive, ctrl.per_joint
+        flags[lk.SUMS] = a.averaged and a.record
+        later = tuple(flags)
+        flags[lk.SUMS], flags[lk.MEASURED] = False, measured is not None
+        self.flags = (tuple(flags), later)
+        rate_step = self.dt * ctrl.rate
+        decay = 1.0 - rate_step * ctrl.sigma_modification if ctrl.sigma_modification else 1.0
+        offset = a.offset if a.offset is not None else self.no_path
+        self.steps = [(self.dt, a.omega, float(sub), clik.damping**2, rate_step, decay)
+                      for sub in range(len(offset))]  # fmt: skip
+        chain = clik.chain
+        v_path = a.v_path if a.v_path is not None else self.no_path
+        err, jw, v = self.scratch
+        one = sim.one
+        h, hr = s.hold, s.hold_right
+        right = (h.q_hold, h.kp, h.kd, h.qpos_adr, h.dof_adr, a.held) if hr is None else (
+            hr.q_hold, hr.kp, hr.kd, hr.qpos_adr, hr.dof_adr, a.held)  # fmt: skip
+        adapt = (ctrl._window, ctrl._counters, ctrl._rule) if self.adaptive else (
+            np.zeros((2, 1, 1)), np.zeros((4, 1), dtype=np.int64), np.zeros(7))  # fmt: skip
+        self.args = (
+            (a.x_r, a.smooth_x, a.smooth_v, a.x_f, a.v_f, a.p0, a.x0, a.u, offset, v_path,
+             np.empty_like(a.p0), a.dx, a.quat),
+            (clik.hold, clik.q_r, clik.dq_r, clik._ddq_r, chain.arrays, chain.out, clik.gain,
+             clik._weight, clik.joints.lower, clik.joints.upper, err, jw, v, a.cols),
+            (sim.qpos, sim.qvel, sim.qfrc_bias, sim.sensordata, sim.site_xpos, sim.xaxis,
+             sim.xanchor, one.jnt_ids, one.slide, sim.qpos_adr, sim.dof_adr),
+            (sim._contact_adr, sim.site),
+            (a.q, a.dq, a.q_r, a.dq_r, a.ddq_r, self.tau_e),
+            (a.F_n, a.F_t, a.F_e, a.F_e if measured is None else measured, a.p_s, a.sums,
+             a.held_contact, a.push_N),
+            ctrl._law, ctrl._net, self.out, adapt,
+            (h.q_hold, h.kp, h.kd, h.qpos_adr, h.dof_adr, h.actuator, *right, a.ctrl, a.tau),
+        )  # fmt: skip
+
+    def __call__(self, a: StepArrays, sub: int, measured: np.ndarray | None) -> None:
+        if sub == 0:
+            self._period(a, measured)
+        flags = self.flags[0 if sub == 0 else 1]
+        clik, ctrl = self.clik, self.ctrl
+        if clik._first:
+            flags = (*flags[: lk.FIRST], True, *flags[lk.FIRST + 1 :])
+        step = self.steps[sub if a.offset is not None else 0]
+        c0, t0 = COMPILING.seconds, wallclock.perf_counter()
+        singular = self.kernel(flags, step, *self.args)
+        took = wallclock.perf_counter() - t0 - (COMPILING.seconds - c0)  # no compiling
+        clik._first = False
+        if singular >= 0:
+            raise np.linalg.LinAlgError(
+                f"clik: J Jᵀ + λ² I is singular in run {singular} (clik.damping={clik.damping:g}: "
+                "a damping > 0 keeps it invertible)"
+            )
+        a.spent += took / a.spent.size
+        ctrl.estimate, ctrl.regressor = self.f_hat, self.out[4]
+        ctrl.time += self.dt
