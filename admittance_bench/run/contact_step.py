@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from admittance_bench.control import loop_kernels as lk
+from admittance_bench.control import loop_table as lt
 from admittance_bench.control.clik import Clik
 from admittance_bench.control.prbfnn import PrbfnnController
 from admittance_bench.control.rbfnn import RbfnnController
@@ -103,8 +104,7 @@ def physics_step(a: StepArrays, sub: int, measured: np.ndarray | None, s: Stages
     compiled (``control.loop_kernels``, bit for bit numpy's expressions); CLIK, the sensor and the
     inner controllers are called in Python (a custom inner controller works unchanged).
     """
-    if s.compiled is not None:
-        s.compiled(a, sub, measured)
+    if s.compiled is not None and s.compiled(a, sub, measured):
         return
     sim = s.sim
     _smoother_step(a.smooth_x, a.smooth_v, a.x_r, a.omega, a.dt, a.x_f, a.v_f)
@@ -190,7 +190,7 @@ class CompiledStep:
         """Whether the compiled pass computes this step (the class doc)."""
         if not (getattr(s.sensor, "ideal", False) and type(s.clik) is Clik):
             return False
-        if s.clik.orientation != a.oriented or (a.oriented and a.dls):
+        if s.clik.orientation != a.oriented:
             return False
         if s.clik.method != ("dls" if a.dls else "transpose"):
             return False
@@ -219,15 +219,25 @@ class CompiledStep:
         )  # fmt: skip
         self.adaptive = isinstance(ctrl, PrbfnnController)
         self.kernel = lk.joint_pass if ctrl.per_joint else lk.shared_pass
-        self.no_path = np.zeros((1, 3))
+        self.table_kernel = lt.joint_table_pass if ctrl.per_joint else lt.shared_table_pass
+        self.table = lt.Table(ctrl.per_joint)
+        self.tabled = False
+        self.adapt = (ctrl._window, ctrl._counters, ctrl._rule) if self.adaptive else (
+            np.zeros((2, 1, 1)), np.zeros((4, 1), dtype=np.int64), np.zeros(7))  # fmt: skip
+        self.no_path, self.p_r = np.zeros((1, 3)), np.zeros((n, 3))
+        self.qpos_adr = np.asarray(s.sim.qpos_adr, dtype=np.int64)  # the table's int64
+        self.dof_adr = np.asarray(s.sim.dof_adr, dtype=np.int64)
         self.dt = a.dt
         self.args: tuple = ()
         self.flags: tuple = ()
+        self.steps: list[tuple] = []
+        self.fallback = False
 
     def _period(self, a: StepArrays, measured: np.ndarray | None) -> None:
         """The arguments of the period's steps (arrays a task may replace between periods)."""
         s, clik, ctrl, sim = self.s, self.clik, self.ctrl, self.s.sim
         has_path = a.offset is not None
+        self.fallback = a.dls and a.oriented and not has_path
         velocity = a.dls and not has_path and a.dx.shape[1] == 3
         flags = [False] * lk.N_FLAGS
         flags[lk.HAS_PATH], flags[lk.VELOCITY], flags[lk.DLS] = has_path, velocity, a.dls
@@ -243,40 +253,51 @@ class CompiledStep:
         offset = a.offset if a.offset is not None else self.no_path
         self.steps = [(self.dt, a.omega, float(sub), clik.damping**2, rate_step, decay)
                       for sub in range(len(offset))]  # fmt: skip
-        chain = clik.chain
+        chain, one = clik.chain, sim.one
         v_path = a.v_path if a.v_path is not None else self.no_path
         err, jw, v = self.scratch
-        one = sim.one
         h, hr = s.hold, s.hold_right
         right = (h.q_hold, h.kp, h.kd, h.qpos_adr, h.dof_adr, a.held) if hr is None else (
             hr.q_hold, hr.kp, hr.kd, hr.qpos_adr, hr.dof_adr, a.held)  # fmt: skip
-        adapt = (ctrl._window, ctrl._counters, ctrl._rule) if self.adaptive else (
-            np.zeros((2, 1, 1)), np.zeros((4, 1), dtype=np.int64), np.zeros(7))  # fmt: skip
-        self.args = (
+        groups = (
             (a.x_r, a.smooth_x, a.smooth_v, a.x_f, a.v_f, a.p0, a.x0, a.u, offset, v_path,
-             np.empty_like(a.p0), a.dx, a.quat),
+             self.p_r, a.dx, a.quat),
             (clik.hold, clik.q_r, clik.dq_r, clik._ddq_r, chain.arrays, chain.out, clik.gain,
              clik._weight, clik.joints.lower, clik.joints.upper, err, jw, v, a.cols),
             (sim.qpos, sim.qvel, sim.qfrc_bias, sim.sensordata, sim.site_xpos, sim.xaxis,
-             sim.xanchor, one.jnt_ids, one.slide, sim.qpos_adr, sim.dof_adr),
+             sim.xanchor, one.jnt_ids, one.slide, self.qpos_adr, self.dof_adr),
             (sim._contact_adr, sim.site),
             (a.q, a.dq, a.q_r, a.dq_r, a.ddq_r, self.tau_e),
             (a.F_n, a.F_t, a.F_e, a.F_e if measured is None else measured, a.p_s, a.sums,
              a.held_contact, a.push_N),
-            ctrl._law, ctrl._net, self.out, adapt,
+            ctrl._law, ctrl._net, self.out, self.adapt,
             (h.q_hold, h.kp, h.kd, h.qpos_adr, h.dof_adr, h.actuator, *right, a.ctrl, a.tau),
         )  # fmt: skip
+        flat = [*groups[0], *groups[1][:4], *chain.arrays, *chain.out, *groups[1][6:]]
+        for g in groups[2], groups[4], groups[5], *groups[6:]:
+            flat.extend(g)
+        # the arrays by address (one table, rewritten where an array was replaced), or, if
+        # one does not fit its slot, as they are (numba converts each at every call)
+        self.tabled = self.table.set(flat, sim._contact_adr, sim.site)
+        self.args = () if self.tabled else groups
 
-    def __call__(self, a: StepArrays, sub: int, measured: np.ndarray | None) -> None:
+    def __call__(self, a: StepArrays, sub: int, measured: np.ndarray | None) -> bool:
+        """Step ``sub`` of the period (``physics_step``'s arguments); False: not covered (DLS
+        with the orientation but no path: the Python path raises what it raises)."""
         if sub == 0:
             self._period(a, measured)
+        if self.fallback:
+            return False
         flags = self.flags[0 if sub == 0 else 1]
         clik, ctrl = self.clik, self.ctrl
         if clik._first:
             flags = (*flags[: lk.FIRST], True, *flags[lk.FIRST + 1 :])
         step = self.steps[sub if a.offset is not None else 0]
         c0, t0 = COMPILING.seconds, wallclock.perf_counter()
-        singular = self.kernel(flags, step, *self.args)
+        if self.tabled:
+            singular = self.table_kernel(self.table.table, flags, step)
+        else:
+            singular = self.kernel(flags, step, *self.args)
         took = wallclock.perf_counter() - t0 - (COMPILING.seconds - c0)  # no compiling
         clik._first = False
         if singular >= 0:
@@ -287,3 +308,4 @@ class CompiledStep:
         a.spent += took / a.spent.size
         ctrl.estimate, ctrl.regressor = self.f_hat, self.out[4]
         ctrl.time += self.dt
+        return True
