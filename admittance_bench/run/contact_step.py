@@ -227,11 +227,13 @@ class CompiledStep:
         self.no_path, self.p_r = np.zeros((1, 3)), np.zeros((n, 3))
         self.qpos_adr = np.asarray(s.sim.qpos_adr, dtype=np.int64)  # the table's int64
         self.dof_adr = np.asarray(s.sim.dof_adr, dtype=np.int64)
-        self.dt = a.dt
+        self.dt, self.single = a.dt, n == 1
         self.args: tuple = ()
         self.flags: tuple = ()
         self.steps: list[tuple] = []
         self.fallback = False
+        self.static: tuple | None = None
+        self.static_flat: tuple = ()
 
     def _period(self, a: StepArrays, measured: np.ndarray | None) -> None:
         """The arguments of the period's steps (arrays a task may replace between periods)."""
@@ -253,33 +255,41 @@ class CompiledStep:
         offset = a.offset if a.offset is not None else self.no_path
         self.steps = [(self.dt, a.omega, float(sub), clik.damping**2, rate_step, decay)
                       for sub in range(len(offset))]  # fmt: skip
-        chain, one = clik.chain, sim.one
         v_path = a.v_path if a.v_path is not None else self.no_path
-        err, jw, v = self.scratch
-        h, hr = s.hold, s.hold_right
-        right = (h.q_hold, h.kp, h.kd, h.qpos_adr, h.dof_adr, a.held) if hr is None else (
-            hr.q_hold, hr.kp, hr.kd, hr.qpos_adr, hr.dof_adr, a.held)  # fmt: skip
-        groups = (
-            (a.x_r, a.smooth_x, a.smooth_v, a.x_f, a.v_f, a.p0, a.x0, a.u, offset, v_path,
-             self.p_r, a.dx, a.quat),
-            (clik.hold, clik.q_r, clik.dq_r, clik._ddq_r, chain.arrays, chain.out, clik.gain,
-             clik._weight, clik.joints.lower, clik.joints.upper, err, jw, v, a.cols),
-            (sim.qpos, sim.qvel, sim.qfrc_bias, sim.sensordata, sim.site_xpos, sim.xaxis,
-             sim.xanchor, one.jnt_ids, one.slide, self.qpos_adr, self.dof_adr),
-            (sim._contact_adr, sim.site),
-            (a.q, a.dq, a.q_r, a.dq_r, a.ddq_r, self.tau_e),
-            (a.F_n, a.F_t, a.F_e, a.F_e if measured is None else measured, a.p_s, a.sums,
-             a.held_contact, a.push_N),
-            ctrl._law, ctrl._net, self.out, self.adapt,
-            (h.q_hold, h.kp, h.kd, h.qpos_adr, h.dof_adr, h.actuator, *right, a.ctrl, a.tau),
-        )  # fmt: skip
-        flat = [*groups[0], *groups[1][:4], *chain.arrays, *chain.out, *groups[1][6:]]
-        for g in groups[2], groups[4], groups[5], *groups[6:]:
-            flat.extend(g)
+        if self.static is None:  # the arrays that stay the same objects over the pass
+            chain, one, h, hr = clik.chain, sim.one, s.hold, s.hold_right
+            err, jw, v = self.scratch
+            right = (h.q_hold, h.kp, h.kd, h.qpos_adr, h.dof_adr, a.held) if hr is None else (
+                hr.q_hold, hr.kp, hr.kd, hr.qpos_adr, hr.dof_adr, a.held)  # fmt: skip
+            self.static = (
+                (clik.hold, clik.q_r, clik.dq_r, clik._ddq_r, chain.arrays, chain.out, clik.gain,
+                 clik._weight, clik.joints.lower, clik.joints.upper, err, jw, v, a.cols),
+                (sim.qpos, sim.qvel, sim.qfrc_bias, sim.sensordata, sim.site_xpos, sim.xaxis,
+                 sim.xanchor, one.jnt_ids, one.slide, self.qpos_adr, self.dof_adr),
+                (sim._contact_adr, sim.site),
+                ctrl._law, ctrl._net, self.out, self.adapt,
+                (h.q_hold, h.kp, h.kd, h.qpos_adr, h.dof_adr, h.actuator, *right, a.ctrl, a.tau),
+            )  # fmt: skip
+            c = self.static[0]
+            self.static_flat = (
+                [*c[:4], *c[4], *c[5], *c[6:]], [*self.static[1]],
+                [x for g in self.static[3:] for x in g],
+            )  # fmt: skip
+        # the arrays a task may replace between periods (x_r, the path, the surface, ...)
+        ref = (a.x_r, a.smooth_x, a.smooth_v, a.x_f, a.v_f, a.p0, a.x0, a.u, offset, v_path,
+               self.p_r, a.dx, a.quat)  # fmt: skip
+        arm = (a.q, a.dq, a.q_r, a.dq_r, a.ddq_r, self.tau_e)
+        force = (a.F_n, a.F_t, a.F_e, a.F_e if measured is None else measured, a.p_s, a.sums,
+                 a.held_contact, a.push_N)  # fmt: skip
+        c_flat, sim_flat, rest_flat = self.static_flat
         # the arrays by address (one table, rewritten where an array was replaced), or, if
         # one does not fit its slot, as they are (numba converts each at every call)
-        self.tabled = self.table.set(flat, sim._contact_adr, sim.site)
-        self.args = () if self.tabled else groups
+        self.tabled = self.table.set(
+            [*ref, *c_flat, *sim_flat, *arm, *force, *rest_flat], sim._contact_adr, sim.site
+        )
+        if not self.tabled:
+            st = self.static
+            self.args = (ref, st[0], st[1], st[2], arm, force, *st[3:])
 
     def __call__(self, a: StepArrays, sub: int, measured: np.ndarray | None) -> bool:
         """Step ``sub`` of the period (``physics_step``'s arguments); False: not covered (DLS
@@ -305,7 +315,10 @@ class CompiledStep:
                 f"clik: J Jᵀ + λ² I is singular in run {singular} (clik.damping={clik.damping:g}: "
                 "a damping > 0 keeps it invertible)"
             )
-        a.spent += took / a.spent.size
+        if self.single:  # one row: a scalar add (an array's += costs a µs)
+            a.spent[0] += took
+        else:
+            a.spent += took / a.spent.size
         ctrl.estimate, ctrl.regressor = self.f_hat, self.out[4]
         ctrl.time += self.dt
         return True
