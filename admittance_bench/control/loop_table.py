@@ -5,7 +5,8 @@ converts each at every call (≈ 0.15 µs apiece: about as long as the pass's ow
 B = 1). ``Table`` instead keeps, for each array, its address, shape and strides in one int64
 array, rewritten only for the arrays that were replaced since the last call; the compiled side
 (``shared_table_pass``, ``joint_table_pass``) rebuilds the arrays from it (no copy: views of the
-same memory) and runs the pass. The table keeps every array it lists alive.
+same memory) and runs the pass (the same calls as ``shared_pass`` and ``joint_pass``). The table
+keeps every array it lists alive.
 
 Each slot has a fixed kind (dtype and dimensions: ``SLOTS``). Every array must be C-contiguous
 except the physics' ``qpos`` and ``qvel`` (a ``mujoco.batch`` row stride); an array that does not
@@ -23,9 +24,11 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from admittance_bench.control import loop_kernels as lk
+from admittance_bench.control import rbf_kernels as rk
 
 WIDTH = 8  # table entries per slot: address, shape (3), strides in bytes (3), unused
-HEADER = 8  # leading entries: the contact sensor's address, the hand site
+HEADER = 8  # leading entries: the contact sensor's address, the hand site, a zero (``ZERO``)
+ZERO = 2
 
 # every slot: its dtype and dimensions ("s": a float64 2-D array with a row stride), in order
 F1, F2, F3, I1, I2, B1, B2, S2 = "f1", "f2", "f3", "i1", "i2", "b1", "b2", "s2"
@@ -102,49 +105,49 @@ def _pointer(typingctx, address):
     return types.voidptr(types.int64), codegen
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _f1(t, k):
     o = HEADER + WIDTH * k
     return numba.carray(_pointer(t[o]), (t[o + 1],), np.float64)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _f2(t, k):
     o = HEADER + WIDTH * k
     return numba.carray(_pointer(t[o]), (t[o + 1], t[o + 2]), np.float64)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _f3(t, k):
     o = HEADER + WIDTH * k
     return numba.carray(_pointer(t[o]), (t[o + 1], t[o + 2], t[o + 3]), np.float64)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _i1(t, k):
     o = HEADER + WIDTH * k
     return numba.carray(_pointer(t[o]), (t[o + 1],), np.int64)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _i2(t, k):
     o = HEADER + WIDTH * k
     return numba.carray(_pointer(t[o]), (t[o + 1], t[o + 2]), np.int64)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _b1(t, k):
     o = HEADER + WIDTH * k
     return numba.carray(_pointer(t[o]), (t[o + 1],), np.bool_)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _b2(t, k):
     o = HEADER + WIDTH * k
     return numba.carray(_pointer(t[o]), (t[o + 1], t[o + 2]), np.bool_)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _s2(t, k):
     o = HEADER + WIDTH * k
     base = numba.carray(_pointer(t[o]), (1,), np.float64)
@@ -154,26 +157,48 @@ def _s2(t, k):
 @numba.njit(cache=True)
 def _groups(t):
     """Every group of the pass but the law (``loop_kernels``' notes), from the table."""
-    ref = (_f1(t, 0), _f1(t, 1), _f1(t, 2), _f1(t, 3), _f1(t, 4), _f2(t, 5), _f1(t, 6),
-           _f2(t, 7), _f2(t, 8), _f2(t, 9), _f2(t, 10), _f2(t, 11), _f2(t, 12))  # fmt: skip
-    arrays = (_i1(t, 17), _f2(t, 18), _i1(t, 19), _f2(t, 20), _i2(t, 21), _f1(t, 22))
-    chain_out = (_f2(t, 23), _f3(t, 24), _f2(t, 25), _f3(t, 26))
-    clik = (_f2(t, 13), _f2(t, 14), _f2(t, 15), _f2(t, 16), arrays, chain_out, _f1(t, 27),
-            _f1(t, 28), _f1(t, 29), _f1(t, 30), _f2(t, 31), _f3(t, 32), _f2(t, 33),
-            _i1(t, 34))  # fmt: skip
-    sim = (_s2(t, 35), _s2(t, 36), _f2(t, 37), _f2(t, 38), _f3(t, 39), _f3(t, 40), _f3(t, 41),
-           _i1(t, 42), _b1(t, 43), _i1(t, 44), _i1(t, 45))  # fmt: skip
+    z = t[ZERO]  # 0, read at run time: slot numbers z + k are not literals (numba would compile
+    # each helper once per literal slot number)
+    ref = (
+        _f1(t, z + 0), _f1(t, z + 1), _f1(t, z + 2), _f1(t, z + 3), _f1(t, z + 4),
+        _f2(t, z + 5), _f1(t, z + 6), _f2(t, z + 7), _f2(t, z + 8), _f2(t, z + 9),
+        _f2(t, z + 10), _f2(t, z + 11), _f2(t, z + 12),
+    )  # fmt: skip
+    arrays = (
+        _i1(t, z + 17), _f2(t, z + 18), _i1(t, z + 19), _f2(t, z + 20), _i2(t, z + 21),
+        _f1(t, z + 22),
+    )  # fmt: skip
+    chain_out = (_f2(t, z + 23), _f3(t, z + 24), _f2(t, z + 25), _f3(t, z + 26))
+    clik = (
+        _f2(t, z + 13), _f2(t, z + 14), _f2(t, z + 15), _f2(t, z + 16), arrays, chain_out,
+        _f1(t, z + 27), _f1(t, z + 28), _f1(t, z + 29), _f1(t, z + 30), _f2(t, z + 31),
+        _f3(t, z + 32), _f2(t, z + 33), _i1(t, z + 34),
+    )  # fmt: skip
+    sim = (
+        _s2(t, z + 35), _s2(t, z + 36), _f2(t, z + 37), _f2(t, z + 38), _f3(t, z + 39),
+        _f3(t, z + 40), _f3(t, z + 41), _i1(t, z + 42), _b1(t, z + 43), _i1(t, z + 44),
+        _i1(t, z + 45),
+    )  # fmt: skip
     where = (t[0], t[1])
-    arm = (_f2(t, 46), _f2(t, 47), _f2(t, 48), _f2(t, 49), _f2(t, 50), _f2(t, 51))
-    force = (_f2(t, 52), _f2(t, 53), _f2(t, 54), _f2(t, 55), _f2(t, 56), _f2(t, 57),
-             _b1(t, 58), _f1(t, 59))  # fmt: skip
-    net = (_f3(t, 63), _f2(t, 64), _b2(t, 65), _f3(t, 66))
-    out = (_f2(t, 67), _f2(t, 68), _f2(t, 69), _f2(t, 70), _f2(t, 71), _f2(t, 72), _f2(t, 73),
-           _f2(t, 74))  # fmt: skip
-    adapt = (_f3(t, 75), _i2(t, 76), _f1(t, 77))
-    holds = (_f1(t, 78), _f1(t, 79), _f1(t, 80), _i1(t, 81), _i1(t, 82), _i1(t, 83),
-             _f1(t, 84), _f1(t, 85), _f1(t, 86), _i1(t, 87), _i1(t, 88), _i1(t, 89),
-             _f2(t, 90), _f2(t, 91))  # fmt: skip
+    arm = (
+        _f2(t, z + 46), _f2(t, z + 47), _f2(t, z + 48), _f2(t, z + 49), _f2(t, z + 50),
+        _f2(t, z + 51),
+    )  # fmt: skip
+    force = (
+        _f2(t, z + 52), _f2(t, z + 53), _f2(t, z + 54), _f2(t, z + 55), _f2(t, z + 56),
+        _f2(t, z + 57), _b1(t, z + 58), _f1(t, z + 59),
+    )  # fmt: skip
+    net = (_f3(t, z + 63), _f2(t, z + 64), _b2(t, z + 65), _f3(t, z + 66))
+    out = (
+        _f2(t, z + 67), _f2(t, z + 68), _f2(t, z + 69), _f2(t, z + 70), _f2(t, z + 71),
+        _f2(t, z + 72), _f2(t, z + 73), _f2(t, z + 74),
+    )  # fmt: skip
+    adapt = (_f3(t, z + 75), _i2(t, z + 76), _f1(t, z + 77))
+    holds = (
+        _f1(t, z + 78), _f1(t, z + 79), _f1(t, z + 80), _i1(t, z + 81), _i1(t, z + 82),
+        _i1(t, z + 83), _f1(t, z + 84), _f1(t, z + 85), _f1(t, z + 86), _i1(t, z + 87),
+        _i1(t, z + 88), _i1(t, z + 89), _f2(t, z + 90), _f2(t, z + 91),
+    )  # fmt: skip
     return ref, clik, sim, where, arm, force, net, out, adapt, holds
 
 
@@ -181,15 +206,34 @@ def _groups(t):
 def shared_table_pass(t, flags, step):
     """``loop_kernels.shared_pass`` on the arrays of table ``t`` (``Table.table``)."""
     ref, clik, sim, where, arm, force, net, out, adapt, holds = _groups(t)
-    law = (_f2(t, 60), _i1(t, 61), _f2(t, 62))
-    return lk.shared_pass(flags, step, ref, clik, sim, where, arm, force, law, net, out, adapt,
-                          holds)  # fmt: skip
+    z = t[ZERO]
+    singular = lk._reference(flags, step, ref, clik, sim, where, arm, force)
+    if singular >= 0:
+        return singular
+    law = (_f2(t, z + 60), _i1(t, z + 61), _f2(t, z + 62))
+    rk.torque_step(arm, law, net, step[lk.LAW_STEP], step[lk.LAW_DECAY], out[:6])
+    if flags[lk.ADAPT]:
+        window, counters, rule = adapt
+        rk.adapt(out[2], out[4], out[5], step[lk.DT], net, window, counters, rule)
+    lk._holds(flags, sim, arm, holds)
+    return -1
 
 
 @numba.njit(cache=True)
 def joint_table_pass(t, flags, step):
     """``loop_kernels.joint_pass`` on the arrays of table ``t`` (``Table.table``)."""
     ref, clik, sim, where, arm, force, net, out, adapt, holds = _groups(t)
-    law = (_f2(t, 60), _i1(t, 61), _f3(t, 62))
-    return lk.joint_pass(flags, step, ref, clik, sim, where, arm, force, law, net, out, adapt,
-                         holds)  # fmt: skip
+    z = t[ZERO]
+    singular = lk._reference(flags, step, ref, clik, sim, where, arm, force)
+    if singular >= 0:
+        return singular
+    law = (_f2(t, z + 60), _i1(t, z + 61), _f3(t, z + 62))
+    law_step, decay = step[lk.LAW_STEP], step[lk.LAW_DECAY]
+    if flags[lk.ADAPT]:
+        window, counters, rule = adapt
+        rk.joint_adapt_step(arm, law, net, law_step, decay, out, step[lk.DT], window, counters,
+                            rule)  # fmt: skip
+    else:
+        rk.joint_torque_step(arm, law, net, law_step, decay, out)
+    lk._holds(flags, sim, arm, holds)
+    return -1
