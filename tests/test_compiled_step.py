@@ -117,8 +117,10 @@ def test_a_sensor_with_noise_takes_the_python_path() -> None:
     _same(out[False][0], out[True][0])
 
 
-def test_the_path_is_recorded_in_the_tracking_block() -> None:
-    cfg = stack_config(compose_config(["experiment=benchmark", *SHORT]), False)
-    (result,) = closed_loop_pass([cfg], lambda message: None)
-    assert not isinstance(result, Stopped)
-    assert result[1]["physics_path"] == "compiled"
+def test_the_path_is_recorded_in_the_tracking_block_with_the_timings() -> None:
+    for timings, path in (("true", "compiled"), ("false", None)):
+        overrides = ["experiment=benchmark", *SHORT, f"experiment.record_timings={timings}"]
+        cfg = stack_config(compose_config(overrides), False)
+        (result,) = closed_loop_pass([cfg], lambda message: None)
+        assert not isinstance(result, Stopped)
+        assert result[1]["physics_path"] == path

@@ -425,6 +425,14 @@ class ContactLoop:
     def poses_of(self, b: int) -> Episode:
         return self.poses.series(b, group=self.labels[b])
 
+    def physics_path(self) -> str | None:
+        """The physics step's path, "compiled" or "python" (``run.contact_step``); None with
+        timings off: like the timings it tells how a run was computed, which a run in a batch
+        may not share with the same run alone (the numbers are the same either way)."""
+        if not self.cfg.experiment.record_timings:
+            return None
+        return self.stages.path
+
     def spent_us(self, b: int) -> float | None:
         """Run b's inner-loop time per physics step [µs] (None: timings off)."""
         if not self.cfg.experiment.record_timings:

@@ -134,7 +134,7 @@ class FullStackTask(ContactTask):
         )  # fmt: skip
         if us is None:
             trk["controller_us_per_step"] = None
-        trk["physics_path"] = loop.stages.path  # "compiled" or "python" (run.contact_step)
+        trk["physics_path"] = loop.physics_path()  # "compiled" or "python" (run.contact_step)
         series = loop.series_of(b, rows)
         label = loop.labels[b]
         if replays is not None:  # the replays the metrics score, in N, for the recording

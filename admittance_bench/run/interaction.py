@@ -158,7 +158,7 @@ class SurfaceTask(ContactTask):
             diag_int(diag, "nodes_initial"), diag_int(diag, "nodes_added"),
             diag_int(diag, "nodes_pruned"), loop.spent_us(b),
         )  # fmt: skip
-        trk["physics_path"] = loop.stages.path  # "compiled" or "python" (run.contact_step)
+        trk["physics_path"] = loop.physics_path()  # "compiled" or "python" (run.contact_step)
         job = task_block(rows, eval_start)
         return adm, trk, job, loop.series_of(b, rows) | loop.poses_of(b)
 
