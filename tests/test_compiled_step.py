@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from admittance_bench.control import loop_table
 from admittance_bench.run import contact_step
 from admittance_bench.run.benchmark import closed_loop_pass, stack_config
 from admittance_bench.run.compose import compose_config
@@ -124,3 +125,15 @@ def test_the_path_is_recorded_in_the_tracking_block_with_the_timings() -> None:
         (result,) = closed_loop_pass([cfg], lambda message: None)
         assert not isinstance(result, Stopped)
         assert result[1]["physics_path"] == path
+
+
+def test_an_array_the_table_cannot_take_sends_the_step_down_the_python_path(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    cfg = stack_config(compose_config(["experiment=benchmark", *SHORT]), False)
+    (compiled,) = closed_loop_pass([cfg], lambda message: None)
+    monkeypatch.setattr(loop_table.Table, "set", lambda self, arrays, adr, site: False)
+    (python,) = closed_loop_pass([cfg], lambda message: None)
+    assert compiled[1]["physics_path"] == "compiled"
+    assert python[1]["physics_path"] == "python"
+    _same([python], [compiled])

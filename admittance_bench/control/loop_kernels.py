@@ -23,7 +23,6 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from admittance_bench.control import rbf_kernels as rk
 from admittance_bench.control.clik import dls_rate, integrate, orientation_error, transpose_rate
 from admittance_bench.kinematics.chain import joint_jacobian, solve_chain
 
@@ -129,8 +128,9 @@ def smoother_step(
 
 # ------------------------------------------------------------- the whole physics-rate pass
 #
-# ``shared_pass`` and ``joint_pass`` are one physics step of the contact loop over B rows for the
-# built-in inner controllers (RBFNN and PRBFNN, the shared network or one per joint): everything
+# ``loop_table.shared_table_pass`` and ``joint_table_pass`` are one physics step of the contact loop
+# over B rows for the built-in inner controllers (RBFNN and PRBFNN, the shared network or one per
+# joint), from the pieces below (``_reference``, the law of ``rbf_kernels``, ``_holds``): everything
 # ``run.contact_step.physics_step`` does between two ``mj_step`` calls, in its order and with its
 # expressions (the kernels it calls, called here from one compiled function). Its arguments, in
 # groups (plain tuples, prepared once per outer period by ``run.contact_step.CompiledStep``):
@@ -157,36 +157,6 @@ HAS_PATH, VELOCITY, DLS, ORIENTED, FRICTION, MEASURED, SUMS, PUSH, CLIP, FIRST =
 HELD, ADAPT, PER_JOINT = 10, 11, 12
 N_FLAGS = 13
 DT, OMEGA, SUB, DAMPING2, LAW_STEP, LAW_DECAY = range(6)
-
-
-@numba.njit(cache=True)
-def shared_pass(flags, step, ref, clik, sim, where, arm, force, law, net, out, adapt, holds):
-    """One physics step's controllers over B rows, the shared network (the notes above)."""
-    singular = _reference(flags, step, ref, clik, sim, where, arm, force)
-    if singular >= 0:
-        return singular
-    rk.torque_step(arm, law, net, step[LAW_STEP], step[LAW_DECAY], out[:6])
-    if flags[ADAPT]:
-        window, counters, rule = adapt
-        rk.adapt(out[2], out[4], out[5], step[DT], net, window, counters, rule)
-    _holds(flags, sim, arm, holds)
-    return -1
-
-
-@numba.njit(cache=True)
-def joint_pass(flags, step, ref, clik, sim, where, arm, force, law, net, out, adapt, holds):
-    """``shared_pass`` with one network per joint (``rbf_kernels.joint_torque_step``)."""
-    singular = _reference(flags, step, ref, clik, sim, where, arm, force)
-    if singular >= 0:
-        return singular
-    law_step, decay = step[LAW_STEP], step[LAW_DECAY]
-    if flags[ADAPT]:
-        window, counters, rule = adapt
-        rk.joint_adapt_step(arm, law, net, law_step, decay, out, step[DT], window, counters, rule)
-    else:
-        rk.joint_torque_step(arm, law, net, law_step, decay, out)
-    _holds(flags, sim, arm, holds)
-    return -1
 
 
 @numba.njit(cache=True)
@@ -293,6 +263,5 @@ def _holds(flags, sim, arm, holds):
 
 
 __all__ = [
-    "along", "averaged_sums", "held_torque", "joint_pass", "reference_point", "shared_pass",
-    "smoother_step", "transpose_force",
+    "along", "averaged_sums", "held_torque", "reference_point", "smoother_step", "transpose_force",
 ]  # fmt: skip

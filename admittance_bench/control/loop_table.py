@@ -1,16 +1,15 @@
 """The compiled physics pass's arrays handed over as one table of addresses.
 
-``loop_kernels.shared_pass`` and ``joint_pass`` read about ninety arrays. Passed as arrays, numba
-converts each at every call (≈ 0.15 µs apiece: about as long as the pass's own arithmetic at
+The compiled physics pass (``loop_kernels``' notes) reads about ninety arrays. Passed as arrays,
+numba converts each at every call (≈ 0.15 µs apiece: about as long as the pass's own arithmetic at
 B = 1). ``Table`` instead keeps, for each array, its address, shape and strides in one int64
 array, rewritten only for the arrays that were replaced since the last call; the compiled side
 (``shared_table_pass``, ``joint_table_pass``) rebuilds the arrays from it (no copy: views of the
-same memory) and runs the pass (the same calls as ``shared_pass`` and ``joint_pass``). The table
-keeps every array it lists alive.
+same memory) and runs the pass. The table keeps every array it lists alive.
 
 Each slot has a fixed kind (dtype and dimensions: ``SLOTS``). Every array must be C-contiguous
 except the physics' ``qpos`` and ``qvel`` (a ``mujoco.batch`` row stride); an array that does not
-fit its slot makes ``Table.set`` return False (the caller passes the arrays as they are instead).
+fit its slot makes ``Table.set`` return False (the caller takes the Python path instead).
 """
 
 from __future__ import annotations
@@ -204,7 +203,8 @@ def _groups(t):
 
 @numba.njit(cache=True)
 def shared_table_pass(t, flags, step):
-    """``loop_kernels.shared_pass`` on the arrays of table ``t`` (``Table.table``)."""
+    """One physics step (the shared network) on the arrays of table ``t`` (``Table.table``);
+    -1, or the first row whose DLS matrix is singular (then nothing after CLIK's rate ran)."""
     ref, clik, sim, where, arm, force, net, out, adapt, holds = _groups(t)
     z = t[ZERO]
     singular = lk._reference(flags, step, ref, clik, sim, where, arm, force)
@@ -221,7 +221,8 @@ def shared_table_pass(t, flags, step):
 
 @numba.njit(cache=True)
 def joint_table_pass(t, flags, step):
-    """``loop_kernels.joint_pass`` on the arrays of table ``t`` (``Table.table``)."""
+    """``shared_table_pass`` with one network per joint (``rbf_kernels.joint_adapt_step`` or
+    ``joint_torque_step``)."""
     ref, clik, sim, where, arm, force, net, out, adapt, holds = _groups(t)
     z = t[ZERO]
     singular = lk._reference(flags, step, ref, clik, sim, where, arm, force)

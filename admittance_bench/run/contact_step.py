@@ -175,9 +175,10 @@ _smoother_step = lk.smoother_step  # the kernel's former home
 
 
 class CompiledStep:
-    """``physics_step`` as one compiled call (``control.loop_kernels.shared_pass`` or
-    ``joint_pass``) per physics step, over arrays gathered once per outer period; Python's share
-    per step is the call, the timing of the inner loop and the inner controller's last outputs.
+    """``physics_step`` as one compiled call (``control.loop_table.shared_table_pass`` or
+    ``joint_table_pass``) per physics step, over arrays gathered once per outer period; Python's
+    share per step is the call, the timing of the inner loop and the inner controller's last
+    outputs.
 
     It covers (``covers``): the ideal sensor, CLIK (``control.clik.Clik``, either method; DLS with
     the orientation only along a path), one inner controller for all rows that is exactly
@@ -218,7 +219,6 @@ class CompiledStep:
             np.empty((r, cap)), np.empty((r, cap)), np.empty((r, 1)), np.empty((r, 1)),
         )  # fmt: skip
         self.adaptive = isinstance(ctrl, PrbfnnController)
-        self.kernel = lk.joint_pass if ctrl.per_joint else lk.shared_pass
         self.table_kernel = lt.joint_table_pass if ctrl.per_joint else lt.shared_table_pass
         self.table = lt.Table(ctrl.per_joint)
         self.tabled = False
@@ -228,7 +228,6 @@ class CompiledStep:
         self.qpos_adr = np.asarray(s.sim.qpos_adr, dtype=np.int64)  # the table's int64
         self.dof_adr = np.asarray(s.sim.dof_adr, dtype=np.int64)
         self.dt, self.single = a.dt, n == 1
-        self.args: tuple = ()
         self.flags: tuple = ()
         self.steps: list[tuple] = []
         self.fallback = False
@@ -287,9 +286,8 @@ class CompiledStep:
         self.tabled = self.table.set(
             [*ref, *c_flat, *sim_flat, *arm, *force, *rest_flat], sim._contact_adr, sim.site
         )
-        if not self.tabled:
-            st = self.static
-            self.args = (ref, st[0], st[1], st[2], arm, force, *st[3:])
+        if not self.tabled:  # an array the table cannot take (e.g. a strided one from a task)
+            self.fallback, s.path = True, "python"
 
     def __call__(self, a: StepArrays, sub: int, measured: np.ndarray | None) -> bool:
         """Step ``sub`` of the period (``physics_step``'s arguments); False: not covered (DLS
@@ -304,10 +302,7 @@ class CompiledStep:
             flags = (*flags[: lk.FIRST], True, *flags[lk.FIRST + 1 :])
         step = self.steps[sub if a.offset is not None else 0]
         c0, t0 = COMPILING.seconds, wallclock.perf_counter()
-        if self.tabled:
-            singular = self.table_kernel(self.table.table, flags, step)
-        else:
-            singular = self.kernel(flags, step, *self.args)
+        singular = self.table_kernel(self.table.table, flags, step)
         took = wallclock.perf_counter() - t0 - (COMPILING.seconds - c0)  # no compiling
         clik._first = False
         if singular >= 0:
