@@ -248,6 +248,7 @@ class ContactLoop:
             F_e=np.zeros((n, 3)), tau=np.empty((n, 7)), ctrl=np.zeros((n, self.model.nu)),
             spent=np.zeros(n),
         )  # fmt: skip
+        self.stages.prepare(self.a)  # the compiled pass, or the Python path
         # x_d's restarts ("random": depth_m |z|, z ~ N(0, 1) from each run's own stream, a child
         # of its seed apart from the controllers')
         self.restarts = [
@@ -432,6 +433,14 @@ class ContactLoop:
 
     def poses_of(self, b: int) -> Episode:
         return self.poses.series(b, group=self.labels[b])
+
+    def physics_path(self) -> str | None:
+        """The physics step's path, "compiled" or "python" (``run.contact_step``); None with
+        timings off: like the timings it tells how a run was computed, which a run in a batch
+        may not share with the same run alone (the numbers are the same either way)."""
+        if not self.cfg.experiment.record_timings:
+            return None
+        return self.stages.path
 
     def spent_us(self, b: int) -> float | None:
         """Run b's inner-loop time per physics step [µs] (None: timings off)."""
