@@ -350,7 +350,9 @@ def test_readme_examples_run_verbatim(
     """Each README's dm_env and Gymnasium examples, exactly as printed: 200 steps of 10 ms on the
     slow profile, a return in [0, 200] (rewards in (0, 1]) and the episode's metrics."""
     blocks = [b.split("```", 1)[0] for b in readme.read_text().split("```python\n")[1:]]
-    (code,) = [b for b in blocks if call in b and 'action="admittance"' not in b]
+    # the admittance-level example and the Stable-Baselines3 one (not a dependency) aside
+    others = ('action="admittance"', "stable_baselines3")
+    (code,) = [b for b in blocks if call in b and not any(o in b for o in others)]
     exec(compile(code, str(readme), "exec"), {})
     ret, metrics = capsys.readouterr().out.split(" ", 1)
     assert 0.0 <= float(ret) <= 200.0 and "'steps': 200" in metrics

@@ -301,11 +301,11 @@ class ContactLoop:
         k = SETTLING
         try:
             with np.errstate(all="ignore"):  # dead rows may hold NaN; they are not stepped
-                self._settle()
-                self._contact()
+                self.settle_arm()
+                self.start_contact()
                 k = 0
                 for k in range(self.samples if self.sim.alive.any() else 0):
-                    if not self._sample(k):
+                    if not self.sample(k):
                         break
         except (ConfigError, ModelError):
             raise
@@ -313,13 +313,14 @@ class ContactLoop:
             return [self._stopped(err, b, k) for b in range(self.n)]
         return [self._finish(b) for b in range(self.n)]
 
-    def _settle(self) -> None:
+    def settle_arm(self) -> None:
+        """The settling steps before contact (every row at rest, no force command)."""
         for _ in range(self.settle):
             self.advance(np.zeros(self.n), 0, False, None)
             if not self.sim.alive.any():
                 break
 
-    def _contact(self) -> None:
+    def start_contact(self) -> None:
         """The surface placed, x_r's filter at rest where CLIK holds, the outer loop started."""
         a, part = self.a, self.task.part
         self.t_start = self.sim.time
@@ -347,7 +348,7 @@ class ContactLoop:
         x = np.matmul((hand - a.p_s)[:, None, :], a.u[:, :, None])[:, 0, 0]
         return reading, F_meas, f_meas, hand, x
 
-    def _sample(self, k: int, measured: Measured | None = None) -> bool:
+    def sample(self, k: int, measured: Measured | None = None) -> bool:
         """Outer sample k (its readings ``measured``, else taken now) and its period; False when
         no row is alive after it."""
         a, sim, out = self.a, self.sim, self.out

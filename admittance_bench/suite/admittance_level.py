@@ -174,8 +174,8 @@ class CommandTask:
             loop_task(self.task_name, self.cfg), [self.cfg], "outer", "inner", lambda _: None
         )
         with np.errstate(all="ignore"):
-            loop._settle()
-            loop._contact()
+            loop.settle_arm()
+            loop.start_contact()
         self.k, self.reason, self.rewards = 0, None, []
         self.command = loop.outers[0].ctrl
         self.measured = loop.measure()
@@ -192,7 +192,7 @@ class CommandTask:
         ell = float(loop.outer_step.ell)
         self.command.command[:] = self.force_limit_N * a / (loop.scale * ell)
         with np.errstate(all="ignore"):
-            going = loop._sample(self.k, self.measured) and loop.sim.alive[0]
+            going = loop.sample(self.k, self.measured) and loop.sim.alive[0]
         self.k += 1
         if not going:
             self.reason = located(loop.sim.reasons[0], loop.labels[0], int(loop.died_at[0]))
