@@ -68,13 +68,13 @@ def _suite_steps() -> None:
 
 def main() -> None:
     start = time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix="admittance-bench-warm-") as tmp:
-        _episodes(Path(tmp))
-    _suite_steps()
-    print(
-        f"warm_kernels: numba kernels compiled and cached in {time.perf_counter() - start:.0f} s",
-        file=sys.stderr,
-    )
+    which = sys.argv[1:] or ["episodes", "suite"]
+    if "episodes" in which:
+        with tempfile.TemporaryDirectory(prefix="admittance-bench-warm-") as tmp:
+            _episodes(Path(tmp))
+    if "suite" in which:
+        _suite_steps()
+    print(f"warm_kernels {which}: {time.perf_counter() - start:.0f} s", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -87,6 +87,7 @@ def check_command_line(argv: Sequence[str]) -> int:
     """
     from hydra import compose, initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
+    from omegaconf import open_dict
 
     from admittance_bench.assets import config_dir
     from admittance_bench.config.validate import validate
@@ -111,12 +112,17 @@ def check_command_line(argv: Sequence[str]) -> int:
         check_hydra(hydra_cfg, multirun=bool(args.multirun))
         global last_output_folder
         last_output_folder = output_folder(hydra_cfg, bool(args.multirun))
-        composed: list[tuple[list[str], DictConfig]] = []  # jobs composed in full, newest first
-        for overrides in jobs:
-            cfg = next(
+        # the first job is that composition without Hydra's node, as ``compose`` makes it
+        # without ``return_hydra_config`` (its last step); jobs composed in full, newest first
+        first = hydra_cfg
+        with open_dict(first):
+            del first["hydra"]
+        composed: list[tuple[list[str], DictConfig]] = [(list(jobs[0]), first)]
+        for i, overrides in enumerate(jobs):
+            cfg = first if i == 0 else next(
                 (c for base in composed if (c := _with_values(*base, overrides, repository))),
                 None,
-            )
+            )  # fmt: skip
             if cfg is None:
                 try:
                     cfg = compose("config", overrides=overrides)
