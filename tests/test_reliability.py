@@ -525,11 +525,12 @@ def test_a_hard_killed_run_is_reported_missing_and_finished_by_the_same_command(
 
     sweep = tmp_path / "sweep"
     args = ("-m", "hydra/launcher=basic", "experiment=tracking", "seed=0,1",
-            "experiment.tracking.duration_s=10", "experiment.record_timings=false",
+            "experiment.tracking.duration_s=4", "experiment.tracking.eval_start_s=2",
+            "experiment.record_timings=false",
             f"hydra.sweep.dir={sweep}")  # fmt: skip
     proc = cli_process(*args, cwd=tmp_path)
     _wait_for(proc, "wrote")  # job 0 is complete
-    _wait_for(proc, "tracking: rbfnn 5.0/10.0 s")  # job 1 is stepping (5 s and prbfnn to go)
+    _wait_for(proc, "tracking: rbfnn 2.0/4.0 s")  # job 1 is stepping (2 s and prbfnn to go)
     proc.kill()  # SIGKILL: no handler runs, nothing more is written
     proc.communicate(timeout=60)
     assert proc.returncode == -signal.SIGKILL

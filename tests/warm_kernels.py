@@ -35,7 +35,7 @@ SHORT = {
 }
 # the options whose kernels differ: the inner loops and CLIK (on tracking and full_stack)
 VARIANTS = {
-    "tracking": [[], ["inner=pd"], ["inner=computed_torque"], ["inner=rbfnn"]],
+    "tracking": [[]],
     "full_stack": [[], ["clik=transpose"]],
     "press3d": [[]],
     "wipe": [[]],
