@@ -11,8 +11,6 @@ four lines each), the Markdown table at ``/rate_map/table`` and the log-log figu
 from __future__ import annotations
 
 import os
-import tempfile
-import uuid
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -22,6 +20,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from admittance_bench.record.panels import MAX_LINES, PALETTE, Line, Panel
+from admittance_bench.record.saving import saved_recording
 
 APPLICATION_ID = "admittance_bench"
 SCORES = ("gain_rel_error_mean", "gain_rel_error_dare_mean", "cost_ratio")
@@ -116,12 +115,8 @@ def record_rate_map(
     target = Path(path)
     summary = block["summary"]
     rates, scores = rate_map_scores(block)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".recording.", suffix=".rrd.tmp")
-    os.close(fd)
-    rec = rr.RecordingStream(APPLICATION_ID, recording_id=uuid.uuid4())
-    try:
-        rec.save(tmp, default_blueprint=rate_map_blueprint(list(summary), rates, scores))
-        rec.send_recording_name(target.parent.resolve().name)
+    blueprint = rate_map_blueprint(list(summary), rates, scores)
+    with saved_recording(target, blueprint, APPLICATION_ID) as rec:
         index = rr.TimeColumn("rate_index", sequence=np.arange(len(rates)))
         for score, by_learner in scores.items():
             for learner, values in by_learner.items():
@@ -134,14 +129,4 @@ def record_rate_map(
         rec.log("rate_map/table", rr.TextDocument(text, media_type="text/markdown"), static=True)
         if figure is not None and figure.exists():
             rec.log("rate_map/plot", rr.EncodedImage(path=figure), static=True)
-        rec.flush()
-        rec.disconnect()
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
-        os.replace(tmp, target)
-    except BaseException:
-        rec.disconnect()
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return target

@@ -12,8 +12,6 @@ A run that stops early (interrupted, diverged) records ``layout.truncate(episode
 from __future__ import annotations
 
 import os
-import tempfile
-import uuid
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,6 +34,7 @@ from admittance_bench.record.layout import (
     robot_root,
     scalar_series,
 )
+from admittance_bench.record.saving import saved_recording
 
 if TYPE_CHECKING:
     import mujoco
@@ -223,28 +222,14 @@ def record_episode(
     blueprint, marks = build(
         episode, experiment, tested_joint=tested_joint, scene=model is not None
     )
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".recording.", suffix=".rrd.tmp")
-    os.close(fd)
-    rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
     strict = rr.strict_mode()
     rr.set_strict_mode(True)  # a bad array raises here instead of a warning and a gap in the file
     try:
-        rec.save(tmp, default_blueprint=blueprint)
-        rec.send_recording_name(recording_name or target.parent.resolve().name)
-        _log_scalars(rec, episode, plot_rate_hz)
-        _log_marks(rec, marks)
-        if model is not None:
-            _log_scene(rec, episode, model, pose_rate_hz, contact or ContactView())
-        rec.flush()
-        rec.disconnect()  # closes the file sink and writes the footer, synchronously
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)  # mkstemp's 0o600 -> what open() would have given
-        os.replace(tmp, target)
-    except BaseException:
-        rec.disconnect()
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        with saved_recording(target, blueprint, application_id, recording_name) as rec:
+            _log_scalars(rec, episode, plot_rate_hz)
+            _log_marks(rec, marks)
+            if model is not None:
+                _log_scene(rec, episode, model, pose_rate_hz, contact or ContactView())
     finally:
         rr.set_strict_mode(strict)
     return target

@@ -11,10 +11,7 @@ against (27) the same way under ``/train_rl/gain_rel_error/``, the Markdown summ
 from __future__ import annotations
 
 import os
-import tempfile
-import uuid
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +20,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from admittance_bench.record.panels import MAX_LINES, PALETTE
+from admittance_bench.record.saving import saved_recording
 
 APPLICATION_ID = "admittance_bench"
 TIMELINE = "env_steps"
@@ -92,36 +90,13 @@ def train_rl_blueprint(lines: dict[str, dict[str, np.ndarray]]) -> rrb.Blueprint
     )
 
 
-@contextmanager
-def _recording(target: Path, blueprint: rrb.Blueprint) -> Iterator[rr.RecordingStream]:
-    """A recording saved to ``target`` only when the block succeeds (a temporary file renamed;
-    nothing left behind otherwise), with the permissions ``open`` would give."""
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".recording.", suffix=".rrd.tmp")
-    os.close(fd)
-    rec = rr.RecordingStream(APPLICATION_ID, recording_id=uuid.uuid4())
-    try:
-        rec.save(tmp, default_blueprint=blueprint)
-        rec.send_recording_name(target.parent.resolve().name)
-        yield rec
-        rec.flush()
-        rec.disconnect()
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
-        os.replace(tmp, target)
-    except BaseException:
-        rec.disconnect()
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def record_train_rl(
     path: str | os.PathLike[str], block: dict[str, Any], table: str, figure: Path | None = None
 ) -> Path:
     """Write the learning curve of the ``train_rl`` block (``run.train_rl``) to ``path``."""
     target = Path(path)
     steps, lines = curve_lines(block)
-    with _recording(target, train_rl_blueprint(lines)) as rec:
+    with saved_recording(target, train_rl_blueprint(lines), APPLICATION_ID) as rec:
         index = rr.TimeColumn(TIMELINE, sequence=steps)
         for score, by_line in lines.items():
             for name, values in by_line.items():

@@ -16,8 +16,11 @@ from admittance_bench.control.outer.common import (
 from admittance_bench.control.outer.seeding import GaussianNoise
 
 
-def default_gain_max(Q: np.ndarray, R: np.ndarray) -> float:
-    """Largest plausible |iota| entry from the cost: 10 sqrt(lambda_max(Q) / lambda_min(R))."""
+def gain_bound(gain_max: float | None, Q: np.ndarray, R: np.ndarray) -> float:
+    """``outer.gain_max`` checked, or by default the largest plausible |iota| entry from the cost:
+    10 sqrt(lambda_max(Q) / lambda_min(R))."""
+    if gain_max is not None:
+        return check_positive("outer.gain_max", gain_max)
     scale = np.sqrt(np.linalg.eigvalsh(Q)[-1] / np.linalg.eigvalsh(R)[0])
     return 10.0 * max(float(scale), 1e-12)
 
@@ -57,6 +60,13 @@ class OuterBase:
 
     def _reached(self, chi_next: np.ndarray) -> None:
         """The state a transition reached, whether or not a row learns from it."""
+
+    def _configure(self, params: dict[str, Any]) -> None:
+        """The settings of the constructor's parameters (its ``locals()``) from the class's
+        ``check_parameters``, the checks the pre-run check makes without building it."""
+        check = type(self).check_parameters  # type: ignore[attr-defined]
+        vars(self).update(check(**{k: v for k, v in params.items() if k != "self"}))
+        self.n_runs = 0
 
     def _learn(
         self, chi: np.ndarray, f: np.ndarray, chi_next: np.ndarray, k: int,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -16,6 +17,19 @@ def check_positive(key: str, value: float, allow_zero: bool = False) -> float:
         allowed = ">= 0" if allow_zero else "> 0"
         raise invalid(key, value, f"a finite number {allowed}")
     return v
+
+
+def weighted_parameters(
+    cls: type, params: dict[str, Any]
+) -> tuple[dict[str, Any], np.ndarray, np.ndarray, int, int]:
+    """(the constructor's parameters with its defaults, Q, R, n, m) of a learner weighted by
+    ``S``, ``R`` or ``state_weight`` (``weights`` of the augmented state of (57))."""
+    from admittance_bench.control.admittance import augmented_weights
+    from admittance_bench.control.ranges import arguments
+
+    p = arguments(cls, params)
+    Q, R = weights(p["S"], p["R"], p["state_weight"], augmented_weights)
+    return p, Q, R, Q.shape[0], R.shape[0]
 
 
 def weights(

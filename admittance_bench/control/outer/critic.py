@@ -6,21 +6,21 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from admittance_bench.control.admittance import augmented_weights, stage_cost
+from admittance_bench.control.admittance import stage_cost
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
-from admittance_bench.control.outer.base import GainController, default_gain_max, exploration
+from admittance_bench.control.outer.base import GainController, exploration, gain_bound
 from admittance_bench.control.outer.common import (
     check_positive,
     gain_array,
     masked_call,
     rls_settings,
-    weights,
+    weighted_parameters,
 )
 from admittance_bench.control.outer.quadratic import QuadraticBasis
 from admittance_bench.control.outer.safeguard import TransitionStats, psd_part
 from admittance_bench.control.outer.seeding import Seed, run_seeds
 from admittance_bench.control.outer.time_local import TimeLocalSums
-from admittance_bench.control.ranges import FORGETTING, Range, arguments
+from admittance_bench.control.ranges import FORGETTING, Range
 from admittance_bench.errors import ConfigError, invalid
 
 
@@ -139,17 +139,13 @@ class CriticController(GainController):
         noise_halflife: int = 0,
         noise_floor: float = 0.0,
     ):
-        params = {k: v for k, v in locals().items() if k != "self"}
-        vars(self).update(self.check_parameters(**params))
-        self.n_runs = 0
+        self._configure(locals())
 
     @classmethod
     def check_parameters(cls, **params: Any) -> dict[str, Any]:
         """The constructor's settings from its parameters, or the ``ConfigError`` of the first bad
         one; the check before a run calls it without building the controller."""
-        p = arguments(cls, params)
-        Q, R = weights(p["S"], p["R"], p["state_weight"], augmented_weights)
-        n, m = Q.shape[0], R.shape[0]
+        p, Q, R, n, m = weighted_parameters(cls, params)
         beta = check_forgetting(p["forgetting"], "outer.forgetting")
         target_window, retarget = p["target_window"], bool(p["retarget"])
         if not (isinstance(target_window, int | np.integer) and target_window >= 1):
@@ -159,11 +155,7 @@ class CriticController(GainController):
         )
         explore = exploration(p["noise_std"], p["noise_halflife"], p["noise_floor"])
         initial_gain = gain_array("outer.initial_gain", p["initial_gain"], m, n)
-        gain_max = (
-            default_gain_max(Q, R)
-            if p["gain_max"] is None
-            else check_positive("outer.gain_max", p["gain_max"])
-        )
+        gain_max = gain_bound(p["gain_max"], Q, R)
         basis, basis_x = QuadraticBasis(n + m), QuadraticBasis(n)
         warmup = 2 * basis.size if p["warmup"] is None else int(p["warmup"])
         if warmup < 0:

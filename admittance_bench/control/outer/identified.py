@@ -6,7 +6,6 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from admittance_bench.control.admittance import augmented_weights
 from admittance_bench.control.ewrls import check_forgetting, covariance_reset, ewrls_update
 from admittance_bench.control.lqr import riccati_step, solve_dare
 from admittance_bench.control.outer.base import GainController, exploration
@@ -15,11 +14,11 @@ from admittance_bench.control.outer.common import (
     gain_array,
     masked_call,
     rls_settings,
-    weights,
+    weighted_parameters,
 )
 from admittance_bench.control.outer.env_row import EnvRowFit
 from admittance_bench.control.outer.seeding import Seed, run_seeds
-from admittance_bench.control.ranges import FORGETTING, Range, arguments
+from admittance_bench.control.ranges import FORGETTING, Range
 from admittance_bench.errors import ConfigError, invalid
 
 
@@ -108,17 +107,13 @@ class IdentifiedController(GainController):
         noise_halflife: int = 0,
         noise_floor: float = 0.0,
     ):
-        params = {k: v for k, v in locals().items() if k != "self"}
-        vars(self).update(self.check_parameters(**params))
-        self.n_runs = 0
+        self._configure(locals())
 
     @classmethod
     def check_parameters(cls, **params: Any) -> dict[str, Any]:
         """The constructor's settings from its parameters, or the ``ConfigError`` of the first bad
         one; the check before a run calls it without building the controller."""
-        p = arguments(cls, params)
-        Q, R = weights(p["S"], p["R"], p["state_weight"], augmented_weights)
-        n, m = Q.shape[0], R.shape[0]
+        p, Q, R, n, m = weighted_parameters(cls, params)
         mode, regressors, time_order = p["mode"], p["regressors"], p["time_order"]
         if mode not in ("recursion", "dare"):
             raise invalid("outer.mode", mode, "recursion or dare")

@@ -55,9 +55,7 @@ class LQRController(GainController):
         state_weight: np.ndarray | None = None,
         mode: str = "recursion",
     ):
-        params = {k: v for k, v in locals().items() if k != "self"}
-        vars(self).update(self.check_parameters(**params))
-        self.n_runs = 0
+        self._configure(locals())
 
     @classmethod
     def check_parameters(cls, **params: Any) -> dict[str, Any]:
