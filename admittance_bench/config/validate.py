@@ -111,9 +111,13 @@ def _validate(cfg: DictConfig) -> None:
 
 
 def _check_controller_ranges(cfg: DictConfig) -> None:
-    """The ranges each configured controller's class declares (``RANGES``), on its keys."""
+    """The ranges each configured controller's class declares (``RANGES``), on its keys, for the
+    controllers the experiment does not check otherwise: one it builds whose class has
+    ``check_parameters`` has its ranges checked there (``check_parts``), once."""
     import hydra.utils
 
+    parts = [str(p) for p in cfg.get("experiment", {}).get("parts", []) if str(p) in PARTS]
+    built = {k for p in parts for k in PARTS[p].controllers}
     for key in ("outer", "baseline_outer", "inner", "baseline_inner"):
         node = cfg.get(key)
         if not isinstance(node, DictConfig) or not node.get("_target_"):
@@ -121,6 +125,8 @@ def _check_controller_ranges(cfg: DictConfig) -> None:
         try:
             cls = hydra.utils.get_class(str(node._target_))
         except Exception:  # reported with its key when the controllers are checked (buildable)
+            continue
+        if key in built and hasattr(cls, "check_parameters"):
             continue
         for name, rng in getattr(cls, "RANGES", {}).items():
             if name in node:

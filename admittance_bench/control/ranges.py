@@ -1,8 +1,9 @@
 """Ranges of controller parameters, declared once by the controller that owns them.
 
-A controller class lists its ranges in ``RANGES`` (parameter -> ``Range``); its constructor checks
-its arguments with them, and ``config.validate`` applies the same ranges to every controller of a
-config before anything runs, whether or not the experiment builds it.
+A controller class lists its ranges in ``RANGES`` (parameter -> ``Range``); its
+``check_parameters`` (which its constructor calls) checks its arguments with them, and
+``config.validate`` applies the same ranges to the controllers of a config the experiment does not
+build, before anything runs.
 """
 
 from __future__ import annotations
