@@ -18,7 +18,6 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -63,29 +62,6 @@ def cli_run(*args: str, cwd: Path, timeout: float = 120) -> subprocess.Completed
         [sys.executable, "-m", "admittance_bench.cli", *args],
         cwd=cwd, capture_output=True, text=True, timeout=timeout,
     )  # fmt: skip
-
-
-@pytest.fixture
-def in_process_cli(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture) -> Iterator:
-    """``admittance-bench ARGS`` in this process: returns (exit code, stderr)."""
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
-
-    def call(*args: str) -> tuple[int, str]:
-        monkeypatch.setattr(sys, "argv", ["admittance-bench", *args])
-        capsys.readouterr()
-        try:
-            cli.main()
-            code = 0
-        except SystemExit as exit_:
-            code = int(exit_.code or 0)
-        finally:
-            os.environ.pop("HYDRA_FULL_ERROR", None)
-        return code, capsys.readouterr().err
-
-    yield call
-    for sig, handler in handlers.items():
-        signal.signal(sig, handler)
 
 
 def leftovers(run_dir: Path) -> set[str]:

@@ -190,30 +190,11 @@ def test_a_bad_option_is_one_line_and_exit_2_from_the_command(tmp_path: Path) ->
 
 @pytest.mark.parametrize(("args", "key"), BAD_OPTIONS)
 def test_bad_options_are_one_line_and_exit_2(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture,
-    args: list[str], key: str,
-) -> None:  # fmt: skip
+    tmp_path: Path, in_process_cli, args: list[str], key: str
+) -> None:
     """The command's own path in this process (the one above runs it as a process)."""
-    import os
-    import signal
-
-    from admittance_bench import cli
-
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    argv = ["admittance-bench", *SHORT, *args, f"hydra.run.dir={tmp_path / 'bad'}"]
-    monkeypatch.setattr(sys, "argv", argv)
-    monkeypatch.delenv("HYDRA_FULL_ERROR", raising=False)
-    capsys.readouterr()
-    try:
-        cli.main()
-        code = 0
-    except SystemExit as exit_:
-        code = int(exit_.code or 0)
-    finally:
-        os.environ.pop("HYDRA_FULL_ERROR", None)
-        for sig, handler in handlers.items():
-            signal.signal(sig, handler)
-    _assert_one_line(code, capsys.readouterr().err, key)
+    code, err = in_process_cli(*SHORT, *args, f"hydra.run.dir={tmp_path / 'bad'}")
+    _assert_one_line(code, err, key)
     assert not (tmp_path / "bad" / "metrics.json").exists()
 
 
